@@ -1,0 +1,29 @@
+"""auv_capture_env: a benchmark for multi-AUV cooperative target capture.
+
+>>> from auv_capture_env import auv_capture_v0
+>>> env = auv_capture_v0.parallel_env()
+
+Importing this package never imports torch.
+"""
+
+from auv_capture_env import auv_capture_v0
+from auv_capture_env.core.params import ConfigError, EnvConfig, config_from_dict
+from auv_capture_env.env import AUVCaptureEnv, InvalidActionError, VectorLayout
+from auv_capture_env.policies import make_policy, policy_names
+from auv_capture_env.rollout import run_episode
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "AUVCaptureEnv",
+    "ConfigError",
+    "EnvConfig",
+    "InvalidActionError",
+    "VectorLayout",
+    "__version__",
+    "auv_capture_v0",
+    "config_from_dict",
+    "make_policy",
+    "policy_names",
+    "run_episode",
+]

@@ -1,0 +1,303 @@
+"""Static and moving circular obstacles.
+
+Moving obstacles have four motion forms, stepped together with one vectorized
+update per form (the loop is over at most four forms, never over obstacles):
+
+=============  ===========================================================
+form           motion
+=============  ===========================================================
+linear         straight line at constant speed, reflected at the walls
+orbit          circle of ``orbit_radius`` around ``anchor``, sense ``direction``
+patrol         back and forth on the segment ``anchor`` -> ``end``
+random_walk    heading perturbed by Gaussian noise each step, reflected at walls
+=============  ===========================================================
+
+Moving obstacles pass over static ones (they model vessels, fish schools or
+drifting debris above or beside fixed structures), and they are not steered
+away from AUVs: avoiding them is the AUVs' task.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from auv_capture_env.core.params import MovingObstacleParams, StaticObstacleParams, WorkspaceParams
+from auv_capture_env.core.state import MovingObstacleState, StaticObstacleState
+
+__all__ = [
+    "FORM_CODES",
+    "advance_moving_obstacles",
+    "generate_static_obstacles",
+    "init_moving_obstacles",
+]
+
+FORM_CODES = {"linear": 0, "orbit": 1, "patrol": 2, "random_walk": 3}
+_CANDIDATES = 64
+_MOVING_CANDIDATES = 8
+_MAX_ROUNDS = 50
+
+
+def _clear_of(
+    x: np.ndarray, y: np.ndarray, radius: np.ndarray | float, keep_x: np.ndarray, keep_y: np.ndarray, gap: float
+) -> np.ndarray:
+    """Mask of candidates ``(B, C)`` at least ``gap`` from every keep-out point ``(B, P)``."""
+    if keep_x.shape[1] == 0:
+        return np.ones(x.shape, dtype=bool)
+    d = np.hypot(x[:, :, None] - keep_x[:, None, :], y[:, :, None] - keep_y[:, None, :])
+    return (d - np.asarray(radius)[..., None] >= gap).all(axis=2)
+
+
+def _first_valid(valid: np.ndarray, count: int) -> tuple[np.ndarray, np.ndarray]:
+    """Indices of the first ``count`` valid candidates of each world, and which worlds have enough."""
+    order = np.argsort(~valid, axis=1, kind="stable")[:, :count]
+    enough = valid.sum(axis=1) >= count
+    return order, enough
+
+
+def generate_static_obstacles(
+    params: StaticObstacleParams,
+    workspace: WorkspaceParams,
+    keep_x: np.ndarray,
+    keep_y: np.ndarray,
+    rng: np.random.Generator,
+) -> StaticObstacleState:
+    """Static obstacles: the explicit circles, or a seeded random layout.
+
+    Random obstacles lie inside the workspace and keep ``params.clearance``
+    from every keep-out point (AUV starts, capture points, the target).
+
+    Args:
+        params: Obstacle parameters.
+        workspace: Workspace size.
+        keep_x: ``(B, P)`` keep-out points x.
+        keep_y: ``(B, P)`` keep-out points y.
+        rng: The env's generator.
+
+    Returns:
+        ``(B, M)`` obstacles.
+
+    Raises:
+        RuntimeError: No layout with the requested clearance was found.
+    """
+    batch = keep_x.shape[0]
+    if params.circles is not None:
+        c = np.asarray(params.circles, dtype=np.float64).reshape(-1, 3)
+        tile = np.broadcast_to(c, (batch, *c.shape))
+        return StaticObstacleState(x=tile[..., 0].copy(), y=tile[..., 1].copy(), radius=tile[..., 2].copy())
+    m = params.count
+    out_x = np.zeros((batch, m))
+    out_y = np.zeros((batch, m))
+    out_r = np.zeros((batch, m))
+    todo = np.arange(batch)
+    lo, hi = params.radius_range
+    for _ in range(_MAX_ROUNDS):
+        if todo.size == 0 or m == 0:
+            break
+        shape = (todo.size, max(_CANDIDATES, 4 * m))
+        r = rng.uniform(lo, hi, size=shape)
+        x = r + rng.random(shape) * np.maximum(workspace.width - 2 * r, 0.0)
+        y = r + rng.random(shape) * np.maximum(workspace.height - 2 * r, 0.0)
+        valid = _clear_of(x, y, r, keep_x[todo], keep_y[todo], params.clearance)
+        order, enough = _first_valid(valid, m)
+        done = todo[enough]
+        out_x[done] = np.take_along_axis(x, order, axis=1)[enough]
+        out_y[done] = np.take_along_axis(y, order, axis=1)[enough]
+        out_r[done] = np.take_along_axis(r, order, axis=1)[enough]
+        todo = todo[~enough]
+    else:
+        if todo.size:
+            raise RuntimeError(
+                f"could not place {m} static obstacles with clearance {params.clearance}: "
+                "lower static_obstacles.count, radius_range or clearance"
+            )
+    return StaticObstacleState(x=out_x, y=out_y, radius=out_r)
+
+
+def init_moving_obstacles(
+    params: MovingObstacleParams,
+    workspace: WorkspaceParams,
+    keep_x: np.ndarray,
+    keep_y: np.ndarray,
+    rng: np.random.Generator,
+) -> MovingObstacleState:
+    """Draw moving obstacles, each starting ``params.clearance`` away from the keep-out points.
+
+    Args:
+        params: Moving obstacle parameters.
+        workspace: Workspace size.
+        keep_x: ``(B, P)`` keep-out points x.
+        keep_y: ``(B, P)`` keep-out points y.
+        rng: The env's generator.
+
+    Returns:
+        ``(B, O)`` obstacles.
+    """
+    batch, count = keep_x.shape[0], params.count
+    state: MovingObstacleState | None = None
+    missing = np.ones((batch, count), dtype=bool)
+    for _ in range(_MAX_ROUNDS):
+        drawn, valid = _draw_moving_candidates(params, workspace, keep_x, keep_y, rng)
+        if state is None:
+            state = drawn
+        else:
+            for f in dataclasses.fields(drawn):
+                mine, theirs = getattr(state, f.name), getattr(drawn, f.name)
+                setattr(state, f.name, np.where(missing & valid, theirs, mine))
+        missing &= ~valid
+        if not missing.any():
+            return state
+    raise RuntimeError(
+        f"could not place {count} moving obstacles with clearance {params.clearance}: "
+        "lower moving_obstacles.clearance or radius"
+    )
+
+
+def _draw_moving_candidates(
+    params: MovingObstacleParams,
+    workspace: WorkspaceParams,
+    keep_x: np.ndarray,
+    keep_y: np.ndarray,
+    rng: np.random.Generator,
+) -> tuple[MovingObstacleState, np.ndarray]:
+    """One round of rejection sampling: the first valid of a few candidates per obstacle, and which succeeded."""
+    batch, count = keep_x.shape[0], params.count
+    w, h, r = workspace.width, workspace.height, params.radius
+    forms = np.array([FORM_CODES[f] for f in params.forms], dtype=np.int64)
+    shape = (batch, count, _MOVING_CANDIDATES)
+    speed = rng.uniform(*params.speed_range, size=shape)
+    heading = rng.uniform(-np.pi, np.pi, size=shape)
+    direction = np.where(rng.random(shape) < 0.5, -1.0, 1.0)
+    orbit_radius = rng.uniform(*params.orbit_radius_range, size=shape)
+    # Orbit centres are drawn so that the whole orbit stays inside when it fits.
+    margin = np.minimum(orbit_radius + r, min(w, h) / 2)
+    ax = margin + rng.random(shape) * (w - 2 * margin)
+    ay = margin + rng.random(shape) * (h - 2 * margin)
+    length = rng.uniform(*params.patrol_length_range, size=shape)
+    ex = np.clip(ax + length * np.cos(heading), r, w - r)
+    ey = np.clip(ay + length * np.sin(heading), r, h - r)
+    phase_angle = rng.uniform(-np.pi, np.pi, size=shape)
+    phase_fraction = rng.random(shape)
+    form = forms[None, :, None]
+    is_orbit = form == FORM_CODES["orbit"]
+    is_patrol = form == FORM_CODES["patrol"]
+    x = np.where(
+        is_orbit, ax + orbit_radius * np.cos(phase_angle), np.where(is_patrol, ax + phase_fraction * (ex - ax), ax)
+    )
+    y = np.where(
+        is_orbit, ay + orbit_radius * np.sin(phase_angle), np.where(is_patrol, ay + phase_fraction * (ey - ay), ay)
+    )
+    phase = np.where(is_orbit, phase_angle, np.where(is_patrol, phase_fraction, 0.0))
+    valid = (x >= r) & (x <= w - r) & (y >= r) & (y <= h - r)
+    flat = (batch, count * _MOVING_CANDIDATES)
+    valid &= _clear_of(x.reshape(flat), y.reshape(flat), r, keep_x, keep_y, params.clearance).reshape(shape)
+    pick = np.argmax(valid, axis=2)[..., None]
+
+    def take(a: np.ndarray) -> np.ndarray:
+        return np.take_along_axis(a, pick, axis=2)[..., 0]
+
+    drawn = MovingObstacleState(
+        x=take(x),
+        y=take(y),
+        vx=np.zeros((batch, count)),
+        vy=np.zeros((batch, count)),
+        radius=np.full((batch, count), float(r)),
+        speed=take(speed),
+        heading=take(heading),
+        anchor_x=take(ax),
+        anchor_y=take(ay),
+        end_x=take(ex),
+        end_y=take(ey),
+        phase=take(phase),
+        direction=take(direction),
+        orbit_radius=take(orbit_radius),
+    )
+    return drawn, valid.any(axis=2)
+
+
+def _reflect_in_box(
+    x: np.ndarray, y: np.ndarray, heading: np.ndarray, lo_x: float, hi_x: float, lo_y: float, hi_y: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Mirror positions that left the box back inside and flip the heading component."""
+    over_x = (x < lo_x) | (x > hi_x)
+    over_y = (y < lo_y) | (y > hi_y)
+    if not (over_x.any() or over_y.any()):
+        return x, y, heading
+    x = np.where(x < lo_x, 2 * lo_x - x, np.where(x > hi_x, 2 * hi_x - x, x))
+    y = np.where(y < lo_y, 2 * lo_y - y, np.where(y > hi_y, 2 * hi_y - y, y))
+    heading = np.where(over_x, np.pi - heading, heading)
+    heading = np.where(over_y, -heading, heading)
+    # A step longer than the box could still be outside after one mirror.
+    return np.clip(x, lo_x, hi_x), np.clip(y, lo_y, hi_y), heading
+
+
+class MovingObstacleStepper:
+    """Advances moving obstacles; built once per config so the per-form index sets are precomputed.
+
+    Args:
+        params: Moving obstacle parameters.
+        workspace: Workspace size.
+    """
+
+    def __init__(self, params: MovingObstacleParams, workspace: WorkspaceParams) -> None:
+        forms = np.array([FORM_CODES[f] for f in params.forms], dtype=np.int64)
+        self._groups: list[tuple[int, slice | np.ndarray]] = []
+        for code in np.unique(forms):
+            index = np.flatnonzero(forms == code)
+            self._groups.append((int(code), slice(None) if index.size == forms.size else index))
+        self._turn_std = params.turn_std
+        r = params.radius
+        self._box = (r, workspace.width - r, r, workspace.height - r)
+
+    def __call__(self, obs: MovingObstacleState, rng: np.random.Generator, dt: float) -> None:
+        """Advance every moving obstacle by one step, in place."""
+        old_x, old_y = obs.x, obs.y
+        if len(self._groups) > 1:
+            obs.x, obs.y = old_x.copy(), old_y.copy()
+        for code, idx in self._groups:
+            speed = obs.speed[:, idx]
+            if code in (FORM_CODES["linear"], FORM_CODES["random_walk"]):
+                heading = obs.heading[:, idx]
+                if code == FORM_CODES["random_walk"] and self._turn_std > 0:
+                    heading = heading + rng.normal(0.0, self._turn_std, size=heading.shape)
+                x = obs.x[:, idx] + speed * dt * np.cos(heading)
+                y = obs.y[:, idx] + speed * dt * np.sin(heading)
+                x, y, heading = _reflect_in_box(x, y, heading, *self._box)
+                obs.heading[:, idx] = heading
+            elif code == FORM_CODES["orbit"]:
+                rho = obs.orbit_radius[:, idx]
+                phase = obs.phase[:, idx] + obs.direction[:, idx] * speed * dt / rho
+                obs.phase[:, idx] = phase
+                x = obs.anchor_x[:, idx] + rho * np.cos(phase)
+                y = obs.anchor_y[:, idx] + rho * np.sin(phase)
+            else:  # patrol
+                ax, ay = obs.anchor_x[:, idx], obs.anchor_y[:, idx]
+                ex, ey = obs.end_x[:, idx], obs.end_y[:, idx]
+                length = np.maximum(np.hypot(ex - ax, ey - ay), 1e-9)
+                phase = obs.phase[:, idx] + obs.direction[:, idx] * speed * dt / length
+                direction = np.where(phase > 1, -1.0, np.where(phase < 0, 1.0, obs.direction[:, idx]))
+                phase = np.where(phase > 1, 2 - phase, np.where(phase < 0, -phase, phase))
+                phase = np.clip(phase, 0.0, 1.0)
+                obs.phase[:, idx] = phase
+                obs.direction[:, idx] = direction
+                x = ax + phase * (ex - ax)
+                y = ay + phase * (ey - ay)
+            if isinstance(idx, slice):  # one form for all: rebind instead of copying in
+                obs.x, obs.y = x, y
+            else:
+                obs.x[:, idx] = x
+                obs.y[:, idx] = y
+        obs.vx = (obs.x - old_x) / dt
+        obs.vy = (obs.y - old_y) / dt
+
+
+def advance_moving_obstacles(
+    obs: MovingObstacleState,
+    params: MovingObstacleParams,
+    workspace: WorkspaceParams,
+    rng: np.random.Generator,
+    dt: float,
+) -> None:
+    """Advance moving obstacles by one step, in place (convenience over :class:`MovingObstacleStepper`)."""
+    MovingObstacleStepper(params, workspace)(obs, rng, dt)

@@ -1,0 +1,597 @@
+"""Typed, frozen configuration of one world.
+
+Every section is a frozen dataclass whose defaults follow the paper's Table 1
+where the paper gives a value (``R = 10``, ``D_min = 3``, the S-angle
+``pi/4``); the rest are chosen defaults, documented at the field.
+
+Configs are built from plain mappings (keyword arguments, YAML) with
+:func:`config_from_dict`, which rejects unknown keys, wrong types and
+out-of-range values with a :class:`ConfigError` naming the dotted key.
+
+Units: lengths in the paper's workspace units, speeds in units per step
+(``dt = 1`` is one waypoint iteration of the paper), angles in radians.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import math
+import types
+import typing
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any, Literal, Union, get_args, get_origin
+
+__all__ = [
+    "AUVParams",
+    "CaptureParams",
+    "ConfigError",
+    "CurrentParams",
+    "EnvConfig",
+    "MovingObstacleParams",
+    "RewardParams",
+    "SensorParams",
+    "StaticObstacleParams",
+    "TargetParams",
+    "WorkspaceParams",
+    "config_from_dict",
+    "config_to_dict",
+]
+
+
+class ConfigError(ValueError):
+    """A configuration value is unknown, of the wrong type or out of range.
+
+    Attributes:
+        key: Dotted path of the offending key, e.g. ``"auv.max_speed"``.
+        reason: What is wrong with it.
+    """
+
+    def __init__(self, key: str, reason: str) -> None:
+        self.key = key
+        self.reason = reason
+        super().__init__(f"{key}: {reason}" if key else reason)
+
+
+def _require(condition: bool, key: str, reason: str) -> None:
+    if not condition:
+        raise ConfigError(key, reason)
+
+
+def _finite(value: float) -> bool:
+    return math.isfinite(value)
+
+
+MotionForm = Literal["linear", "orbit", "patrol", "random_walk"]
+TargetMotion = Literal["static", "constant_velocity", "random_walk", "evasive"]
+CurrentKind = Literal["none", "uniform", "piecewise", "vortex", "double_gyre"]
+AssignmentCost = Literal["euclidean", "similarity"]
+ActionMode = Literal["speed_turn", "velocity", "discrete"]
+
+
+@dataclass(frozen=True)
+class WorkspaceParams:
+    """The rectangular workspace ``[0, width] x [0, height]``."""
+
+    width: float = 300.0  # paper: 300 x 300
+    height: float = 300.0
+
+    def __post_init__(self) -> None:
+        _require(_finite(self.width) and self.width > 0, "width", "must be a positive finite number")
+        _require(_finite(self.height) and self.height > 0, "height", "must be a positive finite number")
+
+
+@dataclass(frozen=True)
+class AUVParams:
+    """The vehicles.
+
+    Attributes:
+        count: Number of AUVs, 1..16 (must be at least ``capture.num_points``).
+        max_speed: Largest water-relative speed [units/step].
+        turn_radius: Minimum turning radius R; heading may change by at most
+            ``speed * dt / turn_radius`` per step (paper: R = 10).
+        body_radius: Radius used for collision tests (the paper treats AUVs
+            as points; a small positive radius keeps contacts meaningful).
+        max_speed_change: Largest change of speed per step, or ``None`` for
+            no limit (chosen; the paper does not bound acceleration).
+        starts: Start poses ``(x, y, heading)``, one per AUV, or ``None`` for
+            the default: AUVs spread over the workspace corners, facing the
+            target.
+        start_jitter: Uniform jitter added to default starts [units]; drawn
+            from the env's generator. Ignored when ``starts`` is given.
+    """
+
+    count: int = 4
+    max_speed: float = 5.0
+    turn_radius: float = 10.0
+    body_radius: float = 0.5
+    max_speed_change: float | None = None
+    starts: tuple[tuple[float, float, float], ...] | None = None
+    start_jitter: float = 0.0
+
+    def __post_init__(self) -> None:
+        _require(1 <= self.count <= 16, "count", f"must be in 1..16, got {self.count}")
+        _require(_finite(self.max_speed) and self.max_speed > 0, "max_speed", "must be positive and finite")
+        _require(_finite(self.turn_radius) and self.turn_radius > 0, "turn_radius", "must be positive and finite")
+        _require(_finite(self.body_radius) and self.body_radius >= 0, "body_radius", "must be >= 0")
+        if self.max_speed_change is not None:
+            _require(
+                _finite(self.max_speed_change) and self.max_speed_change > 0,
+                "max_speed_change",
+                "must be positive (or null for no limit)",
+            )
+        _require(_finite(self.start_jitter) and self.start_jitter >= 0, "start_jitter", "must be >= 0")
+        if self.starts is not None:
+            _require(
+                len(self.starts) == self.count,
+                "starts",
+                f"needs one (x, y, heading) per AUV: got {len(self.starts)} for count={self.count}",
+            )
+            for i, pose in enumerate(self.starts):
+                _require(all(_finite(v) for v in pose), f"starts[{i}]", "must be finite")
+
+
+@dataclass(frozen=True)
+class TargetParams:
+    """The target and its motion model.
+
+    Attributes:
+        position: Initial position, or ``None`` to draw it uniformly from the
+            central half of the workspace (paper: static at (150, 150)).
+        motion: ``static`` | ``constant_velocity`` | ``random_walk`` | ``evasive``.
+        speed: Target speed [units/step] for the moving models; the evasive
+            target flees at up to this speed.
+        heading: Initial heading of a constant-velocity target, or ``None`` to
+            draw it from the env's generator.
+        turn_std: Standard deviation of the random-walk heading change per
+            step [rad].
+        flee_radius: The evasive target flees when the nearest live AUV is
+            closer than this; otherwise it stays put.
+        radius: Body radius used to keep the target out of obstacles.
+    """
+
+    position: tuple[float, float] | None = (150.0, 150.0)
+    motion: TargetMotion = "static"
+    speed: float = 1.0
+    heading: float | None = None
+    turn_std: float = 0.3
+    flee_radius: float = 60.0
+    radius: float = 1.0
+
+    def __post_init__(self) -> None:
+        if self.position is not None:
+            _require(all(_finite(v) for v in self.position), "position", "must be finite")
+        _require(_finite(self.speed) and self.speed >= 0, "speed", "must be >= 0")
+        _require(_finite(self.turn_std) and self.turn_std >= 0, "turn_std", "must be >= 0")
+        _require(_finite(self.flee_radius) and self.flee_radius > 0, "flee_radius", "must be positive")
+        _require(_finite(self.radius) and self.radius >= 0, "radius", "must be >= 0")
+        if self.heading is not None:
+            _require(_finite(self.heading), "heading", "must be finite")
+
+
+@dataclass(frozen=True)
+class CaptureParams:
+    """Capture points around the target and their assignment.
+
+    Attributes:
+        num_points: K capture points evenly spaced on a circle (paper: 4).
+        radius: Radius r_c of that circle (paper: R = 10).
+        angle_offset: Angle of point 0 [rad]; point k sits at
+            ``angle_offset + 2 pi k / K``.
+        occupy_distance: A point is occupied when its AUV is within this
+            distance (paper: D_min = 3).
+        assignment_cost: ``euclidean`` (distance AUV-point) or ``similarity``
+            (the paper's direction similarity, ``1 - cos`` of the angle at the
+            target between the AUV and the point).
+        reassign_every_step: Recompute the Hungarian assignment every step
+            instead of only at reset and when an assigned AUV is scrapped.
+    """
+
+    num_points: int = 4
+    radius: float = 10.0
+    angle_offset: float = 0.0
+    occupy_distance: float = 3.0
+    assignment_cost: AssignmentCost = "euclidean"
+    reassign_every_step: bool = False
+
+    def __post_init__(self) -> None:
+        _require(1 <= self.num_points <= 16, "num_points", f"must be in 1..16, got {self.num_points}")
+        _require(_finite(self.radius) and self.radius > 0, "radius", "must be positive")
+        _require(_finite(self.angle_offset), "angle_offset", "must be finite")
+        _require(_finite(self.occupy_distance) and self.occupy_distance > 0, "occupy_distance", "must be positive")
+
+
+@dataclass(frozen=True)
+class StaticObstacleParams:
+    """Static circular obstacles (known beforehand, as in the paper).
+
+    Attributes:
+        circles: Explicit obstacles ``(x, y, radius)``; when given, ``count``
+            and the random layout are ignored.
+        count: Number of obstacles generated from the env's seed.
+        radius_range: Radii of generated obstacles, drawn uniformly.
+        clearance: Minimum gap between a generated obstacle and any AUV start
+            or capture point. Generated obstacles may overlap each other,
+            forming the obstacle groups the paper divides into domains.
+    """
+
+    circles: tuple[tuple[float, float, float], ...] | None = None
+    count: int = 20
+    radius_range: tuple[float, float] = (4.0, 10.0)
+    clearance: float = 8.0
+
+    def __post_init__(self) -> None:
+        _require(0 <= self.count <= 512, "count", f"must be in 0..512, got {self.count}")
+        lo, hi = self.radius_range
+        _require(_finite(lo) and _finite(hi) and 0 < lo <= hi, "radius_range", "needs 0 < low <= high")
+        _require(_finite(self.clearance) and self.clearance >= 0, "clearance", "must be >= 0")
+        if self.circles is not None:
+            for i, (x, y, r) in enumerate(self.circles):
+                _require(_finite(x) and _finite(y), f"circles[{i}]", "centre must be finite")
+                _require(_finite(r) and r > 0, f"circles[{i}]", f"radius must be positive, got {r}")
+
+    @property
+    def num_obstacles(self) -> int:
+        """Number of static obstacles in every world."""
+        return len(self.circles) if self.circles is not None else self.count
+
+
+@dataclass(frozen=True)
+class MovingObstacleParams:
+    """Moving circular obstacles, generated from the env's seed.
+
+    Attributes:
+        count: Number of moving obstacles.
+        motion: Motion form of each obstacle: one form for all, or a tuple
+            with one form per obstacle. ``linear`` bounces off the walls,
+            ``orbit`` circles a centre, ``patrol`` goes back and forth between
+            two points, ``random_walk`` wanders and bounces off the walls.
+        speed_range: Speeds drawn uniformly [units/step]; may exceed the
+            AUVs' (the paper's fast obstacle moves about 14 per step).
+        radius: Radius of every moving obstacle.
+        orbit_radius_range: Orbit radii for ``orbit`` obstacles.
+        patrol_length_range: Segment lengths for ``patrol`` obstacles.
+        turn_std: Heading noise of ``random_walk`` obstacles [rad/step].
+        clearance: Minimum initial distance from any AUV start and capture
+            point (chosen so that no AUV is hit before it can react).
+    """
+
+    count: int = 4
+    motion: MotionForm | tuple[MotionForm, ...] = "linear"
+    speed_range: tuple[float, float] = (3.0, 8.0)
+    radius: float = 5.0
+    orbit_radius_range: tuple[float, float] = (15.0, 40.0)
+    patrol_length_range: tuple[float, float] = (40.0, 120.0)
+    turn_std: float = 0.3
+    clearance: float = 30.0
+
+    def __post_init__(self) -> None:
+        _require(0 <= self.count <= 128, "count", f"must be in 0..128, got {self.count}")
+        if isinstance(self.motion, tuple):
+            _require(
+                len(self.motion) == self.count,
+                "motion",
+                f"needs one form per obstacle: got {len(self.motion)} for count={self.count}",
+            )
+        for key in ("speed_range", "orbit_radius_range", "patrol_length_range"):
+            lo, hi = getattr(self, key)
+            _require(_finite(lo) and _finite(hi) and 0 <= lo <= hi, key, "needs 0 <= low <= high")
+        _require(self.orbit_radius_range[0] > 0, "orbit_radius_range", "orbit radii must be positive")
+        _require(_finite(self.radius) and self.radius > 0, "radius", "must be positive")
+        _require(_finite(self.turn_std) and self.turn_std >= 0, "turn_std", "must be >= 0")
+        _require(_finite(self.clearance) and self.clearance >= 0, "clearance", "must be >= 0")
+
+    @property
+    def forms(self) -> tuple[MotionForm, ...]:
+        """The motion form of each obstacle."""
+        if isinstance(self.motion, tuple):
+            return self.motion
+        return (self.motion,) * self.count
+
+
+@dataclass(frozen=True)
+class CurrentParams:
+    """Ocean current model and its parameters.
+
+    Attributes:
+        kind: ``none``; ``uniform`` (paper, static case: magnitude 2 at 30
+            degrees); ``piecewise`` (amplitude and angle linear between
+            breakpoints, held for ``update_interval`` steps: the paper
+            updates the current once per 3 waypoint updates); ``vortex`` (a
+            sum of Lamb-Oseen vortices at seeded positions, plus the uniform
+            part); ``double_gyre`` (the time-periodic double gyre stretched
+            over the workspace).
+        magnitude: Uniform speed [units/step] (also the background of
+            ``vortex``).
+        angle: Uniform direction [rad], counter-clockwise from +x.
+        times: Breakpoint times of ``piecewise`` [steps].
+        magnitudes: Amplitude at each breakpoint of ``piecewise``.
+        angles: Angle at each breakpoint of ``piecewise`` [rad].
+        update_interval: ``piecewise`` holds its value for this many steps.
+        jitter: Per-episode random offset of ``piecewise`` amplitudes (a
+            fraction, drawn uniformly in ``[-jitter, jitter]``).
+        num_vortices: Number of Lamb-Oseen vortices.
+        circulation_range: Absolute circulation of each vortex; the sign is
+            drawn at random.
+        core_radius: Vortex core radius r_0 in ``1 - exp(-r^2/r_0^2)``.
+        gyre_amplitude: Peak speed scale A of the double gyre.
+        gyre_epsilon: Oscillation amplitude epsilon of the double gyre.
+        gyre_period: Period of the double gyre [steps].
+    """
+
+    kind: CurrentKind = "uniform"
+    magnitude: float = 2.0
+    angle: float = math.pi / 6
+    times: tuple[float, ...] = (0.0, 30.0, 60.0, 90.0)
+    magnitudes: tuple[float, ...] = (1.0, 2.0, 1.5, 2.5)
+    angles: tuple[float, ...] = (0.0, 0.5, 1.0, 0.6)
+    update_interval: int = 3
+    jitter: float = 0.0
+    num_vortices: int = 3
+    circulation_range: tuple[float, float] = (200.0, 400.0)
+    core_radius: float = 20.0
+    gyre_amplitude: float = 2.0
+    gyre_epsilon: float = 0.25
+    gyre_period: float = 100.0
+
+    def __post_init__(self) -> None:
+        _require(_finite(self.magnitude) and self.magnitude >= 0, "magnitude", "must be >= 0")
+        _require(_finite(self.angle), "angle", "must be finite")
+        n = len(self.times)
+        _require(n >= 1, "times", "needs at least one breakpoint")
+        _require(
+            len(self.magnitudes) == n and len(self.angles) == n,
+            "magnitudes",
+            f"times, magnitudes and angles need equal lengths, got {n}, {len(self.magnitudes)}, {len(self.angles)}",
+        )
+        _require(all(_finite(t) for t in self.times), "times", "must be finite")
+        _require(all(b > a for a, b in itertools.pairwise(self.times)), "times", "must be strictly increasing")
+        _require(all(_finite(m) and m >= 0 for m in self.magnitudes), "magnitudes", "must be finite and >= 0")
+        _require(all(_finite(a) for a in self.angles), "angles", "must be finite")
+        _require(self.update_interval >= 1, "update_interval", "must be >= 1")
+        _require(_finite(self.jitter) and 0 <= self.jitter < 1, "jitter", "must be in [0, 1)")
+        _require(0 <= self.num_vortices <= 64, "num_vortices", "must be in 0..64")
+        lo, hi = self.circulation_range
+        _require(_finite(lo) and _finite(hi) and 0 <= lo <= hi, "circulation_range", "needs 0 <= low <= high")
+        _require(_finite(self.core_radius) and self.core_radius > 0, "core_radius", "must be positive")
+        _require(_finite(self.gyre_amplitude) and self.gyre_amplitude >= 0, "gyre_amplitude", "must be >= 0")
+        _require(_finite(self.gyre_epsilon) and self.gyre_epsilon >= 0, "gyre_epsilon", "must be >= 0")
+        _require(_finite(self.gyre_period) and self.gyre_period > 0, "gyre_period", "must be positive")
+
+
+@dataclass(frozen=True)
+class SensorParams:
+    """Sonar and current sensor of each AUV.
+
+    Attributes:
+        sonar_range: Largest range of the sonar [units] (chosen).
+        half_angle: Half-angle of the field of view around the heading (the
+            paper's S-angle, pi/4).
+        num_beams: Number of sonar beams spread evenly over the field of view.
+        range_noise_std: Gaussian noise on each sonar range [units].
+        current_noise_std: Gaussian noise on each measured current component.
+    """
+
+    sonar_range: float = 60.0
+    half_angle: float = math.pi / 4
+    num_beams: int = 9
+    range_noise_std: float = 0.0
+    current_noise_std: float = 0.0
+
+    def __post_init__(self) -> None:
+        _require(_finite(self.sonar_range) and self.sonar_range > 0, "sonar_range", "must be positive")
+        _require(_finite(self.half_angle) and 0 < self.half_angle <= math.pi, "half_angle", "must be in (0, pi]")
+        _require(1 <= self.num_beams <= 256, "num_beams", "must be in 1..256")
+        _require(_finite(self.range_noise_std) and self.range_noise_std >= 0, "range_noise_std", "must be >= 0")
+        _require(_finite(self.current_noise_std) and self.current_noise_std >= 0, "current_noise_std", "must be >= 0")
+
+
+@dataclass(frozen=True)
+class RewardParams:
+    """Weights of the named reward parts (reward = sum of weight * part).
+
+    Attributes:
+        progress: Per step, the decrease of the distance to the assigned
+            capture point, divided by ``max_speed`` (about -1..1).
+        occupy: Per step while the AUV occupies its point (0 or 1).
+        success: Once, to every live AUV, when all points are occupied.
+        collision: Once, to the AUV that collides (the part is -1).
+        energy: Per step, ``-(speed / max_speed)^3``.
+        time: Per step, -1.
+    """
+
+    progress: float = 1.0
+    occupy: float = 0.1
+    success: float = 10.0
+    collision: float = 10.0
+    energy: float = 0.01
+    time: float = 0.01
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            _require(_finite(getattr(self, f.name)), f.name, "must be finite")
+
+
+@dataclass(frozen=True)
+class EnvConfig:
+    """The whole configuration of one world and episode.
+
+    Attributes:
+        workspace: Size of the workspace.
+        auv: The vehicles.
+        target: The target and its motion.
+        capture: Capture points and assignment.
+        static_obstacles: Static obstacles.
+        moving_obstacles: Moving obstacles.
+        current: Ocean current.
+        sensors: Sonar and current sensor.
+        rewards: Reward weights.
+        max_steps: Episode length limit (truncation) [steps].
+        action_mode: ``speed_turn`` (Box(-1, 1, (2,))), ``velocity``
+            (Box(-1, 1, (2,)), a water-relative velocity command) or
+            ``discrete`` (Discrete(15)).
+        dt: Time step; the paper's waypoint iteration is 1.
+    """
+
+    workspace: WorkspaceParams = field(default_factory=WorkspaceParams)
+    auv: AUVParams = field(default_factory=AUVParams)
+    target: TargetParams = field(default_factory=TargetParams)
+    capture: CaptureParams = field(default_factory=CaptureParams)
+    static_obstacles: StaticObstacleParams = field(default_factory=StaticObstacleParams)
+    moving_obstacles: MovingObstacleParams = field(default_factory=MovingObstacleParams)
+    current: CurrentParams = field(default_factory=CurrentParams)
+    sensors: SensorParams = field(default_factory=SensorParams)
+    rewards: RewardParams = field(default_factory=RewardParams)
+    max_steps: int = 200
+    action_mode: ActionMode = "speed_turn"
+    dt: float = 1.0
+
+    def __post_init__(self) -> None:
+        _require(1 <= self.max_steps <= 1_000_000, "max_steps", "must be in 1..1000000")
+        _require(_finite(self.dt) and self.dt > 0, "dt", "must be positive")
+        _require(
+            self.auv.count >= self.capture.num_points,
+            "auv.count",
+            f"needs at least as many AUVs as capture points ({self.capture.num_points}), got {self.auv.count}",
+        )
+        w, h = self.workspace.width, self.workspace.height
+        if self.auv.starts is not None:
+            margin = self.auv.body_radius
+            for i, (x, y, _) in enumerate(self.auv.starts):
+                _require(
+                    margin < x < w - margin and margin < y < h - margin,
+                    f"auv.starts[{i}]",
+                    f"({x}, {y}) is outside the {w} x {h} workspace",
+                )
+        if self.target.position is not None:
+            x, y = self.target.position
+            _require(0 <= x <= w and 0 <= y <= h, "target.position", f"({x}, {y}) is outside the workspace")
+
+
+# --------------------------------------------------------------------------- #
+# Building configs from plain data                                              #
+# --------------------------------------------------------------------------- #
+
+
+def _type_name(hint: Any) -> str:
+    return getattr(hint, "__name__", None) or str(hint).replace("typing.", "")
+
+
+def _coerce(value: Any, hint: Any, key: str) -> Any:
+    """Check ``value`` against the type ``hint`` and convert lists to tuples."""
+    origin = get_origin(hint)
+    if origin in (Union, types.UnionType):
+        options = get_args(hint)
+        if value is None:
+            _require(type(None) in options, key, "must not be null")
+            return None
+        errors = []
+        for option in options:
+            if option is type(None):
+                continue
+            try:
+                return _coerce(value, option, key)
+            except ConfigError as exc:
+                errors.append(exc.reason)
+        raise ConfigError(key, " or ".join(errors))
+    if origin is Literal:
+        choices = get_args(hint)
+        _require(value in choices, key, f"must be one of {list(choices)}, got {value!r}")
+        return value
+    if origin is tuple:
+        _require(isinstance(value, (list, tuple)), key, f"must be a list, got {type(value).__name__} {value!r}")
+        args = get_args(hint)
+        if len(args) == 2 and args[1] is Ellipsis:
+            return tuple(_coerce(v, args[0], f"{key}[{i}]") for i, v in enumerate(value))
+        _require(len(value) == len(args), key, f"must have {len(args)} entries, got {len(value)}")
+        return tuple(_coerce(v, a, f"{key}[{i}]") for i, (v, a) in enumerate(zip(value, args, strict=True)))
+    if hint is bool:
+        _require(isinstance(value, bool), key, f"must be true or false, got {value!r}")
+        return value
+    if hint is int:
+        _require(isinstance(value, int) and not isinstance(value, bool), key, f"must be an integer, got {value!r}")
+        return int(value)
+    if hint is float:
+        _require(
+            isinstance(value, (int, float)) and not isinstance(value, bool), key, f"must be a number, got {value!r}"
+        )
+        return float(value)
+    if hint is str:
+        _require(isinstance(value, str), key, f"must be a string, got {value!r}")
+        return value
+    if dataclasses.is_dataclass(hint):
+        if isinstance(value, hint):
+            return value
+        _require(isinstance(value, Mapping), key, f"must be a mapping of {_type_name(hint)} fields")
+        return _build(hint, value, key)
+    raise ConfigError(key, f"unsupported type {_type_name(hint)}")  # pragma: no cover - a bug in a hint
+
+
+def _build(cls: type, data: Mapping[str, Any], prefix: str) -> Any:
+    hints = typing.get_type_hints(cls)
+    names = [f.name for f in dataclasses.fields(cls) if f.init]
+    for name in data:
+        if name not in names:
+            raise ConfigError(f"{prefix}.{name}" if prefix else str(name), f"unknown key; valid keys: {names}")
+    kwargs = {}
+    for name, value in data.items():
+        key = f"{prefix}.{name}" if prefix else name
+        kwargs[name] = _coerce(value, hints[name], key)
+    try:
+        return cls(**kwargs)
+    except ConfigError as exc:
+        if prefix and not exc.key.startswith(prefix):
+            raise ConfigError(f"{prefix}.{exc.key}", exc.reason) from None
+        raise
+
+
+def config_from_dict(data: Mapping[str, Any] | None = None, **overrides: Any) -> EnvConfig:
+    """Build a validated :class:`EnvConfig` from plain data.
+
+    Sections are merged key by key: ``overrides`` win over ``data``, and a
+    section given as a mapping only replaces the keys it names.
+
+    Args:
+        data: Nested mapping, e.g. ``{"auv": {"count": 6}, "max_steps": 300}``.
+        **overrides: More top-level keys; sections may be mappings or
+            section dataclasses.
+
+    Returns:
+        The frozen config.
+
+    Raises:
+        ConfigError: An unknown key, a wrong type or an out-of-range value,
+            naming the dotted key.
+
+    Example:
+        >>> cfg = config_from_dict({"auv": {"count": 6}}, current={"kind": "none"})
+        >>> cfg.auv.count, cfg.current.kind
+        (6, 'none')
+    """
+    merged: dict[str, Any] = {}
+    for source in (data or {}), overrides:
+        if not isinstance(source, Mapping):
+            raise ConfigError("", f"config must be a mapping, got {type(source).__name__}")
+        for name, value in source.items():
+            previous = merged.get(name)
+            if isinstance(previous, Mapping) and isinstance(value, Mapping):
+                merged[name] = {**previous, **value}
+            else:
+                merged[name] = value
+    return _build(EnvConfig, merged, "")
+
+
+def config_to_dict(config: Any) -> dict[str, Any]:
+    """Plain nested dict (lists for tuples) of a config, e.g. for YAML or logs."""
+
+    def plain(value: Any) -> Any:
+        if isinstance(value, tuple):
+            return [plain(v) for v in value]
+        return value
+
+    out: dict[str, Any] = {}
+    for f in dataclasses.fields(config):
+        value = getattr(config, f.name)
+        out[f.name] = config_to_dict(value) if dataclasses.is_dataclass(value) else plain(value)
+    return out

@@ -1,0 +1,116 @@
+"""What each AUV perceives: sonar ranges inside its field of view, and the current at its position.
+
+The sonar casts ``num_beams`` rays spread evenly over ``[-half_angle,
+half_angle]`` around the heading (a single beam looks straight ahead). Each
+ray returns the distance to the first static obstacle, moving obstacle, other
+AUV (live or wrecked) or wall it meets, capped at ``sonar_range``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from auv_capture_env.core.params import SensorParams, WorkspaceParams
+
+__all__ = ["beam_angles", "in_field_of_view", "sonar_ranges"]
+
+
+def beam_angles(params: SensorParams) -> np.ndarray:
+    """Beam directions relative to the heading ``(num_beams,)`` [rad]."""
+    if params.num_beams == 1:
+        return np.zeros(1)
+    return np.linspace(-params.half_angle, params.half_angle, params.num_beams)
+
+
+def sonar_ranges(
+    x: np.ndarray,
+    y: np.ndarray,
+    heading: np.ndarray,
+    circle_x: np.ndarray,
+    circle_y: np.ndarray,
+    circle_r: np.ndarray,
+    self_index: np.ndarray | None,
+    params: SensorParams,
+    workspace: WorkspaceParams,
+    rng: np.random.Generator | None = None,
+    beams: np.ndarray | None = None,
+) -> np.ndarray:
+    """Sonar ranges of every AUV.
+
+    Args:
+        x: ``(B, N)`` AUV x.
+        y: ``(B, N)`` AUV y.
+        heading: ``(B, N)`` AUV heading.
+        circle_x: ``(B, C)`` x of every circle the sonar can see.
+        circle_y: ``(B, C)`` circle y.
+        circle_r: ``(B, C)`` circle radius.
+        self_index: ``(N,)`` column of each AUV's own body among the circles
+            (so that it does not see itself), or ``None``.
+        params: Sensor parameters.
+        workspace: Workspace size (walls are seen too).
+        rng: Generator for range noise; required when ``range_noise_std > 0``.
+        beams: Precomputed :func:`beam_angles` (saves recomputing them each step).
+
+    Returns:
+        ``(B, N, num_beams)`` ranges in ``[0, sonar_range]``.
+    """
+    angles = heading[:, :, None] + (beam_angles(params) if beams is None else beams)  # (B, N, R)
+    ux, uy = np.cos(angles), np.sin(angles)
+    fx = x[:, :, None] - circle_x[:, None, :]  # (B, N, C)
+    fy = y[:, :, None] - circle_y[:, None, :]
+    c = fx * fx + fy * fy - (circle_r * circle_r)[:, None, :]
+    if self_index is not None:
+        c[:, np.arange(x.shape[1]), self_index] = np.inf
+    b = fx[:, :, None, :] * ux[..., None] + fy[:, :, None, :] * uy[..., None]  # (B, N, R, C)
+    xx, yy = x[:, :, None], y[:, :, None]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        near = -b - np.sqrt(b * b - c[:, :, None, :])
+        # Distance to the walls along each beam (the AUV is inside the workspace).
+        tx = np.abs(np.where(ux >= 0, workspace.width - xx, xx) / ux)
+        ty = np.abs(np.where(uy >= 0, workspace.height - yy, yy) / uy)
+    # A miss gives NaN and a circle behind the AUV a negative root: both fail.
+    hits = np.where(near >= 0, near, np.inf)
+    ranges = hits.min(axis=3) if hits.shape[3] else np.full(angles.shape, np.inf)
+    if c.size and c.min() <= 0:  # only a wreck resting against an obstacle
+        ranges = np.where((c <= 0).any(axis=2)[..., None], 0.0, ranges)
+    ranges = np.minimum(np.minimum(ranges, tx), ty)
+    np.minimum(ranges, params.sonar_range, out=ranges)
+    if params.range_noise_std > 0:
+        if rng is None:
+            raise ValueError("sonar_ranges needs rng when range_noise_std > 0")
+        ranges = np.clip(ranges + rng.normal(0.0, params.range_noise_std, ranges.shape), 0.0, params.sonar_range)
+    return ranges
+
+
+def in_field_of_view(
+    x: np.ndarray,
+    y: np.ndarray,
+    heading: np.ndarray,
+    px: np.ndarray,
+    py: np.ndarray,
+    pr: np.ndarray | float,
+    params: SensorParams,
+) -> np.ndarray:
+    """Which points each AUV can see: within range (of the body's edge) and inside the S-angle cone.
+
+    Args:
+        x: ``(B, N)`` AUV x.
+        y: ``(B, N)`` AUV y.
+        heading: ``(B, N)`` heading.
+        px: ``(B, P)`` x of the things to test.
+        py: ``(B, P)`` y.
+        pr: ``(B, P)`` radius (or a scalar) of those things.
+        params: Sensor parameters.
+
+    Returns:
+        ``(B, N, P)`` bool.
+    """
+    dx = px[:, None, :] - x[:, :, None]
+    dy = py[:, None, :] - y[:, :, None]
+    dist = np.hypot(dx, dy)
+    bearing = np.arctan2(dy, dx) - heading[:, :, None]
+    bearing = (bearing + np.pi) % (2 * np.pi) - np.pi
+    radius = np.asarray(pr)
+    if radius.ndim == 2:
+        radius = radius[:, None, :]
+    return (dist - radius <= params.sonar_range) & (np.abs(bearing) <= params.half_angle)

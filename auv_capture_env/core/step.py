@@ -1,0 +1,305 @@
+"""One step of B worlds: ``reset_world`` and ``step_world``.
+
+Order within a step (all worlds, all AUVs and obstacles at once):
+
+1. Current at each AUV's position at the start of the step.
+2. Vehicle kinematics (speed and turn limits) -> intended ground displacement.
+3. Moving obstacles and the target advance.
+4. Swept collision tests of each AUV's segment against static obstacles,
+   moving obstacles (relative motion), other AUVs (relative motion; wrecks
+   included) and the walls. The earliest contact scraps the AUV, which stays
+   at the contact point.
+5. Capture points follow the target; assignment is refreshed when asked or
+   when an assigned AUV was scrapped; occupancy and mission success.
+6. Energy and distance records; time advances.
+
+Moving obstacles are tested along the chord of their step (exact for linear
+motion between wall reflections; an orbit's arc deviates from its chord by
+``rho (1 - cos(theta / 2))``, under 2 units for the paper's fast obstacle).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from auv_capture_env.core import capture as capture_mod
+from auv_capture_env.core.collisions import boundary_contact, first_contact
+from auv_capture_env.core.currents import current_velocity, init_current_field
+from auv_capture_env.core.kinematics import propose_motion
+from auv_capture_env.core.obstacles import (
+    MovingObstacleStepper,
+    generate_static_obstacles,
+    init_moving_obstacles,
+)
+from auv_capture_env.core.params import EnvConfig
+from auv_capture_env.core.state import (
+    COLLISION_AUV,
+    COLLISION_BOUNDARY,
+    COLLISION_MOVING,
+    COLLISION_STATIC,
+    AUVState,
+    CaptureState,
+    WorldState,
+)
+from auv_capture_env.core.target import advance_target, init_target
+
+__all__ = ["Simulator", "StepEvents", "default_starts"]
+
+
+@dataclass
+class StepEvents:
+    """What happened in one step of B worlds."""
+
+    collided: np.ndarray  # (B, N) bool, scrapped in this step
+    collision_kind: np.ndarray  # (B, N) int8 kind code of this step's collision, 0 for none
+    distance_before: np.ndarray  # (B, N) distance to the assigned point before the step
+    distance_after: np.ndarray  # (B, N) distance to the (possibly reassigned) point after it
+    auv_occupies: np.ndarray  # (B, N) bool
+    point_occupied: np.ndarray  # (B, K) bool
+    success: np.ndarray  # (B,) bool, every point occupied at once
+    failed: np.ndarray  # (B,) bool, fewer live AUVs than capture points
+
+
+def default_starts(config: EnvConfig) -> np.ndarray:
+    """Default start poses ``(N, 3)``: corners first, then spread along the walls, facing the target.
+
+    The first four follow the paper's Table 3 chains: AUV 1 bottom-left, AUV 2
+    top-right, AUV 3 bottom-right, AUV 4 top-left.
+    """
+    w, h = config.workspace.width, config.workspace.height
+    n = config.auv.count
+    inset = max(2 * config.auv.body_radius + 1.0, min(w, h) / 30)
+    corners = [(inset, inset), (w - inset, h - inset), (w - inset, inset), (inset, h - inset)]
+    if n <= 4:
+        points = corners[:n]
+    else:
+        # Evenly along the inset rectangle's perimeter, starting at a corner.
+        lw, lh = w - 2 * inset, h - 2 * inset
+        perimeter = 2 * (lw + lh)
+        points = []
+        for s in np.arange(n) * perimeter / n:
+            if s < lw:
+                points.append((inset + s, inset))
+            elif s < lw + lh:
+                points.append((w - inset, inset + s - lw))
+            elif s < 2 * lw + lh:
+                points.append((w - inset - (s - lw - lh), h - inset))
+            else:
+                points.append((inset, h - inset - (s - 2 * lw - lh)))
+    tx, ty = config.target.position or (w / 2, h / 2)
+    return np.array([(x, y, np.arctan2(ty - y, tx - x)) for x, y in points])
+
+
+class Simulator:
+    """Steps B worlds of one config. Holds only what is derived from the config, never world state.
+
+    Args:
+        config: The world configuration.
+    """
+
+    def __init__(self, config: EnvConfig) -> None:
+        self.config = config
+        self._moving_stepper = MovingObstacleStepper(config.moving_obstacles, config.workspace)
+        n = config.auv.count
+        # Contact distance of AUV pairs. NaN on the diagonal makes every test of
+        # an AUV against itself false, so it never "touches" itself.
+        reach = np.full((n, n), 2 * config.auv.body_radius)
+        np.fill_diagonal(reach, np.nan)
+        self._pair_reach = reach
+        m, o = config.static_obstacles.num_obstacles, config.moving_obstacles.count
+        self._column_kind = np.array([COLLISION_STATIC] * m + [COLLISION_MOVING] * o + [COLLISION_AUV] * n, np.int8)
+        self._reach_src: np.ndarray | None = None
+        self._reach = np.zeros((1, 1, 0))
+        self._zeros_m = np.zeros((0, 0))
+
+    # ------------------------------------------------------------------ reset
+    def reset(self, rng: np.random.Generator, batch_size: int = 1) -> WorldState:
+        """Initial state of ``batch_size`` worlds, everything random drawn from ``rng``."""
+        cfg = self.config
+        b, n = batch_size, cfg.auv.count
+        if cfg.auv.starts is not None:
+            starts = np.broadcast_to(np.asarray(cfg.auv.starts, dtype=np.float64), (b, n, 3)).copy()
+        else:
+            starts = np.broadcast_to(default_starts(cfg), (b, n, 3)).copy()
+            if cfg.auv.start_jitter > 0:
+                starts[..., :2] += rng.uniform(-cfg.auv.start_jitter, cfg.auv.start_jitter, size=(b, n, 2))
+                margin = cfg.auv.body_radius + 1e-6
+                starts[..., 0] = np.clip(starts[..., 0], margin, cfg.workspace.width - margin)
+                starts[..., 1] = np.clip(starts[..., 1], margin, cfg.workspace.height - margin)
+        target = init_target(cfg.target, cfg.workspace, rng, b)
+        px, py = capture_mod.capture_points(target.x, target.y, cfg.capture)
+        keep_x = np.concatenate([starts[..., 0], px, target.x[:, None]], axis=1)
+        keep_y = np.concatenate([starts[..., 1], py, target.y[:, None]], axis=1)
+        static = generate_static_obstacles(cfg.static_obstacles, cfg.workspace, keep_x, keep_y, rng)
+        moving = init_moving_obstacles(cfg.moving_obstacles, cfg.workspace, keep_x, keep_y, rng)
+        zeros = np.zeros((b, n))
+        auvs = AUVState(
+            x=starts[..., 0].copy(),
+            y=starts[..., 1].copy(),
+            heading=starts[..., 2].copy(),
+            speed=zeros.copy(),
+            ground_vx=zeros.copy(),
+            ground_vy=zeros.copy(),
+            alive=np.ones((b, n), dtype=bool),
+            collision=np.zeros((b, n), dtype=np.int8),
+            energy=zeros.copy(),
+            distance=zeros.copy(),
+        )
+        cost = capture_mod.assignment_cost(auvs.x, auvs.y, px, py, target.x, target.y, cfg.capture.assignment_cost)
+        assignment = capture_mod.assign_points(cost, auvs.alive)
+        occupied, auv_occupies, distance = capture_mod.occupancy(
+            auvs.x, auvs.y, auvs.alive, assignment, px, py, cfg.capture.occupy_distance
+        )
+        return WorldState(
+            t=np.zeros(b, dtype=np.int64),
+            auvs=auvs,
+            target=target,
+            static_obstacles=static,
+            moving_obstacles=moving,
+            capture=CaptureState(
+                x=px, y=py, assignment=assignment, occupied=occupied, auv_occupies=auv_occupies, distance=distance
+            ),
+            current_field=init_current_field(cfg.current, cfg.workspace, rng, b),
+        )
+
+    # ------------------------------------------------------------------- step
+    def current_at(self, state: WorldState, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Current velocity ``(B, P)`` at points ``(B, P)`` at the state's time."""
+        cfg = self.config
+        return current_velocity(cfg.current, cfg.workspace, state.current_field, x, y, state.t)
+
+    def step(
+        self,
+        state: WorldState,
+        speed_fraction: np.ndarray,
+        turn_fraction: np.ndarray,
+        rng: np.random.Generator,
+        current: tuple[np.ndarray, np.ndarray] | None = None,
+    ) -> StepEvents:
+        """Advance every world by one step, updating ``state`` in place.
+
+        Args:
+            state: World state of B worlds.
+            speed_fraction: ``(B, N)`` in ``[0, 1]``.
+            turn_fraction: ``(B, N)`` in ``[-1, 1]``.
+            rng: The env's generator.
+            current: The true current ``(u, v)`` at the AUVs for this state,
+                if the caller already has it (saves evaluating it twice).
+
+        Returns:
+            The step's events.
+        """
+        cfg = self.config
+        dt = cfg.dt
+        auvs, cap = state.auvs, state.capture
+        alive0 = auvs.alive
+        distance_before = cap.distance
+
+        cu, cv = self.current_at(state, auvs.x, auvs.y) if current is None else current
+        heading, speed, dx, dy = propose_motion(
+            auvs.heading, auvs.speed, alive0, speed_fraction, turn_fraction, cu, cv, cfg.auv, dt
+        )
+        x0, y0 = auvs.x, auvs.y
+
+        mob = state.moving_obstacles
+        mob_x0, mob_y0 = mob.x, mob.y  # the stepper rebinds x and y, never writes into these
+        self._moving_stepper(mob, rng, dt)
+        advance_target(state.target, cfg.target, cfg.workspace, state.static_obstacles, x0, y0, alive0, rng, dt)
+
+        # One swept test of every AUV against every circle: static obstacles (M),
+        # moving obstacles (O, relative motion) and the other AUVs (N, relative
+        # motion; wrecks have zero displacement). Columns keep that order.
+        body = cfg.auv.body_radius
+        sob = state.static_obstacles
+        zeros_m = self._zeros_m if self._zeros_m.shape == sob.x.shape else np.zeros(sob.x.shape)
+        circle_x = np.concatenate([sob.x, mob_x0, x0], axis=1)  # (B, C)
+        circle_y = np.concatenate([sob.y, mob_y0, y0], axis=1)
+        circle_dx = np.concatenate([zeros_m, mob.x - mob_x0, dx], axis=1)
+        circle_dy = np.concatenate([zeros_m, mob.y - mob_y0, dy], axis=1)
+        s_all = first_contact(
+            x0[:, :, None] - circle_x[:, None, :],
+            y0[:, :, None] - circle_y[:, None, :],
+            dx[:, :, None] - circle_dx[:, None, :],
+            dy[:, :, None] - circle_dy[:, None, :],
+            self._contact_reach(state),
+        )  # (B, N, C)
+        s_circles = s_all.min(axis=2, initial=np.inf)
+        s_wall = boundary_contact(x0, y0, dx, dy, cfg.workspace.width, cfg.workspace.height, body)
+        s_first = np.minimum(s_circles, s_wall)
+        collided = alive0 & (s_first <= 1.0)
+        any_collision = bool(collided.any())
+        if any_collision:
+            column = s_all.argmin(axis=2) if s_all.shape[2] else np.zeros(collided.shape, dtype=np.int64)
+            circle_kind = self._column_kind[column]
+            collision_kind = np.where(s_wall < s_circles, COLLISION_BOUNDARY, circle_kind)
+            collision_kind = np.where(collided, collision_kind, 0).astype(np.int8)
+            frac = np.where(collided, s_first, 1.0)
+            dx, dy = dx * frac, dy * frac
+            speed = np.where(collided, 0.0, speed)
+            auvs.alive = alive0 & ~collided
+            auvs.collision = np.where(collided, collision_kind, auvs.collision).astype(np.int8)
+            auvs.energy += speed**3 * dt * frac
+        else:
+            collision_kind = np.zeros(collided.shape, dtype=np.int8)
+            auvs.energy += speed**3 * dt
+        auvs.x = x0 + dx
+        auvs.y = y0 + dy
+        auvs.heading = heading
+        auvs.speed = speed
+        auvs.ground_vx = dx / dt
+        auvs.ground_vy = dy / dt
+        auvs.distance += np.hypot(dx, dy)
+
+        if cfg.target.motion != "static":
+            cap.x, cap.y = capture_mod.capture_points(state.target.x, state.target.y, cfg.capture)
+        n_alive = auvs.alive.sum(axis=1)
+        failed = n_alive < cfg.capture.num_points
+        if cfg.capture.reassign_every_step:
+            redo = ~failed
+        elif any_collision:
+            redo = (collided & (cap.assignment >= 0)).any(axis=1) & ~failed
+        else:
+            redo = None
+        if redo is not None and redo.any():
+            rows = np.flatnonzero(redo)
+            cost = capture_mod.assignment_cost(
+                auvs.x[rows], auvs.y[rows], cap.x[rows], cap.y[rows],
+                state.target.x[rows], state.target.y[rows], cfg.capture.assignment_cost,
+            )  # fmt: skip
+            cap.assignment[rows] = capture_mod.assign_points(cost, auvs.alive[rows])
+        if any_collision:
+            cap.assignment = np.where(auvs.alive, cap.assignment, -1)
+        point_occupied, auv_occupies, distance_after = capture_mod.occupancy(
+            auvs.x, auvs.y, auvs.alive, cap.assignment, cap.x, cap.y, cfg.capture.occupy_distance
+        )
+        cap.occupied = point_occupied
+        cap.auv_occupies = auv_occupies
+        cap.distance = distance_after
+        state.t += 1
+        return StepEvents(
+            collided=collided,
+            collision_kind=collision_kind,
+            distance_before=distance_before,
+            distance_after=distance_after,
+            auv_occupies=auv_occupies,
+            point_occupied=point_occupied,
+            success=point_occupied.all(axis=1) & ~failed,
+            failed=failed,
+        )
+
+    def _contact_reach(self, state: WorldState) -> np.ndarray:
+        """Contact distances ``(B, N, C)``; radii are fixed within an episode, so they are cached per episode."""
+        sob = state.static_obstacles
+        if self._reach_src is not sob.radius:
+            body = self.config.auv.body_radius
+            b, n = state.auvs.x.shape
+            static = np.broadcast_to((sob.radius + body)[:, None, :], (b, n, sob.radius.shape[1]))
+            moving = state.moving_obstacles.radius + body
+            moving = np.broadcast_to(moving[:, None, :], (b, n, moving.shape[1]))
+            pairs = np.broadcast_to(self._pair_reach, (b, n, n))
+            self._reach = np.concatenate([static, moving, pairs], axis=2)
+            self._reach_src = sob.radius
+            self._zeros_m = np.zeros(sob.x.shape)
+        return self._reach

@@ -1,0 +1,206 @@
+"""Per-agent observations and the global state, batched over worlds.
+
+Normalization: positions by the workspace size, relative offsets by the
+workspace diagonal, speeds by ``auv.max_speed``, sonar ranges by
+``sensors.sonar_range``. Teammates are listed in agent order (skipping
+oneself), in the world frame. Measured values that noise could push past the
+declared bounds are clipped to them.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from auv_capture_env.core.currents import max_current_speed
+from auv_capture_env.core.params import EnvConfig
+from auv_capture_env.core.sensors import beam_angles, sonar_ranges
+from auv_capture_env.core.state import WorldState
+from auv_capture_env.env.layout import Field, VectorLayout
+
+__all__ = ["ObservationBuilder", "observation_layout", "state_layout"]
+
+
+def _current_bound(config: EnvConfig) -> float:
+    c = max_current_speed(config.current) + 4 * config.sensors.current_noise_std
+    return max(1.0, c / config.auv.max_speed)
+
+
+def observation_layout(config: EnvConfig) -> VectorLayout:
+    """The observation layout of one agent for ``config``."""
+    n = config.auv.count
+    cb = _current_bound(config)
+    ground = (config.auv.max_speed + max_current_speed(config.current)) / config.auv.max_speed
+    tb = max(1.0, config.target.speed / config.auv.max_speed)
+    return VectorLayout(
+        [
+            Field("position", 2, 0.0, 1.0, "own (x / width, y / height)"),
+            Field("heading", 2, -1.0, 1.0, "own (cos, sin) of heading"),
+            Field("speed", 1, 0.0, 1.0, "own water-relative speed / max_speed"),
+            Field("ground_velocity", 2, -ground, ground, "own ground velocity of the last step / max_speed"),
+            Field("current", 2, -cb, cb, "current measured at own position / max_speed"),
+            Field("capture_point", 3, -1.0, 1.0, "assigned point (dx, dy, distance) / diagonal; zeros if none"),
+            Field("target", 4, -tb, tb, "target (dx, dy) / diagonal, target velocity / max_speed"),
+            Field("teammates", 3 * (n - 1), -1.0, 1.0, "per other AUV in agent order: (dx, dy) / diagonal, alive"),
+            Field("sonar", config.sensors.num_beams, 0.0, 1.0, "sonar ranges / sonar_range, beams left to right"),
+            Field("status", 4, 0.0, 1.0, "has a point, occupies it, fraction of points occupied, time left"),
+        ]
+    )
+
+
+def state_layout(config: EnvConfig) -> VectorLayout:
+    """The global state layout (for centralized critics) for ``config``."""
+    n, k = config.auv.count, config.capture.num_points
+    m, o = config.static_obstacles.num_obstacles, config.moving_obstacles.count
+    cb = _current_bound(config)
+    vb = max(1.0, max(config.moving_obstacles.speed_range[1], config.target.speed) / config.auv.max_speed)
+    big = 1.0 + max(config.static_obstacles.radius_range[1], 1.0)
+    return VectorLayout(
+        [
+            Field("auv_position", 2 * n, 0.0, 1.0, "per AUV (x / width, y / height)"),
+            Field("auv_heading", 2 * n, -1.0, 1.0, "per AUV (cos, sin)"),
+            Field("auv_speed", n, 0.0, 1.0, "per AUV speed / max_speed"),
+            Field("auv_alive", n, 0.0, 1.0, "per AUV 1 if not scrapped"),
+            Field("auv_current", 2 * n, -cb, cb, "true current at each AUV / max_speed"),
+            Field("target", 4, -vb, vb, "target (x / width, y / height, vx, vy / max_speed)"),
+            Field("capture_points", 2 * k, -1.0, 2.0, "per point (x / width, y / height)"),
+            Field("occupied", k, 0.0, 1.0, "per point 1 if occupied"),
+            Field("static_obstacles", 3 * m, -big, big, "per obstacle (x / width, y / height, radius / diagonal)"),
+            Field("moving_obstacles", 5 * o, -vb, vb, "per obstacle (x / width, y / height, vx, vy / max_speed, radius / diagonal)"),
+            Field("time_left", 1, 0.0, 1.0, "1 - t / max_steps"),
+        ]
+    )  # fmt: skip
+
+
+class ObservationBuilder:
+    """Builds observations ``(B, N, D)`` and global states ``(B, S)`` from world states.
+
+    Args:
+        config: The world configuration.
+    """
+
+    def __init__(self, config: EnvConfig) -> None:
+        self.config = config
+        self.layout = observation_layout(config)
+        self.state_layout = state_layout(config)
+        w, h = config.workspace.width, config.workspace.height
+        self._w, self._h, self._diag = w, h, math.hypot(w, h)
+        n = config.auv.count
+        # others[i] = indices of every AUV but i, in agent order.
+        self._others = np.array([[j for j in range(n) if j != i] for i in range(n)], dtype=np.int64).reshape(n, n - 1)
+        self._self_index = np.arange(n) + config.static_obstacles.num_obstacles + config.moving_obstacles.count
+        self._beams = beam_angles(config.sensors)
+        self._ones_cache = np.ones((1, n, 1))
+        self._offsets = {name: sl.start for name, sl in self.layout.slices.items()}
+
+    def _ones(self, b: int, n: int) -> np.ndarray:
+        if self._ones_cache.shape[0] != b:
+            self._ones_cache = np.ones((b, n, 1))
+        return self._ones_cache
+
+    def sonar(self, state: WorldState, rng: np.random.Generator) -> np.ndarray:
+        """Sonar ranges ``(B, N, beams)`` [units] of every AUV."""
+        a, s, m = state.auvs, state.static_obstacles, state.moving_obstacles
+        body = np.full(a.x.shape, self.config.auv.body_radius)
+        cx = np.concatenate([s.x, m.x, a.x], axis=1)
+        cy = np.concatenate([s.y, m.y, a.y], axis=1)
+        cr = np.concatenate([s.radius, m.radius, body], axis=1)
+        return sonar_ranges(
+            a.x, a.y, a.heading, cx, cy, cr, self._self_index, self.config.sensors, self.config.workspace, rng,
+            beams=self._beams,
+        )  # fmt: skip
+
+    def measured_current(
+        self, true_u: np.ndarray, true_v: np.ndarray, rng: np.random.Generator
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Current as each AUV's sensor reads it (true value plus optional noise)."""
+        std = self.config.sensors.current_noise_std
+        if std > 0:
+            return true_u + rng.normal(0.0, std, true_u.shape), true_v + rng.normal(0.0, std, true_v.shape)
+        return true_u, true_v
+
+    def observations(
+        self,
+        state: WorldState,
+        sonar: np.ndarray,
+        current_u: np.ndarray,
+        current_v: np.ndarray,
+    ) -> np.ndarray:
+        """Observations ``(B, N, D)`` float32.
+
+        Args:
+            state: World state.
+            sonar: ``(B, N, beams)`` sonar ranges from :meth:`sonar`.
+            current_u: ``(B, N)`` measured current x.
+            current_v: ``(B, N)`` measured current y.
+        """
+        cfg = self.config
+        a, cap, tgt = state.auvs, state.capture, state.target
+        b, n = a.x.shape
+        inv_v, inv_d = 1.0 / cfg.auv.max_speed, 1.0 / self._diag
+        has = cap.assignment >= 0
+        rows = np.arange(b)[:, None]
+        ones = self._ones(b, n)  # broadcasts per-world values to every agent
+        # One concatenate of (B, N, k) pieces: at B = 1 this costs far less than
+        # writing columns one by one, and it is as fast for large B.
+        pieces = [
+            (a.x * (1.0 / self._w))[..., None],
+            (a.y * (1.0 / self._h))[..., None],
+            np.cos(a.heading)[..., None],
+            np.sin(a.heading)[..., None],
+            (a.speed * inv_v)[..., None],
+            (a.ground_vx * inv_v)[..., None],
+            (a.ground_vy * inv_v)[..., None],
+            (current_u * inv_v)[..., None],
+            (current_v * inv_v)[..., None],
+            ((cap.x[rows, cap.assignment] - a.x) * has * inv_d)[..., None],
+            ((cap.y[rows, cap.assignment] - a.y) * has * inv_d)[..., None],
+            (cap.distance * inv_d)[..., None],
+            ((tgt.x[:, None] - a.x) * inv_d)[..., None],
+            ((tgt.y[:, None] - a.y) * inv_d)[..., None],
+            (tgt.vx * inv_v)[:, None, None] * ones,
+            (tgt.vy * inv_v)[:, None, None] * ones,
+        ]
+        if n > 1:
+            others = self._others
+            mates = np.empty((b, n, n - 1, 3))
+            np.multiply(a.x[:, others] - a.x[..., None], inv_d, out=mates[..., 0])
+            np.multiply(a.y[:, others] - a.y[..., None], inv_d, out=mates[..., 1])
+            mates[..., 2] = a.alive[:, others]
+            pieces.append(mates.reshape(b, n, 3 * (n - 1)))
+        pieces += [
+            sonar * (1.0 / cfg.sensors.sonar_range),
+            has[..., None],
+            cap.auv_occupies[..., None],
+            (cap.occupied.sum(axis=1) * (1.0 / cap.occupied.shape[1]))[:, None, None] * ones,
+            np.maximum(1.0 - state.t * (1.0 / cfg.max_steps), 0.0)[:, None, None] * ones,
+        ]
+        out = np.concatenate(pieces, axis=2, dtype=np.float32)
+        # Noise (and extreme configs) can push measured values past the declared
+        # bounds; one clip of the whole array keeps every observation in its space.
+        np.minimum(out, self.layout.high, out=out)
+        return np.maximum(out, self.layout.low, out=out)
+
+    def global_state(self, state: WorldState, true_u: np.ndarray, true_v: np.ndarray) -> np.ndarray:
+        """Global state ``(B, S)`` float32 (true current, no sensor noise)."""
+        cfg, lay = self.config, self.state_layout
+        a, cap, tgt = state.auvs, state.capture, state.target
+        s, m = state.static_obstacles, state.moving_obstacles
+        b = a.x.shape[0]
+        vmax, w, h, diag = cfg.auv.max_speed, self._w, self._h, self._diag
+        parts = [
+            np.stack([a.x / w, a.y / h], axis=-1).reshape(b, -1),
+            np.stack([np.cos(a.heading), np.sin(a.heading)], axis=-1).reshape(b, -1),
+            a.speed / vmax,
+            a.alive.astype(np.float64),
+            np.stack([true_u, true_v], axis=-1).reshape(b, -1) / vmax,
+            np.stack([tgt.x / w, tgt.y / h, tgt.vx / vmax, tgt.vy / vmax], axis=-1),
+            np.stack([cap.x / w, cap.y / h], axis=-1).reshape(b, -1),
+            cap.occupied.astype(np.float64),
+            np.stack([s.x / w, s.y / h, s.radius / diag], axis=-1).reshape(b, -1),
+            np.stack([m.x / w, m.y / h, m.vx / vmax, m.vy / vmax, m.radius / diag], axis=-1).reshape(b, -1),
+            np.clip(1.0 - state.t / cfg.max_steps, 0.0, 1.0)[:, None],
+        ]
+        out = np.concatenate(parts, axis=1).astype(np.float32)
+        return np.clip(out, lay.low, lay.high)

@@ -1,0 +1,377 @@
+"""The ``auv_capture_v0`` PettingZoo parallel environment (one world of the batch-first core)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any, ClassVar
+
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import seeding
+from pettingzoo import ParallelEnv
+
+from auv_capture_env.core.params import EnvConfig, config_from_dict
+from auv_capture_env.core.state import COLLISION_KINDS, WorldState
+from auv_capture_env.core.step import Simulator
+from auv_capture_env.core.views import TeamView, build_team_view
+from auv_capture_env.env.actions import ActionDecoder, InvalidActionError
+from auv_capture_env.env.observations import ObservationBuilder
+from auv_capture_env.env.rewards import REWARD_PARTS, reward_parts, reward_weights
+from auv_capture_env.metrics import agent_metrics, episode_metrics
+
+__all__ = ["AUVCaptureEnv"]
+
+
+class AUVCaptureEnv(ParallelEnv[str, np.ndarray, Any]):
+    """Multi-AUV cooperative target capture among obstacles and ocean currents.
+
+    ``N`` autonomous underwater vehicles (``auv_0`` ... ``auv_{N-1}``) must
+    occupy the ``K`` capture points evenly spaced around a target at the same
+    time, while avoiding static and moving obstacles and being carried by an
+    ocean current. It reproduces the setting of Section VI of *Multi-AUV
+    Collaborative Operation Based on Time-Varying Navigation Map and Dynamic
+    Grid Model* (BNWN + VVS): a 300 x 300 workspace, turning radius R = 10,
+    capture radius R, occupancy distance D_min = 3, sonar S-angle pi/4.
+
+    ## Agents
+
+    ``possible_agents = ["auv_0", ..., "auv_{N-1}"]`` (``auv.count``, default
+    4). An AUV that collides is scrapped: it terminates and leaves
+    ``agents``, and its wreck stays where it hit (other AUVs can hit it).
+
+    ## Action Space
+
+    Set by ``action_mode``:
+
+    | mode | space | meaning |
+    |---|---|---|
+    | ``speed_turn`` (default) | ``Box(-1, 1, (2,), float32)`` | ``a[0]``: speed, -1 stop .. 1 ``max_speed``; ``a[1]``: heading change, -1 .. 1 of the largest the turning radius allows at that speed, ``speed * dt / R`` (positive = counter-clockwise) |
+    | ``velocity`` | ``Box(-1, 1, (2,), float32)`` | water-relative velocity command ``a * max_speed`` (norm capped); the heading turns toward it within the turn limit |
+    | ``discrete`` | ``Discrete(15)`` | speed ``[0, 0.5, 1][a // 5]`` of ``max_speed``, turn ``[-1, -0.5, 0, 0.5, 1][a % 5]`` |
+
+    Box values outside ``[-1, 1]`` are clipped. NaN or inf, a wrong shape, a
+    non-numeric dtype, a discrete value out of range, an action for an unknown
+    agent, for an agent that is no longer in ``agents``, or a missing action
+    for a live agent raise :class:`InvalidActionError` (a ``ValueError``).
+
+    ## Observation Space
+
+    One float32 vector per agent, ``Box(low, high, (D,))`` with finite bounds.
+    Its layout is :attr:`observation_spec`, a
+    :class:`~auv_capture_env.env.layout.VectorLayout` of named slices (for the
+    default config, ``D = 32``):
+
+    | Field | Size | Meaning |
+    |---|---|---|
+    | position | 2 | own (x / width, y / height) |
+    | heading | 2 | own (cos, sin) of heading |
+    | speed | 1 | water-relative speed / max_speed |
+    | ground_velocity | 2 | ground velocity of the last step / max_speed |
+    | current | 2 | current measured at own position / max_speed |
+    | capture_point | 3 | assigned point (dx, dy, distance) / diagonal; zeros when none |
+    | target | 4 | target (dx, dy) / diagonal, target velocity / max_speed |
+    | teammates | 3 (N - 1) | per other AUV in agent order: (dx, dy) / diagonal, alive |
+    | sonar | num_beams | ranges / sonar_range over the field of view, right to left |
+    | status | 4 | has a point, occupies it, fraction of points occupied, time left |
+
+    :meth:`state` returns a global vector (layout :attr:`state_spec`) with
+    every AUV, the target, capture points, obstacles and the true current, for
+    centralized critics.
+
+    ## Rewards
+
+    Per agent, ``sum(weight * part)`` over named parts, weights from
+    ``rewards`` (defaults in parentheses): ``progress`` (1.0) decrease of the
+    distance to the assigned point / max_speed; ``occupy`` (0.1) 1 while
+    holding the point; ``success`` (10) 1 when all points are occupied;
+    ``collision`` (10) -1 when scrapped; ``energy`` (0.01)
+    ``-(speed / max_speed)^3``; ``time`` (0.01) -1 per step. The parts of
+    every step are in ``infos[agent]["reward_parts"]``.
+
+    ## Starting State
+
+    AUVs start at ``auv.starts`` or, by default, near the workspace corners
+    facing the target (with optional ``auv.start_jitter``), at rest. The target
+    starts at ``target.position`` (150, 150). Static obstacles are
+    ``static_obstacles.circles`` or, by default, 20 circles drawn from the
+    seed, clear of the starts and capture points; 4 moving obstacles are drawn
+    the same way. Capture points are assigned with the Hungarian method.
+
+    ## Episode End
+
+    * Success: all K capture points occupied at once; every live agent
+      terminates.
+    * Collision: the AUV terminates; once fewer AUVs remain than capture
+      points, the mission has failed and every live agent terminates.
+    * Truncation: after ``max_steps`` steps (default 200).
+
+    ## Infos
+
+    Every step, per agent: ``reward_parts`` (dict), ``collided`` (bool),
+    ``collision_kind`` (``none`` | ``static_obstacle`` | ``moving_obstacle``
+    | ``auv`` | ``boundary``), ``occupied`` (bool), ``assigned_point`` (int,
+    -1 for none), ``distance_to_point``. When an agent leaves:
+    ``agent_metrics`` (path length, energy, collision). When the episode ends:
+    ``episode_metrics`` for every agent still present (success, steps,
+    capture time, path length, energy, collisions, see
+    :func:`auv_capture_env.metrics.episode_metrics`).
+
+    ## Arguments
+
+    ``parallel_env(render_mode=None, config=None, **sections)``: ``config`` is
+    an :class:`~auv_capture_env.core.params.EnvConfig` or a mapping; keyword
+    sections are merged over it, e.g. ``parallel_env(auv={"count": 6},
+    current={"kind": "vortex"}, max_steps=300)``. Sections: ``workspace``,
+    ``auv``, ``target``, ``capture``, ``static_obstacles``,
+    ``moving_obstacles``, ``current``, ``sensors``, ``rewards``, and the
+    scalars ``max_steps``, ``action_mode``, ``dt``. Unknown keys, wrong types
+    and out-of-range values raise :class:`~auv_capture_env.core.params.ConfigError`.
+    ``render_mode``: ``None`` or ``"rgb_array"``.
+
+    ## Seeding
+
+    ``reset(seed=...)`` creates the env's single ``np.random.Generator``
+    (Gymnasium's ``seeding.np_random``); everything random (layouts, moving
+    obstacles, current parameters, noise) draws from it. ``reset()`` without a
+    seed continues the same generator.
+
+    ## Version History
+
+    * v0: initial release.
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {
+        "name": "auv_capture_v0",
+        "render_modes": ["rgb_array"],
+        "render_fps": 10,
+        "is_parallelizable": True,
+    }
+
+    def __init__(
+        self, render_mode: str | None = None, config: EnvConfig | Mapping[str, Any] | None = None, **sections: Any
+    ) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}")
+        if isinstance(config, EnvConfig):
+            config = config_from_dict(_config_as_dict(config), **sections) if sections else config
+        else:
+            config = config_from_dict(config, **sections)
+        self.config: EnvConfig = config
+        self.render_mode = render_mode
+        n = config.auv.count
+        self.possible_agents = [f"auv_{i}" for i in range(n)]
+        self.agents: list[str] = []
+        self._index = {a: i for i, a in enumerate(self.possible_agents)}
+        self._sim = Simulator(config)
+        self._obs_builder = ObservationBuilder(config)
+        self._decoder = ActionDecoder(config)
+        self._reward_weights = reward_weights(config)
+        self.observation_spec = self._obs_builder.layout
+        self.state_spec = self._obs_builder.state_layout
+        obs_space = spaces.Box(self.observation_spec.low, self.observation_spec.high, dtype=np.float32)
+        # One space object per agent, built once: PettingZoo checks identity across calls.
+        self.observation_spaces = {a: obs_space for a in self.possible_agents}
+        self.action_spaces = {a: self._decoder.space for a in self.possible_agents}
+        self.state_space = spaces.Box(self.state_spec.low, self.state_spec.high, dtype=np.float32)
+        self.np_random: np.random.Generator | None = None
+        self.np_random_seed: int | None = None
+        self._state: WorldState | None = None
+        self._obs: np.ndarray | None = None
+        self._current: tuple[np.ndarray, np.ndarray] | None = None
+        self._sonar: np.ndarray | None = None
+        self._capture_time: int | None = None
+        self._renderer: Any = None
+
+    # ------------------------------------------------------------- spaces
+    def observation_space(self, agent: str) -> spaces.Space:
+        """The observation space of ``agent`` (the same object every call)."""
+        return self.observation_spaces[agent]
+
+    def action_space(self, agent: str) -> spaces.Space:
+        """The action space of ``agent`` (the same object every call)."""
+        return self.action_spaces[agent]
+
+    # -------------------------------------------------------------- reset
+    def reset(
+        self, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[dict[str, np.ndarray], dict[str, dict[str, Any]]]:
+        """Start an episode.
+
+        Args:
+            seed: Seeds the env's generator; ``None`` continues it (or seeds
+                from entropy on the first reset).
+            options: Accepted for API compatibility; must be ``None`` or empty.
+
+        Returns:
+            ``(observations, infos)`` per agent.
+        """
+        if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer))):
+            raise TypeError(f"seed must be an int or None, got {type(seed).__name__} {seed!r}")
+        if seed is not None and seed < 0:
+            raise ValueError(f"seed must be non-negative, got {seed}")
+        if options:
+            raise ValueError(f"unknown reset options {sorted(options)}; this env takes none")
+        if seed is not None or self.np_random is None:
+            self.np_random, self.np_random_seed = seeding.np_random(None if seed is None else int(seed))
+        rng = self.np_random
+        self._state = self._sim.reset(rng, 1)
+        self._capture_time = None
+        self.agents = list(self.possible_agents)
+        self._sense()
+        infos = {a: {"assigned_point": int(self._state.capture.assignment[0, i])} for i, a in enumerate(self.agents)}
+        return {a: self._obs[0, i] for i, a in enumerate(self.agents)}, infos  # type: ignore[index]
+
+    def _sense(self) -> None:
+        state, rng = self._state, self.np_random
+        assert state is not None and rng is not None
+        a = state.auvs
+        true_u, true_v = self._sim.current_at(state, a.x, a.y)
+        self._true_current = (true_u, true_v)
+        self._current = self._obs_builder.measured_current(true_u, true_v, rng)
+        self._sonar = self._obs_builder.sonar(state, rng)
+        self._obs = self._obs_builder.observations(state, self._sonar, *self._current)
+
+    # --------------------------------------------------------------- step
+    def step(self, actions: Mapping[str, Any]) -> tuple[
+        dict[str, np.ndarray], dict[str, float], dict[str, bool], dict[str, bool], dict[str, dict[str, Any]]
+    ]:  # fmt: skip
+        """Advance one step.
+
+        Args:
+            actions: One action per agent in :attr:`agents`.
+
+        Returns:
+            ``(observations, rewards, terminations, truncations, infos)``, per
+            agent that was live at the start of the step.
+
+        Raises:
+            RuntimeError: Before :meth:`reset`, or after the episode ended.
+            InvalidActionError: A malformed, missing or misaddressed action.
+        """
+        if self._state is None:
+            raise RuntimeError("step() called before reset()")
+        if not self.agents:
+            raise RuntimeError("step() called after the episode ended; call reset() first")
+        if not isinstance(actions, Mapping):
+            raise InvalidActionError(f"actions must be a dict of agent -> action, got {type(actions).__name__}")
+        live = self.agents
+        if len(actions) != len(live) or any(a not in actions for a in live):
+            unknown = [a for a in actions if a not in self._index]
+            if unknown:
+                raise InvalidActionError(f"actions for unknown agents {unknown}; agents are {self.possible_agents}")
+            gone = [a for a in actions if a not in live]
+            if gone:
+                raise InvalidActionError(
+                    f"actions for agents {gone} that are no longer active (terminated or truncated)"
+                )
+            missing = [a for a in live if a not in actions]
+            raise InvalidActionError(f"missing actions for live agents {missing}")
+        stacked = self._decoder.stack(live, [actions[a] for a in live])
+        state, cfg = self._state, self.config
+        n = cfg.auv.count
+        if len(live) == n:
+            full = stacked[None]
+        else:
+            full = np.zeros((1, n, *stacked.shape[1:]), dtype=stacked.dtype)
+            full[0, [self._index[a] for a in live]] = stacked
+        speed_fraction, turn_fraction = self._decoder.to_controls(full, state.auvs.heading)
+        alive_before = state.auvs.alive.copy()
+        assignment_before = state.capture.assignment.copy()
+        events = self._sim.step(
+            state,
+            speed_fraction,
+            turn_fraction,
+            self.np_random,
+            current=self._true_current,  # type: ignore[arg-type]
+        )
+        self._sense()
+        parts = reward_parts(cfg, state, events, alive_before, assignment_before)
+        # (P, N) for world 0: the weighted sum is one matrix product.
+        part_matrix = np.array([parts[name][0] for name in REWARD_PARTS])
+        reward = (self._reward_weights @ part_matrix).tolist()
+        part_rows = part_matrix.T.tolist()
+
+        success = bool(events.success[0])
+        failed = bool(events.failed[0])
+        if success and self._capture_time is None:
+            self._capture_time = int(state.t[0])
+        ended = success or failed
+        truncated = not ended and int(state.t[0]) >= cfg.max_steps
+        collided = events.collided[0].tolist()
+        kinds = events.collision_kind[0].tolist()
+        occupies = events.auv_occupies[0].tolist()
+        assignment = state.capture.assignment[0].tolist()
+        dist = events.distance_after[0].tolist()
+
+        obs, rewards, terms, truncs, infos = {}, {}, {}, {}, {}
+        for agent in live:
+            i = self._index[agent]
+            obs[agent] = self._obs[0, i]  # type: ignore[index]
+            rewards[agent] = reward[i]
+            term = collided[i] or ended
+            terms[agent] = term
+            truncs[agent] = truncated and not term
+            info: dict[str, Any] = {
+                "reward_parts": dict(zip(REWARD_PARTS, part_rows[i], strict=True)),
+                "collided": collided[i],
+                "collision_kind": COLLISION_KINDS[kinds[i]],
+                "occupied": occupies[i],
+                "assigned_point": assignment[i],
+                "distance_to_point": dist[i],
+            }
+            if term or truncated:
+                info["agent_metrics"] = agent_metrics(state, 0, i)
+            infos[agent] = info
+        if ended or truncated:
+            metrics = episode_metrics(state, 0, success, self._capture_time)
+            for agent in live:
+                if not collided[self._index[agent]] or ended:
+                    infos[agent]["episode_metrics"] = metrics
+            self.agents = []
+        else:
+            self.agents = [a for a in live if not collided[self._index[a]]]
+        return obs, rewards, terms, truncs, infos
+
+    # ---------------------------------------------------------- extras
+    def state(self) -> np.ndarray:
+        """Global state vector (layout :attr:`state_spec`)."""
+        if self._state is None:
+            raise RuntimeError("state() called before reset()")
+        return self._obs_builder.global_state(self._state, *self._true_current)[0]
+
+    def team_view(self) -> TeamView:
+        """What every AUV may know now (B = 1), for scripted policies."""
+        if self._state is None:
+            raise RuntimeError("team_view() called before reset()")
+        return build_team_view(self.config, self._state, *self._current, self._sonar)  # type: ignore[misc]
+
+    @property
+    def world_state(self) -> WorldState:
+        """The core's state (B = 1); read it, do not modify it."""
+        if self._state is None:
+            raise RuntimeError("world_state read before reset()")
+        return self._state
+
+    def render(self) -> np.ndarray | None:
+        """An RGB frame ``(H, W, 3)`` uint8 when ``render_mode="rgb_array"``, else ``None``."""
+        if self.render_mode is None:
+            return None
+        if self._state is None:
+            raise RuntimeError("render() called before reset()")
+        from auv_capture_env.render.frame import FrameRenderer
+
+        if self._renderer is None:
+            self._renderer = FrameRenderer(self.config)
+        return self._renderer.render(self._state, world=0)
+
+    def close(self) -> None:
+        """Release the renderer."""
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+
+def _config_as_dict(config: EnvConfig) -> dict[str, Any]:
+    from auv_capture_env.core.params import config_to_dict
+
+    return config_to_dict(config)

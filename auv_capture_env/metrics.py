@@ -1,0 +1,69 @@
+"""Episode metrics shared by the env's ``infos``, the command line and scripts.
+
+All figures are read from the world state, so every policy is measured the
+same way. Units: path length and distance in workspace units, energy as the
+sum of ``speed^3 * dt`` (propulsion power against the water, quadratic-drag
+model, unit drag coefficient), time in steps.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from auv_capture_env.core.state import COLLISION_KINDS, WorldState
+
+__all__ = ["agent_metrics", "episode_metrics"]
+
+
+def agent_metrics(state: WorldState, world: int, agent: int) -> dict[str, Any]:
+    """Metrics of one AUV so far.
+
+    Returns:
+        ``path_length``, ``energy``, ``collided`` and ``collision_kind`` (one of
+        ``none``, ``static_obstacle``, ``moving_obstacle``, ``auv``,
+        ``boundary``), and ``occupied`` (holding its point now).
+    """
+    a = state.auvs
+    k = int(state.capture.assignment[world, agent])
+    occupied = bool(k >= 0 and state.capture.occupied[world, k])
+    code = int(a.collision[world, agent])
+    return {
+        "path_length": float(a.distance[world, agent]),
+        "energy": float(a.energy[world, agent]),
+        "collided": code != 0,
+        "collision_kind": COLLISION_KINDS[code],
+        "occupied": occupied,
+    }
+
+
+def episode_metrics(state: WorldState, world: int, success: bool, capture_time: int | None) -> dict[str, Any]:
+    """Team metrics of one world's episode.
+
+    Args:
+        state: World state at the episode's end.
+        world: Index of the world in the batch.
+        success: Whether every capture point was occupied at once.
+        capture_time: Step of success, or ``None``.
+
+    Returns:
+        ``success``, ``steps``, ``capture_time``, ``path_length`` (sum over
+        AUVs) and ``path_length_per_auv``, ``energy`` and ``energy_per_auv``,
+        ``collisions`` (count) and ``collisions_by_kind``, ``auvs_lost``.
+    """
+    a = state.auvs
+    codes = a.collision[world]
+    by_kind = {name: int((codes == i).sum()) for i, name in enumerate(COLLISION_KINDS) if i > 0}
+    return {
+        "success": bool(success),
+        "steps": int(state.t[world]),
+        "capture_time": None if capture_time is None else int(capture_time),
+        "path_length": float(a.distance[world].sum()),
+        "path_length_per_auv": [float(v) for v in a.distance[world]],
+        "energy": float(a.energy[world].sum()),
+        "energy_per_auv": [float(v) for v in a.energy[world]],
+        "collisions": int(np.count_nonzero(codes)),
+        "collisions_by_kind": by_kind,
+        "auvs_lost": int((~a.alive[world]).sum()),
+    }

@@ -1,0 +1,33 @@
+"""From a desired water-relative velocity to an action in any of the env's action modes.
+
+Every scripted policy ends here, so that all of them respect the same speed
+and turn limits and speak every action mode.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from auv_capture_env.core.kinematics import DISCRETE_SPEEDS, DISCRETE_TURNS, velocity_command_to_controls
+from auv_capture_env.core.params import EnvConfig
+
+__all__ = ["velocity_to_action"]
+
+
+def velocity_to_action(config: EnvConfig, heading: np.ndarray, vx: np.ndarray, vy: np.ndarray) -> np.ndarray:
+    """Action that tracks the water-relative velocity ``(vx, vy)`` (each ``(B, N)``).
+
+    Returns:
+        ``(B, N, 2)`` float32 for ``speed_turn`` and ``velocity``, ``(B, N)``
+        int64 (nearest speed level and turn) for ``discrete``.
+    """
+    vmax = config.auv.max_speed
+    if config.action_mode == "velocity":
+        scale = np.maximum(np.hypot(vx, vy) / vmax, 1.0)
+        return np.stack([vx / vmax / scale, vy / vmax / scale], axis=-1).astype(np.float32)
+    speed_fraction, turn_fraction = velocity_command_to_controls(heading, vx, vy, config.auv, config.dt)
+    if config.action_mode == "speed_turn":
+        return np.stack([2.0 * speed_fraction - 1.0, turn_fraction], axis=-1).astype(np.float32)
+    s = np.abs(speed_fraction[..., None] - DISCRETE_SPEEDS).argmin(axis=-1)
+    k = np.abs(turn_fraction[..., None] - DISCRETE_TURNS).argmin(axis=-1)
+    return (s * len(DISCRETE_TURNS) + k).astype(np.int64)

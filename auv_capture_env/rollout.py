@@ -1,0 +1,50 @@
+"""Run a policy through the env for whole episodes."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from auv_capture_env.env.parallel_env import AUVCaptureEnv
+from auv_capture_env.policies.base import Policy
+
+__all__ = ["run_episode"]
+
+
+def run_episode(env: AUVCaptureEnv, policy: Policy, seed: int, render: bool = False) -> dict[str, Any]:
+    """One episode of ``policy`` on ``env`` from ``reset(seed=seed)``.
+
+    The policy gets its own generator, ``default_rng([seed, 1])``, so that its
+    randomness never shifts the env's stream: the same seed gives the same
+    world for every policy.
+
+    Args:
+        env: The parallel env.
+        policy: Any :class:`~auv_capture_env.policies.base.Policy`.
+        seed: Episode seed.
+        render: Collect ``env.render()`` frames (needs ``render_mode="rgb_array"``).
+
+    Returns:
+        The env's ``episode_metrics`` plus ``seed``, ``policy``, ``return``
+        (sum of every agent's rewards) and, if ``render``, ``frames``.
+    """
+    env.reset(seed=seed)
+    policy.reset(env.config, np.random.default_rng([seed, 1]))
+    index = {a: i for i, a in enumerate(env.possible_agents)}
+    total = 0.0
+    frames = [env.render()] if render else []
+    metrics: dict[str, Any] | None = None
+    while env.agents:
+        actions = policy.act(env.team_view())[0]
+        _, rewards, _, _, infos = env.step({a: actions[index[a]] for a in env.agents})
+        total += sum(rewards.values())
+        if render:
+            frames.append(env.render())
+        for info in infos.values():
+            metrics = info.get("episode_metrics", metrics)
+    assert metrics is not None, "the env ended an episode without episode_metrics"
+    out = dict(metrics, seed=seed, policy=policy.name, **{"return": total})
+    if render:
+        out["frames"] = frames
+    return out

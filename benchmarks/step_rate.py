@@ -1,0 +1,83 @@
+"""Steps per second of ``auv_capture_v0.parallel_env`` on the paper's default setting.
+
+Default setting: 4 AUVs, 20 static and 4 moving obstacles, a uniform current
+(magnitude 2 at 30 degrees). Actions are random and drawn before timing, so
+the figure is the env's cost alone; episodes are reset when they end (resets
+are included, as in training).
+
+Reports, from the same run, the best of ``--repeats`` timings of:
+
+* ``parallel_env``: the full PettingZoo ``step`` (validation, core, sensors,
+  observations, rewards, infos);
+* ``core``: the core's ``Simulator.step`` alone at B = 1, the floor under the
+  env layer; the ratio says how much the API adapter costs.
+
+Usage::
+
+    python benchmarks/step_rate.py [--steps 5000] [--repeats 5]
+"""
+
+from __future__ import annotations
+
+import argparse
+import platform
+import time
+
+import numpy as np
+
+from auv_capture_env import auv_capture_v0
+from auv_capture_env.core.step import Simulator
+
+
+def time_env(steps: int, seed: int) -> float:
+    env = auv_capture_v0.parallel_env()
+    env.reset(seed=seed)
+    rng = np.random.default_rng(seed)
+    actions = rng.uniform(-1, 1, size=(steps, env.config.auv.count, 2)).astype(np.float32)
+    agents = env.possible_agents
+    start = time.perf_counter()
+    for k in range(steps):
+        if not env.agents:
+            env.reset()
+        row = actions[k]
+        env.step({a: row[int(a[4:])] for a in env.agents})
+    return steps / (time.perf_counter() - start) if agents else 0.0
+
+
+def time_core(steps: int, seed: int) -> float:
+    env = auv_capture_v0.parallel_env()
+    sim = Simulator(env.config)
+    rng = np.random.default_rng(seed)
+    state = sim.reset(rng, 1)
+    speed = rng.uniform(0, 1, size=(steps, 1, env.config.auv.count))
+    turn = rng.uniform(-1, 1, size=(steps, 1, env.config.auv.count))
+    start = time.perf_counter()
+    for k in range(steps):
+        events = sim.step(state, speed[k], turn[k], rng)
+        if events.failed[0] or events.success[0] or state.t[0] >= env.config.max_steps:
+            state = sim.reset(rng, 1)
+    return steps / (time.perf_counter() - start)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--steps", type=int, default=5000, help="steps per timing")
+    parser.add_argument("--repeats", type=int, default=5, help="timings per variant; the best is reported")
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args()
+    env_rates, core_rates = [], []
+    for r in range(args.repeats):
+        env_rates.append(time_env(args.steps, args.seed + r))
+        core_rates.append(time_core(args.steps, args.seed + r))
+    env_best, core_best = max(env_rates), max(core_rates)
+    print(
+        f"machine: {platform.processor() or platform.machine()}, python {platform.python_version()}, numpy {np.__version__}"
+    )
+    print(f"| variant | env-steps/s (best of {args.repeats}) | median | ratio to core |")
+    print("|---|---|---|---|")
+    print(f"| parallel_env (B = 1) | {env_best:,.0f} | {np.median(env_rates):,.0f} | {env_best / core_best:.2f} |")
+    print(f"| core Simulator.step (B = 1) | {core_best:,.0f} | {np.median(core_rates):,.0f} | 1.00 |")
+
+
+if __name__ == "__main__":
+    main()
