@@ -101,4 +101,4 @@ def occupancy(
     auv_occupies = alive & has & (distance <= occupy_distance)
     onehot = assignment[:, :, None] == np.arange(point_x.shape[1])
     onehot &= auv_occupies[:, :, None]
-    return onehot.any(axis=1), auv_occupies, distance
+    return np.logical_or.reduce(onehot, axis=1), auv_occupies, distance

@@ -69,7 +69,7 @@ def boundary_contact(
     x1, y1 = x0 + dx, y0 + dy
     # The workspace is convex: a segment that starts inside leaves it only if it ends outside.
     leaves = (x1 < lo_x) | (x1 > hi_x) | (y1 < lo_y) | (y1 > hi_y)
-    if not leaves.any():
+    if not np.logical_or.reduce(leaves, axis=None):
         return np.full(x0.shape, NO_HIT)
     with np.errstate(divide="ignore", invalid="ignore"):
         sx = np.where(dx < 0, (lo_x - x0) / dx, np.where(dx > 0, (hi_x - x0) / dx, NO_HIT))

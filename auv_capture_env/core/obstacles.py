@@ -102,9 +102,10 @@ def generate_static_obstacles(
         valid = _clear_of(x, y, r, keep_x[todo], keep_y[todo], params.clearance)
         order, enough = _first_valid(valid, m)
         done = todo[enough]
-        out_x[done] = np.take_along_axis(x, order, axis=1)[enough]
-        out_y[done] = np.take_along_axis(y, order, axis=1)[enough]
-        out_r[done] = np.take_along_axis(r, order, axis=1)[enough]
+        rows = np.arange(order.shape[0])[:, None]
+        out_x[done] = x[rows, order][enough]
+        out_y[done] = y[rows, order][enough]
+        out_r[done] = r[rows, order][enough]
         todo = todo[~enough]
     else:
         if todo.size:
@@ -166,36 +167,47 @@ def _draw_moving_candidates(
     w, h, r = workspace.width, workspace.height, params.radius
     forms = np.array([FORM_CODES[f] for f in params.forms], dtype=np.int64)
     shape = (batch, count, _MOVING_CANDIDATES)
-    speed = rng.uniform(*params.speed_range, size=shape)
-    heading = rng.uniform(-np.pi, np.pi, size=shape)
-    direction = np.where(rng.random(shape) < 0.5, -1.0, 1.0)
-    orbit_radius = rng.uniform(*params.orbit_radius_range, size=shape)
+    # One draw for every parameter; each form then uses the rows it needs.
+    u = rng.random((8, *shape))
+    lo, hi = params.speed_range
+    speed = lo + u[0] * (hi - lo)
+    heading = (2.0 * u[1] - 1.0) * np.pi
+    direction = np.where(u[2] < 0.5, -1.0, 1.0)
+    lo, hi = params.orbit_radius_range
+    orbit_radius = lo + u[3] * (hi - lo)
+    has_orbit = bool((forms == FORM_CODES["orbit"]).any())
+    has_patrol = bool((forms == FORM_CODES["patrol"]).any())
     # Orbit centres are drawn so that the whole orbit stays inside when it fits.
-    margin = np.minimum(orbit_radius + r, min(w, h) / 2)
-    ax = margin + rng.random(shape) * (w - 2 * margin)
-    ay = margin + rng.random(shape) * (h - 2 * margin)
-    length = rng.uniform(*params.patrol_length_range, size=shape)
-    ex = np.clip(ax + length * np.cos(heading), r, w - r)
-    ey = np.clip(ay + length * np.sin(heading), r, h - r)
-    phase_angle = rng.uniform(-np.pi, np.pi, size=shape)
-    phase_fraction = rng.random(shape)
+    margin = np.minimum(orbit_radius + r, min(w, h) / 2) if has_orbit else np.full(shape, min(r, min(w, h) / 2))
+    ax = margin + u[4] * (w - 2 * margin)
+    ay = margin + u[5] * (h - 2 * margin)
+    x, y, phase = ax, ay, np.zeros(shape)
+    ex, ey = ax, ay
     form = forms[None, :, None]
-    is_orbit = form == FORM_CODES["orbit"]
-    is_patrol = form == FORM_CODES["patrol"]
-    x = np.where(
-        is_orbit, ax + orbit_radius * np.cos(phase_angle), np.where(is_patrol, ax + phase_fraction * (ex - ax), ax)
-    )
-    y = np.where(
-        is_orbit, ay + orbit_radius * np.sin(phase_angle), np.where(is_patrol, ay + phase_fraction * (ey - ay), ay)
-    )
-    phase = np.where(is_orbit, phase_angle, np.where(is_patrol, phase_fraction, 0.0))
+    if has_patrol:
+        lo, hi = params.patrol_length_range
+        length = lo + u[6] * (hi - lo)
+        ex = np.clip(ax + length * np.cos(heading), r, w - r)
+        ey = np.clip(ay + length * np.sin(heading), r, h - r)
+        is_patrol = form == FORM_CODES["patrol"]
+        fraction = u[7]
+        x = np.where(is_patrol, ax + fraction * (ex - ax), x)
+        y = np.where(is_patrol, ay + fraction * (ey - ay), y)
+        phase = np.where(is_patrol, fraction, phase)
+    if has_orbit:
+        is_orbit = form == FORM_CODES["orbit"]
+        angle = (2.0 * u[7] - 1.0) * np.pi
+        x = np.where(is_orbit, ax + orbit_radius * np.cos(angle), x)
+        y = np.where(is_orbit, ay + orbit_radius * np.sin(angle), y)
+        phase = np.where(is_orbit, angle, phase)
     valid = (x >= r) & (x <= w - r) & (y >= r) & (y <= h - r)
     flat = (batch, count * _MOVING_CANDIDATES)
     valid &= _clear_of(x.reshape(flat), y.reshape(flat), r, keep_x, keep_y, params.clearance).reshape(shape)
-    pick = np.argmax(valid, axis=2)[..., None]
+    pick = np.argmax(valid, axis=2)
+    rows, cols = np.arange(batch)[:, None], np.arange(count)[None, :]
 
     def take(a: np.ndarray) -> np.ndarray:
-        return np.take_along_axis(a, pick, axis=2)[..., 0]
+        return a[rows, cols, pick]
 
     drawn = MovingObstacleState(
         x=take(x),
@@ -222,7 +234,7 @@ def _reflect_in_box(
     """Mirror positions that left the box back inside and flip the heading component."""
     over_x = (x < lo_x) | (x > hi_x)
     over_y = (y < lo_y) | (y > hi_y)
-    if not (over_x.any() or over_y.any()):
+    if not np.logical_or.reduce(over_x | over_y, axis=None):
         return x, y, heading
     x = np.where(x < lo_x, 2 * lo_x - x, np.where(x > hi_x, 2 * hi_x - x, x))
     y = np.where(y < lo_y, 2 * lo_y - y, np.where(y > hi_y, 2 * hi_y - y, y))

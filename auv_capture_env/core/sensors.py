@@ -34,6 +34,7 @@ def sonar_ranges(
     workspace: WorkspaceParams,
     rng: np.random.Generator | None = None,
     beams: np.ndarray | None = None,
+    alive: np.ndarray | None = None,
 ) -> np.ndarray:
     """Sonar ranges of every AUV.
 
@@ -50,6 +51,8 @@ def sonar_ranges(
         workspace: Workspace size (walls are seen too).
         rng: Generator for range noise; required when ``range_noise_std > 0``.
         beams: Precomputed :func:`beam_angles` (saves recomputing them each step).
+        alive: ``(B, N)`` live AUVs; when all are alive, the test for a ray
+            starting inside a circle (possible only for wrecks) is skipped.
 
     Returns:
         ``(B, N, num_beams)`` ranges in ``[0, sonar_range]``.
@@ -70,8 +73,8 @@ def sonar_ranges(
         ty = np.abs(np.where(uy >= 0, workspace.height - yy, yy) / uy)
     # A miss gives NaN and a circle behind the AUV a negative root: both fail.
     hits = np.where(near >= 0, near, np.inf)
-    ranges = hits.min(axis=3) if hits.shape[3] else np.full(angles.shape, np.inf)
-    if c.size and c.min() <= 0:  # only a wreck resting against an obstacle
+    ranges = np.minimum.reduce(hits, axis=3) if hits.shape[3] else np.full(angles.shape, np.inf)
+    if alive is None or not alive.all():  # a wreck may rest against (inside) an obstacle
         ranges = np.where((c <= 0).any(axis=2)[..., None], 0.0, ranges)
     ranges = np.minimum(np.minimum(ranges, tx), ty)
     np.minimum(ranges, params.sonar_range, out=ranges)

@@ -110,6 +110,7 @@ class Simulator:
         self._pair_reach = reach
         m, o = config.static_obstacles.num_obstacles, config.moving_obstacles.count
         self._column_kind = np.array([COLLISION_STATIC] * m + [COLLISION_MOVING] * o + [COLLISION_AUV] * n, np.int8)
+        self._default_starts = default_starts(config)
         self._reach_src: np.ndarray | None = None
         self._reach = np.zeros((1, 1, 0))
         self._zeros_m = np.zeros((0, 0))
@@ -122,7 +123,7 @@ class Simulator:
         if cfg.auv.starts is not None:
             starts = np.broadcast_to(np.asarray(cfg.auv.starts, dtype=np.float64), (b, n, 3)).copy()
         else:
-            starts = np.broadcast_to(default_starts(cfg), (b, n, 3)).copy()
+            starts = np.broadcast_to(self._default_starts, (b, n, 3)).copy()
             if cfg.auv.start_jitter > 0:
                 starts[..., :2] += rng.uniform(-cfg.auv.start_jitter, cfg.auv.start_jitter, size=(b, n, 2))
                 margin = cfg.auv.body_radius + 1e-6
@@ -225,11 +226,11 @@ class Simulator:
             dy[:, :, None] - circle_dy[:, None, :],
             self._contact_reach(state),
         )  # (B, N, C)
-        s_circles = s_all.min(axis=2, initial=np.inf)
+        s_circles = np.minimum.reduce(s_all, axis=2, initial=np.inf)
         s_wall = boundary_contact(x0, y0, dx, dy, cfg.workspace.width, cfg.workspace.height, body)
         s_first = np.minimum(s_circles, s_wall)
         collided = alive0 & (s_first <= 1.0)
-        any_collision = bool(collided.any())
+        any_collision = bool(np.logical_or.reduce(collided, axis=None))
         if any_collision:
             column = s_all.argmin(axis=2) if s_all.shape[2] else np.zeros(collided.shape, dtype=np.int64)
             circle_kind = self._column_kind[column]
@@ -254,7 +255,7 @@ class Simulator:
 
         if cfg.target.motion != "static":
             cap.x, cap.y = capture_mod.capture_points(state.target.x, state.target.y, cfg.capture)
-        n_alive = auvs.alive.sum(axis=1)
+        n_alive = np.add.reduce(auvs.alive, axis=1)
         failed = n_alive < cfg.capture.num_points
         if cfg.capture.reassign_every_step:
             redo = ~failed
@@ -285,7 +286,7 @@ class Simulator:
             distance_after=distance_after,
             auv_occupies=auv_occupies,
             point_occupied=point_occupied,
-            success=point_occupied.all(axis=1) & ~failed,
+            success=np.logical_and.reduce(point_occupied, axis=1) & ~failed,
             failed=failed,
         )
 

@@ -83,7 +83,7 @@ class ActionDecoder:
                 if one.shape != (2,):
                     raise InvalidActionError(f"action for {agent!r} must have shape (2,), got shape {one.shape}")
             raise InvalidActionError(f"actions could not be stacked: {actions!r}")  # pragma: no cover
-        if not np.isfinite(arr).all():
+        if not np.logical_and.reduce(np.isfinite(arr), axis=None):
             bad = [agent for agent, row in zip(agents, arr, strict=True) if not np.isfinite(row).all()]
             raise InvalidActionError(f"actions for {bad} contain NaN or inf")
         np.minimum(arr, 1.0, out=arr)

@@ -91,13 +91,8 @@ class ObservationBuilder:
         self._others = np.array([[j for j in range(n) if j != i] for i in range(n)], dtype=np.int64).reshape(n, n - 1)
         self._self_index = np.arange(n) + config.static_obstacles.num_obstacles + config.moving_obstacles.count
         self._beams = beam_angles(config.sensors)
-        self._ones_cache = np.ones((1, n, 1))
+        self._views: dict[str, np.ndarray] | None = None
         self._offsets = {name: sl.start for name, sl in self.layout.slices.items()}
-
-    def _ones(self, b: int, n: int) -> np.ndarray:
-        if self._ones_cache.shape[0] != b:
-            self._ones_cache = np.ones((b, n, 1))
-        return self._ones_cache
 
     def sonar(self, state: WorldState, rng: np.random.Generator) -> np.ndarray:
         """Sonar ranges ``(B, N, beams)`` [units] of every AUV."""
@@ -108,7 +103,7 @@ class ObservationBuilder:
         cr = np.concatenate([s.radius, m.radius, body], axis=1)
         return sonar_ranges(
             a.x, a.y, a.heading, cx, cy, cr, self._self_index, self.config.sensors, self.config.workspace, rng,
-            beams=self._beams,
+            beams=self._beams, alive=a.alive,
         )  # fmt: skip
 
     def measured_current(
@@ -141,46 +136,68 @@ class ObservationBuilder:
         inv_v, inv_d = 1.0 / cfg.auv.max_speed, 1.0 / self._diag
         has = cap.assignment >= 0
         rows = np.arange(b)[:, None]
-        ones = self._ones(b, n)  # broadcasts per-world values to every agent
-        # One concatenate of (B, N, k) pieces: at B = 1 this costs far less than
-        # writing columns one by one, and it is as fast for large B.
-        pieces = [
-            (a.x * (1.0 / self._w))[..., None],
-            (a.y * (1.0 / self._h))[..., None],
-            np.cos(a.heading)[..., None],
-            np.sin(a.heading)[..., None],
-            (a.speed * inv_v)[..., None],
-            (a.ground_vx * inv_v)[..., None],
-            (a.ground_vy * inv_v)[..., None],
-            (current_u * inv_v)[..., None],
-            (current_v * inv_v)[..., None],
-            ((cap.x[rows, cap.assignment] - a.x) * has * inv_d)[..., None],
-            ((cap.y[rows, cap.assignment] - a.y) * has * inv_d)[..., None],
-            (cap.distance * inv_d)[..., None],
-            ((tgt.x[:, None] - a.x) * inv_d)[..., None],
-            ((tgt.y[:, None] - a.y) * inv_d)[..., None],
-            (tgt.vx * inv_v)[:, None, None] * ones,
-            (tgt.vy * inv_v)[:, None, None] * ones,
-        ]
+        v = self._column_views(b)
+        # Each column is written by one ufunc into a persistent buffer through
+        # precomputed views (no temporaries to stack, no views to build per
+        # step: at B = 1 those costs dominate); the caller gets a copy.
+        mul = np.multiply
+        mul(a.x, 1.0 / self._w, out=v["x"])
+        mul(a.y, 1.0 / self._h, out=v["y"])
+        np.cos(a.heading, out=v["cos"])
+        np.sin(a.heading, out=v["sin"])
+        mul(a.speed, inv_v, out=v["speed"])
+        mul(a.ground_vx, inv_v, out=v["gvx"])
+        mul(a.ground_vy, inv_v, out=v["gvy"])
+        mul(current_u, inv_v, out=v["cu"])
+        mul(current_v, inv_v, out=v["cv"])
+        point_scale = has * inv_d
+        mul(cap.x[rows, cap.assignment] - a.x, point_scale, out=v["pdx"])
+        mul(cap.y[rows, cap.assignment] - a.y, point_scale, out=v["pdy"])
+        mul(cap.distance, inv_d, out=v["pdist"])
+        mul(tgt.x[:, None] - a.x, inv_d, out=v["tdx"])
+        mul(tgt.y[:, None] - a.y, inv_d, out=v["tdy"])
+        mul(tgt.vx[:, None], inv_v, out=v["tvx"])
+        mul(tgt.vy[:, None], inv_v, out=v["tvy"])
         if n > 1:
             others = self._others
-            mates = np.empty((b, n, n - 1, 3))
-            np.multiply(a.x[:, others] - a.x[..., None], inv_d, out=mates[..., 0])
-            np.multiply(a.y[:, others] - a.y[..., None], inv_d, out=mates[..., 1])
-            mates[..., 2] = a.alive[:, others]
-            pieces.append(mates.reshape(b, n, 3 * (n - 1)))
-        pieces += [
-            sonar * (1.0 / cfg.sensors.sonar_range),
-            has[..., None],
-            cap.auv_occupies[..., None],
-            (cap.occupied.sum(axis=1) * (1.0 / cap.occupied.shape[1]))[:, None, None] * ones,
-            np.maximum(1.0 - state.t * (1.0 / cfg.max_steps), 0.0)[:, None, None] * ones,
-        ]
-        out = np.concatenate(pieces, axis=2, dtype=np.float32)
+            mul(a.x[:, others] - a.x[..., None], inv_d, out=v["mate_dx"])
+            mul(a.y[:, others] - a.y[..., None], inv_d, out=v["mate_dy"])
+            np.copyto(v["mate_alive"], a.alive[:, others])
+        mul(sonar, 1.0 / cfg.sensors.sonar_range, out=v["sonar"])
+        np.copyto(v["has"], has)
+        np.copyto(v["occupies"], cap.auv_occupies)
+        mul(np.add.reduce(cap.occupied, axis=1)[:, None], 1.0 / cap.occupied.shape[1], out=v["fraction"])
+        np.maximum(1.0 - state.t[:, None] * (1.0 / cfg.max_steps), 0.0, out=v["time_left"])
+        o = v["all"]
         # Noise (and extreme configs) can push measured values past the declared
         # bounds; one clip of the whole array keeps every observation in its space.
-        np.minimum(out, self.layout.high, out=out)
+        out = np.minimum(o, self.layout.high)
         return np.maximum(out, self.layout.low, out=out)
+
+    def _column_views(self, b: int) -> dict[str, np.ndarray]:
+        """Views into a persistent ``(B, N, D)`` buffer, one per written column (rebuilt when B changes)."""
+        if self._views is not None and self._views["all"].shape[0] == b:
+            return self._views
+        n = self.config.auv.count
+        buf = np.zeros((b, n, self.layout.size), dtype=np.float32)
+        i = self._offsets
+        views = {"all": buf}
+        for name, col in (
+            ("x", i["position"]), ("y", i["position"] + 1), ("cos", i["heading"]), ("sin", i["heading"] + 1),
+            ("speed", i["speed"]), ("gvx", i["ground_velocity"]), ("gvy", i["ground_velocity"] + 1),
+            ("cu", i["current"]), ("cv", i["current"] + 1), ("pdx", i["capture_point"]),
+            ("pdy", i["capture_point"] + 1), ("pdist", i["capture_point"] + 2), ("tdx", i["target"]),
+            ("tdy", i["target"] + 1), ("tvx", i["target"] + 2), ("tvy", i["target"] + 3), ("has", i["status"]),
+            ("occupies", i["status"] + 1), ("fraction", i["status"] + 2), ("time_left", i["status"] + 3),
+        ):  # fmt: skip
+            views[name] = buf[..., col]
+        j, m = i["teammates"], 3 * (n - 1)
+        views["mate_dx"] = buf[..., j : j + m : 3]
+        views["mate_dy"] = buf[..., j + 1 : j + m : 3]
+        views["mate_alive"] = buf[..., j + 2 : j + m : 3]
+        views["sonar"] = buf[..., self.layout.slices["sonar"]]
+        self._views = views
+        return views
 
     def global_state(self, state: WorldState, true_u: np.ndarray, true_v: np.ndarray) -> np.ndarray:
         """Global state ``(B, S)`` float32 (true current, no sensor noise)."""

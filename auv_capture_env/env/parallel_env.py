@@ -180,6 +180,7 @@ class AUVCaptureEnv(ParallelEnv[str, np.ndarray, Any]):
         self._current: tuple[np.ndarray, np.ndarray] | None = None
         self._sonar: np.ndarray | None = None
         self._capture_time: int | None = None
+        self._live_keys: set[str] = set()
         self._renderer: Any = None
 
     # ------------------------------------------------------------- spaces
@@ -217,6 +218,7 @@ class AUVCaptureEnv(ParallelEnv[str, np.ndarray, Any]):
         self._state = self._sim.reset(rng, 1)
         self._capture_time = None
         self.agents = list(self.possible_agents)
+        self._live_keys = set(self.agents)
         self._sense()
         infos = {a: {"assigned_point": int(self._state.capture.assignment[0, i])} for i, a in enumerate(self.agents)}
         return {a: self._obs[0, i] for i, a in enumerate(self.agents)}, infos  # type: ignore[index]
@@ -252,10 +254,10 @@ class AUVCaptureEnv(ParallelEnv[str, np.ndarray, Any]):
             raise RuntimeError("step() called before reset()")
         if not self.agents:
             raise RuntimeError("step() called after the episode ended; call reset() first")
-        if not isinstance(actions, Mapping):
+        if type(actions) is not dict and not isinstance(actions, Mapping):
             raise InvalidActionError(f"actions must be a dict of agent -> action, got {type(actions).__name__}")
         live = self.agents
-        if len(actions) != len(live) or any(a not in actions for a in live):
+        if actions.keys() != self._live_keys:
             unknown = [a for a in actions if a not in self._index]
             if unknown:
                 raise InvalidActionError(f"actions for unknown agents {unknown}; agents are {self.possible_agents}")
@@ -285,11 +287,9 @@ class AUVCaptureEnv(ParallelEnv[str, np.ndarray, Any]):
             current=self._true_current,  # type: ignore[arg-type]
         )
         self._sense()
-        parts = reward_parts(cfg, state, events, alive_before, assignment_before)
-        # (P, N) for world 0: the weighted sum is one matrix product.
-        part_matrix = np.array([parts[name][0] for name in REWARD_PARTS])
-        reward = (self._reward_weights @ part_matrix).tolist()
-        part_rows = part_matrix.T.tolist()
+        parts = reward_parts(cfg, state, events, alive_before, assignment_before)[:, 0]  # (P, N) of world 0
+        reward = (self._reward_weights @ parts).tolist()
+        part_rows = parts.T.tolist()
 
         success = bool(events.success[0])
         failed = bool(events.failed[0])
@@ -329,7 +329,9 @@ class AUVCaptureEnv(ParallelEnv[str, np.ndarray, Any]):
                     infos[agent]["episode_metrics"] = metrics
             self.agents = []
         else:
-            self.agents = [a for a in live if not collided[self._index[a]]]
+            if any(collided):
+                self.agents = [a for a in live if not collided[self._index[a]]]
+        self._live_keys = set(self.agents)
         return obs, rewards, terms, truncs, infos
 
     # ---------------------------------------------------------- extras

@@ -25,7 +25,7 @@ from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.state import WorldState
 from auv_capture_env.core.step import StepEvents
 
-__all__ = ["REWARD_PARTS", "reward_parts", "reward_weights", "total_reward"]
+__all__ = ["REWARD_PARTS", "parts_as_dict", "reward_parts", "reward_weights", "total_reward"]
 
 REWARD_PARTS = ("progress", "occupy", "success", "collision", "energy", "time")
 
@@ -36,7 +36,7 @@ def reward_parts(
     events: StepEvents,
     alive_before: np.ndarray,
     assignment_before: np.ndarray,
-) -> dict[str, np.ndarray]:
+) -> np.ndarray:
     """The reward parts of one step.
 
     Args:
@@ -47,20 +47,27 @@ def reward_parts(
         assignment_before: ``(B, N)`` assignment before the step.
 
     Returns:
-        ``{part: (B, N) float64}`` in :data:`REWARD_PARTS` order.
+        ``(P, B, N)`` float64, parts in :data:`REWARD_PARTS` order (see
+        :func:`parts_as_dict` for a named view).
     """
-    vmax = config.auv.max_speed
-    same_point = (assignment_before == state.capture.assignment) & (assignment_before >= 0)
-    live = alive_before.astype(np.float64)
-    progress = np.where(same_point, (events.distance_before - events.distance_after) / vmax, 0.0) * live
-    return {
-        "progress": progress,
-        "occupy": events.auv_occupies.astype(np.float64),
-        "success": (events.success[:, None] & state.auvs.alive).astype(np.float64),
-        "collision": -events.collided.astype(np.float64),
-        "energy": -((state.auvs.speed / vmax) ** 3) * live,
-        "time": -live,
-    }
+    b, n = alive_before.shape
+    out = np.empty((len(REWARD_PARTS), b, n))
+    live = alive_before
+    same_point = (assignment_before == state.capture.assignment) & (assignment_before >= 0) & live
+    np.multiply(events.distance_before - events.distance_after, same_point * (1.0 / config.auv.max_speed), out=out[0])
+    out[1] = events.auv_occupies
+    np.logical_and(events.success[:, None], state.auvs.alive, out=out[2], casting="unsafe")
+    # 0 - x rather than -x: no negative zeros in the reported parts.
+    np.subtract(0.0, events.collided, out=out[3])
+    speed = state.auvs.speed * (1.0 / config.auv.max_speed)
+    np.subtract(0.0, speed * speed * speed * live, out=out[4])
+    np.subtract(0.0, live, out=out[5])
+    return out
+
+
+def parts_as_dict(parts: np.ndarray) -> dict[str, np.ndarray]:
+    """Named views ``{part: (B, N)}`` of a ``(P, B, N)`` parts array."""
+    return dict(zip(REWARD_PARTS, parts, strict=True))
 
 
 def reward_weights(config: EnvConfig) -> np.ndarray:
@@ -68,7 +75,6 @@ def reward_weights(config: EnvConfig) -> np.ndarray:
     return np.array([getattr(config.rewards, name) for name in REWARD_PARTS])
 
 
-def total_reward(config: EnvConfig, parts: dict[str, np.ndarray]) -> np.ndarray:
-    """Weighted sum ``(B, N)`` of the parts."""
-    w = config.rewards
-    return sum(getattr(w, name) * parts[name] for name in REWARD_PARTS)  # type: ignore[return-value]
+def total_reward(config: EnvConfig, parts: np.ndarray) -> np.ndarray:
+    """Weighted sum ``(B, N)`` of ``(P, B, N)`` parts."""
+    return np.tensordot(reward_weights(config), parts, axes=1)
