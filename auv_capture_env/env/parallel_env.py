@@ -328,9 +328,8 @@ class AUVCaptureEnv(ParallelEnv[str, np.ndarray, Any]):
                 if not collided[self._index[agent]] or ended:
                     infos[agent]["episode_metrics"] = metrics
             self.agents = []
-        else:
-            if any(collided):
-                self.agents = [a for a in live if not collided[self._index[a]]]
+        elif any(collided):
+            self.agents = [a for a in live if not collided[self._index[a]]]
         self._live_keys = set(self.agents)
         return obs, rewards, terms, truncs, infos
 
