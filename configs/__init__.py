@@ -1,0 +1,1 @@
+"""Shipped scenario files (YAML); installed as the package ``auv_capture_env.configs``."""

@@ -59,7 +59,7 @@ class AUVCaptureEnv(ParallelEnv[str, np.ndarray, Any]):
     One float32 vector per agent, ``Box(low, high, (D,))`` with finite bounds.
     Its layout is :attr:`observation_spec`, a
     :class:`~auv_capture_env.env.layout.VectorLayout` of named slices (for the
-    default config, ``D = 32``):
+    default config, ``D = 38``):
 
     | Field | Size | Meaning |
     |---|---|---|
@@ -118,9 +118,11 @@ class AUVCaptureEnv(ParallelEnv[str, np.ndarray, Any]):
 
     ## Arguments
 
-    ``parallel_env(render_mode=None, config=None, **sections)``: ``config`` is
-    an :class:`~auv_capture_env.core.params.EnvConfig` or a mapping; keyword
-    sections are merged over it, e.g. ``parallel_env(auv={"count": 6},
+    ``parallel_env(render_mode=None, config=None, scenario=None, **sections)``:
+    ``scenario`` is a shipped scenario name (see
+    :func:`auv_capture_env.scenarios.list_scenarios`) or a path to a YAML
+    file; ``config`` is an :class:`~auv_capture_env.core.params.EnvConfig` or
+    a mapping (not both); keyword sections are merged over either, e.g. ``parallel_env(auv={"count": 6},
     current={"kind": "vortex"}, max_steps=300)``. Sections: ``workspace``,
     ``auv``, ``target``, ``capture``, ``static_obstacles``,
     ``moving_obstacles``, ``current``, ``sensors``, ``rewards``, and the
@@ -148,10 +150,21 @@ class AUVCaptureEnv(ParallelEnv[str, np.ndarray, Any]):
     }
 
     def __init__(
-        self, render_mode: str | None = None, config: EnvConfig | Mapping[str, Any] | None = None, **sections: Any
+        self,
+        render_mode: str | None = None,
+        config: EnvConfig | Mapping[str, Any] | None = None,
+        scenario: str | None = None,
+        **sections: Any,
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}")
+        if scenario is not None:
+            if config is not None:
+                raise ValueError("give either scenario= or config=, not both")
+            from auv_capture_env.scenarios import load_scenario
+
+            config = load_scenario(scenario, **sections)
+            sections = {}
         if isinstance(config, EnvConfig):
             config = config_from_dict(_config_as_dict(config), **sections) if sections else config
         else:

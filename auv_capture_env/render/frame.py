@@ -35,7 +35,7 @@ class FrameRenderer:
 
     def render(self, state: WorldState, world: int = 0) -> np.ndarray:
         """Frame ``(H, W, 3)`` uint8 of world ``world``."""
-        from matplotlib.patches import Circle
+        from matplotlib.patches import Circle, Polygon
 
         from auv_capture_env.core.currents import current_velocity
 
@@ -76,7 +76,8 @@ class FrameRenderer:
         m = state.moving_obstacles
         for x, y, r, vx, vy in zip(m.x[world], m.y[world], m.radius[world], m.vx[world], m.vy[world], strict=True):
             ax.add_patch(Circle((x, y), r, color="#e69500", alpha=0.85, zorder=2))
-            ax.arrow(x, y, vx, vy, color="#a86d00", width=0.6, zorder=3, length_includes_head=True)
+            # Arrow: where the obstacle will be in 3 steps.
+            ax.arrow(x, y, 3 * vx, 3 * vy, color="#a86d00", width=0.6, zorder=3, length_includes_head=True)
 
         cap = state.capture
         ax.add_patch(Circle((state.target.x[world], state.target.y[world]), cfg.capture.radius, fill=False,
@@ -92,7 +93,15 @@ class FrameRenderer:
             ax.plot(tr[:, 0], tr[:, 1], color=colour, lw=1.2, zorder=4)
             x, y, psi = a.x[world, i], a.y[world, i], a.heading[world, i]
             alive = bool(a.alive[world, i])
-            ax.plot(x, y, marker=(3, 0, np.degrees(psi) - 90), ms=11, color=colour if alive else "black", zorder=6)
+            # A dart pointing along the heading, sized to the workspace.
+            size = 0.028 * max(w, h)
+            ux, uy = np.cos(psi), np.sin(psi)
+            dart = [
+                (x + size * ux, y + size * uy),
+                (x - 0.6 * size * ux - 0.5 * size * uy, y - 0.6 * size * uy + 0.5 * size * ux),
+                (x - 0.6 * size * ux + 0.5 * size * uy, y - 0.6 * size * uy - 0.5 * size * ux),
+            ]
+            ax.add_patch(Polygon(dart, closed=True, color=colour if alive else "#333333", zorder=6))
             if not alive:
                 ax.plot(x, y, marker="x", ms=12, color="black", mew=2, zorder=7)
             ax.annotate(f"AUV{i + 1}", (x, y), xytext=(5, 5), textcoords="offset points", fontsize=7, color=colour)
