@@ -20,6 +20,7 @@ Usage::
 from __future__ import annotations
 
 import argparse
+import os
 import platform
 import time
 
@@ -34,14 +35,14 @@ def time_env(steps: int, seed: int) -> float:
     env.reset(seed=seed)
     rng = np.random.default_rng(seed)
     actions = rng.uniform(-1, 1, size=(steps, env.config.auv.count, 2)).astype(np.float32)
-    agents = env.possible_agents
+    index = {a: i for i, a in enumerate(env.possible_agents)}
     start = time.perf_counter()
     for k in range(steps):
         if not env.agents:
             env.reset()
         row = actions[k]
-        env.step({a: row[int(a[4:])] for a in env.agents})
-    return steps / (time.perf_counter() - start) if agents else 0.0
+        env.step({a: row[index[a]] for a in env.agents})
+    return steps / (time.perf_counter() - start)
 
 
 def time_core(steps: int, seed: int) -> float:
@@ -59,6 +60,17 @@ def time_core(steps: int, seed: int) -> float:
     return steps / (time.perf_counter() - start)
 
 
+def _cpu_model() -> str:
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=5000, help="steps per timing")
@@ -71,7 +83,7 @@ def main() -> None:
         core_rates.append(time_core(args.steps, args.seed + r))
     env_best, core_best = max(env_rates), max(core_rates)
     print(
-        f"machine: {platform.processor() or platform.machine()}, python {platform.python_version()}, numpy {np.__version__}"
+        f"machine: {_cpu_model()} ({os.cpu_count()} cores), python {platform.python_version()}, numpy {np.__version__}"
     )
     print(f"| variant | env-steps/s (best of {args.repeats}) | median | ratio to core |")
     print("|---|---|---|---|")

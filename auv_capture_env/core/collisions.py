@@ -71,7 +71,7 @@ def boundary_contact(
     leaves = (x1 < lo_x) | (x1 > hi_x) | (y1 < lo_y) | (y1 > hi_y)
     if not np.logical_or.reduce(leaves, axis=None):
         return np.full(x0.shape, NO_HIT)
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         sx = np.where(dx < 0, (lo_x - x0) / dx, np.where(dx > 0, (hi_x - x0) / dx, NO_HIT))
         sy = np.where(dy < 0, (lo_y - y0) / dy, np.where(dy > 0, (hi_y - y0) / dy, NO_HIT))
     s = np.maximum(np.minimum(sx, sy), 0.0)

@@ -486,15 +486,17 @@ def _coerce(value: Any, hint: Any, key: str) -> Any:
         if value is None:
             _require(type(None) in options, key, "must not be null")
             return None
-        errors = []
+        errors: list[ConfigError] = []
         for option in options:
             if option is type(None):
                 continue
             try:
                 return _coerce(value, option, key)
             except ConfigError as exc:
-                errors.append(exc.reason)
-        raise ConfigError(key, " or ".join(errors))
+                errors.append(exc)
+        if len(errors) == 1:  # one real type (an optional field): keep its precise key, e.g. "starts[0]"
+            raise errors[0]
+        raise ConfigError(key, " or ".join(e.reason for e in errors))
     if origin is Literal:
         choices = get_args(hint)
         _require(value in choices, key, f"must be one of {list(choices)}, got {value!r}")
@@ -520,7 +522,7 @@ def _coerce(value: Any, hint: Any, key: str) -> Any:
     if hint is str:
         _require(isinstance(value, str), key, f"must be a string, got {value!r}")
         return value
-    if dataclasses.is_dataclass(hint):
+    if isinstance(hint, type) and dataclasses.is_dataclass(hint):
         if isinstance(value, hint):
             return value
         _require(isinstance(value, Mapping), key, f"must be a mapping of {_type_name(hint)} fields")
@@ -575,6 +577,8 @@ def config_from_dict(data: Mapping[str, Any] | None = None, **overrides: Any) ->
             raise ConfigError("", f"config must be a mapping, got {type(source).__name__}")
         for name, value in source.items():
             previous = merged.get(name)
+            if dataclasses.is_dataclass(previous) and not isinstance(previous, type) and isinstance(value, Mapping):
+                previous = config_to_dict(previous)
             if isinstance(previous, Mapping) and isinstance(value, Mapping):
                 merged[name] = {**previous, **value}
             else:

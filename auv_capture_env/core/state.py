@@ -51,7 +51,7 @@ class AUVState(_ArrayState):
 
     x: np.ndarray  # (B, N) float64 position
     y: np.ndarray  # (B, N)
-    heading: np.ndarray  # (B, N) [rad], wrapped to (-pi, pi]
+    heading: np.ndarray  # (B, N) [rad], wrapped to [-pi, pi)
     speed: np.ndarray  # (B, N) water-relative speed
     ground_vx: np.ndarray  # (B, N) ground velocity of the last step
     ground_vy: np.ndarray  # (B, N)

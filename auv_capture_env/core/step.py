@@ -233,15 +233,19 @@ class Simulator:
         any_collision = bool(np.logical_or.reduce(collided, axis=None))
         if any_collision:
             column = s_all.argmin(axis=2) if s_all.shape[2] else np.zeros(collided.shape, dtype=np.int64)
-            circle_kind = self._column_kind[column]
-            collision_kind = np.where(s_wall < s_circles, COLLISION_BOUNDARY, circle_kind)
-            collision_kind = np.where(collided, collision_kind, 0).astype(np.int8)
+            collision_kind = np.where(s_wall < s_circles, COLLISION_BOUNDARY, self._column_kind[column])
             frac = np.where(collided, s_first, 1.0)
+            if self.config.auv.count > 1:
+                collided, collision_kind, frac = self._settle_pairs(
+                    alive0, x0, y0, dx, dy, s_all, s_wall, collided, collision_kind, frac
+                )
+            collision_kind = np.where(collided, collision_kind, 0).astype(np.int8)
             dx, dy = dx * frac, dy * frac
+            # Propulsion energy up to the contact, then the wreck is at rest.
+            auvs.energy += speed**3 * dt * frac
             speed = np.where(collided, 0.0, speed)
             auvs.alive = alive0 & ~collided
             auvs.collision = np.where(collided, collision_kind, auvs.collision).astype(np.int8)
-            auvs.energy += speed**3 * dt * frac
         else:
             collision_kind = np.zeros(collided.shape, dtype=np.int8)
             auvs.energy += speed**3 * dt
@@ -289,6 +293,61 @@ class Simulator:
             success=np.logical_and.reduce(point_occupied, axis=1) & ~failed,
             failed=failed,
         )
+
+    def _settle_pairs(
+        self,
+        alive0: np.ndarray,
+        x0: np.ndarray,
+        y0: np.ndarray,
+        dx: np.ndarray,
+        dy: np.ndarray,
+        s_all: np.ndarray,
+        s_wall: np.ndarray,
+        collided: np.ndarray,
+        kind: np.ndarray,
+        frac: np.ndarray,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Redo the AUV-AUV tests once some AUVs stop early in the step.
+
+        The first pass tests pairs along both full intended segments; an AUV
+        that hit something at fraction s stops there, so its teammates must be
+        tested against its shortened track instead (which also catches a
+        teammate running into the new wreck). Iterated until no contact
+        changes; runs only in steps with a collision.
+        """
+        n = self.config.auv.count
+        m_o = s_all.shape[2] - n
+        s_circle = np.minimum.reduce(s_all[:, :, :m_o], axis=2, initial=np.inf)
+        s_obstacles = np.minimum(s_circle, s_wall)
+        if m_o:
+            circle_kind = self._column_kind[s_all[:, :, :m_o].argmin(axis=2)]
+        else:
+            circle_kind = np.full(s_wall.shape, COLLISION_BOUNDARY, dtype=np.int8)
+        obstacle_kind = np.where(s_wall <= s_circle, COLLISION_BOUNDARY, circle_kind)
+        fx = x0[:, :, None] - x0[:, None, :]  # (B, N, N): i minus j
+        fy = y0[:, :, None] - y0[:, None, :]
+        rdx = dx[:, :, None] - dx[:, None, :]
+        rdy = dy[:, :, None] - dy[:, None, :]
+        reach = self._pair_reach
+        for _ in range(n + 1):
+            # Two phases per pair: both move until j stops at fraction s_j, then
+            # j is a wreck at rest while i goes on.
+            sj = frac[:, None, :]
+            s1 = first_contact(fx, fy, rdx, rdy, reach)
+            s1 = np.where(s1 <= sj, s1, np.inf)
+            rest = 1.0 - sj
+            s2 = first_contact(fx + sj * rdx, fy + sj * rdy, dx[:, :, None] * rest, dy[:, :, None] * rest, reach)
+            hit2 = np.isfinite(s2)
+            s2 = np.where(hit2, sj + np.where(hit2, s2, 0.0) * rest, np.inf)
+            s_pair = np.minimum.reduce(np.minimum(s1, s2), axis=2, initial=np.inf)
+            s_first = np.minimum(s_obstacles, s_pair)
+            new_collided = alive0 & (s_first <= 1.0)
+            new_kind = np.where(s_pair < s_obstacles, COLLISION_AUV, obstacle_kind)
+            new_frac = np.where(new_collided, s_first, 1.0)
+            if np.array_equal(new_collided, collided) and np.array_equal(new_frac, frac):
+                break
+            collided, kind, frac = new_collided, new_kind, new_frac
+        return collided, kind, frac
 
     def _contact_reach(self, state: WorldState) -> np.ndarray:
         """Contact distances ``(B, N, C)``; radii are fixed within an episode, so they are cached per episode."""

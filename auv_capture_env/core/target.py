@@ -12,7 +12,8 @@ evasive            flees the live AUVs within ``flee_radius`` at up to ``speed``
 Every model keeps the target inside the workspace and out of the static
 obstacles (inflated by the target's radius): a move that would end inside one
 is pushed back onto its boundary and the heading is mirrored about the
-boundary normal. The target does not interact with moving obstacles.
+boundary normal; a target wedged where no push frees it stays where it was. The
+target does not interact with moving obstacles.
 """
 
 from __future__ import annotations
@@ -68,6 +69,13 @@ def _push_out_of_obstacles(
     return x + push * nx, y + push * ny, heading
 
 
+def _inside_any(x: np.ndarray, y: np.ndarray, obstacles: StaticObstacleState, radius: float) -> np.ndarray:
+    if obstacles.x.shape[1] == 0:
+        return np.zeros(x.shape, dtype=bool)
+    d = np.hypot(x[:, None] - obstacles.x, y[:, None] - obstacles.y)
+    return (d < obstacles.radius + radius - 1e-9).any(axis=1)
+
+
 def advance_target(
     target: TargetState,
     params: TargetParams,
@@ -120,11 +128,14 @@ def advance_target(
     lo_x, hi_x, lo_y, hi_y = r, workspace.width - r, r, workspace.height - r
     heading = np.where((x < lo_x) | (x > hi_x), np.pi - heading, heading)
     heading = np.where((y < lo_y) | (y > hi_y), -heading, heading)
-    x = np.clip(x, lo_x, hi_x)
-    y = np.clip(y, lo_y, hi_y)
-    x, y, heading = _push_out_of_obstacles(x, y, heading, obstacles, r)
-    target.x[...] = np.clip(x, lo_x, hi_x)
-    target.y[...] = np.clip(y, lo_y, hi_y)
+    for _ in range(4):  # overlapping obstacles can need more than one push
+        x = np.clip(x, lo_x, hi_x)
+        y = np.clip(y, lo_y, hi_y)
+        x, y, heading = _push_out_of_obstacles(x, y, heading, obstacles, r)
+    # Wedged between obstacles and walls: stay put (the old position was valid).
+    bad = _inside_any(x, y, obstacles, r) | (x < lo_x) | (x > hi_x) | (y < lo_y) | (y > hi_y)
+    target.x[...] = np.where(bad, x0, x)
+    target.y[...] = np.where(bad, y0, y)
     target.heading[...] = (heading + np.pi) % (2 * np.pi) - np.pi
     target.vx[...] = (target.x - x0) / dt
     target.vy[...] = (target.y - y0) / dt

@@ -35,6 +35,18 @@ class InvalidActionError(ValueError):
     """An action is malformed (wrong shape, dtype or a non-finite value) or addressed to no live agent."""
 
 
+def _check_box_action(agent: str, action: object) -> None:
+    """Raise :class:`InvalidActionError` unless ``action`` is two real numbers."""
+    try:
+        arr = np.asarray(action)
+    except ValueError:  # ragged nesting
+        raise InvalidActionError(f"action for {agent!r} must be 2 real numbers, got {action!r}") from None
+    if arr.shape != (2,):
+        raise InvalidActionError(f"action for {agent!r} must have shape (2,), got shape {arr.shape}: {action!r}")
+    if arr.dtype.kind not in "fiu":
+        raise InvalidActionError(f"action for {agent!r} must be real numbers, got dtype {arr.dtype}: {action!r}")
+
+
 class ActionDecoder:
     """Validates per-agent actions and turns them into ``(speed_fraction, turn_fraction)``.
 
@@ -67,22 +79,12 @@ class ActionDecoder:
                 out[i] = value
             return out
         for agent, a in zip(agents, actions, strict=True):
-            kind = getattr(getattr(a, "dtype", None), "kind", "f")
-            if kind not in "fiu":
-                raise InvalidActionError(f"action for {agent!r} must be a real number array, got dtype {a.dtype}")  # type: ignore[attr-defined]
-        try:
-            arr = np.asarray(actions, dtype=np.float64)
-        except (ValueError, TypeError):  # ragged, or not numbers
-            arr = np.empty(0)
-        if arr.shape != (len(agents), 2):
-            for agent, a in zip(agents, actions, strict=True):
-                try:
-                    one = np.asarray(a, dtype=np.float64)
-                except (ValueError, TypeError):
-                    raise InvalidActionError(f"action for {agent!r} must be 2 real numbers, got {a!r}") from None
-                if one.shape != (2,):
-                    raise InvalidActionError(f"action for {agent!r} must have shape (2,), got shape {one.shape}")
-            raise InvalidActionError(f"actions could not be stacked: {actions!r}")  # pragma: no cover
+            # Arrays are checked as they are; lists and tuples as numpy reads
+            # them, so [True, False] or ["1", "0"] are refused like their arrays.
+            if isinstance(a, np.ndarray) and a.shape == (2,) and a.dtype.kind in "fiu":
+                continue
+            _check_box_action(agent, a)
+        arr = np.asarray(actions, dtype=np.float64)
         if not np.logical_and.reduce(np.isfinite(arr), axis=None):
             bad = [agent for agent, row in zip(agents, arr, strict=True) if not np.isfinite(row).all()]
             raise InvalidActionError(f"actions for {bad} contain NaN or inf")

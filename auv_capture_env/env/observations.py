@@ -43,7 +43,13 @@ def observation_layout(config: EnvConfig) -> VectorLayout:
             Field("capture_point", 3, -1.0, 1.0, "assigned point (dx, dy, distance) / diagonal; zeros if none"),
             Field("target", 4, -tb, tb, "target (dx, dy) / diagonal, target velocity / max_speed"),
             Field("teammates", 3 * (n - 1), -1.0, 1.0, "per other AUV in agent order: (dx, dy) / diagonal, alive"),
-            Field("sonar", config.sensors.num_beams, 0.0, 1.0, "sonar ranges / sonar_range, beams left to right"),
+            Field(
+                "sonar",
+                config.sensors.num_beams,
+                0.0,
+                1.0,
+                "sonar ranges / sonar_range, beams from right to left of the heading",
+            ),
             Field("status", 4, 0.0, 1.0, "has a point, occupies it, fraction of points occupied, time left"),
         ]
     )

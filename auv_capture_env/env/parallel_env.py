@@ -214,7 +214,8 @@ class AUVCaptureEnv(ParallelEnv[str, np.ndarray, Any]):
         Args:
             seed: Seeds the env's generator; ``None`` continues it (or seeds
                 from entropy on the first reset).
-            options: Accepted for API compatibility; must be ``None`` or empty.
+            options: Accepted for API compatibility and ignored: this env has
+                no reset options (PettingZoo's API test passes some).
 
         Returns:
             ``(observations, infos)`` per agent.
@@ -223,8 +224,8 @@ class AUVCaptureEnv(ParallelEnv[str, np.ndarray, Any]):
             raise TypeError(f"seed must be an int or None, got {type(seed).__name__} {seed!r}")
         if seed is not None and seed < 0:
             raise ValueError(f"seed must be non-negative, got {seed}")
-        if options:
-            raise ValueError(f"unknown reset options {sorted(options)}; this env takes none")
+        if options is not None and not isinstance(options, Mapping):
+            raise TypeError(f"options must be a dict or None, got {type(options).__name__}")
         if seed is not None or self.np_random is None:
             self.np_random, self.np_random_seed = seeding.np_random(None if seed is None else int(seed))
         rng = self.np_random
@@ -292,13 +293,9 @@ class AUVCaptureEnv(ParallelEnv[str, np.ndarray, Any]):
         speed_fraction, turn_fraction = self._decoder.to_controls(full, state.auvs.heading)
         alive_before = state.auvs.alive.copy()
         assignment_before = state.capture.assignment.copy()
-        events = self._sim.step(
-            state,
-            speed_fraction,
-            turn_fraction,
-            self.np_random,
-            current=self._true_current,  # type: ignore[arg-type]
-        )
+        rng = self.np_random
+        assert rng is not None  # set by reset()
+        events = self._sim.step(state, speed_fraction, turn_fraction, rng, current=self._true_current)
         self._sense()
         parts = reward_parts(cfg, state, events, alive_before, assignment_before)[:, 0]  # (P, N) of world 0
         reward = (self._reward_weights @ parts).tolist()
@@ -357,7 +354,9 @@ class AUVCaptureEnv(ParallelEnv[str, np.ndarray, Any]):
         """What every AUV may know now (B = 1), for scripted policies."""
         if self._state is None:
             raise RuntimeError("team_view() called before reset()")
-        return build_team_view(self.config, self._state, *self._current, self._sonar)  # type: ignore[misc]
+        assert self._current is not None and self._sonar is not None  # set with the state
+        current_u, current_v = self._current
+        return build_team_view(self.config, self._state, current_u, current_v, self._sonar)
 
     @property
     def world_state(self) -> WorldState:

@@ -3,14 +3,16 @@
 from __future__ import annotations
 
 import numpy as np
-from gymnasium import spaces
 
+from auv_capture_env.core.kinematics import DISCRETE_SPEEDS, DISCRETE_TURNS
 from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.views import TeamView
 from auv_capture_env.policies.base import register_policy
 from auv_capture_env.policies.controller import velocity_to_action
 
 __all__ = ["GreedyPolicy", "RandomPolicy"]
+
+_DISCRETE_ACTIONS = len(DISCRETE_SPEEDS) * len(DISCRETE_TURNS)
 
 
 class GreedyPolicy:
@@ -73,8 +75,7 @@ class RandomPolicy:
         cfg = self._config or view.config
         shape = view.x.shape
         if cfg.action_mode == "discrete":
-            n = spaces.Discrete(15).n
-            return self._rng.integers(0, n, size=shape)
+            return self._rng.integers(0, _DISCRETE_ACTIONS, size=shape)
         return self._rng.uniform(-1.0, 1.0, size=(*shape, 2)).astype(np.float32)
 
 

@@ -104,7 +104,7 @@ class FrameRenderer:
             ax.add_patch(Polygon(dart, closed=True, color=colour if alive else "#333333", zorder=6))
             if not alive:
                 ax.plot(x, y, marker="x", ms=12, color="black", mew=2, zorder=7)
-            ax.annotate(f"AUV{i + 1}", (x, y), xytext=(5, 5), textcoords="offset points", fontsize=7, color=colour)
+            ax.annotate(f"auv_{i}", (x, y), xytext=(5, 5), textcoords="offset points", fontsize=7, color=colour)
         n_occ = int(cap.occupied[world].sum())
         ax.set_title(
             f"t = {t}   occupied {n_occ}/{cap.x.shape[1]}   live AUVs {int(a.alive[world].sum())}/{a.x.shape[1]}"

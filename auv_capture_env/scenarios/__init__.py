@@ -47,9 +47,7 @@ def _config_folder() -> Any:
 def _shipped() -> dict[str, Path]:
     folder = _config_folder()
     return {
-        Path(str(entry)).stem: Path(str(entry))
-        for entry in folder.iterdir()
-        if str(entry).endswith((".yaml", ".yml"))
+        Path(str(entry)).stem: Path(str(entry)) for entry in folder.iterdir() if str(entry).endswith((".yaml", ".yml"))
     }
 
 
@@ -83,7 +81,10 @@ def _read(path: Path) -> dict[str, Any]:
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
-        raise ScenarioError(str(path), "", f"invalid YAML: {exc}") from None
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise ScenarioError(str(path), "", f"invalid YAML{where}: {problem}") from None
     if data is None:
         data = {}
     if not isinstance(data, dict):

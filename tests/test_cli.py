@@ -1,0 +1,196 @@
+"""End-to-end smoke runs of the command line and the scripts, each in a fresh interpreter."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def run(*args: str, cwd: Path = ROOT, timeout: float = 120) -> subprocess.CompletedProcess[str]:
+    """Run ``python *args`` from the checkout (no install needed), capturing text output."""
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (str(ROOT), env.get("PYTHONPATH", "")) if p)
+    env["MPLBACKEND"] = "Agg"
+    return subprocess.run(
+        [sys.executable, *args], cwd=cwd, env=env, capture_output=True, text=True, timeout=timeout, check=False
+    )
+
+
+def cli(*args: str, **kwargs) -> subprocess.CompletedProcess[str]:
+    return run("-m", "auv_capture_env.cli", *args, **kwargs)
+
+
+def assert_ok(proc: subprocess.CompletedProcess[str]) -> None:
+    assert proc.returncode == 0, f"exit {proc.returncode}\nstdout:\n{proc.stdout}\nstderr:\n{proc.stderr}"
+
+
+def assert_usage_error(proc: subprocess.CompletedProcess[str], *fragments: str) -> None:
+    assert proc.returncode == 2, f"exit {proc.returncode}\nstdout:\n{proc.stdout}\nstderr:\n{proc.stderr}"
+    assert "Traceback" not in proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("auv-capture: error: "), proc.stderr
+    for fragment in fragments:
+        assert fragment in lines[0]
+
+
+# ------------------------------------------------------------------ run
+
+
+def test_run_one_episode_prints_table_and_summary():
+    proc = cli("run", "--episodes", "1", "--seed", "0")
+    assert_ok(proc)
+    out = proc.stdout
+    for column in ("seed", "success", "steps", "capture_time", "path_length", "energy", "collisions"):
+        assert column in out
+    assert "success rate" in out and "mean path length" in out
+
+
+def test_run_json_prints_one_object_per_episode():
+    proc = cli("run", "--json", "--episodes", "2", "--seed", "3")
+    assert_ok(proc)
+    records = [json.loads(line) for line in proc.stdout.splitlines()]
+    assert [r["seed"] for r in records] == [3, 4]
+    for r in records:
+        assert r["policy"] == "greedy"
+        assert {"success", "steps", "capture_time", "path_length", "energy", "collisions"} <= set(r)
+
+
+def test_run_with_overrides():
+    proc = cli("run", "--set", "auv.count=5", "--set", "max_steps=20", "--json")
+    assert_ok(proc)
+    record = json.loads(proc.stdout.splitlines()[0])
+    assert len(record["path_length_per_auv"]) == 5
+    assert record["steps"] <= 20
+
+
+def test_run_with_config_file(tmp_path):
+    path = tmp_path / "scenario.yaml"
+    path.write_text("description: test\nauv: {count: 6}\nmax_steps: 15\n", encoding="utf-8")
+    proc = cli("run", "--config", str(path), "--json")
+    assert_ok(proc)
+    record = json.loads(proc.stdout.splitlines()[0])
+    assert len(record["path_length_per_auv"]) == 6
+    assert record["steps"] <= 15
+
+
+def test_run_with_a_shipped_scenario_name():
+    proc = cli("run", "--config", "paper_default", "--set", "max_steps=10", "--json")
+    assert_ok(proc)
+    assert json.loads(proc.stdout.splitlines()[0])["steps"] <= 10
+
+
+def test_unknown_scenario_name():
+    assert_usage_error(cli("run", "--config", "no_such_scenario"), "no_such_scenario")
+
+
+@pytest.mark.slow
+def test_run_video_writes_an_animated_gif(tmp_path):
+    iio = pytest.importorskip("imageio.v3")
+    path = tmp_path / "episode.gif"
+    proc = cli("run", "--video", str(path), "--set", "max_steps=10", cwd=tmp_path)
+    assert_ok(proc)
+    assert path.read_bytes()[:6] in (b"GIF87a", b"GIF89a")
+    frames = iio.imread(path, index=None)
+    assert frames.ndim == 4 and frames.shape[0] > 1 and frames.shape[-1] == 3
+
+
+def test_run_video_rejects_unknown_format(tmp_path):
+    assert_usage_error(cli("run", "--video", str(tmp_path / "x.avi")), ".gif or .mp4")
+
+
+# ------------------------------------------------------------ policies, config
+
+
+def test_policies_lists_the_registry():
+    proc = cli("policies")
+    assert_ok(proc)
+    names = [line.split()[0] for line in proc.stdout.splitlines()]
+    assert {"greedy", "random"} <= set(names)
+
+
+def test_config_prints_every_default_as_yaml():
+    proc = cli("config")
+    assert_ok(proc)
+    data = yaml.safe_load(proc.stdout)
+    assert data["auv"]["count"] == 4
+    assert data["workspace"] == {"width": 300.0, "height": 300.0}
+    assert list(data)[:2] == ["workspace", "auv"]  # the config's order, not sorted
+
+
+def test_config_output_reads_back_as_a_config_file(tmp_path):
+    proc = cli("config", "--set", "auv.count=6", "--set", "current.kind=vortex")
+    assert_ok(proc)
+    path = tmp_path / "resolved.yaml"
+    path.write_text(proc.stdout, encoding="utf-8")
+    again = cli("config", "--config", str(path))
+    assert_ok(again)
+    assert again.stdout == proc.stdout
+
+
+def test_version():
+    proc = cli("--version")
+    assert_ok(proc)
+    assert proc.stdout.startswith("auv-capture ")
+
+
+# ---------------------------------------------------------------- errors
+
+
+def test_config_out_of_range_names_the_key():
+    assert_usage_error(cli("config", "--set", "auv.count=0"), "auv.count")
+
+
+def test_unknown_policy():
+    assert_usage_error(cli("run", "--policy", "nope"), "nope", "greedy")
+
+
+def test_bad_set_syntax():
+    assert_usage_error(cli("run", "--set", "badsyntax"), "badsyntax")
+
+
+def test_missing_config_file(tmp_path):
+    missing = tmp_path / "missing.yaml"
+    assert_usage_error(cli("run", "--config", str(missing)), str(missing))
+
+
+def test_config_file_that_is_not_a_mapping(tmp_path):
+    path = tmp_path / "list.yaml"
+    path.write_text("- 1\n- 2\n", encoding="utf-8")
+    assert_usage_error(cli("run", "--config", str(path)), str(path), "mapping")
+
+
+def test_main_returns_the_status_without_exiting():
+    from auv_capture_env.cli import main
+
+    assert main(["config", "--set", "auv.count=0"]) == 2
+    assert main(["--version"]) == 0
+
+
+# ------------------------------------------------------------ scripts
+
+
+@pytest.mark.slow
+def test_step_rate_benchmark_runs():
+    assert_ok(run(str(ROOT / "benchmarks" / "step_rate.py"), "--steps", "200", "--repeats", "1"))
+
+
+@pytest.mark.slow
+def test_soak_runs():
+    proc = run(str(ROOT / "benchmarks" / "soak.py"), "--steps", "500")
+    assert_ok(proc)
+    assert "growth after warm-up" in proc.stdout
+
+
+@pytest.mark.slow
+def test_make_frame_runs(tmp_path):
+    out = tmp_path / "frame.png"
+    assert_ok(run(str(ROOT / "docs" / "make_frame.py"), "--out", str(out)))
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
