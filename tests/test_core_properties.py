@@ -886,7 +886,9 @@ def test_sonar_ranges_match_ray_marching(seed):
     cr = np.concatenate([rng.uniform(1, 15, (1, m)), np.full((1, n), 0.5)], axis=1)
     clear = np.hypot(x[0][:, None] - cx[0, :m], y[0][:, None] - cy[0, :m]) > cr[0, :m]
     assume(clear.all())
-    ranges = sonar_ranges(x, y, heading, cx, cy, cr, np.arange(n) + m, params, ws)
+    r2 = np.repeat((cr * cr)[:, None, :], n, axis=1)
+    r2[0, np.arange(n), np.arange(n) + m] = -np.inf  # each AUV's own body is hidden from its sonar
+    ranges = sonar_ranges(x, y, heading, cx, cy, r2, params, ws)
     assert ranges.shape == (1, n, 5)
     t = np.linspace(0, 80, 16001)
     for i in range(n):

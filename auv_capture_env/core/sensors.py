@@ -28,8 +28,7 @@ def sonar_ranges(
     heading: np.ndarray,
     circle_x: np.ndarray,
     circle_y: np.ndarray,
-    circle_r: np.ndarray,
-    self_index: np.ndarray | None,
+    circle_r2: np.ndarray,
     params: SensorParams,
     workspace: WorkspaceParams,
     rng: np.random.Generator | None = None,
@@ -44,9 +43,9 @@ def sonar_ranges(
         heading: ``(B, N)`` AUV heading.
         circle_x: ``(B, C)`` x of every circle the sonar can see.
         circle_y: ``(B, C)`` circle y.
-        circle_r: ``(B, C)`` circle radius.
-        self_index: ``(N,)`` column of each AUV's own body among the circles
-            (so that it does not see itself), or ``None``.
+        circle_r2: Squared circle radii, ``(B, C)``, or ``(B, N, C)`` to give
+            each AUV its own: ``-inf`` hides a circle from that AUV (its own
+            body, when the AUVs are among the circles).
         params: Sensor parameters.
         workspace: Workspace size (walls are seen too).
         rng: Generator for range noise; required when ``range_noise_std > 0``.
@@ -61,23 +60,25 @@ def sonar_ranges(
     ux, uy = np.cos(angles), np.sin(angles)
     fx = x[:, :, None] - circle_x[:, None, :]  # (B, N, C)
     fy = y[:, :, None] - circle_y[:, None, :]
-    c = fx * fx + fy * fy - (circle_r * circle_r)[:, None, :]
-    if self_index is not None:
-        c[:, np.arange(x.shape[1]), self_index] = np.inf
+    r2 = circle_r2 if circle_r2.ndim == 3 else circle_r2[:, None, :]
+    c = fx * fx + fy * fy - r2  # +inf for hidden circles: never hit
     b = fx[:, :, None, :] * ux[..., None] + fy[:, :, None, :] * uy[..., None]  # (B, N, R, C)
-    xx, yy = x[:, :, None], y[:, :, None]
-    with np.errstate(invalid="ignore", divide="ignore"):
+    with np.errstate(invalid="ignore"):
         near = -b - np.sqrt(b * b - c[:, :, None, :])
-        # Distance to the walls along each beam (the AUV is inside the workspace).
-        tx = np.abs(np.where(ux >= 0, workspace.width - xx, xx) / ux)
-        ty = np.abs(np.where(uy >= 0, workspace.height - yy, yy) / uy)
     # A miss gives NaN and a circle behind the AUV a negative root: both fail.
     hits = np.where(near >= 0, near, np.inf)
     ranges = np.minimum.reduce(hits, axis=3) if hits.shape[3] else np.full(angles.shape, np.inf)
     if alive is None or not alive.all():  # a wreck may rest against (inside) an obstacle
         ranges = np.where((c <= 0).any(axis=2)[..., None], 0.0, ranges)
-    ranges = np.minimum(np.minimum(ranges, tx), ty)
-    np.minimum(ranges, params.sonar_range, out=ranges)
+    rng_max = params.sonar_range
+    # Walls matter only for AUVs closer to one than the sonar range.
+    if x.min() < rng_max or y.min() < rng_max or x.max() > workspace.width - rng_max or y.max() > workspace.height - rng_max:
+        xx, yy = x[:, :, None], y[:, :, None]
+        with np.errstate(divide="ignore"):
+            tx = np.abs(np.where(ux >= 0, workspace.width - xx, xx) / ux)
+            ty = np.abs(np.where(uy >= 0, workspace.height - yy, yy) / uy)
+        ranges = np.minimum(np.minimum(ranges, tx), ty)
+    np.minimum(ranges, rng_max, out=ranges)
     if params.range_noise_std > 0:
         if rng is None:
             raise ValueError("sonar_ranges needs rng when range_noise_std > 0")

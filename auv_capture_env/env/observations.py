@@ -98,19 +98,32 @@ class ObservationBuilder:
         self._self_index = np.arange(n) + config.static_obstacles.num_obstacles + config.moving_obstacles.count
         self._beams = beam_angles(config.sensors)
         self._views: dict[str, np.ndarray] | None = None
+        self._r2_src: np.ndarray | None = None
+        self._r2 = np.zeros((1, 1, 0))
+        self._others_t = np.ascontiguousarray(self._others.T)
         self._offsets = {name: sl.start for name, sl in self.layout.slices.items()}
 
     def sonar(self, state: WorldState, rng: np.random.Generator) -> np.ndarray:
         """Sonar ranges ``(B, N, beams)`` [units] of every AUV."""
         a, s, m = state.auvs, state.static_obstacles, state.moving_obstacles
-        body = np.full(a.x.shape, self.config.auv.body_radius)
         cx = np.concatenate([s.x, m.x, a.x], axis=1)
         cy = np.concatenate([s.y, m.y, a.y], axis=1)
-        cr = np.concatenate([s.radius, m.radius, body], axis=1)
         return sonar_ranges(
-            a.x, a.y, a.heading, cx, cy, cr, self._self_index, self.config.sensors, self.config.workspace, rng,
+            a.x, a.y, a.heading, cx, cy, self._sonar_r2(state), self.config.sensors, self.config.workspace, rng,
             beams=self._beams, alive=a.alive,
         )  # fmt: skip
+
+    def _sonar_r2(self, state: WorldState) -> np.ndarray:
+        """Squared radii ``(B, N, C)`` of the circles each AUV's sonar sees (itself hidden); cached per episode."""
+        s = state.static_obstacles
+        if self._r2_src is not s.radius:
+            a, m = state.auvs, state.moving_obstacles
+            body = np.full(a.x.shape, self.config.auv.body_radius)
+            r = np.concatenate([s.radius, m.radius, body], axis=1)
+            r2 = np.repeat((r * r)[:, None, :], a.x.shape[1], axis=1)
+            r2[:, np.arange(a.x.shape[1]), self._self_index] = -np.inf
+            self._r2, self._r2_src = r2, s.radius
+        return self._r2
 
     def measured_current(
         self, true_u: np.ndarray, true_v: np.ndarray, rng: np.random.Generator
@@ -143,9 +156,10 @@ class ObservationBuilder:
         has = cap.assignment >= 0
         rows = np.arange(b)[:, None]
         v = self._column_views(b)
-        # Each column is written by one ufunc into a persistent buffer through
-        # precomputed views (no temporaries to stack, no views to build per
-        # step: at B = 1 those costs dominate); the caller gets a copy.
+        # Features are written row by row into a persistent feature-major
+        # (D, B, N) buffer: every write is one ufunc into a contiguous row (no
+        # temporaries to stack, no strided stores, no views built per step,
+        # which dominate at B = 1); one cast-and-transpose copy gives (B, N, D).
         mul = np.multiply
         mul(a.x, 1.0 / self._w, out=v["x"])
         mul(a.y, 1.0 / self._h, out=v["y"])
@@ -165,27 +179,30 @@ class ObservationBuilder:
         mul(tgt.vx[:, None], inv_v, out=v["tvx"])
         mul(tgt.vy[:, None], inv_v, out=v["tvy"])
         if n > 1:
-            others = self._others
-            mul(a.x[:, others] - a.x[..., None], inv_d, out=v["mate_dx"])
-            mul(a.y[:, others] - a.y[..., None], inv_d, out=v["mate_dy"])
-            np.copyto(v["mate_alive"], a.alive[:, others])
-        mul(sonar, 1.0 / cfg.sensors.sonar_range, out=v["sonar"])
+            others = self._others_t  # (N-1, N): row k holds the k-th teammate of each AUV
+            mx, my = v["mate_dx"], v["mate_dy"]
+            np.subtract(a.x[:, others].swapaxes(0, 1), a.x, out=mx)
+            np.subtract(a.y[:, others].swapaxes(0, 1), a.y, out=my)
+            mul(mx, inv_d, out=mx)
+            mul(my, inv_d, out=my)
+            np.copyto(v["mate_alive"], a.alive[:, others].swapaxes(0, 1))
+        mul(sonar.transpose(2, 0, 1), 1.0 / cfg.sensors.sonar_range, out=v["sonar"])
         np.copyto(v["has"], has)
         np.copyto(v["occupies"], cap.auv_occupies)
         mul(np.add.reduce(cap.occupied, axis=1)[:, None], 1.0 / cap.occupied.shape[1], out=v["fraction"])
         np.maximum(1.0 - state.t[:, None] * (1.0 / cfg.max_steps), 0.0, out=v["time_left"])
-        o = v["all"]
+        out = np.array(v["all"].transpose(1, 2, 0), dtype=np.float32, order="C")
         # Noise (and extreme configs) can push measured values past the declared
         # bounds; one clip of the whole array keeps every observation in its space.
-        out = np.minimum(o, self.layout.high)
+        np.minimum(out, self.layout.high, out=out)
         return np.maximum(out, self.layout.low, out=out)
 
     def _column_views(self, b: int) -> dict[str, np.ndarray]:
-        """Views into a persistent ``(B, N, D)`` buffer, one per written column (rebuilt when B changes)."""
-        if self._views is not None and self._views["all"].shape[0] == b:
+        """Row views into a persistent ``(D, B, N)`` buffer, one per written feature (rebuilt when B changes)."""
+        if self._views is not None and self._views["all"].shape[1] == b:
             return self._views
         n = self.config.auv.count
-        buf = np.zeros((b, n, self.layout.size), dtype=np.float32)
+        buf = np.zeros((self.layout.size, b, n))
         i = self._offsets
         views = {"all": buf}
         for name, col in (
@@ -196,12 +213,12 @@ class ObservationBuilder:
             ("tdy", i["target"] + 1), ("tvx", i["target"] + 2), ("tvy", i["target"] + 3), ("has", i["status"]),
             ("occupies", i["status"] + 1), ("fraction", i["status"] + 2), ("time_left", i["status"] + 3),
         ):  # fmt: skip
-            views[name] = buf[..., col]
+            views[name] = buf[col]
         j, m = i["teammates"], 3 * (n - 1)
-        views["mate_dx"] = buf[..., j : j + m : 3]
-        views["mate_dy"] = buf[..., j + 1 : j + m : 3]
-        views["mate_alive"] = buf[..., j + 2 : j + m : 3]
-        views["sonar"] = buf[..., self.layout.slices["sonar"]]
+        views["mate_dx"] = buf[j : j + m : 3]
+        views["mate_dy"] = buf[j + 1 : j + m : 3]
+        views["mate_alive"] = buf[j + 2 : j + m : 3]
+        views["sonar"] = buf[self.layout.slices["sonar"]]
         self._views = views
         return views
 
