@@ -10,7 +10,9 @@ Reports, from the same run, the best of ``--repeats`` timings of:
 * ``parallel_env``: the full PettingZoo ``step`` (validation, core, sensors,
   observations, rewards, infos);
 * ``core``: the core's ``Simulator.step`` alone at B = 1, the floor under the
-  env layer; the ratio says how much the API adapter costs.
+  env layer; the ratio says how much the API adapter costs;
+* PettingZoo MPE ``simple_tag`` (4 agents, 2 obstacles, continuous actions),
+  when the ``mpe2`` package is installed, as an outside reference.
 
 Usage::
 
@@ -60,6 +62,26 @@ def time_core(steps: int, seed: int) -> float:
     return steps / (time.perf_counter() - start)
 
 
+def time_mpe(steps: int, seed: int) -> float | None:
+    """PettingZoo MPE ``simple_tag`` (4 agents, 2 obstacles), if the ``mpe2`` package is installed."""
+    try:
+        from mpe2 import simple_tag_v3
+    except ImportError:
+        return None
+    env = simple_tag_v3.parallel_env(
+        num_good=1, num_adversaries=3, num_obstacles=2, max_cycles=10**9, continuous_actions=True
+    )
+    env.reset(seed=seed)
+    rng = np.random.default_rng(seed)
+    agents = list(env.agents)
+    actions = rng.uniform(0, 1, size=(steps, len(agents), 5)).astype(np.float32)
+    start = time.perf_counter()
+    for k in range(steps):
+        row = actions[k]
+        env.step({a: row[i] for i, a in enumerate(agents)})
+    return steps / (time.perf_counter() - start)
+
+
 def _cpu_model() -> str:
     try:
         with open("/proc/cpuinfo", encoding="utf-8") as f:
@@ -77,18 +99,33 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=5, help="timings per variant; the best is reported")
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
-    env_rates, core_rates = [], []
+    env_rates, core_rates, mpe_rates = [], [], []
     for r in range(args.repeats):
         env_rates.append(time_env(args.steps, args.seed + r))
         core_rates.append(time_core(args.steps, args.seed + r))
+        mpe = time_mpe(args.steps, args.seed + r)
+        if mpe is not None:
+            mpe_rates.append(mpe)
     env_best, core_best = max(env_rates), max(core_rates)
     print(
         f"machine: {_cpu_model()} ({os.cpu_count()} cores), python {platform.python_version()}, numpy {np.__version__}"
     )
-    print(f"| variant | env-steps/s (best of {args.repeats}) | median | ratio to core |")
-    print("|---|---|---|---|")
-    print(f"| parallel_env (B = 1) | {env_best:,.0f} | {np.median(env_rates):,.0f} | {env_best / core_best:.2f} |")
-    print(f"| core Simulator.step (B = 1) | {core_best:,.0f} | {np.median(core_rates):,.0f} | 1.00 |")
+    mpe_best = max(mpe_rates) if mpe_rates else None
+
+    def vs_mpe(rate: float) -> str:
+        return f"{rate / mpe_best:.2f}" if mpe_best else "n/a (pip install mpe2)"
+
+    print(f"| variant | env-steps/s (best of {args.repeats}) | median | ratio to core | ratio to MPE simple_tag |")
+    print("|---|---|---|---|---|")
+    print(
+        f"| auv_capture_v0 parallel_env (B = 1) | {env_best:,.0f} | {np.median(env_rates):,.0f} "
+        f"| {env_best / core_best:.2f} | {vs_mpe(env_best)} |"
+    )
+    print(f"| auv_capture core Simulator.step (B = 1) | {core_best:,.0f} | {np.median(core_rates):,.0f} | 1.00 "
+          f"| {vs_mpe(core_best)} |")  # fmt: skip
+    if mpe_best:
+        print(f"| MPE simple_tag_v3 parallel_env | {mpe_best:,.0f} | {np.median(mpe_rates):,.0f} "
+              f"| {mpe_best / core_best:.2f} | 1.00 |")  # fmt: skip
 
 
 if __name__ == "__main__":

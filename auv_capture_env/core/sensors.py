@@ -72,7 +72,12 @@ def sonar_ranges(
         ranges = np.where((c <= 0).any(axis=2)[..., None], 0.0, ranges)
     rng_max = params.sonar_range
     # Walls matter only for AUVs closer to one than the sonar range.
-    if x.min() < rng_max or y.min() < rng_max or x.max() > workspace.width - rng_max or y.max() > workspace.height - rng_max:
+    if (
+        x.min() < rng_max
+        or y.min() < rng_max
+        or x.max() > workspace.width - rng_max
+        or y.max() > workspace.height - rng_max
+    ):
         xx, yy = x[:, :, None], y[:, :, None]
         with np.errstate(divide="ignore"):
             tx = np.abs(np.where(ux >= 0, workspace.width - xx, xx) / ux)

@@ -97,10 +97,9 @@ class ObservationBuilder:
         self._others = np.array([[j for j in range(n) if j != i] for i in range(n)], dtype=np.int64).reshape(n, n - 1)
         self._self_index = np.arange(n) + config.static_obstacles.num_obstacles + config.moving_obstacles.count
         self._beams = beam_angles(config.sensors)
-        self._views: dict[str, np.ndarray] | None = None
+        self._build_gather()
         self._r2_src: np.ndarray | None = None
         self._r2 = np.zeros((1, 1, 0))
-        self._others_t = np.ascontiguousarray(self._others.T)
         self._offsets = {name: sl.start for name, sl in self.layout.slices.items()}
 
     def sonar(self, state: WorldState, rng: np.random.Generator) -> np.ndarray:
@@ -143,6 +142,11 @@ class ObservationBuilder:
     ) -> np.ndarray:
         """Observations ``(B, N, D)`` float32.
 
+        Every entry is ``(src[a] - src[b]) * scale`` over one flat per-world
+        source vector of the quantities involved (precomputed index maps ``a``,
+        ``b`` and ``scale``), so the whole layout costs one concatenate, two
+        gathers and three arithmetic ops however many fields it has.
+
         Args:
             state: World state.
             sonar: ``(B, N, beams)`` sonar ranges from :meth:`sonar`.
@@ -152,75 +156,92 @@ class ObservationBuilder:
         cfg = self.config
         a, cap, tgt = state.auvs, state.capture, state.target
         b, n = a.x.shape
-        inv_v, inv_d = 1.0 / cfg.auv.max_speed, 1.0 / self._diag
         has = cap.assignment >= 0
         rows = np.arange(b)[:, None]
-        v = self._column_views(b)
-        # Features are written row by row into a persistent feature-major
-        # (D, B, N) buffer: every write is one ufunc into a contiguous row (no
-        # temporaries to stack, no strided stores, no views built per step,
-        # which dominate at B = 1); one cast-and-transpose copy gives (B, N, D).
-        mul = np.multiply
-        mul(a.x, 1.0 / self._w, out=v["x"])
-        mul(a.y, 1.0 / self._h, out=v["y"])
-        np.cos(a.heading, out=v["cos"])
-        np.sin(a.heading, out=v["sin"])
-        mul(a.speed, inv_v, out=v["speed"])
-        mul(a.ground_vx, inv_v, out=v["gvx"])
-        mul(a.ground_vy, inv_v, out=v["gvy"])
-        mul(current_u, inv_v, out=v["cu"])
-        mul(current_v, inv_v, out=v["cv"])
-        point_scale = has * inv_d
-        mul(cap.x[rows, cap.assignment] - a.x, point_scale, out=v["pdx"])
-        mul(cap.y[rows, cap.assignment] - a.y, point_scale, out=v["pdy"])
-        mul(cap.distance, inv_d, out=v["pdist"])
-        mul(tgt.x[:, None] - a.x, inv_d, out=v["tdx"])
-        mul(tgt.y[:, None] - a.y, inv_d, out=v["tdy"])
-        mul(tgt.vx[:, None], inv_v, out=v["tvx"])
-        mul(tgt.vy[:, None], inv_v, out=v["tvy"])
-        if n > 1:
-            others = self._others_t  # (N-1, N): row k holds the k-th teammate of each AUV
-            mx, my = v["mate_dx"], v["mate_dy"]
-            np.subtract(a.x[:, others].swapaxes(0, 1), a.x, out=mx)
-            np.subtract(a.y[:, others].swapaxes(0, 1), a.y, out=my)
-            mul(mx, inv_d, out=mx)
-            mul(my, inv_d, out=my)
-            np.copyto(v["mate_alive"], a.alive[:, others].swapaxes(0, 1))
-        mul(sonar.transpose(2, 0, 1), 1.0 / cfg.sensors.sonar_range, out=v["sonar"])
-        np.copyto(v["has"], has)
-        np.copyto(v["occupies"], cap.auv_occupies)
-        mul(np.add.reduce(cap.occupied, axis=1)[:, None], 1.0 / cap.occupied.shape[1], out=v["fraction"])
-        np.maximum(1.0 - state.t[:, None] * (1.0 / cfg.max_steps), 0.0, out=v["time_left"])
-        out = np.array(v["all"].transpose(1, 2, 0), dtype=np.float32, order="C")
+        # Without a point, the "point" is the AUV itself, so its offset is 0.
+        px = np.where(has, cap.x[rows, cap.assignment], a.x)
+        py = np.where(has, cap.y[rows, cap.assignment], a.y)
+        scalars = np.stack(
+            [
+                tgt.x, tgt.y, tgt.vx, tgt.vy,
+                np.add.reduce(cap.occupied, axis=1) * (1.0 / cap.occupied.shape[1]),
+                np.maximum(1.0 - state.t * (1.0 / cfg.max_steps), 0.0),
+                np.zeros(b),
+            ],
+            axis=1,
+        )  # fmt: skip
+        src = np.concatenate(
+            [
+                a.x, a.y, np.cos(a.heading), np.sin(a.heading), a.speed, a.ground_vx, a.ground_vy,
+                current_u, current_v, px, py, cap.distance, a.alive, has, cap.auv_occupies,
+                sonar.reshape(b, -1), scalars,
+            ],
+            axis=1,
+        )  # fmt: skip
+        out = np.subtract(src[:, self._gather_a], src[:, self._gather_b])
+        out *= self._gather_scale
+        obs = out.astype(np.float32).reshape(b, n, self.layout.size)
         # Noise (and extreme configs) can push measured values past the declared
         # bounds; one clip of the whole array keeps every observation in its space.
-        np.minimum(out, self.layout.high, out=out)
-        return np.maximum(out, self.layout.low, out=out)
+        np.minimum(obs, self.layout.high, out=obs)
+        return np.maximum(obs, self.layout.low, out=obs)
 
-    def _column_views(self, b: int) -> dict[str, np.ndarray]:
-        """Row views into a persistent ``(D, B, N)`` buffer, one per written feature (rebuilt when B changes)."""
-        if self._views is not None and self._views["all"].shape[1] == b:
-            return self._views
-        n = self.config.auv.count
-        buf = np.zeros((self.layout.size, b, n))
-        i = self._offsets
-        views = {"all": buf}
-        for name, col in (
-            ("x", i["position"]), ("y", i["position"] + 1), ("cos", i["heading"]), ("sin", i["heading"] + 1),
-            ("speed", i["speed"]), ("gvx", i["ground_velocity"]), ("gvy", i["ground_velocity"] + 1),
-            ("cu", i["current"]), ("cv", i["current"] + 1), ("pdx", i["capture_point"]),
-            ("pdy", i["capture_point"] + 1), ("pdist", i["capture_point"] + 2), ("tdx", i["target"]),
-            ("tdy", i["target"] + 1), ("tvx", i["target"] + 2), ("tvy", i["target"] + 3), ("has", i["status"]),
-            ("occupies", i["status"] + 1), ("fraction", i["status"] + 2), ("time_left", i["status"] + 3),
-        ):  # fmt: skip
-            views[name] = buf[col]
-        j, m = i["teammates"], 3 * (n - 1)
-        views["mate_dx"] = buf[j : j + m : 3]
-        views["mate_dy"] = buf[j + 1 : j + m : 3]
-        views["mate_alive"] = buf[j + 2 : j + m : 3]
-        views["sonar"] = buf[self.layout.slices["sonar"]]
-        self._views = views
-        return views
+    def _build_gather(self) -> None:
+        """Index maps and scales from the source vector of :meth:`observations` to the layout."""
+        cfg, lay = self.config, self.layout
+        n, beams = cfg.auv.count, cfg.sensors.num_beams
+        per_auv = (
+            "x",
+            "y",
+            "cos",
+            "sin",
+            "speed",
+            "gvx",
+            "gvy",
+            "cu",
+            "cv",
+            "px",
+            "py",
+            "pdist",
+            "alive",
+            "has",
+            "occ",
+        )
+        base = {name: k * n for k, name in enumerate(per_auv)}
+        sonar0 = len(per_auv) * n
+        s0 = sonar0 + n * beams
+        scalar = {name: s0 + k for k, name in enumerate(("tx", "ty", "tvx", "tvy", "frac", "time_left", "zero"))}
+        zero = scalar["zero"]
+        inv_v, inv_d = 1.0 / cfg.auv.max_speed, 1.0 / self._diag
+        ga = np.zeros((n, lay.size), dtype=np.int64)
+        gb = np.full((n, lay.size), zero, dtype=np.int64)
+        sc = np.zeros((n, lay.size))
+        for i in range(n):  # runs once per config, not per step
+            own = {name: base[name] + i for name in per_auv}
+            entries: list[tuple[int, int, float]] = [
+                (own["x"], zero, 1.0 / self._w), (own["y"], zero, 1.0 / self._h),
+                (own["cos"], zero, 1.0), (own["sin"], zero, 1.0), (own["speed"], zero, inv_v),
+                (own["gvx"], zero, inv_v), (own["gvy"], zero, inv_v), (own["cu"], zero, inv_v), (own["cv"], zero, inv_v),
+                (own["px"], own["x"], inv_d), (own["py"], own["y"], inv_d), (own["pdist"], zero, inv_d),
+                (scalar["tx"], own["x"], inv_d), (scalar["ty"], own["y"], inv_d),
+                (scalar["tvx"], zero, inv_v), (scalar["tvy"], zero, inv_v),
+            ]  # fmt: skip
+            for j in self._others[i]:
+                entries += [
+                    (base["x"] + j, own["x"], inv_d),
+                    (base["y"] + j, own["y"], inv_d),
+                    (base["alive"] + j, zero, 1.0),
+                ]
+            entries += [(sonar0 + i * beams + r, zero, 1.0 / cfg.sensors.sonar_range) for r in range(beams)]
+            entries += [(own["has"], zero, 1.0), (own["occ"], zero, 1.0), (scalar["frac"], zero, 1.0),
+                        (scalar["time_left"], zero, 1.0)]  # fmt: skip
+            if len(entries) != lay.size:  # pragma: no cover - the layout and this map must agree
+                raise AssertionError(f"observation map has {len(entries)} entries, layout {lay.size}")
+            for d, (ia, ib, scale) in enumerate(entries):
+                ga[i, d], gb[i, d], sc[i, d] = ia, ib, scale
+        self._gather_a = ga.reshape(-1)
+        self._gather_b = gb.reshape(-1)
+        self._gather_scale = sc.reshape(-1)
 
     def global_state(self, state: WorldState, true_u: np.ndarray, true_v: np.ndarray) -> np.ndarray:
         """Global state ``(B, S)`` float32 (true current, no sensor noise)."""
