@@ -58,16 +58,16 @@ def sonar_ranges(
     """
     angles = heading[:, :, None] + (beam_angles(params) if beams is None else beams)  # (B, N, R)
     ux, uy = np.cos(angles), np.sin(angles)
-    fx = x[:, :, None] - circle_x[:, None, :]  # (B, N, C)
-    fy = y[:, :, None] - circle_y[:, None, :]
+    gx = circle_x[:, None, :] - x[:, :, None]  # (B, N, C): AUV to circle centre
+    gy = circle_y[:, None, :] - y[:, :, None]
     r2 = circle_r2 if circle_r2.ndim == 3 else circle_r2[:, None, :]
-    c = fx * fx + fy * fy - r2  # +inf for hidden circles: never hit
-    b = fx[:, :, None, :] * ux[..., None] + fy[:, :, None, :] * uy[..., None]  # (B, N, R, C)
+    c = gx * gx + gy * gy - r2  # +inf for hidden circles: never hit
+    q = gx[:, :, None, :] * ux[..., None] + gy[:, :, None, :] * uy[..., None]  # (B, N, R, C) along the beam
     with np.errstate(invalid="ignore"):
-        near = -b - np.sqrt(b * b - c[:, :, None, :])
-    # A miss gives NaN and a circle behind the AUV a negative root: both fail.
-    hits = np.where(near >= 0, near, np.inf)
-    ranges = np.minimum.reduce(hits, axis=3) if hits.shape[3] else np.full(angles.shape, np.inf)
+        # Entry distance q - sqrt(q^2 - c). Writing q |q| for q^2 turns circles
+        # behind the AUV (q < 0) into NaN, like misses; fmin skips every NaN.
+        near = q - np.sqrt(q * np.abs(q) - c[:, :, None, :])
+    ranges = np.fmin.reduce(near, axis=3) if near.shape[3] else np.full(angles.shape, np.nan)
     if alive is None or not alive.all():  # a wreck may rest against (inside) an obstacle
         ranges = np.where((c <= 0).any(axis=2)[..., None], 0.0, ranges)
     rng_max = params.sonar_range
@@ -82,8 +82,8 @@ def sonar_ranges(
         with np.errstate(divide="ignore"):
             tx = np.abs(np.where(ux >= 0, workspace.width - xx, xx) / ux)
             ty = np.abs(np.where(uy >= 0, workspace.height - yy, yy) / uy)
-        ranges = np.minimum(np.minimum(ranges, tx), ty)
-    np.minimum(ranges, rng_max, out=ranges)
+        ranges = np.fmin(np.fmin(ranges, tx), ty)
+    ranges = np.maximum(np.fmin(ranges, rng_max), 0.0)
     if params.range_noise_std > 0:
         if rng is None:
             raise ValueError("sonar_ranges needs rng when range_noise_std > 0")
