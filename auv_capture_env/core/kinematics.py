@@ -65,11 +65,17 @@ def propose_motion(
     if params.max_speed_change is not None:
         limit = params.max_speed_change * dt
         new_speed = np.clip(new_speed, speed - limit, speed + limit)
-    new_speed *= alive
-    max_turn = new_speed * dt / params.turn_radius
+    all_alive = bool(np.logical_and.reduce(alive, axis=None))
+    if not all_alive:
+        new_speed *= alive
+        current_u, current_v = current_u * alive, current_v * alive  # wrecks do not drift
+    max_turn = new_speed * (dt / params.turn_radius)
     new_heading = wrap_angle(heading + np.minimum(np.maximum(turn_fraction, -1.0), 1.0) * max_turn)
-    dx = (new_speed * np.cos(new_heading) + current_u * alive) * dt
-    dy = (new_speed * np.sin(new_heading) + current_v * alive) * dt
+    dx = new_speed * np.cos(new_heading) + current_u
+    dy = new_speed * np.sin(new_heading) + current_v
+    if dt != 1.0:  # the paper's iteration is dt = 1; skip two multiplications then
+        dx *= dt
+        dy *= dt
     return new_heading, new_speed, dx, dy
 
 

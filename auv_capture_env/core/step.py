@@ -253,8 +253,8 @@ class Simulator:
         auvs.y = y0 + dy
         auvs.heading = heading
         auvs.speed = speed
-        auvs.ground_vx = dx / dt
-        auvs.ground_vy = dy / dt
+        auvs.ground_vx = dx / dt if dt != 1.0 else dx
+        auvs.ground_vy = dy / dt if dt != 1.0 else dy
         auvs.distance += np.hypot(dx, dy)
 
         if cfg.target.motion != "static":

@@ -291,7 +291,7 @@ class AUVCaptureEnv(ParallelEnv[str, np.ndarray, Any]):
             full = np.zeros((1, n, *stacked.shape[1:]), dtype=stacked.dtype)
             full[0, [self._index[a] for a in live]] = stacked
         speed_fraction, turn_fraction = self._decoder.to_controls(full, state.auvs.heading)
-        alive_before = state.auvs.alive.copy()
+        alive_before = state.auvs.alive  # the core rebinds alive, never writes into it
         assignment_before = state.capture.assignment.copy()
         rng = self.np_random
         assert rng is not None  # set by reset()
