@@ -136,6 +136,8 @@ def init_moving_obstacles(
         ``(B, O)`` obstacles.
     """
     batch, count = keep_x.shape[0], params.count
+    if params.obstacles is not None:
+        return _placed_moving_obstacles(params, batch)
     state: MovingObstacleState | None = None
     missing = np.ones((batch, count), dtype=bool)
     for _ in range(_MAX_ROUNDS):
@@ -152,6 +154,48 @@ def init_moving_obstacles(
     raise RuntimeError(
         f"could not place {count} moving obstacles with clearance {params.clearance}: "
         "lower moving_obstacles.clearance or radius"
+    )
+
+
+def _placed_moving_obstacles(params: MovingObstacleParams, batch: int) -> MovingObstacleState:
+    """The hand-placed obstacles of ``params.obstacles``, the same in every world."""
+    specs = params.obstacles or ()
+    count = len(specs)
+
+    def column(values: list[float]) -> np.ndarray:
+        return np.broadcast_to(np.asarray(values, dtype=np.float64), (batch, count)).copy()
+
+    px = [s.position[0] for s in specs]
+    py = [s.position[1] for s in specs]
+    ex = [(s.end or s.position)[0] for s in specs]
+    ey = [(s.end or s.position)[1] for s in specs]
+    sense = [-1.0 if s.clockwise else 1.0 for s in specs]
+    x, y = [], []
+    for s, ax, ay, bx, by in zip(specs, px, py, ex, ey, strict=True):  # once per episode, not per step
+        if s.motion == "orbit":
+            x.append(ax + s.orbit_radius * np.cos(s.phase))
+            y.append(ay + s.orbit_radius * np.sin(s.phase))
+        elif s.motion == "patrol":
+            x.append(ax + s.phase * (bx - ax))
+            y.append(ay + s.phase * (by - ay))
+        else:
+            x.append(ax)
+            y.append(ay)
+    return MovingObstacleState(
+        x=column(x),
+        y=column(y),
+        vx=np.zeros((batch, count)),
+        vy=np.zeros((batch, count)),
+        radius=column([s.radius for s in specs]),
+        speed=column([s.speed for s in specs]),
+        heading=column([s.heading for s in specs]),
+        anchor_x=column(px),
+        anchor_y=column(py),
+        end_x=column(ex),
+        end_y=column(ey),
+        phase=column([s.phase for s in specs]),
+        direction=column(sense),
+        orbit_radius=column([s.orbit_radius for s in specs]),
     )
 
 
@@ -229,7 +273,13 @@ def _draw_moving_candidates(
 
 
 def _reflect_in_box(
-    x: np.ndarray, y: np.ndarray, heading: np.ndarray, lo_x: float, hi_x: float, lo_y: float, hi_y: float
+    x: np.ndarray,
+    y: np.ndarray,
+    heading: np.ndarray,
+    lo_x: float | np.ndarray,
+    hi_x: float | np.ndarray,
+    lo_y: float | np.ndarray,
+    hi_y: float | np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Mirror positions that left the box back inside and flip the heading component."""
     over_x = (x < lo_x) | (x > hi_x)
@@ -259,6 +309,8 @@ class MovingObstacleStepper:
             index = np.flatnonzero(forms == code)
             self._groups.append((int(code), slice(None) if index.size == forms.size else index))
         self._turn_std = params.turn_std
+        self._workspace = workspace
+        self._per_obstacle_radius = params.obstacles is not None
         r = params.radius
         self._box = (r, workspace.width - r, r, workspace.height - r)
 
@@ -275,7 +327,12 @@ class MovingObstacleStepper:
                     heading = heading + rng.normal(0.0, self._turn_std, size=heading.shape)
                 x = obs.x[:, idx] + speed * dt * np.cos(heading)
                 y = obs.y[:, idx] + speed * dt * np.sin(heading)
-                x, y, heading = _reflect_in_box(x, y, heading, *self._box)
+                if self._per_obstacle_radius:  # hand-placed obstacles have their own radii
+                    r = obs.radius[:, idx]
+                    box = (r, self._workspace.width - r, r, self._workspace.height - r)
+                else:
+                    box = self._box
+                x, y, heading = _reflect_in_box(x, y, heading, *box)
                 obs.heading[:, idx] = heading
             elif code == FORM_CODES["orbit"]:
                 rho = obs.orbit_radius[:, idx]

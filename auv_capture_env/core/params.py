@@ -29,7 +29,9 @@ __all__ = [
     "ConfigError",
     "CurrentParams",
     "EnvConfig",
+    "GridObservationParams",
     "MovingObstacleParams",
+    "MovingObstacleSpec",
     "RewardParams",
     "SensorParams",
     "StaticObstacleParams",
@@ -238,10 +240,55 @@ class StaticObstacleParams:
 
 
 @dataclass(frozen=True)
-class MovingObstacleParams:
-    """Moving circular obstacles, generated from the env's seed.
+class MovingObstacleSpec:
+    """One moving obstacle placed by hand (a scenario file's ``moving_obstacles.obstacles`` entry).
 
     Attributes:
+        motion: ``linear`` | ``orbit`` | ``patrol`` | ``random_walk``.
+        position: Start position (``linear``, ``random_walk``, ``patrol``) or
+            orbit centre (``orbit``).
+        speed: Speed [units/step].
+        heading: Direction of motion [rad] (``linear``, ``random_walk``).
+        end: Far end of a ``patrol`` segment.
+        orbit_radius: Radius of an ``orbit``.
+        phase: Start angle on an ``orbit`` [rad], or start fraction of a
+            ``patrol`` segment in ``[0, 1]``.
+        clockwise: Orbit sense, or a patrol that starts moving back toward
+            ``position``.
+        radius: Radius of the obstacle.
+    """
+
+    motion: MotionForm = "linear"
+    position: tuple[float, float] = (0.0, 0.0)
+    speed: float = 5.0
+    heading: float = 0.0
+    end: tuple[float, float] | None = None
+    orbit_radius: float = 20.0
+    phase: float = 0.0
+    clockwise: bool = False
+    radius: float = 5.0
+
+    def __post_init__(self) -> None:
+        _require(all(_finite(v) for v in self.position), "position", "must be finite")
+        _require(_finite(self.speed) and self.speed >= 0, "speed", "must be >= 0")
+        _require(_finite(self.heading), "heading", "must be finite")
+        _require(_finite(self.radius) and self.radius > 0, "radius", "must be positive")
+        _require(_finite(self.orbit_radius) and self.orbit_radius > 0, "orbit_radius", "must be positive")
+        _require(_finite(self.phase), "phase", "must be finite")
+        if self.motion == "patrol":
+            _require(self.end is not None, "end", "a patrol obstacle needs an end point")
+            _require(0.0 <= self.phase <= 1.0, "phase", "a patrol phase is a fraction in [0, 1]")
+        if self.end is not None:
+            _require(all(_finite(v) for v in self.end), "end", "must be finite")
+
+
+@dataclass(frozen=True)
+class MovingObstacleParams:
+    """Moving circular obstacles: placed by hand, or generated from the env's seed.
+
+    Attributes:
+        obstacles: Hand-placed obstacles; when given, ``count``, ``motion``
+            and the random ranges are ignored.
         count: Number of moving obstacles.
         motion: Motion form of each obstacle: one form for all, or a tuple
             with one form per obstacle. ``linear`` bounces off the walls,
@@ -257,6 +304,7 @@ class MovingObstacleParams:
             point (chosen so that no AUV is hit before it can react).
     """
 
+    obstacles: tuple[MovingObstacleSpec, ...] | None = None
     count: int = 4
     motion: MotionForm | tuple[MotionForm, ...] = "linear"
     speed_range: tuple[float, float] = (3.0, 8.0)
@@ -268,7 +316,9 @@ class MovingObstacleParams:
 
     def __post_init__(self) -> None:
         _require(0 <= self.count <= 128, "count", f"must be in 0..128, got {self.count}")
-        if isinstance(self.motion, tuple):
+        if self.obstacles is not None:
+            _require(len(self.obstacles) <= 128, "obstacles", "at most 128 moving obstacles")
+        elif isinstance(self.motion, tuple):
             _require(
                 len(self.motion) == self.count,
                 "motion",
@@ -283,8 +333,15 @@ class MovingObstacleParams:
         _require(_finite(self.clearance) and self.clearance >= 0, "clearance", "must be >= 0")
 
     @property
+    def num_obstacles(self) -> int:
+        """Number of moving obstacles in every world."""
+        return len(self.obstacles) if self.obstacles is not None else self.count
+
+    @property
     def forms(self) -> tuple[MotionForm, ...]:
         """The motion form of each obstacle."""
+        if self.obstacles is not None:
+            return tuple(o.motion for o in self.obstacles)
         if isinstance(self.motion, tuple):
             return self.motion
         return (self.motion,) * self.count
@@ -388,6 +445,29 @@ class SensorParams:
 
 
 @dataclass(frozen=True)
+class GridObservationParams:
+    """Optional egocentric raster observation beside the vector (for CNN policies).
+
+    Attributes:
+        enabled: Add the grid: observations become ``Dict(vector=Box,
+            grid=Box)``.
+        size: Cells per side k (odd, so the AUV sits in the centre cell).
+        cell_size: Side of one cell [units].
+        heading_up: Rotate the grid with the AUV's heading (egocentric),
+            instead of keeping it aligned with the world axes.
+    """
+
+    enabled: bool = False
+    size: int = 11
+    cell_size: float = 5.0
+    heading_up: bool = True
+
+    def __post_init__(self) -> None:
+        _require(3 <= self.size <= 129 and self.size % 2 == 1, "size", f"must be odd, in 3..129, got {self.size}")
+        _require(_finite(self.cell_size) and self.cell_size > 0, "cell_size", "must be positive")
+
+
+@dataclass(frozen=True)
 class RewardParams:
     """Weights of the named reward parts (reward = sum of weight * part).
 
@@ -426,6 +506,7 @@ class EnvConfig:
         moving_obstacles: Moving obstacles.
         current: Ocean current.
         sensors: Sonar and current sensor.
+        grid: Optional raster observation.
         rewards: Reward weights.
         max_steps: Episode length limit (truncation) [steps].
         action_mode: ``speed_turn`` (Box(-1, 1, (2,))), ``velocity``
@@ -442,6 +523,7 @@ class EnvConfig:
     moving_obstacles: MovingObstacleParams = field(default_factory=MovingObstacleParams)
     current: CurrentParams = field(default_factory=CurrentParams)
     sensors: SensorParams = field(default_factory=SensorParams)
+    grid: GridObservationParams = field(default_factory=GridObservationParams)
     rewards: RewardParams = field(default_factory=RewardParams)
     max_steps: int = 200
     action_mode: ActionMode = "speed_turn"

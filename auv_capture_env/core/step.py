@@ -108,7 +108,7 @@ class Simulator:
         reach = np.full((n, n), 2 * config.auv.body_radius)
         np.fill_diagonal(reach, np.nan)
         self._pair_reach = reach
-        m, o = config.static_obstacles.num_obstacles, config.moving_obstacles.count
+        m, o = config.static_obstacles.num_obstacles, config.moving_obstacles.num_obstacles
         self._column_kind = np.array([COLLISION_STATIC] * m + [COLLISION_MOVING] * o + [COLLISION_AUV] * n, np.int8)
         self._default_starts = default_starts(config)
         self._reach_src: np.ndarray | None = None

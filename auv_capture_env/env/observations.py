@@ -58,7 +58,7 @@ def observation_layout(config: EnvConfig) -> VectorLayout:
 def state_layout(config: EnvConfig) -> VectorLayout:
     """The global state layout (for centralized critics) for ``config``."""
     n, k = config.auv.count, config.capture.num_points
-    m, o = config.static_obstacles.num_obstacles, config.moving_obstacles.count
+    m, o = config.static_obstacles.num_obstacles, config.moving_obstacles.num_obstacles
     cb = _current_bound(config)
     vb = max(1.0, max(config.moving_obstacles.speed_range[1], config.target.speed) / config.auv.max_speed)
     big = 1.0 + max(config.static_obstacles.radius_range[1], 1.0)
@@ -95,7 +95,7 @@ class ObservationBuilder:
         n = config.auv.count
         # others[i] = indices of every AUV but i, in agent order.
         self._others = np.array([[j for j in range(n) if j != i] for i in range(n)], dtype=np.int64).reshape(n, n - 1)
-        self._self_index = np.arange(n) + config.static_obstacles.num_obstacles + config.moving_obstacles.count
+        self._self_index = np.arange(n) + config.static_obstacles.num_obstacles + config.moving_obstacles.num_obstacles
         self._beams = beam_angles(config.sensors)
         self._build_gather()
         self._r2_src: np.ndarray | None = None
