@@ -21,7 +21,8 @@ def agent_metrics(state: WorldState, world: int, agent: int) -> dict[str, Any]:
     """Metrics of one AUV so far.
 
     Returns:
-        ``path_length``, ``energy``, ``collided`` and ``collision_kind`` (one of
+        ``path_length``, ``turns`` (steps whose heading change exceeded
+        ``turn_threshold_deg``), ``energy``, ``collided`` and ``collision_kind`` (one of
         ``none``, ``static_obstacle``, ``moving_obstacle``, ``auv``,
         ``boundary``), and ``occupied`` (holding its point now).
     """
@@ -31,6 +32,7 @@ def agent_metrics(state: WorldState, world: int, agent: int) -> dict[str, Any]:
     code = int(a.collision[world, agent])
     return {
         "path_length": float(a.distance[world, agent]),
+        "turns": int(a.turns[world, agent]),
         "energy": float(a.energy[world, agent]),
         "collided": code != 0,
         "collision_kind": COLLISION_KINDS[code],
@@ -49,7 +51,7 @@ def episode_metrics(state: WorldState, world: int, success: bool, capture_time: 
 
     Returns:
         ``success``, ``steps``, ``capture_time``, ``path_length`` (sum over
-        AUVs) and ``path_length_per_auv``, ``energy`` and ``energy_per_auv``,
+        AUVs) and ``path_length_per_auv``, ``turns_per_auv``, ``energy`` and ``energy_per_auv``,
         ``collisions`` (count) and ``collisions_by_kind``, ``auvs_lost``.
     """
     a = state.auvs
@@ -61,6 +63,7 @@ def episode_metrics(state: WorldState, world: int, success: bool, capture_time: 
         "capture_time": None if capture_time is None else int(capture_time),
         "path_length": float(a.distance[world].sum()),
         "path_length_per_auv": [float(v) for v in a.distance[world]],
+        "turns_per_auv": [int(v) for v in a.turns[world]],
         "energy": float(a.energy[world].sum()),
         "energy_per_auv": [float(v) for v in a.energy[world]],
         "collisions": int(np.count_nonzero(codes)),

@@ -216,12 +216,16 @@ class StaticObstacleParams:
         clearance: Minimum gap between a generated obstacle and any AUV start
             or capture point. Generated obstacles may overlap each other,
             forming the obstacle groups the paper divides into domains.
+        ensure_reachable: Redraw a generated layout until every AUV can reach
+            the capture points around the static obstacles (checked on an
+            occupancy raster; see :func:`auv_capture_env.core.layout.reachable`).
     """
 
     circles: tuple[tuple[float, float, float], ...] | None = None
     count: int = 20
     radius_range: tuple[float, float] = (4.0, 10.0)
     clearance: float = 8.0
+    ensure_reachable: bool = False
 
     def __post_init__(self) -> None:
         _require(0 <= self.count <= 512, "count", f"must be in 0..512, got {self.count}")
@@ -513,6 +517,9 @@ class EnvConfig:
             (Box(-1, 1, (2,)), a water-relative velocity command) or
             ``discrete`` (Discrete(15)).
         dt: Time step; the paper's waypoint iteration is 1.
+        turn_threshold_deg: A step whose heading change exceeds this counts as
+            a turn in the metrics (the paper counts "turns" without a
+            threshold; 5 degrees is our choice).
     """
 
     workspace: WorkspaceParams = field(default_factory=WorkspaceParams)
@@ -528,10 +535,16 @@ class EnvConfig:
     max_steps: int = 200
     action_mode: ActionMode = "speed_turn"
     dt: float = 1.0
+    turn_threshold_deg: float = 5.0
 
     def __post_init__(self) -> None:
         _require(1 <= self.max_steps <= 1_000_000, "max_steps", "must be in 1..1000000")
         _require(_finite(self.dt) and self.dt > 0, "dt", "must be positive")
+        _require(
+            _finite(self.turn_threshold_deg) and 0 <= self.turn_threshold_deg < 180,
+            "turn_threshold_deg",
+            "must be in [0, 180)",
+        )
         _require(
             self.auv.count >= self.capture.num_points,
             "auv.count",
@@ -625,7 +638,7 @@ def _build(cls: type, data: Mapping[str, Any], prefix: str) -> Any:
     try:
         return cls(**kwargs)
     except ConfigError as exc:
-        if prefix and not exc.key.startswith(prefix):
+        if prefix and not exc.key.startswith(prefix) and not exc.key.startswith(("auv.", "static_", "moving_")):
             raise ConfigError(f"{prefix}.{exc.key}", exc.reason) from None
         raise
 
@@ -665,7 +678,11 @@ def config_from_dict(data: Mapping[str, Any] | None = None, **overrides: Any) ->
                 merged[name] = {**previous, **value}
             else:
                 merged[name] = value
-    return _build(EnvConfig, merged, "")
+    config = _build(EnvConfig, merged, "")
+    from auv_capture_env.core.layout import check_layout  # imports this module
+
+    check_layout(config)
+    return config
 
 
 def config_to_dict(config: Any) -> dict[str, Any]:

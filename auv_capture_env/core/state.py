@@ -59,6 +59,7 @@ class AUVState(_ArrayState):
     collision: np.ndarray  # (B, N) int8 collision kind code, 0 while alive
     energy: np.ndarray  # (B, N) sum of speed^3 * dt (propulsion against the water)
     distance: np.ndarray  # (B, N) ground distance travelled
+    turns: np.ndarray  # (B, N) int64 steps whose heading change exceeded the turn threshold
 
 
 @dataclass

@@ -27,7 +27,8 @@ import numpy as np
 from auv_capture_env.core import capture as capture_mod
 from auv_capture_env.core.collisions import boundary_contact, first_contact
 from auv_capture_env.core.currents import current_velocity, init_current_field
-from auv_capture_env.core.kinematics import propose_motion
+from auv_capture_env.core.kinematics import propose_motion, wrap_angle
+from auv_capture_env.core.layout import reachable, start_poses
 from auv_capture_env.core.obstacles import (
     MovingObstacleStepper,
     generate_static_obstacles,
@@ -63,33 +64,8 @@ class StepEvents:
 
 
 def default_starts(config: EnvConfig) -> np.ndarray:
-    """Default start poses ``(N, 3)``: corners first, then spread along the walls, facing the target.
-
-    The first four follow the paper's Table 3 chains: AUV 1 bottom-left, AUV 2
-    top-right, AUV 3 bottom-right, AUV 4 top-left.
-    """
-    w, h = config.workspace.width, config.workspace.height
-    n = config.auv.count
-    inset = max(2 * config.auv.body_radius + 1.0, min(w, h) / 30)
-    corners = [(inset, inset), (w - inset, h - inset), (w - inset, inset), (inset, h - inset)]
-    if n <= 4:
-        points = corners[:n]
-    else:
-        # Evenly along the inset rectangle's perimeter, starting at a corner.
-        lw, lh = w - 2 * inset, h - 2 * inset
-        perimeter = 2 * (lw + lh)
-        points = []
-        for s in np.arange(n) * perimeter / n:
-            if s < lw:
-                points.append((inset + s, inset))
-            elif s < lw + lh:
-                points.append((w - inset, inset + s - lw))
-            elif s < 2 * lw + lh:
-                points.append((w - inset - (s - lw - lh), h - inset))
-            else:
-                points.append((inset, h - inset - (s - 2 * lw - lh)))
-    tx, ty = config.target.position or (w / 2, h / 2)
-    return np.array([(x, y, np.arctan2(ty - y, tx - x)) for x, y in points])
+    """Start poses ``(N, 3)``; see :func:`auv_capture_env.core.layout.start_poses`."""
+    return start_poses(config)
 
 
 class Simulator:
@@ -111,6 +87,7 @@ class Simulator:
         m, o = config.static_obstacles.num_obstacles, config.moving_obstacles.num_obstacles
         self._column_kind = np.array([COLLISION_STATIC] * m + [COLLISION_MOVING] * o + [COLLISION_AUV] * n, np.int8)
         self._default_starts = default_starts(config)
+        self._turn_threshold = np.radians(config.turn_threshold_deg)
         self._reach_src: np.ndarray | None = None
         self._reach = np.zeros((1, 1, 0))
         self._zeros_m = np.zeros((0, 0))
@@ -134,6 +111,8 @@ class Simulator:
         keep_x = np.concatenate([starts[..., 0], px, target.x[:, None]], axis=1)
         keep_y = np.concatenate([starts[..., 1], py, target.y[:, None]], axis=1)
         static = generate_static_obstacles(cfg.static_obstacles, cfg.workspace, keep_x, keep_y, rng)
+        if cfg.static_obstacles.ensure_reachable and cfg.static_obstacles.circles is None:
+            self._redraw_unreachable(static, starts, px, py, keep_x, keep_y, rng)
         moving = init_moving_obstacles(cfg.moving_obstacles, cfg.workspace, keep_x, keep_y, rng)
         zeros = np.zeros((b, n))
         auvs = AUVState(
@@ -147,6 +126,7 @@ class Simulator:
             collision=np.zeros((b, n), dtype=np.int8),
             energy=zeros.copy(),
             distance=zeros.copy(),
+            turns=np.zeros((b, n), dtype=np.int64),
         )
         cost = capture_mod.assignment_cost(auvs.x, auvs.y, px, py, target.x, target.y, cfg.capture.assignment_cost)
         assignment = capture_mod.assign_points(cost, auvs.alive)
@@ -251,6 +231,8 @@ class Simulator:
             auvs.energy += speed**3 * dt
         auvs.x = x0 + dx
         auvs.y = y0 + dy
+        turned = np.abs(wrap_angle(heading - auvs.heading)) > self._turn_threshold
+        auvs.turns += turned
         auvs.heading = heading
         auvs.speed = speed
         auvs.ground_vx = dx / dt if dt != 1.0 else dx
@@ -348,6 +330,35 @@ class Simulator:
                 break
             collided, kind, frac = new_collided, new_kind, new_frac
         return collided, kind, frac
+
+    def _redraw_unreachable(
+        self,
+        static: StaticObstacleState,
+        starts: np.ndarray,
+        px: np.ndarray,
+        py: np.ndarray,
+        keep_x: np.ndarray,
+        keep_y: np.ndarray,
+        rng: np.random.Generator,
+        max_rounds: int = 50,
+    ) -> None:
+        """Redraw, in place, the static layouts of worlds whose capture points some AUV cannot reach."""
+        cfg = self.config
+        todo = np.arange(starts.shape[0])
+        for _ in range(max_rounds):
+            ok = reachable(
+                cfg, static.x[todo], static.y[todo], static.radius[todo],
+                starts[todo, :, 0], starts[todo, :, 1], px[todo], py[todo],
+            )  # fmt: skip
+            todo = todo[~ok]
+            if todo.size == 0:
+                return
+            fresh = generate_static_obstacles(cfg.static_obstacles, cfg.workspace, keep_x[todo], keep_y[todo], rng)
+            static.x[todo], static.y[todo], static.radius[todo] = fresh.x, fresh.y, fresh.radius
+        raise RuntimeError(
+            f"no layout with every capture point reachable in {max_rounds} draws: "
+            "lower static_obstacles.count or radius_range"
+        )
 
     def _contact_reach(self, state: WorldState) -> np.ndarray:
         """Contact distances ``(B, N, C)``; radii are fixed within an episode, so they are cached per episode."""

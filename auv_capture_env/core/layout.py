@@ -1,0 +1,156 @@
+"""Geometry of a config before any episode: start poses, layout checks, reachability.
+
+* :func:`start_poses`: the AUVs' start poses, given or default.
+* :func:`check_layout`: hand-placed obstacles must not cover a start or a
+  capture point (a clear :class:`~auv_capture_env.core.params.ConfigError`
+  naming the obstacle otherwise).
+* :func:`reachable`: whether each AUV can reach its capture point around the
+  static obstacles (a flood fill of free space on an occupancy raster), used
+  to reject unsolvable random layouts.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy import ndimage
+
+from auv_capture_env.core.params import ConfigError, EnvConfig
+
+__all__ = ["capture_point_positions", "check_layout", "reachable", "start_poses"]
+
+
+def start_poses(config: EnvConfig) -> np.ndarray:
+    """Start poses ``(N, 3)`` ``(x, y, heading)``: ``auv.starts``, or the default.
+
+    The default puts AUVs near the corners first, facing the target, in the
+    order of the paper's Table 3 chains (AUV 1 bottom-left, AUV 2 top-right,
+    AUV 3 bottom-right, AUV 4 top-left), then spreads further AUVs evenly
+    along the walls.
+    """
+    if config.auv.starts is not None:
+        return np.asarray(config.auv.starts, dtype=np.float64)
+    w, h = config.workspace.width, config.workspace.height
+    n = config.auv.count
+    inset = max(2 * config.auv.body_radius + 1.0, min(w, h) / 30)
+    corners = [(inset, inset), (w - inset, h - inset), (w - inset, inset), (inset, h - inset)]
+    if n <= 4:
+        points = corners[:n]
+    else:
+        # Evenly along the inset rectangle's perimeter, starting at a corner.
+        lw, lh = w - 2 * inset, h - 2 * inset
+        perimeter = 2 * (lw + lh)
+        points = []
+        for s in np.arange(n) * perimeter / n:
+            if s < lw:
+                points.append((inset + s, inset))
+            elif s < lw + lh:
+                points.append((w - inset, inset + s - lw))
+            elif s < 2 * lw + lh:
+                points.append((w - inset - (s - lw - lh), h - inset))
+            else:
+                points.append((inset, h - inset - (s - 2 * lw - lh)))
+    tx, ty = config.target.position or (w / 2, h / 2)
+    return np.array([(x, y, math.atan2(ty - y, tx - x)) for x, y in points])
+
+
+def capture_point_positions(config: EnvConfig) -> np.ndarray | None:
+    """Capture points ``(K, 2)`` around the initial target, or ``None`` if the target position is random."""
+    if config.target.position is None:
+        return None
+    tx, ty = config.target.position
+    cap = config.capture
+    angles = cap.angle_offset + 2 * np.pi * np.arange(cap.num_points) / cap.num_points
+    return np.stack([tx + cap.radius * np.cos(angles), ty + cap.radius * np.sin(angles)], axis=1)
+
+
+def check_layout(config: EnvConfig) -> None:
+    """Reject hand-placed obstacles that cover a start or a capture point.
+
+    Raises:
+        ConfigError: Naming the obstacle (e.g. ``static_obstacles.circles[3]``)
+            and what it covers.
+    """
+    starts = start_poses(config)
+    body = config.auv.body_radius
+    points = capture_point_positions(config)
+    checks: list[tuple[str, float, float, float]] = []
+    if config.static_obstacles.circles is not None:
+        checks += [(f"static_obstacles.circles[{i}]", x, y, r) for i, (x, y, r) in enumerate(config.static_obstacles.circles)]
+    if config.moving_obstacles.obstacles is not None:
+        for i, spec in enumerate(config.moving_obstacles.obstacles):
+            x, y = spec.position
+            if spec.motion == "orbit":
+                x, y = x + spec.orbit_radius * math.cos(spec.phase), y + spec.orbit_radius * math.sin(spec.phase)
+            elif spec.motion == "patrol" and spec.end is not None:
+                x, y = x + spec.phase * (spec.end[0] - x), y + spec.phase * (spec.end[1] - y)
+            checks.append((f"moving_obstacles.obstacles[{i}]", x, y, spec.radius))
+    for key, x, y, r in checks:
+        for k, (sx, sy, _) in enumerate(starts):
+            if math.hypot(sx - x, sy - y) < r + body:
+                raise ConfigError(key, f"circle at ({x:g}, {y:g}) radius {r:g} covers the start of auv_{k} ({sx:g}, {sy:g})")
+        if points is not None and key.startswith("static"):
+            for k, (px, py) in enumerate(points):
+                if math.hypot(px - x, py - y) < r + body:
+                    raise ConfigError(
+                        key, f"circle at ({x:g}, {y:g}) radius {r:g} covers capture point {k} ({px:.4g}, {py:.4g})"
+                    )
+
+
+def reachable(
+    config: EnvConfig,
+    obstacle_x: np.ndarray,
+    obstacle_y: np.ndarray,
+    obstacle_r: np.ndarray,
+    start_x: np.ndarray,
+    start_y: np.ndarray,
+    goal_x: np.ndarray,
+    goal_y: np.ndarray,
+    cell: float = 2.0,
+) -> np.ndarray:
+    """Whether every start can reach every goal of its world around the static obstacles.
+
+    Free space is rasterized at ``cell`` resolution with obstacles inflated by
+    the AUV body radius plus half a cell, and labelled into connected regions
+    (:func:`scipy.ndimage.label`, 8-connectivity); a world is solvable when
+    every start and goal lies in one region. The target's capture points all
+    surround it, so all goals must share the starts' region.
+
+    Args:
+        config: World configuration (workspace size, body radius).
+        obstacle_x: ``(B, M)`` static obstacle x.
+        obstacle_y: ``(B, M)`` static obstacle y.
+        obstacle_r: ``(B, M)`` radii.
+        start_x: ``(B, N)`` start x.
+        start_y: ``(B, N)`` start y.
+        goal_x: ``(B, K)`` capture point x.
+        goal_y: ``(B, K)`` capture point y.
+        cell: Raster resolution [units].
+
+    Returns:
+        ``(B,)`` bool.
+    """
+    w, h = config.workspace.width, config.workspace.height
+    nx, ny = max(int(math.ceil(w / cell)), 1), max(int(math.ceil(h / cell)), 1)
+    cx = (np.arange(nx) + 0.5) * (w / nx)
+    cy = (np.arange(ny) + 0.5) * (h / ny)
+    inflate = obstacle_r + config.auv.body_radius + 0.5 * cell
+    out = np.ones(obstacle_x.shape[0], dtype=bool)
+    structure = np.ones((3, 3), dtype=bool)
+
+    def index(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        ix = np.clip((x / (w / nx)).astype(np.int64), 0, nx - 1)
+        iy = np.clip((y / (h / ny)).astype(np.int64), 0, ny - 1)
+        return iy, ix
+
+    for b in range(obstacle_x.shape[0]):  # at reset only; scipy labels one raster per call
+        dy2 = (cy[None, :] - obstacle_y[b][:, None]) ** 2  # (M, ny)
+        dx2 = (cx[None, :] - obstacle_x[b][:, None]) ** 2  # (M, nx)
+        blocked = (dy2[:, :, None] + dx2[:, None, :] <= (inflate[b] ** 2)[:, None, None]).any(axis=0)
+        labels, _ = ndimage.label(~blocked, structure=structure)
+        sy, sx = index(start_x[b], start_y[b])
+        gy, gx = index(goal_x[b], goal_y[b])
+        ids = np.concatenate([labels[sy, sx], labels[gy, gx]])
+        out[b] = bool(ids[0] != 0 and np.all(ids == ids[0]))
+    return out
