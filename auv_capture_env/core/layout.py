@@ -77,7 +77,9 @@ def check_layout(config: EnvConfig) -> None:
     points = capture_point_positions(config)
     checks: list[tuple[str, float, float, float]] = []
     if config.static_obstacles.circles is not None:
-        checks += [(f"static_obstacles.circles[{i}]", x, y, r) for i, (x, y, r) in enumerate(config.static_obstacles.circles)]
+        checks += [
+            (f"static_obstacles.circles[{i}]", x, y, r) for i, (x, y, r) in enumerate(config.static_obstacles.circles)
+        ]
     if config.moving_obstacles.obstacles is not None:
         for i, spec in enumerate(config.moving_obstacles.obstacles):
             x, y = spec.position
@@ -89,7 +91,9 @@ def check_layout(config: EnvConfig) -> None:
     for key, x, y, r in checks:
         for k, (sx, sy, _) in enumerate(starts):
             if math.hypot(sx - x, sy - y) < r + body:
-                raise ConfigError(key, f"circle at ({x:g}, {y:g}) radius {r:g} covers the start of auv_{k} ({sx:g}, {sy:g})")
+                raise ConfigError(
+                    key, f"circle at ({x:g}, {y:g}) radius {r:g} covers the start of auv_{k} ({sx:g}, {sy:g})"
+                )
         if points is not None and key.startswith("static"):
             for k, (px, py) in enumerate(points):
                 if math.hypot(px - x, py - y) < r + body:
@@ -132,7 +136,7 @@ def reachable(
         ``(B,)`` bool.
     """
     w, h = config.workspace.width, config.workspace.height
-    nx, ny = max(int(math.ceil(w / cell)), 1), max(int(math.ceil(h / cell)), 1)
+    nx, ny = max(math.ceil(w / cell), 1), max(math.ceil(h / cell), 1)
     cx = (np.arange(nx) + 0.5) * (w / nx)
     cy = (np.arange(ny) + 0.5) * (h / ny)
     inflate = obstacle_r + config.auv.body_radius + 0.5 * cell

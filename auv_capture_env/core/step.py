@@ -42,6 +42,7 @@ from auv_capture_env.core.state import (
     COLLISION_STATIC,
     AUVState,
     CaptureState,
+    StaticObstacleState,
     WorldState,
 )
 from auv_capture_env.core.target import advance_target, init_target
