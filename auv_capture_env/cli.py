@@ -2,20 +2,29 @@
 
 Usage::
 
-    auv-capture run [--policy greedy] [--seed 0] [--episodes 1] [--set KEY=VALUE ...]
-                    [--config NAME|FILE.yaml] [--video PATH.gif|.mp4] [--json]
+    auv-capture run [--scenario NAME|FILE.yaml] [--policy greedy] [--seed 0] [--episodes 1]
+                    [--set KEY=VALUE ...] [--render PATH.gif|.mp4] [--plot PATH.png] [--json [PATH]]
+    auv-capture scenarios
     auv-capture policies
-    auv-capture config [--set KEY=VALUE ...] [--config NAME|FILE.yaml]
+    auv-capture config [--scenario NAME|FILE.yaml] [--set KEY=VALUE ...]
     auv-capture --version
+
+Episode ``k`` of a run uses seed ``seed + k``. ``--render`` writes the first
+episode as a video, ``--plot`` its final state with the trajectories as a
+PNG. ``--json`` prints one JSON record per episode (or writes them to PATH as
+JSON lines) with the keys ``scenario``, ``policy``, ``seed``, ``success``,
+``steps``, ``capture_time``, ``collisions``, ``path_length``, ``turns`` and
+``energy`` (the last three are lists, one value per AUV), and more.
 
 ``--set`` takes a dotted key and a value read as YAML, so numbers, booleans,
 ``null`` and lists work: ``--set auv.count=6 --set current.kind=none
---set auv.starts='[[20, 20, 0.8], ...]'``. ``--config`` takes a shipped
-scenario name or a YAML file (read by :func:`auv_capture_env.scenarios.load_scenario`);
-``--set`` wins over ``--config``, which wins over the defaults. Errors print one line to stderr and exit with
+--set auv.starts='[[20, 20, 0.8], ...]'``. ``--scenario`` (alias ``--config``)
+takes a shipped scenario name (``auv-capture scenarios`` lists them) or a YAML
+file (read by :func:`auv_capture_env.scenarios.load_scenario`); ``--set``
+wins over ``--scenario``, which wins over the defaults. Errors print one line to stderr and exit with
 status 2.
 
-Torch is never imported; imageio is imported only when ``--video`` is given.
+Torch is never imported; matplotlib and imageio only when a picture is written.
 """
 
 from __future__ import annotations
@@ -35,7 +44,7 @@ from auv_capture_env import __version__, auv_capture_v0
 from auv_capture_env.core.params import ConfigError, EnvConfig, config_from_dict, config_to_dict
 from auv_capture_env.policies import make_policy, policy_names
 from auv_capture_env.rollout import run_episode
-from auv_capture_env.scenarios import ScenarioError, load_scenario
+from auv_capture_env.scenarios import ScenarioError, list_scenarios, load_scenario
 
 __all__ = ["CLIError", "main", "parse_overrides"]
 
@@ -46,9 +55,10 @@ _COLUMNS: tuple[tuple[str, str, str], ...] = (
     ("seed", "seed", "{:d}"),
     ("success", "success", "{}"),
     ("steps", "steps", "{:d}"),
-    ("capture_time", "capture_time", "{:d}"),
-    ("path_length", "path_length", "{:.1f}"),
-    ("energy", "energy", "{:.1f}"),
+    ("capture_time", "capture", "{:d}"),
+    ("path_length", "path length per AUV", "{:.1f}"),
+    ("turns", "turns per AUV", "{:d}"),
+    ("energy_total", "energy", "{:.0f}"),
     ("collisions", "collisions", "{:d}"),
 )
 
@@ -124,8 +134,8 @@ def resolve_config(args: argparse.Namespace) -> EnvConfig:
     """
     overrides = parse_overrides(args.set)
     try:
-        if args.config:
-            return load_scenario(args.config, **overrides)
+        if args.scenario:
+            return load_scenario(args.scenario, **overrides)
         return config_from_dict(None, **overrides)
     except ScenarioError as exc:
         # One line: YAML parser messages span several.
@@ -139,37 +149,17 @@ def resolve_config(args: argparse.Namespace) -> EnvConfig:
 # --------------------------------------------------------------------------- #
 
 
-def _check_video_path(path: str) -> str:
-    """The lower-case suffix of a writable video path, checked before any episode runs."""
+def _check_output_path(path: str, option: str, suffixes: tuple[str, ...]) -> str:
+    """The lower-case suffix of an output path, checked before any episode runs."""
     suffix = Path(path).suffix.lower()
-    if suffix not in (".gif", ".mp4"):
-        raise CLIError(f"--video must end in .gif or .mp4, got {path!r}")
-    if importlib.util.find_spec("imageio") is None:
-        raise CLIError("--video needs imageio: pip install imageio")
+    if suffix not in suffixes:
+        raise CLIError(f"{option} must end in {' or '.join(suffixes)}, got {path!r}")
     if suffix == ".mp4" and importlib.util.find_spec("imageio_ffmpeg") is None:
         raise CLIError("writing .mp4 needs imageio-ffmpeg: pip install imageio-ffmpeg (or write a .gif)")
     parent = Path(path).parent
     if not parent.is_dir():
-        raise CLIError(f"--video: folder {parent} does not exist")
+        raise CLIError(f"{option}: folder {parent} does not exist")
     return suffix
-
-
-def write_video(path: str, frames: Sequence[Any], fps: float) -> None:
-    """Write RGB frames ``(H, W, 3)`` uint8 to a looping GIF or an MP4.
-
-    Raises:
-        CLIError: imageio cannot write the file.
-    """
-    import imageio.v3 as iio
-
-    try:
-        if Path(path).suffix.lower() == ".gif":
-            iio.imwrite(path, list(frames), duration=1000.0 / fps, loop=0)
-        else:
-            # Even sizes suffice for H.264 (yuv420p); the default block of 16 would rescale 600 px frames.
-            iio.imwrite(path, list(frames), plugin="FFMPEG", fps=fps, macro_block_size=2)
-    except OSError as exc:
-        raise CLIError(f"cannot write video {path}: {exc.strerror or exc}") from None
 
 
 def _format_cell(value: Any, fmt: str) -> str:
@@ -177,6 +167,8 @@ def _format_cell(value: Any, fmt: str) -> str:
         return "-"
     if isinstance(value, bool):
         return "yes" if value else "no"
+    if isinstance(value, list):
+        return " ".join(fmt.format(v) for v in value)
     return fmt.format(value)
 
 
@@ -194,37 +186,130 @@ def format_summary(results: Sequence[dict[str, Any]]) -> str:
     """One line: success rate and mean path length over the episodes."""
     n = len(results)
     wins = sum(bool(r["success"]) for r in results)
-    mean_path = math.fsum(r["path_length"] for r in results) / n
-    return f"success rate {wins}/{n} ({100.0 * wins / n:.1f}%), mean path length {mean_path:.1f}"
+    mean_path = math.fsum(r["path_length_total"] for r in results) / n
+    return f"success rate {wins}/{n} ({100.0 * wins / n:.1f}%), mean total path length {mean_path:.1f}"
+
+
+def episode_record(metrics: dict[str, Any], scenario: str, policy: str) -> dict[str, Any]:
+    """The JSON record of one episode from :func:`~auv_capture_env.rollout.run_episode`'s result.
+
+    ``path_length``, ``turns`` and ``energy`` are lists with one value per AUV;
+    ``path_length_total`` and ``energy_total`` are their sums.
+    """
+    return {
+        "scenario": scenario,
+        "policy": policy,
+        "seed": metrics["seed"],
+        "success": metrics["success"],
+        "steps": metrics["steps"],
+        "capture_time": metrics["capture_time"],
+        "collisions": metrics["collisions"],
+        "collisions_by_kind": metrics["collisions_by_kind"],
+        "auvs_lost": metrics["auvs_lost"],
+        "path_length": metrics["path_length_per_auv"],
+        "turns": metrics["turns_per_auv"],
+        "energy": metrics["energy_per_auv"],
+        "path_length_total": metrics["path_length"],
+        "energy_total": metrics["energy"],
+        "return": metrics["return"],
+    }
+
+
+def _progress(total: int) -> Any:
+    """A tqdm bar on stderr for more than one episode (``None`` when not wanted or tqdm is missing)."""
+    if total <= 1:
+        return None
+    try:
+        from tqdm import tqdm
+    except ImportError:  # pragma: no cover - tqdm is a dependency
+        return None
+    return tqdm(total=total, unit="episode", file=sys.stderr, leave=False)
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    """``auv-capture run``: episodes of one policy, as a table or JSON lines."""
+    """``auv-capture run``: episodes of one policy, as a table or JSON records."""
     names = policy_names()
     if args.policy not in names:
         raise CLIError(f"unknown policy {args.policy!r}; available: {', '.join(names)}")
     config = resolve_config(args)
-    if args.video:
-        _check_video_path(args.video)
+    if args.render:
+        _check_output_path(args.render, "--render", (".gif", ".mp4"))
+    if args.plot:
+        _check_output_path(args.plot, "--plot", (".png",))
+    json_out = None
+    if args.json not in (None, "-"):
+        if not Path(args.json).parent.is_dir():
+            raise CLIError(f"--json: folder {Path(args.json).parent} does not exist")
+        json_out = open(args.json, "w", encoding="utf-8")  # noqa: SIM115 - closed in finally
+    scenario = str(args.scenario or "default")
     policy = make_policy(args.policy)
-    env = auv_capture_v0.parallel_env(render_mode="rgb_array" if args.video else None, config=config)
+    env = auv_capture_v0.parallel_env(render_mode="rgb_array" if args.render else None, config=config)
     results = []
+    bar = _progress(args.episodes)
     try:
         for k in range(args.episodes):
-            record = run_episode(env, policy, seed=args.seed + k, render=bool(args.video) and k == 0)
-            frames = record.pop("frames", None)
-            if frames is not None:
-                write_video(args.video, frames, fps=env.metadata["render_fps"])
-                print(f"wrote {args.video} ({len(frames)} frames of seed {args.seed + k})", file=sys.stderr)
-            if args.json:
+            first = k == 0
+            metrics = run_episode(
+                env,
+                policy,
+                seed=args.seed + k,
+                render=bool(args.render) and first,
+                keep_states=bool(args.plot) and first,
+            )
+            frames, states = metrics.pop("frames", None), metrics.pop("states", None)
+            if first:
+                _write_pictures(args, env, frames, states)
+            record = episode_record(metrics, scenario, args.policy)
+            if args.json == "-":
                 print(json.dumps(record), flush=True)
+            elif json_out is not None:
+                json_out.write(json.dumps(record) + "\n")
             results.append(record)
+            if bar is not None:
+                bar.update(1)
     finally:
+        if bar is not None:
+            bar.close()
+        if json_out is not None:
+            json_out.close()
         env.close()
-    if not args.json:
-        print(f"policy {args.policy}, {args.episodes} episode(s) from seed {args.seed}")
+    if args.json != "-":
+        print(f"scenario {scenario}, policy {args.policy}, {args.episodes} episode(s) from seed {args.seed}")
         print(format_table(results))
         print(format_summary(results))
+        if json_out is not None:
+            print(f"wrote {args.json} ({len(results)} records)")
+    return 0
+
+
+def _write_pictures(
+    args: argparse.Namespace, env: Any, frames: Sequence[Any] | None, states: Sequence[Any] | None
+) -> None:
+    """The first episode's video (``--render``) and final-state figure (``--plot``)."""
+    from auv_capture_env.render import video
+
+    try:
+        if args.render and frames is not None:
+            video.save_video(frames, args.render, fps=env.metadata["render_fps"])
+            print(f"wrote {args.render} ({len(frames)} frames of seed {args.seed})", file=sys.stderr)
+        if args.plot:
+            video.save_trajectory_plot(
+                list(states or [env.world_state]),
+                env.config,
+                args.plot,
+                title=f"{args.scenario or 'default'} / {args.policy}, seed {args.seed}",
+            )
+            print(f"wrote {args.plot}", file=sys.stderr)
+    except (OSError, ImportError, ValueError) as exc:
+        raise CLIError(f"cannot write picture: {exc}") from None
+
+
+def cmd_scenarios(args: argparse.Namespace) -> int:  # noqa: ARG001 - the subcommand takes no options
+    """``auv-capture scenarios``: shipped scenario names and one-line descriptions."""
+    scenarios = list_scenarios()
+    width = max(len(n) for n in scenarios)
+    for name, description in scenarios.items():
+        print(f"{name.ljust(width)}  {description}")
     return 0
 
 
@@ -284,18 +369,36 @@ def build_parser() -> argparse.ArgumentParser:
         help="override one config value by dotted key, value read as YAML (repeatable), e.g. auv.count=6",
     )
     config_opts.add_argument(
+        "--scenario",
         "--config",
+        dest="scenario",
         metavar="NAME|FILE.yaml",
-        help="shipped scenario name (e.g. paper_default) or YAML file of config sections; --set applies on top",
+        help="shipped scenario name (see `auv-capture scenarios`) or YAML file; --set applies on top",
     )
 
     run = sub.add_parser("run", parents=[config_opts], help="run episodes of a policy and print metrics")
     run.add_argument("--policy", default="greedy", help="registered policy name (see `auv-capture policies`)")
     run.add_argument("--seed", type=_non_negative_int, default=0, help="seed of the first episode (default 0)")
     run.add_argument("--episodes", type=_positive_int, default=1, help="episodes, seeds seed..seed+episodes-1")
-    run.add_argument("--video", metavar="PATH", help="write the first episode as a .gif or .mp4 (needs imageio)")
-    run.add_argument("--json", action="store_true", help="print one JSON object per episode instead of a table")
+    run.add_argument(
+        "--render",
+        "--video",
+        dest="render",
+        metavar="PATH",
+        help="write the first episode as a .gif or .mp4 video (.mp4 needs imageio-ffmpeg)",
+    )
+    run.add_argument("--plot", metavar="PATH.png", help="write the first episode's final state and trajectories")
+    run.add_argument(
+        "--json",
+        nargs="?",
+        const="-",
+        metavar="PATH",
+        help="one JSON record per episode: to PATH as JSON lines, or to stdout (instead of the table) without PATH",
+    )
     run.set_defaults(func=cmd_run)
+
+    scen = sub.add_parser("scenarios", help="list the shipped scenarios")
+    scen.set_defaults(func=cmd_scenarios)
 
     pol = sub.add_parser("policies", help="list the registered policies")
     pol.set_defaults(func=cmd_policies)

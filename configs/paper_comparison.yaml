@@ -13,6 +13,7 @@ auv:
   count: 1
   max_speed: 5.0
   turn_radius: 10.0
+  start_jitter: 2.0  # chosen: seeds move each start by up to 2 in x and y
   starts: [[1, 1, 0.8201]]
 target: {position: [150, 150], motion: static}
 capture: {num_points: 1, radius: 10.0, angle_offset: 3.141592653589793, occupy_distance: 3.0}

@@ -48,9 +48,18 @@ def test_run_one_episode_prints_table_and_summary():
     proc = cli("run", "--episodes", "1", "--seed", "0")
     assert_ok(proc)
     out = proc.stdout
-    for column in ("seed", "success", "steps", "capture_time", "path_length", "energy", "collisions"):
+    for column in (
+        "seed",
+        "success",
+        "steps",
+        "capture",
+        "path length per AUV",
+        "turns per AUV",
+        "energy",
+        "collisions",
+    ):
         assert column in out
-    assert "success rate" in out and "mean path length" in out
+    assert "success rate" in out and "mean total path length" in out
 
 
 def test_run_json_prints_one_object_per_episode():
@@ -59,15 +68,17 @@ def test_run_json_prints_one_object_per_episode():
     records = [json.loads(line) for line in proc.stdout.splitlines()]
     assert [r["seed"] for r in records] == [3, 4]
     for r in records:
-        assert r["policy"] == "greedy"
-        assert {"success", "steps", "capture_time", "path_length", "energy", "collisions"} <= set(r)
+        assert r["policy"] == "greedy" and r["scenario"] == "default"
+        assert {"success", "steps", "capture_time", "path_length", "turns", "energy", "collisions"} <= set(r)
+        assert len(r["path_length"]) == len(r["turns"]) == len(r["energy"]) == 4
+        assert abs(sum(r["path_length"]) - r["path_length_total"]) < 1e-9
 
 
 def test_run_with_overrides():
     proc = cli("run", "--set", "auv.count=5", "--set", "max_steps=20", "--json")
     assert_ok(proc)
     record = json.loads(proc.stdout.splitlines()[0])
-    assert len(record["path_length_per_auv"]) == 5
+    assert len(record["path_length"]) == 5
     assert record["steps"] <= 20
 
 
@@ -77,7 +88,7 @@ def test_run_with_config_file(tmp_path):
     proc = cli("run", "--config", str(path), "--json")
     assert_ok(proc)
     record = json.loads(proc.stdout.splitlines()[0])
-    assert len(record["path_length_per_auv"]) == 6
+    assert len(record["path_length"]) == 6
     assert record["steps"] <= 15
 
 
@@ -104,6 +115,32 @@ def test_run_video_writes_an_animated_gif(tmp_path):
 
 def test_run_video_rejects_unknown_format(tmp_path):
     assert_usage_error(cli("run", "--video", str(tmp_path / "x.avi")), ".gif or .mp4")
+    assert_usage_error(cli("run", "--render", str(tmp_path / "x.avi")), "--render", ".gif or .mp4")
+    assert_usage_error(cli("run", "--plot", str(tmp_path / "x.jpg")), "--plot", ".png")
+
+
+def test_scenarios_lists_every_shipped_scenario():
+    proc = cli("scenarios")
+    assert_ok(proc)
+    names = {line.split()[0] for line in proc.stdout.splitlines()}
+    assert {"paper_no_current", "paper_static_current", "paper_dynamic_current", "paper_comparison"} <= names
+    assert {"random_easy", "random_medium", "random_hard"} <= names
+    assert all(len(line.split(None, 1)) == 2 for line in proc.stdout.splitlines())  # a description each
+
+
+@pytest.mark.slow
+def test_run_scenario_writes_plot_and_json_records(tmp_path):
+    plot, records = tmp_path / "final.png", tmp_path / "runs.json"
+    proc = cli(
+        "run", "--scenario", "paper_static_current", "--episodes", "2", "--seed", "5",
+        "--set", "max_steps=15", "--plot", str(plot), "--json", str(records),
+    )  # fmt: skip
+    assert_ok(proc)
+    assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    rows = [json.loads(line) for line in records.read_text().splitlines()]
+    assert [r["seed"] for r in rows] == [5, 6]
+    assert all(r["scenario"] == "paper_static_current" for r in rows)
+    assert "path length per AUV" in proc.stdout  # the table is still printed
 
 
 # ------------------------------------------------------------ policies, config

@@ -75,10 +75,8 @@ def test_aec_factories_build_aec_envs():
 
 # ------------------------------------------------------------------ rendering
 def test_render_test_of_pettingzoo():
-    # render_test always builds env_fn(render_mode="human") to read the metadata;
-    # the env only offers rgb_array, so "human" is mapped to None here.
     def factory(render_mode=None):
-        return auv_capture_v0.env(render_mode=None if render_mode == "human" else render_mode, max_steps=20)
+        return auv_capture_v0.env(render_mode=render_mode, max_steps=20)
 
     render_test(factory)
 
@@ -108,7 +106,28 @@ def test_render_none_mode_returns_none():
 
 def test_render_rejects_unknown_mode():
     with pytest.raises(ValueError, match="render_mode"):
-        auv_capture_v0.parallel_env(render_mode="human")
+        auv_capture_v0.parallel_env(render_mode="ansi")
+
+
+def test_render_human_mode_shows_frames_without_returning_them(monkeypatch):
+    monkeypatch.setenv("MPLBACKEND", "Agg")
+    env = make_env({}, render_mode="human")
+    env.reset(seed=0)
+    assert env.render() is None
+    env.step({a: np.array([1.0, 0.0], np.float32) for a in env.agents})
+    assert env.render() is None
+    env.close()
+    env.close()  # closing twice is fine
+
+
+def test_render_overlays_are_drawn_and_validated():
+    env = make_env({}, render_mode="rgb_array")
+    env.reset(seed=0)
+    plain = env.render()
+    env.set_render_overlays([{"kind": "polyline", "xy": [[20, 20], [280, 280]], "color": "magenta"}])
+    assert not np.array_equal(plain, env.render())
+    with pytest.raises(ValueError, match="kind"):
+        env.set_render_overlays([{"kind": "hexagon"}])
 
 
 def test_render_before_reset_raises():

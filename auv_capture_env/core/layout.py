@@ -73,7 +73,8 @@ def check_layout(config: EnvConfig) -> None:
             and what it covers.
     """
     starts = start_poses(config)
-    body = config.auv.body_radius
+    # A jittered start may lie anywhere in a square of half-side start_jitter.
+    body = config.auv.body_radius + math.sqrt(2) * config.auv.start_jitter
     points = capture_point_positions(config)
     checks: list[tuple[str, float, float, float]] = []
     if config.static_obstacles.circles is not None:

@@ -100,8 +100,9 @@ class AUVParams:
         starts: Start poses ``(x, y, heading)``, one per AUV, or ``None`` for
             the default: AUVs spread over the workspace corners, facing the
             target.
-        start_jitter: Uniform jitter added to default starts [units]; drawn
-            from the env's generator. Ignored when ``starts`` is given.
+        start_jitter: Uniform jitter added to each start's x and y [units],
+            given or default, drawn from the env's generator each episode
+            (so that seeds differ even in a hand-placed scenario).
     """
 
     count: int = 4

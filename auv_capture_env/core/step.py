@@ -98,15 +98,12 @@ class Simulator:
         """Initial state of ``batch_size`` worlds, everything random drawn from ``rng``."""
         cfg = self.config
         b, n = batch_size, cfg.auv.count
-        if cfg.auv.starts is not None:
-            starts = np.broadcast_to(np.asarray(cfg.auv.starts, dtype=np.float64), (b, n, 3)).copy()
-        else:
-            starts = np.broadcast_to(self._default_starts, (b, n, 3)).copy()
-            if cfg.auv.start_jitter > 0:
-                starts[..., :2] += rng.uniform(-cfg.auv.start_jitter, cfg.auv.start_jitter, size=(b, n, 2))
-                margin = cfg.auv.body_radius + 1e-6
-                starts[..., 0] = np.clip(starts[..., 0], margin, cfg.workspace.width - margin)
-                starts[..., 1] = np.clip(starts[..., 1], margin, cfg.workspace.height - margin)
+        starts = np.broadcast_to(self._default_starts, (b, n, 3)).copy()  # given or default poses
+        if cfg.auv.start_jitter > 0:
+            starts[..., :2] += rng.uniform(-cfg.auv.start_jitter, cfg.auv.start_jitter, size=(b, n, 2))
+            margin = cfg.auv.body_radius + 1e-6
+            starts[..., 0] = np.clip(starts[..., 0], margin, cfg.workspace.width - margin)
+            starts[..., 1] = np.clip(starts[..., 1], margin, cfg.workspace.height - margin)
         target = init_target(cfg.target, cfg.workspace, rng, b)
         px, py = capture_mod.capture_points(target.x, target.y, cfg.capture)
         keep_x = np.concatenate([starts[..., 0], px, target.x[:, None]], axis=1)

@@ -15,14 +15,18 @@ from auv_capture_env.core.state import COLLISION_KINDS, WorldState
 from auv_capture_env.core.step import Simulator
 from auv_capture_env.core.views import TeamView, build_team_view
 from auv_capture_env.env.actions import ActionDecoder, InvalidActionError
+from auv_capture_env.env.grid import GridBuilder
 from auv_capture_env.env.observations import ObservationBuilder
 from auv_capture_env.env.rewards import REWARD_PARTS, reward_parts, reward_weights
 from auv_capture_env.metrics import agent_metrics, episode_metrics
 
-__all__ = ["AUVCaptureEnv"]
+__all__ = ["AUVCaptureEnv", "Observation"]
+
+# One agent's observation: the vector, or {"vector": ..., "grid": ...} when grid.enabled.
+Observation = np.ndarray | dict[str, np.ndarray]
 
 
-class AUVCaptureEnv(ParallelEnv[str, np.ndarray, Any]):
+class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
     """Multi-AUV cooperative target capture among obstacles and ocean currents.
 
     ``N`` autonomous underwater vehicles (``auv_0`` ... ``auv_{N-1}``) must
@@ -56,8 +60,9 @@ class AUVCaptureEnv(ParallelEnv[str, np.ndarray, Any]):
 
     ## Observation Space
 
-    One float32 vector per agent, ``Box(low, high, (D,))`` with finite bounds.
-    Its layout is :attr:`observation_spec`, a
+    By default one float32 vector per agent, ``Box(low, high, (D,))`` with
+    finite bounds (with ``grid.enabled``, a dict of this vector and a raster,
+    below). Its layout is :attr:`observation_spec`, a
     :class:`~auv_capture_env.env.layout.VectorLayout` of named slices (for the
     default config, ``D = 38``):
 
@@ -73,6 +78,35 @@ class AUVCaptureEnv(ParallelEnv[str, np.ndarray, Any]):
     | teammates | 3 (N - 1) | per other AUV in agent order: (dx, dy) / diagonal, alive |
     | sonar | num_beams | ranges / sonar_range over the field of view, right to left |
     | status | 4 | has a point, occupies it, fraction of points occupied, time left |
+
+    ### Grid observation (optional)
+
+    With ``grid.enabled`` (``parallel_env(grid={"enabled": True})``), each
+    observation is a dict ``{"vector": ..., "grid": ...}`` and the space is
+    ``Dict(vector=Box(low, high, (D,)), grid=Box(low, high, (C, k, k)))``, both
+    float32: the vector above, unchanged, plus an egocentric raster for CNN
+    policies, channels first, ``k = grid.size`` (odd, default 11) cells of side
+    ``grid.cell_size`` (default 5) centred on the AUV (in the centre cell
+    ``(k // 2, k // 2)``); :attr:`observation_spec` stays the vector's
+    layout. With ``grid.heading_up`` (default) the grid turns with the AUV:
+    row 0 is the row farthest ahead, column 0 the one farthest to its left,
+    so the AUV points "up" when the grid is drawn as an image; otherwise "up"
+    is world +y and "right" world +x. :attr:`grid_channels` names the
+    ``C = 7`` channels (empty when the grid is off; details in
+    :mod:`auv_capture_env.env.grid`):
+
+    | Channel | Name | Range | Meaning |
+    |---|---|---|---|
+    | 0 | static_obstacles | {0, 1} | cell centre inside a static circle or an AUV wreck, inflated by half a cell diagonal |
+    | 1 | moving_obstacles | {0, 1} | the same for the moving obstacles |
+    | 2 | teammates | {0, 1} | cell contains another live AUV |
+    | 3 | capture_point | {0, 1} | cell contains the AUV's assigned capture point (none when off the grid or unassigned) |
+    | 4 | current_u | ``current`` field bounds | current x at the cell centre / max_speed (world axes) |
+    | 5 | current_v | ``current`` field bounds | current y at the cell centre / max_speed (world axes) |
+    | 6 | outside | {0, 1} | cell centre beyond a wall of the workspace |
+
+    The grid changes no dynamics, reward or random draw: the vectors, rewards
+    and infos of an episode are the same with and without it.
 
     :meth:`state` returns a global vector (layout :attr:`state_spec`) with
     every AUV, the target, capture points, obstacles and the true current, for
@@ -125,10 +159,12 @@ class AUVCaptureEnv(ParallelEnv[str, np.ndarray, Any]):
     a mapping (not both); keyword sections are merged over either, e.g. ``parallel_env(auv={"count": 6},
     current={"kind": "vortex"}, max_steps=300)``. Sections: ``workspace``,
     ``auv``, ``target``, ``capture``, ``static_obstacles``,
-    ``moving_obstacles``, ``current``, ``sensors``, ``rewards``, and the
+    ``moving_obstacles``, ``current``, ``sensors``, ``grid``, ``rewards``, and the
     scalars ``max_steps``, ``action_mode``, ``dt``. Unknown keys, wrong types
     and out-of-range values raise :class:`~auv_capture_env.core.params.ConfigError`.
-    ``render_mode``: ``None`` or ``"rgb_array"``.
+    ``render_mode``: ``None``, ``"rgb_array"`` (frames as arrays) or
+    ``"human"`` (a matplotlib window). Planners can add drawings with
+    :meth:`set_render_overlays`.
 
     ## Seeding
 
@@ -139,12 +175,14 @@ class AUVCaptureEnv(ParallelEnv[str, np.ndarray, Any]):
 
     ## Version History
 
-    * v0: initial release.
+    * v0: initial release; the optional grid observation (``grid`` section,
+      off by default) was added within v0 and leaves the default
+      observations unchanged.
     """
 
     metadata: ClassVar[dict[str, Any]] = {
         "name": "auv_capture_v0",
-        "render_modes": ["rgb_array"],
+        "render_modes": ["rgb_array", "human"],
         "render_fps": 10,
         "is_parallelizable": True,
     }
@@ -181,7 +219,16 @@ class AUVCaptureEnv(ParallelEnv[str, np.ndarray, Any]):
         self._reward_weights = reward_weights(config)
         self.observation_spec = self._obs_builder.layout
         self.state_spec = self._obs_builder.state_layout
-        obs_space = spaces.Box(self.observation_spec.low, self.observation_spec.high, dtype=np.float32)
+        obs_space: spaces.Space = spaces.Box(self.observation_spec.low, self.observation_spec.high, dtype=np.float32)
+        self._grid_builder: GridBuilder | None = None
+        self._grid: np.ndarray | None = None
+        #: Names of the grid channels (empty when ``grid.enabled`` is false).
+        self.grid_channels: tuple[str, ...] = ()
+        if config.grid.enabled:
+            self._grid_builder = GridBuilder(config)
+            self.grid_channels = self._grid_builder.channels
+            grid_space = spaces.Box(self._grid_builder.low, self._grid_builder.high, dtype=np.float32)
+            obs_space = spaces.Dict({"vector": obs_space, "grid": grid_space})
         # One space object per agent, built once: PettingZoo checks identity across calls.
         self.observation_spaces = {a: obs_space for a in self.possible_agents}
         self.action_spaces = {a: self._decoder.space for a in self.possible_agents}
@@ -195,6 +242,8 @@ class AUVCaptureEnv(ParallelEnv[str, np.ndarray, Any]):
         self._capture_time: int | None = None
         self._live_keys: set[str] = set()
         self._renderer: Any = None
+        self._viewer: Any = None
+        self._overlays: list[dict[str, Any]] | None = None
 
     # ------------------------------------------------------------- spaces
     def observation_space(self, agent: str) -> spaces.Space:
@@ -208,7 +257,7 @@ class AUVCaptureEnv(ParallelEnv[str, np.ndarray, Any]):
     # -------------------------------------------------------------- reset
     def reset(
         self, seed: int | None = None, options: dict[str, Any] | None = None
-    ) -> tuple[dict[str, np.ndarray], dict[str, dict[str, Any]]]:
+    ) -> tuple[dict[str, Observation], dict[str, dict[str, Any]]]:
         """Start an episode.
 
         Args:
@@ -235,7 +284,10 @@ class AUVCaptureEnv(ParallelEnv[str, np.ndarray, Any]):
         self._live_keys = set(self.agents)
         self._sense()
         infos = {a: {"assigned_point": int(self._state.capture.assignment[0, i])} for i, a in enumerate(self.agents)}
-        return {a: self._obs[0, i] for i, a in enumerate(self.agents)}, infos  # type: ignore[index]
+        obs: dict[str, Observation] = {a: self._obs[0, i] for i, a in enumerate(self.agents)}  # type: ignore[index]
+        if self._grid_builder is not None:
+            obs = self._with_grids(obs)
+        return obs, infos
 
     def _sense(self) -> None:
         state, rng = self._state, self.np_random
@@ -246,10 +298,18 @@ class AUVCaptureEnv(ParallelEnv[str, np.ndarray, Any]):
         self._current = self._obs_builder.measured_current(true_u, true_v, rng)
         self._sonar = self._obs_builder.sonar(state, rng)
         self._obs = self._obs_builder.observations(state, self._sonar, *self._current)
+        if self._grid_builder is not None:
+            self._grid = self._grid_builder.grids(state, *self._current)
+
+    def _with_grids(self, vectors: Mapping[str, Any]) -> dict[str, Observation]:
+        """Per-agent ``{"vector": ..., "grid": ...}`` from the agents' vectors (grid enabled)."""
+        grid, index = self._grid, self._index
+        assert grid is not None  # set by _sense() when the grid is enabled
+        return {a: {"vector": v, "grid": grid[0, index[a]]} for a, v in vectors.items()}
 
     # --------------------------------------------------------------- step
     def step(self, actions: Mapping[str, Any]) -> tuple[
-        dict[str, np.ndarray], dict[str, float], dict[str, bool], dict[str, bool], dict[str, dict[str, Any]]
+        dict[str, Observation], dict[str, float], dict[str, bool], dict[str, bool], dict[str, dict[str, Any]]
     ]:  # fmt: skip
         """Advance one step.
 
@@ -341,6 +401,8 @@ class AUVCaptureEnv(ParallelEnv[str, np.ndarray, Any]):
         elif any(collided):
             self.agents = [a for a in live if not collided[self._index[a]]]
         self._live_keys = set(self.agents)
+        if self._grid_builder is not None:
+            obs = self._with_grids(obs)
         return obs, rewards, terms, truncs, infos
 
     # ---------------------------------------------------------- extras
@@ -365,8 +427,28 @@ class AUVCaptureEnv(ParallelEnv[str, np.ndarray, Any]):
             raise RuntimeError("world_state read before reset()")
         return self._state
 
+    def set_render_overlays(self, overlays: list[dict[str, Any]] | None) -> None:
+        """Extra drawings for the next frames: a policy's waypoints, sub-targets, ellipses...
+
+        The list holds plain-data dicts (see :mod:`auv_capture_env.render.frame`
+        for the kinds and fields); :func:`auv_capture_env.rollout.run_episode`
+        passes a policy's ``overlays()`` here each step when the policy has one.
+        ``None`` clears them.
+        """
+        if overlays is not None:
+            from auv_capture_env.render.frame import validate_overlays
+
+            validate_overlays(overlays)
+        self._overlays = overlays
+
     def render(self) -> np.ndarray | None:
-        """An RGB frame ``(H, W, 3)`` uint8 when ``render_mode="rgb_array"``, else ``None``."""
+        """Draw the current state.
+
+        Returns:
+            With ``render_mode="rgb_array"``, an RGB frame ``(H, W, 3)`` uint8;
+            with ``"human"``, ``None`` after showing the frame in a matplotlib
+            window; with no render mode, ``None``.
+        """
         if self.render_mode is None:
             return None
         if self._state is None:
@@ -375,13 +457,29 @@ class AUVCaptureEnv(ParallelEnv[str, np.ndarray, Any]):
 
         if self._renderer is None:
             self._renderer = FrameRenderer(self.config)
-        return self._renderer.render(self._state, world=0)
+        frame = self._renderer.render(self._state, world=0, overlays=self._overlays)
+        if self.render_mode == "human":
+            if self._viewer is None:
+                from auv_capture_env.render.human import HumanViewer
+
+                self._viewer = HumanViewer(title=self.metadata["name"], fps=self.metadata["render_fps"])
+            self._viewer.show(frame)
+            return None
+        return frame
+
+    @property
+    def renderer(self) -> Any:
+        """The frame renderer once :meth:`render` has run (it keeps the trajectories), else ``None``."""
+        return self._renderer
 
     def close(self) -> None:
-        """Release the renderer."""
+        """Release the renderer and close the window of ``render_mode="human"``."""
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
+        if self._viewer is not None:
+            self._viewer.close()
+            self._viewer = None
 
 
 def _config_as_dict(config: EnvConfig) -> dict[str, Any]:
