@@ -144,7 +144,7 @@ def test_run_episode_with_frames():
 
 
 def test_unknown_policy_name_lists_the_available_ones():
-    with pytest.raises(ValueError, match=r"unknown policy 'nope'; available: \['greedy', 'random'\]"):
+    with pytest.raises(ValueError, match=r"unknown policy 'nope'; available: \[.*'greedy', 'random'\]"):
         make_policy("nope")
     names = policy_names()
     assert {"greedy", "random"} <= set(names)
