@@ -4,6 +4,8 @@ Usage::
 
     auv-capture run [--scenario NAME|FILE.yaml] [--policy greedy] [--seed 0] [--episodes 1]
                     [--set KEY=VALUE ...] [--render PATH.gif|.mp4] [--plot PATH.png] [--json [PATH]]
+    auv-capture compare [--scenario NAME] [--policies greedy,apf,astar] [--seeds 20] [--seed 0]
+                        [--workers 1] [--out DIR]
     auv-capture scenarios
     auv-capture policies
     auv-capture config [--scenario NAME|FILE.yaml] [--set KEY=VALUE ...]
@@ -41,6 +43,14 @@ from typing import Any
 import yaml
 
 from auv_capture_env import __version__, auv_capture_v0
+from auv_capture_env.compare import (
+    compare_policies,
+    episode_record,
+    summarize,
+    summary_markdown,
+    write_figures,
+    write_outputs,
+)
 from auv_capture_env.core.params import ConfigError, EnvConfig, config_from_dict, config_to_dict
 from auv_capture_env.policies import make_policy, policy_names
 from auv_capture_env.rollout import run_episode
@@ -190,31 +200,6 @@ def format_summary(results: Sequence[dict[str, Any]]) -> str:
     return f"success rate {wins}/{n} ({100.0 * wins / n:.1f}%), mean total path length {mean_path:.1f}"
 
 
-def episode_record(metrics: dict[str, Any], scenario: str, policy: str) -> dict[str, Any]:
-    """The JSON record of one episode from :func:`~auv_capture_env.rollout.run_episode`'s result.
-
-    ``path_length``, ``turns`` and ``energy`` are lists with one value per AUV;
-    ``path_length_total`` and ``energy_total`` are their sums.
-    """
-    return {
-        "scenario": scenario,
-        "policy": policy,
-        "seed": metrics["seed"],
-        "success": metrics["success"],
-        "steps": metrics["steps"],
-        "capture_time": metrics["capture_time"],
-        "collisions": metrics["collisions"],
-        "collisions_by_kind": metrics["collisions_by_kind"],
-        "auvs_lost": metrics["auvs_lost"],
-        "path_length": metrics["path_length_per_auv"],
-        "turns": metrics["turns_per_auv"],
-        "energy": metrics["energy_per_auv"],
-        "path_length_total": metrics["path_length"],
-        "energy_total": metrics["energy"],
-        "return": metrics["return"],
-    }
-
-
 def _progress(total: int) -> Any:
     """A tqdm bar on stderr for more than one episode (``None`` when not wanted or tqdm is missing)."""
     if total <= 1:
@@ -313,6 +298,38 @@ def cmd_scenarios(args: argparse.Namespace) -> int:  # noqa: ARG001 - the subcom
     return 0
 
 
+def cmd_compare(args: argparse.Namespace) -> int:
+    """``auv-capture compare``: every policy on the same seeded episodes, a table, files and figures."""
+    policies = [p.strip() for p in args.policies.split(",") if p.strip()]
+    names = policy_names()
+    unknown = [p for p in policies if p not in names]
+    if not policies or unknown:
+        raise CLIError(f"unknown policies {unknown or [args.policies]}; available: {', '.join(names)}")
+    scenario = args.scenario or "paper_default"
+    try:
+        load_scenario(scenario)
+    except ScenarioError as exc:
+        raise CLIError(f"scenario {' '.join(str(exc).split())}") from None
+    seeds = list(range(args.seed, args.seed + args.seeds))
+    bar = _progress(len(policies) * len(seeds))
+    try:
+        records = compare_policies(
+            scenario, policies, seeds, workers=args.workers, progress=bar.update if bar is not None else None
+        )
+    finally:
+        if bar is not None:
+            bar.close()
+    rows = summarize(records)
+    print(f"scenario {scenario}, seeds {seeds[0]}..{seeds[-1]} ({len(seeds)} per policy), mean ± 95% CI")
+    print(summary_markdown(rows))
+    if args.out:
+        written = write_outputs(records, rows, args.out)
+        if not args.no_figures:
+            written += write_figures(records, scenario, policies, seeds[0], args.out)
+        print(f"wrote {', '.join(str(p) for p in written)}", file=sys.stderr)
+    return 0
+
+
 def cmd_policies(args: argparse.Namespace) -> int:  # noqa: ARG001 - the subcommand takes no options
     """``auv-capture policies``: registered policy names and descriptions."""
     names = policy_names()
@@ -396,6 +413,18 @@ def build_parser() -> argparse.ArgumentParser:
         help="one JSON record per episode: to PATH as JSON lines, or to stdout (instead of the table) without PATH",
     )
     run.set_defaults(func=cmd_run)
+
+    comp = sub.add_parser("compare", help="run several policies on the same seeded episodes and compare them")
+    comp.add_argument(
+        "--scenario", "--config", dest="scenario", metavar="NAME|FILE.yaml", help="scenario (default paper_default)"
+    )
+    comp.add_argument("--policies", default="greedy,apf,astar", help="comma-separated policy names")
+    comp.add_argument("--seeds", type=_positive_int, default=20, help="episodes per policy (default 20)")
+    comp.add_argument("--seed", type=_non_negative_int, default=0, help="first seed (default 0)")
+    comp.add_argument("--workers", type=_positive_int, default=1, help="worker processes (default 1)")
+    comp.add_argument("--out", metavar="DIR", help="write results.json, summary.csv, summary.md and figures here")
+    comp.add_argument("--no-figures", action="store_true", help="with --out, skip the figures")
+    comp.set_defaults(func=cmd_compare)
 
     scen = sub.add_parser("scenarios", help="list the shipped scenarios")
     scen.set_defaults(func=cmd_scenarios)

@@ -1,0 +1,245 @@
+"""Compare policies on the same seeded episodes: the engine of ``auv-capture compare``.
+
+Every policy runs on seeds ``seed .. seed + n - 1`` of one scenario, so each
+row of the table is measured on identical worlds. Episodes are independent,
+so they can run in worker processes; the records are the same whatever the
+number of workers (each episode is seeded on its own).
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "compare_policies",
+    "episode_record",
+    "summarize",
+    "summary_markdown",
+    "write_figures",
+    "write_outputs",
+]
+
+# Per-episode quantities summarized in the table: (record key, column header, reduce per-AUV lists by).
+_SUMMARY: tuple[tuple[str, str, str], ...] = (
+    ("path_length_total", "path length (sum over AUVs)", "sum"),
+    ("turns", "turns (sum over AUVs)", "sum"),
+    ("energy_total", "energy", "sum"),
+    ("collisions", "collisions", "sum"),
+    ("capture_time", "capture time (successes)", "value"),
+    ("steps", "steps", "value"),
+)
+
+
+def episode_record(metrics: dict[str, Any], scenario: str, policy: str) -> dict[str, Any]:
+    """The JSON record of one episode from :func:`~auv_capture_env.rollout.run_episode`'s result.
+
+    ``path_length``, ``turns`` and ``energy`` are lists with one value per AUV;
+    ``path_length_total`` and ``energy_total`` are their sums.
+    """
+    return {
+        "scenario": scenario,
+        "policy": policy,
+        "seed": metrics["seed"],
+        "success": metrics["success"],
+        "steps": metrics["steps"],
+        "capture_time": metrics["capture_time"],
+        "collisions": metrics["collisions"],
+        "collisions_by_kind": metrics["collisions_by_kind"],
+        "auvs_lost": metrics["auvs_lost"],
+        "path_length": metrics["path_length_per_auv"],
+        "turns": metrics["turns_per_auv"],
+        "energy": metrics["energy_per_auv"],
+        "path_length_total": metrics["path_length"],
+        "energy_total": metrics["energy"],
+        "return": metrics["return"],
+    }
+
+
+def _run_one(task: tuple[str, str, int]) -> dict[str, Any]:
+    from auv_capture_env import auv_capture_v0
+    from auv_capture_env.policies import make_policy
+    from auv_capture_env.rollout import run_episode
+
+    scenario, policy, seed = task
+    env = auv_capture_v0.parallel_env(scenario=scenario)
+    try:
+        return episode_record(run_episode(env, make_policy(policy), seed=seed), scenario, policy)
+    finally:
+        env.close()
+
+
+def compare_policies(
+    scenario: str,
+    policies: Sequence[str],
+    seeds: Sequence[int],
+    workers: int = 1,
+    progress: Callable[[int], None] | None = None,
+) -> list[dict[str, Any]]:
+    """Run every policy on every seed of ``scenario``.
+
+    Args:
+        scenario: Shipped scenario name or YAML path.
+        policies: Registered policy names.
+        seeds: Episode seeds, the same for every policy.
+        workers: Worker processes (1 runs in this process).
+        progress: Called with 1 after each finished episode.
+
+    Returns:
+        One record per (policy, seed), ordered by policy then seed.
+    """
+    tasks = [(scenario, p, int(s)) for p in policies for s in seeds]
+    if workers <= 1:
+        out = []
+        for task in tasks:
+            out.append(_run_one(task))
+            if progress is not None:
+                progress(1)
+        return out
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        out = []
+        for record in pool.map(_run_one, tasks, chunksize=max(1, len(tasks) // (4 * workers))):
+            out.append(record)
+            if progress is not None:
+                progress(1)
+        return out
+
+
+def _mean_ci(values: Sequence[float]) -> tuple[float, float]:
+    """Mean and the half-width of its 95% confidence interval (t distribution; 0 for one value)."""
+    from scipy import stats
+
+    arr = np.asarray(values, dtype=np.float64)
+    if arr.size == 0:
+        return math.nan, math.nan
+    if arr.size == 1:
+        return float(arr[0]), 0.0
+    sem = float(arr.std(ddof=1) / math.sqrt(arr.size))
+    return float(arr.mean()), float(stats.t.ppf(0.975, arr.size - 1) * sem)
+
+
+def summarize(records: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Per-policy means with 95% confidence half-widths, in first-seen policy order."""
+    rows = []
+    for policy in dict.fromkeys(r["policy"] for r in records):
+        mine = [r for r in records if r["policy"] == policy]
+        row: dict[str, Any] = {"policy": policy, "episodes": len(mine)}
+        row["success_rate"] = sum(bool(r["success"]) for r in mine) / len(mine)
+        for key, _, how in _SUMMARY:
+            values = []
+            for r in mine:
+                v = r[key]
+                if v is None:
+                    continue
+                values.append(float(sum(v)) if how == "sum" and isinstance(v, list) else float(v))
+            row[key], row[f"{key}_ci95"] = _mean_ci(values)
+        rows.append(row)
+    return rows
+
+
+def summary_markdown(rows: Sequence[dict[str, Any]]) -> str:
+    """The summary as a Markdown table (mean ± 95% CI half-width)."""
+    headers = ["policy", "episodes", "success"] + [h for _, h, _ in _SUMMARY]
+    lines = ["| " + " | ".join(headers) + " |", "|" + "---|" * len(headers)]
+    for row in rows:
+        cells = [row["policy"], str(row["episodes"]), f"{100 * row['success_rate']:.0f}%"]
+        for key, _, _ in _SUMMARY:
+            mean, ci = row[key], row[f"{key}_ci95"]
+            cells.append("-" if math.isnan(mean) else f"{mean:.1f} ± {ci:.1f}")
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def write_outputs(records: Sequence[dict[str, Any]], rows: Sequence[dict[str, Any]], out: str | Path) -> list[Path]:
+    """Write ``results.json`` (every record), ``summary.csv`` and ``summary.md`` into ``out``.
+
+    Returns:
+        The written paths.
+    """
+    folder = Path(out)
+    folder.mkdir(parents=True, exist_ok=True)
+    results = folder / "results.json"
+    results.write_text(json.dumps(list(records), indent=1), encoding="utf-8")
+    summary = folder / "summary.csv"
+    with summary.open("w", newline="", encoding="utf-8") as f:
+        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    markdown = folder / "summary.md"
+    markdown.write_text(summary_markdown(rows) + "\n", encoding="utf-8")
+    return [results, summary, markdown]
+
+
+def write_figures(
+    records: Sequence[dict[str, Any]], scenario: str, policies: Sequence[str], seed: int, out: str | Path
+) -> list[Path]:
+    """Figures of a comparison: box plots, each policy's trajectories and speeds on one seed.
+
+    Writes ``boxplots.png`` (path length and turns per policy over all
+    episodes), ``trajectories_<policy>.png`` (seed ``seed``, Fig. 16-18 style)
+    and ``speed.png`` (water-relative speed of every AUV over time on that
+    seed, one panel per policy: the paper's Fig. 19 criterion).
+
+    Returns:
+        The written paths.
+    """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    from auv_capture_env import auv_capture_v0
+    from auv_capture_env.policies import make_policy
+    from auv_capture_env.render.video import save_trajectory_plot
+    from auv_capture_env.rollout import run_episode
+
+    folder = Path(out)
+    folder.mkdir(parents=True, exist_ok=True)
+    written = []
+
+    fig = Figure(figsize=(10, 4), dpi=100)
+    FigureCanvasAgg(fig)
+    for k, (key, label) in enumerate((("path_length_total", "path length (sum over AUVs)"), ("turns", "turns"))):
+        ax = fig.add_subplot(1, 2, k + 1)
+        data = [
+            [float(sum(r[key])) if isinstance(r[key], list) else float(r[key]) for r in records if r["policy"] == p]
+            for p in policies
+        ]
+        ax.boxplot(data, tick_labels=list(policies))
+        ax.set_title(label)
+        ax.grid(alpha=0.3)
+    fig.suptitle(f"{scenario}: {len(records) // max(len(policies), 1)} seeds per policy")
+    fig.tight_layout()
+    path = folder / "boxplots.png"
+    fig.savefig(path)
+    written.append(path)
+
+    speed_fig = Figure(figsize=(10, 2.6 * len(policies)), dpi=100)
+    FigureCanvasAgg(speed_fig)
+    for k, policy in enumerate(policies):
+        env = auv_capture_v0.parallel_env(scenario=scenario)
+        result = run_episode(env, make_policy(policy), seed=seed, keep_states=True)
+        states = result["states"]
+        path = folder / f"trajectories_{policy}.png"
+        save_trajectory_plot(states, env.config, path, title=f"{scenario} / {policy}, seed {seed}")
+        written.append(path)
+        speeds = np.array([s.auvs.speed[0] for s in states])  # (T + 1, N)
+        ax = speed_fig.add_subplot(len(policies), 1, k + 1)
+        for i in range(speeds.shape[1]):
+            ax.plot(speeds[:, i], label=f"auv_{i}")
+        ax.set_ylabel("speed")
+        ax.set_title(policy, fontsize=9)
+        ax.grid(alpha=0.3)
+        env.close()
+    speed_fig.axes[-1].set_xlabel("step")
+    speed_fig.axes[0].legend(fontsize=7, ncol=4)
+    speed_fig.tight_layout()
+    path = folder / "speed.png"
+    speed_fig.savefig(path)
+    written.append(path)
+    return written
