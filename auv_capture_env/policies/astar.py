@@ -161,6 +161,7 @@ def occupancy_grid(
     obstacle_y: np.ndarray,
     obstacle_r: np.ndarray,
     inflation: float,
+    wall_margin: float = 0.0,
 ) -> OccupancyGrid:
     """Rasterize circular obstacles inflated by ``inflation`` on ``[0, width] x [0, height]``.
 
@@ -172,6 +173,8 @@ def occupancy_grid(
         obstacle_y: ``(M,)`` centres y.
         obstacle_r: ``(M,)`` radii.
         inflation: Added to every radius.
+        wall_margin: Cells whose centre lies closer than this to a wall are
+            blocked too (touching a wall scraps an AUV).
 
     Returns:
         The grid, ``ceil(height / cell)`` by ``ceil(width / cell)`` cells.
@@ -181,6 +184,11 @@ def occupancy_grid(
     nx, ny = max(math.ceil(width / cell), 1), max(math.ceil(height / cell), 1)
     blocked = np.zeros((ny, nx), dtype=bool)
     _rasterize(blocked, cell, obstacle_x, obstacle_y, np.asarray(obstacle_r, dtype=np.float64) + inflation)
+    if wall_margin > 0:
+        cx = (np.arange(nx) + 0.5) * cell
+        cy = (np.arange(ny) + 0.5) * cell
+        blocked[:, (cx < wall_margin) | (cx > width - wall_margin)] = True
+        blocked[(cy < wall_margin) | (cy > height - wall_margin), :] = True
     return OccupancyGrid(blocked, float(cell), float(width), float(height))
 
 
@@ -369,6 +377,9 @@ class AStarPolicy:
             paper's influence radius): the AUV swings up to about R wide of
             a grid corner, and margins of 3 and 5 still gave static hits on
             ``paper_no_current``.
+        wall_clearance: Cells closer than body radius plus this to a wall are
+            blocked (chosen 2.5: touching a wall scraps the AUV, and paths
+            that hug the border leave no room for a current or a turn).
         connectivity: 4 (default, the paper's A*) or 8.
         turn_penalty: Cost per change of direction [cells]; ``> 0`` is the
             improved A* on (cell, direction) states.
@@ -405,6 +416,7 @@ class AStarPolicy:
         cell_size: float = 1.0,
         inflation: float | None = None,
         safety_margin: float = 7.0,
+        wall_clearance: float = 2.5,
         connectivity: int = 4,
         turn_penalty: float = 0.0,
         switch_radius: float = 1.5,
@@ -425,6 +437,7 @@ class AStarPolicy:
         self.cell_size = float(cell_size)
         self.inflation = inflation
         self.safety_margin = float(safety_margin)
+        self.wall_clearance = float(wall_clearance)
         self.connectivity = int(connectivity)
         self.turn_penalty = float(turn_penalty)
         self.switch_radius = float(switch_radius)
@@ -523,6 +536,7 @@ class AStarPolicy:
                 view.static_y[b],
                 view.static_r[b],
                 self._inflation(cfg),
+                wall_margin=cfg.auv.body_radius + self.wall_clearance,
             )
             self._grids[b] = grid
         return grid
