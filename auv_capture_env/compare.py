@@ -33,8 +33,10 @@ _SUMMARY: tuple[tuple[str, str, str], ...] = (
     ("turns", "turns (sum over AUVs)", "sum"),
     ("energy_total", "energy", "sum"),
     ("collisions", "collisions", "sum"),
+    ("speed_jumps", "speed jumps", "sum"),
     ("capture_time", "capture time (successes)", "value"),
     ("steps", "steps", "value"),
+    ("decision_time_ms", "decision ms/step", "value"),
 )
 
 
@@ -59,6 +61,10 @@ def episode_record(metrics: dict[str, Any], scenario: str, policy: str) -> dict[
         "energy": metrics["energy_per_auv"],
         "path_length_total": metrics["path_length"],
         "energy_total": metrics["energy"],
+        "speed_jumps": metrics["speed_jumps_per_auv"],
+        "min_clearance": metrics["min_clearance_per_auv"],
+        "turns_by_threshold": metrics["turns_by_threshold"],
+        "decision_time_ms": metrics["decision_time_ms_mean"],
         "return": metrics["return"],
     }
 

@@ -13,16 +13,23 @@ from typing import Any
 import numpy as np
 
 from auv_capture_env.core.state import COLLISION_KINDS, WorldState
+from auv_capture_env.core.step import TURN_SENSITIVITY_DEG
 
 __all__ = ["agent_metrics", "episode_metrics"]
+
+
+def _finite_or_none(value: float) -> float | None:
+    """JSON-friendly: ``None`` for "no obstacle ever seen" (infinite clearance)."""
+    return float(value) if np.isfinite(value) else None
 
 
 def agent_metrics(state: WorldState, world: int, agent: int) -> dict[str, Any]:
     """Metrics of one AUV so far.
 
     Returns:
-        ``path_length``, ``turns`` (steps whose heading change exceeded
-        ``turn_threshold_deg``), ``energy``, ``collided`` and ``collision_kind`` (one of
+        ``path_length``, ``turns`` (runs of same-direction steps turning more
+        than ``turn_threshold_deg``), ``speed_jumps`` (steps whose speed changed by
+        more than ``speed_jump_threshold``), ``min_clearance``, ``energy``, ``collided`` and ``collision_kind`` (one of
         ``none``, ``static_obstacle``, ``moving_obstacle``, ``auv``,
         ``boundary``), and ``occupied`` (holding its point now).
     """
@@ -33,6 +40,8 @@ def agent_metrics(state: WorldState, world: int, agent: int) -> dict[str, Any]:
     return {
         "path_length": float(a.distance[world, agent]),
         "turns": int(a.turns[world, agent]),
+        "speed_jumps": int(a.speed_jumps[world, agent]),
+        "min_clearance": _finite_or_none(a.min_clearance[world, agent]),
         "energy": float(a.energy[world, agent]),
         "collided": code != 0,
         "collision_kind": COLLISION_KINDS[code],
@@ -51,7 +60,11 @@ def episode_metrics(state: WorldState, world: int, success: bool, capture_time: 
 
     Returns:
         ``success``, ``steps``, ``capture_time``, ``path_length`` (sum over
-        AUVs) and ``path_length_per_auv``, ``turns_per_auv``, ``energy`` and ``energy_per_auv``,
+        AUVs) and ``path_length_per_auv``, ``turns_per_auv`` and
+        ``turns_by_threshold`` (turn counts at 1, 2, 5, 10 and 20 degrees, for
+        the sensitivity of the turn metric), ``speed_jumps_per_auv``,
+        ``min_clearance_per_auv`` (smallest surface gap to a static or moving
+        obstacle at any step's start; ``None`` without obstacles), ``energy`` and ``energy_per_auv``,
         ``collisions`` (count) and ``collisions_by_kind``, ``auvs_lost``.
     """
     a = state.auvs
@@ -64,6 +77,12 @@ def episode_metrics(state: WorldState, world: int, success: bool, capture_time: 
         "path_length": float(a.distance[world].sum()),
         "path_length_per_auv": [float(v) for v in a.distance[world]],
         "turns_per_auv": [int(v) for v in a.turns[world]],
+        "turns_by_threshold": {
+            f"{deg:g}deg": [int(v) for v in a.turns_by_threshold[world, :, k]]
+            for k, deg in enumerate(TURN_SENSITIVITY_DEG)
+        },
+        "speed_jumps_per_auv": [int(v) for v in a.speed_jumps[world]],
+        "min_clearance_per_auv": [_finite_or_none(v) for v in a.min_clearance[world]],
         "energy": float(a.energy[world].sum()),
         "energy_per_auv": [float(v) for v in a.energy[world]],
         "collisions": int(np.count_nonzero(codes)),

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from typing import Any
 
 import numpy as np
@@ -34,7 +35,9 @@ def run_episode(
 
     Returns:
         The env's ``episode_metrics`` plus ``seed``, ``policy``, ``return``
-        (sum of every agent's rewards) and, if asked, ``frames`` and ``states``.
+        (sum of every agent's rewards), ``decision_time_ms_mean`` and
+        ``decision_time_ms_max`` (wall-clock time of ``policy.act`` per step),
+        and, if asked, ``frames`` and ``states``.
     """
     env.reset(seed=seed)
     policy.reset(env.config, np.random.default_rng([seed, 1]))
@@ -46,8 +49,12 @@ def run_episode(
     metrics: dict[str, Any] | None = None
     if render:
         frames.append(_frame(env, overlays))
+    decision_s: list[float] = []
     while env.agents:
-        actions = policy.act(env.team_view())[0]
+        view = env.team_view()
+        start = time.perf_counter()
+        actions = policy.act(view)[0]
+        decision_s.append(time.perf_counter() - start)
         _, rewards, _, _, infos = env.step({a: actions[index[a]] for a in env.agents})
         total += sum(rewards.values())
         if render:
@@ -58,6 +65,9 @@ def run_episode(
             metrics = info.get("episode_metrics", metrics)
     assert metrics is not None, "the env ended an episode without episode_metrics"
     out = dict(metrics, seed=seed, policy=policy.name, **{"return": total})
+    # Wall-clock time of policy.act per step (for all AUVs of the world together).
+    out["decision_time_ms_mean"] = 1e3 * float(np.mean(decision_s)) if decision_s else 0.0
+    out["decision_time_ms_max"] = 1e3 * float(np.max(decision_s)) if decision_s else 0.0
     if render:
         out["frames"] = frames
     if keep_states:

@@ -29,16 +29,20 @@ def test_mean_ci_matches_the_t_interval():
 def test_every_policy_sees_the_same_seeds_and_workers_do_not_change_records():
     serial = compare_policies("paper_comparison", ["greedy", "apf"], [0, 1], workers=1)
     parallel = compare_policies("paper_comparison", ["greedy", "apf"], [0, 1], workers=2)
-    assert serial == parallel
+
+    def untimed(records):  # wall-clock decision times differ between runs; everything else must not
+        return [{k: v for k, v in r.items() if k != "decision_time_ms"} for r in records]
+
+    assert untimed(serial) == untimed(parallel)
     assert [(r["policy"], r["seed"]) for r in serial] == [("greedy", 0), ("greedy", 1), ("apf", 0), ("apf", 1)]
 
 
 def test_summary_rows_and_markdown():
     records = [
         {"policy": "a", "success": True, "path_length_total": 10.0, "turns": [1, 2], "energy_total": 5.0,
-         "collisions": 0, "capture_time": 12, "steps": 12},
+         "collisions": 0, "capture_time": 12, "steps": 12, "speed_jumps": [1, 0], "decision_time_ms": 0.1},
         {"policy": "a", "success": False, "path_length_total": 14.0, "turns": [3, 0], "energy_total": 7.0,
-         "collisions": 1, "capture_time": None, "steps": 20},
+         "collisions": 1, "capture_time": None, "steps": 20, "speed_jumps": [2, 1], "decision_time_ms": 0.3},
     ]  # fmt: skip
     (row,) = summarize(records)
     assert row["episodes"] == 2 and row["success_rate"] == 0.5

@@ -100,9 +100,13 @@ def test_random_policy_runs_and_reports_consistent_metrics(mode):
     m = run_episode(env, make_policy("random"), seed=5)
     _check_metrics(m, env)
     assert m["policy"] == "random"
-    # Same seed, same episode.
+    # Same seed, same episode (wall-clock decision times aside).
     m2 = run_episode(env, make_policy("random"), seed=5)
-    assert {k: v for k, v in m.items()} == {k: v for k, v in m2.items()}
+
+    def untimed(metrics):
+        return {k: v for k, v in metrics.items() if not k.startswith("decision_time")}
+
+    assert untimed(m) == untimed(m2)
 
 
 def test_run_episode_return_and_path_length_match_a_manual_rollout():
@@ -144,7 +148,7 @@ def test_run_episode_with_frames():
 
 
 def test_unknown_policy_name_lists_the_available_ones():
-    with pytest.raises(ValueError, match=r"unknown policy 'nope'; available: \[.*'greedy', 'random'\]"):
+    with pytest.raises(ValueError, match=r"unknown policy 'nope'; available: \[.*'greedy'.*'random'.*\]"):
         make_policy("nope")
     names = policy_names()
     assert {"greedy", "random"} <= set(names)

@@ -518,9 +518,14 @@ class EnvConfig:
             (Box(-1, 1, (2,)), a water-relative velocity command) or
             ``discrete`` (Discrete(15)).
         dt: Time step; the paper's waypoint iteration is 1.
-        turn_threshold_deg: A step whose heading change exceeds this counts as
-            a turn in the metrics (the paper counts "turns" without a
-            threshold; 5 degrees is our choice).
+        turn_threshold_deg: Turn metric: a turn is a run of consecutive
+            steps whose heading changes the same way by more than this (so a
+            corner flown over several steps counts once; the paper counts
+            "turns" without a threshold; 5 degrees is our choice).
+        speed_jump_threshold: A step whose water-relative speed changes by
+            more than this [units/step] counts as a speed jump (the paper's
+            Fig. 19 criterion, without a number; 1.0 = 20% of the default
+            max speed is our choice).
     """
 
     workspace: WorkspaceParams = field(default_factory=WorkspaceParams)
@@ -537,6 +542,7 @@ class EnvConfig:
     action_mode: ActionMode = "speed_turn"
     dt: float = 1.0
     turn_threshold_deg: float = 5.0
+    speed_jump_threshold: float = 1.0
 
     def __post_init__(self) -> None:
         _require(1 <= self.max_steps <= 1_000_000, "max_steps", "must be in 1..1000000")
@@ -545,6 +551,11 @@ class EnvConfig:
             _finite(self.turn_threshold_deg) and 0 <= self.turn_threshold_deg < 180,
             "turn_threshold_deg",
             "must be in [0, 180)",
+        )
+        _require(
+            _finite(self.speed_jump_threshold) and self.speed_jump_threshold >= 0,
+            "speed_jump_threshold",
+            "must be >= 0",
         )
         _require(
             self.auv.count >= self.capture.num_points,

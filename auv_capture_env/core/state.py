@@ -59,7 +59,12 @@ class AUVState(_ArrayState):
     collision: np.ndarray  # (B, N) int8 collision kind code, 0 while alive
     energy: np.ndarray  # (B, N) sum of speed^3 * dt (propulsion against the water)
     distance: np.ndarray  # (B, N) ground distance travelled
-    turns: np.ndarray  # (B, N) int64 steps whose heading change exceeded the turn threshold
+    turns: np.ndarray  # (B, N) int64 turns: runs of same-direction steps turning more than the threshold
+    turns_by_threshold: np.ndarray  # (B, N, T) int64 the same at each of step.TURN_SENSITIVITY_DEG
+    turn_sign: np.ndarray  # (B, N) -1 / 0 / +1 direction of the last step's turn (0: below threshold)
+    turn_sign_by_threshold: np.ndarray  # (B, N, T) the same per sensitivity threshold
+    speed_jumps: np.ndarray  # (B, N) int64 steps whose speed changed by more than speed_jump_threshold
+    min_clearance: np.ndarray  # (B, N) smallest surface gap to an obstacle seen at a step's start (inf: none)
 
 
 @dataclass

@@ -47,7 +47,10 @@ from auv_capture_env.core.state import (
 )
 from auv_capture_env.core.target import advance_target, init_target
 
-__all__ = ["Simulator", "StepEvents", "default_starts"]
+__all__ = ["TURN_SENSITIVITY_DEG", "Simulator", "StepEvents", "default_starts"]
+
+# Turn thresholds [deg] at which turns are also counted, to report the metric's sensitivity.
+TURN_SENSITIVITY_DEG = (1.0, 2.0, 5.0, 10.0, 20.0)
 
 
 @dataclass
@@ -89,6 +92,8 @@ class Simulator:
         self._column_kind = np.array([COLLISION_STATIC] * m + [COLLISION_MOVING] * o + [COLLISION_AUV] * n, np.int8)
         self._default_starts = default_starts(config)
         self._turn_threshold = np.radians(config.turn_threshold_deg)
+        self._sensitivity_thresholds = np.radians(np.asarray(TURN_SENSITIVITY_DEG))
+        self._num_obstacle_columns = config.static_obstacles.num_obstacles + config.moving_obstacles.num_obstacles
         self._reach_src: np.ndarray | None = None
         self._reach = np.zeros((1, 1, 0))
         self._zeros_m = np.zeros((0, 0))
@@ -125,6 +130,11 @@ class Simulator:
             energy=zeros.copy(),
             distance=zeros.copy(),
             turns=np.zeros((b, n), dtype=np.int64),
+            turns_by_threshold=np.zeros((b, n, len(TURN_SENSITIVITY_DEG)), dtype=np.int64),
+            turn_sign=np.zeros((b, n)),
+            turn_sign_by_threshold=np.zeros((b, n, len(TURN_SENSITIVITY_DEG))),
+            speed_jumps=np.zeros((b, n), dtype=np.int64),
+            min_clearance=np.full((b, n), np.inf),
         )
         cost = capture_mod.assignment_cost(auvs.x, auvs.y, px, py, target.x, target.y, cfg.capture.assignment_cost)
         assignment = capture_mod.assign_points(cost, auvs.alive)
@@ -197,13 +207,19 @@ class Simulator:
         circle_y = np.concatenate([sob.y, mob_y0, y0], axis=1)
         circle_dx = np.concatenate([zeros_m, mob.x - mob_x0, dx], axis=1)
         circle_dy = np.concatenate([zeros_m, mob.y - mob_y0, dy], axis=1)
+        fx = x0[:, :, None] - circle_x[:, None, :]
+        fy = y0[:, :, None] - circle_y[:, None, :]
+        reach = self._contact_reach(state)
         s_all = first_contact(
-            x0[:, :, None] - circle_x[:, None, :],
-            y0[:, :, None] - circle_y[:, None, :],
-            dx[:, :, None] - circle_dx[:, None, :],
-            dy[:, :, None] - circle_dy[:, None, :],
-            self._contact_reach(state),
-        )  # (B, N, C)
+            fx, fy, dx[:, :, None] - circle_dx[:, None, :], dy[:, :, None] - circle_dy[:, None, :], reach
+        )
+        # Clearance metric: surface gap to the nearest obstacle (static or moving) at the step's start.
+        m_o = self._num_obstacle_columns
+        if m_o:
+            gap = np.hypot(fx[:, :, :m_o], fy[:, :, :m_o]) - reach[:, :, :m_o]
+            np.minimum(
+                auvs.min_clearance, np.where(alive0, np.minimum.reduce(gap, axis=2), np.inf), out=auvs.min_clearance
+            )
         s_circles = np.minimum.reduce(s_all, axis=2, initial=np.inf)
         s_wall = boundary_contact(x0, y0, dx, dy, cfg.workspace.width, cfg.workspace.height, body)
         s_first = np.minimum(s_circles, s_wall)
@@ -229,8 +245,16 @@ class Simulator:
             auvs.energy += speed**3 * dt
         auvs.x = x0 + dx
         auvs.y = y0 + dy
-        turned = np.abs(wrap_angle(heading - auvs.heading)) > self._turn_threshold
-        auvs.turns += turned
+        # A turn is a run of consecutive steps turning the same way by more than
+        # the threshold: a corner flown over several steps counts once.
+        dpsi = wrap_angle(heading - auvs.heading)
+        sign = np.sign(dpsi) * (np.abs(dpsi) > self._turn_threshold)
+        auvs.turns += (sign != 0) & (sign != auvs.turn_sign)
+        auvs.turn_sign = sign
+        signs = np.sign(dpsi)[..., None] * (np.abs(dpsi)[..., None] > self._sensitivity_thresholds)
+        auvs.turns_by_threshold += (signs != 0) & (signs != auvs.turn_sign_by_threshold)
+        auvs.turn_sign_by_threshold = signs
+        auvs.speed_jumps += np.abs(speed - auvs.speed) > cfg.speed_jump_threshold
         auvs.heading = heading
         auvs.speed = speed
         auvs.ground_vx = dx / dt if dt != 1.0 else dx
