@@ -61,8 +61,7 @@ class AUVState(_ArrayState):
     distance: np.ndarray  # (B, N) ground distance travelled
     turns: np.ndarray  # (B, N) int64 turns: runs of same-direction steps turning more than the threshold
     turns_by_threshold: np.ndarray  # (B, N, T) int64 the same at each of step.TURN_SENSITIVITY_DEG
-    turn_sign: np.ndarray  # (B, N) -1 / 0 / +1 direction of the last step's turn (0: below threshold)
-    turn_sign_by_threshold: np.ndarray  # (B, N, T) the same per sensitivity threshold
+    turn_sign: np.ndarray  # (B, N, 1 + T) int8 -1/0/+1 last step's turn per threshold (0: below it)
     speed_jumps: np.ndarray  # (B, N) int64 steps whose speed changed by more than speed_jump_threshold
     min_clearance: np.ndarray  # (B, N) smallest surface gap to an obstacle seen at a step's start (inf: none)
 

@@ -91,8 +91,7 @@ class Simulator:
         m, o = config.static_obstacles.num_obstacles, config.moving_obstacles.num_obstacles
         self._column_kind = np.array([COLLISION_STATIC] * m + [COLLISION_MOVING] * o + [COLLISION_AUV] * n, np.int8)
         self._default_starts = default_starts(config)
-        self._turn_threshold = np.radians(config.turn_threshold_deg)
-        self._sensitivity_thresholds = np.radians(np.asarray(TURN_SENSITIVITY_DEG))
+        self._turn_thresholds = np.radians(np.asarray([config.turn_threshold_deg, *TURN_SENSITIVITY_DEG]))
         self._num_obstacle_columns = config.static_obstacles.num_obstacles + config.moving_obstacles.num_obstacles
         self._reach_src: np.ndarray | None = None
         self._reach = np.zeros((1, 1, 0))
@@ -131,8 +130,7 @@ class Simulator:
             distance=zeros.copy(),
             turns=np.zeros((b, n), dtype=np.int64),
             turns_by_threshold=np.zeros((b, n, len(TURN_SENSITIVITY_DEG)), dtype=np.int64),
-            turn_sign=np.zeros((b, n)),
-            turn_sign_by_threshold=np.zeros((b, n, len(TURN_SENSITIVITY_DEG))),
+            turn_sign=np.zeros((b, n, 1 + len(TURN_SENSITIVITY_DEG)), dtype=np.int8),
             speed_jumps=np.zeros((b, n), dtype=np.int64),
             min_clearance=np.full((b, n), np.inf),
         )
@@ -247,13 +245,13 @@ class Simulator:
         auvs.y = y0 + dy
         # A turn is a run of consecutive steps turning the same way by more than
         # the threshold: a corner flown over several steps counts once.
-        dpsi = wrap_angle(heading - auvs.heading)
-        sign = np.sign(dpsi) * (np.abs(dpsi) > self._turn_threshold)
-        auvs.turns += (sign != 0) & (sign != auvs.turn_sign)
+        # All thresholds at once: column 0 is turn_threshold_deg, then TURN_SENSITIVITY_DEG.
+        dpsi = wrap_angle(heading - auvs.heading)[..., None]
+        sign = np.subtract(dpsi > self._turn_thresholds, dpsi < -self._turn_thresholds, dtype=np.int8)
+        new_turn = (sign != 0) & (sign != auvs.turn_sign)
         auvs.turn_sign = sign
-        signs = np.sign(dpsi)[..., None] * (np.abs(dpsi)[..., None] > self._sensitivity_thresholds)
-        auvs.turns_by_threshold += (signs != 0) & (signs != auvs.turn_sign_by_threshold)
-        auvs.turn_sign_by_threshold = signs
+        auvs.turns += new_turn[..., 0]
+        auvs.turns_by_threshold += new_turn[..., 1:]
         auvs.speed_jumps += np.abs(speed - auvs.speed) > cfg.speed_jump_threshold
         auvs.heading = heading
         auvs.speed = speed
