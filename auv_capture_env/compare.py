@@ -183,6 +183,17 @@ def write_outputs(records: Sequence[dict[str, Any]], rows: Sequence[dict[str, An
     return [results, summary, markdown]
 
 
+def _side_by_side(paths: Sequence[Path], out: Path) -> Path:
+    """Paste same-height PNGs left to right into one PNG."""
+    import imageio.v3 as iio
+
+    images = [iio.imread(p)[..., :3] for p in paths]
+    height = max(im.shape[0] for im in images)
+    padded = [np.pad(im, ((0, height - im.shape[0]), (0, 0), (0, 0)), constant_values=255) for im in images]
+    iio.imwrite(out, np.concatenate(padded, axis=1))
+    return out
+
+
 def write_figures(
     records: Sequence[dict[str, Any]], scenario: str, policies: Sequence[str], seed: int, out: str | Path
 ) -> list[Path]:
@@ -190,7 +201,7 @@ def write_figures(
 
     Writes ``boxplots.png`` (path length and turns per policy over all
     episodes), ``trajectories_<policy>.png`` (seed ``seed``, Fig. 16-18 style)
-    and ``speed.png`` (water-relative speed of every AUV over time on that
+    and all of them side by side in ``trajectories.png``, and ``speed.png`` (water-relative speed of every AUV over time on that
     seed, one panel per policy: the paper's Fig. 19 criterion).
 
     Returns:
@@ -242,6 +253,7 @@ def write_figures(
         ax.set_title(policy, fontsize=9)
         ax.grid(alpha=0.3)
         env.close()
+    written.append(_side_by_side([folder / f"trajectories_{p}.png" for p in policies], folder / "trajectories.png"))
     speed_fig.axes[-1].set_xlabel("step")
     speed_fig.axes[0].legend(fontsize=7, ncol=4)
     speed_fig.tight_layout()

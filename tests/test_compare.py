@@ -65,6 +65,7 @@ def test_outputs_and_figures_are_written(tmp_path):
         "boxplots.png",
         "trajectories_greedy.png",
         "speed.png",
+        "trajectories.png",
     } <= names
     assert json.loads((tmp_path / "results.json").read_text())[0]["policy"] == "greedy"
     for p in paths:
