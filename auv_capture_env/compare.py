@@ -65,6 +65,7 @@ def episode_record(metrics: dict[str, Any], scenario: str, policy: str) -> dict[
         "min_clearance": metrics["min_clearance_per_auv"],
         "turns_by_threshold": metrics["turns_by_threshold"],
         "decision_time_ms": metrics["decision_time_ms_mean"],
+        "cross_track_mean": metrics["cross_track_mean_per_auv"],
         "return": metrics["return"],
     }
 

@@ -15,7 +15,25 @@ import numpy as np
 from auv_capture_env.core.state import COLLISION_KINDS, WorldState
 from auv_capture_env.core.step import TURN_SENSITIVITY_DEG
 
-__all__ = ["agent_metrics", "episode_metrics"]
+__all__ = ["agent_metrics", "distance_to_polyline", "episode_metrics"]
+
+
+def distance_to_polyline(points: np.ndarray, polyline: np.ndarray) -> np.ndarray:
+    """Distance of each point ``(P, 2)`` to a polyline ``(V, 2)`` (its nearest segment).
+
+    A single vertex is treated as a point. Used for the cross-track deviation
+    of planners that expose their planned path.
+    """
+    pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    line = np.asarray(polyline, dtype=np.float64).reshape(-1, 2)
+    if len(line) == 1:
+        return np.hypot(*(pts - line[0]).T)
+    a, b = line[:-1], line[1:]  # (S, 2) segment ends
+    ab = b - a
+    length2 = np.maximum((ab * ab).sum(axis=1), 1e-12)
+    t = np.clip(((pts[:, None, :] - a) * ab).sum(axis=2) / length2, 0.0, 1.0)  # (P, S)
+    nearest = a + t[..., None] * ab
+    return np.hypot(*(pts[:, None, :] - nearest).transpose(2, 0, 1)).min(axis=1)
 
 
 def _finite_or_none(value: float) -> float | None:

@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 
 from auv_capture_env.env.parallel_env import AUVCaptureEnv
+from auv_capture_env.metrics import distance_to_polyline
 from auv_capture_env.policies.base import Policy
 
 __all__ = ["run_episode"]
@@ -37,6 +38,9 @@ def run_episode(
         The env's ``episode_metrics`` plus ``seed``, ``policy``, ``return``
         (sum of every agent's rewards), ``decision_time_ms_mean`` and
         ``decision_time_ms_max`` (wall-clock time of ``policy.act`` per step),
+        ``cross_track_mean_per_auv`` and ``cross_track_max_per_auv`` (distance
+        to the policy's ``planned_paths()`` at each step, ``None`` for AUVs
+        without a plan or policies without the method),
         and, if asked, ``frames`` and ``states``.
     """
     env.reset(seed=seed)
@@ -50,11 +54,16 @@ def run_episode(
     if render:
         frames.append(_frame(env, overlays))
     decision_s: list[float] = []
+    planned = getattr(policy, "planned_paths", None)
+    n = len(env.possible_agents)
+    deviation: list[list[float]] = [[] for _ in range(n)]
     while env.agents:
         view = env.team_view()
         start = time.perf_counter()
         actions = policy.act(view)[0]
         decision_s.append(time.perf_counter() - start)
+        if planned is not None:
+            _record_deviation(view, planned(), deviation)
         _, rewards, _, _, infos = env.step({a: actions[index[a]] for a in env.agents})
         total += sum(rewards.values())
         if render:
@@ -68,11 +77,24 @@ def run_episode(
     # Wall-clock time of policy.act per step (for all AUVs of the world together).
     out["decision_time_ms_mean"] = 1e3 * float(np.mean(decision_s)) if decision_s else 0.0
     out["decision_time_ms_max"] = 1e3 * float(np.max(decision_s)) if decision_s else 0.0
+    # Cross-track deviation from the policy's own planned path (None without a plan).
+    out["cross_track_mean_per_auv"] = [float(np.mean(d)) if d else None for d in deviation]
+    out["cross_track_max_per_auv"] = [float(np.max(d)) if d else None for d in deviation]
     if render:
         out["frames"] = frames
     if keep_states:
         out["states"] = states
     return out
+
+
+def _record_deviation(view: Any, paths: Any, deviation: list[list[float]]) -> None:
+    """Append each live AUV's distance to its planned path (world 0) at this step."""
+    if not paths:
+        return
+    for i, path in enumerate(paths[0]):  # per AUV, at the API edge, not in the simulation step
+        if path is not None and len(path) and bool(view.alive[0, i]):
+            point = np.array([[view.x[0, i], view.y[0, i]]])
+            deviation[i].append(float(distance_to_polyline(point, np.asarray(path))[0]))
 
 
 def _frame(env: AUVCaptureEnv, overlays: Any) -> Any:

@@ -91,3 +91,21 @@ def test_decision_time_is_reported(policy):
     env = auv_capture_v0.parallel_env(**OPEN, max_steps=30)
     result = run_episode(env, make_policy(policy), seed=0)
     assert 0 < result["decision_time_ms_mean"] <= result["decision_time_ms_max"]
+
+
+def test_distance_to_polyline_on_a_hand_made_path():
+    from auv_capture_env.metrics import distance_to_polyline
+
+    path = np.array([[0.0, 0.0], [10.0, 0.0], [10.0, 10.0]])
+    points = np.array([[5.0, 3.0], [12.0, 5.0], [-4.0, 3.0], [10.0, 0.0]])
+    assert np.allclose(distance_to_polyline(points, path), [3.0, 2.0, 5.0, 0.0])
+    assert np.allclose(distance_to_polyline(points[:1], path[:1]), [math.hypot(5, 3)])
+
+
+def test_cross_track_deviation_of_a_planner_and_none_without_a_plan():
+    env = auv_capture_v0.parallel_env(scenario="paper_comparison")
+    result = run_episode(env, make_policy("astar"), seed=0)
+    mean, peak = result["cross_track_mean_per_auv"][0], result["cross_track_max_per_auv"][0]
+    assert 0.0 <= mean <= peak < 15.0  # it follows its own path, within about a turning radius
+    greedy = run_episode(env, make_policy("greedy"), seed=0)
+    assert greedy["cross_track_mean_per_auv"] == [None]

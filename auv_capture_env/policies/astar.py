@@ -504,6 +504,10 @@ class AStarPolicy:
             vy = np.where(live, vy - view.current_v, 0.0)
         return velocity_to_action(cfg, view.heading, vx, vy)
 
+    def planned_paths(self) -> list[list[np.ndarray | None]]:
+        """The current plan of every AUV, ``[world][auv]``: ``(P, 2)`` waypoints or ``None`` (for cross-track metrics)."""
+        return self.paths
+
     def overlays(self) -> list[dict[str, object]]:
         """The planned paths of world 0 as dashed polylines (the renderer's overlay format)."""
         if not self.paths:
