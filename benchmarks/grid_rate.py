@@ -26,6 +26,7 @@ import time
 from typing import Any
 
 import numpy as np
+from _machine import cpu_model  # benchmarks/ is on sys.path when a script runs
 
 from auv_capture_env import auv_capture_v0
 from auv_capture_env.env.grid import GridBuilder
@@ -58,17 +59,6 @@ def time_builder(calls: int, seed: int, grid: dict[str, Any]) -> float:
     return (time.perf_counter() - start) / calls * 1e6
 
 
-def _cpu_model() -> str:
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=5000, help="steps per timing")
@@ -87,7 +77,7 @@ def main() -> None:
     builder_us = min(time_builder(max(args.steps // 5, 100), args.seed + r, on_cfg) for r in range(args.repeats))
     on_best, off_best = max(on_rates), max(off_rates)
     print(
-        f"machine: {_cpu_model()} ({os.cpu_count()} cores), python {platform.python_version()}, numpy {np.__version__}"
+        f"machine: {cpu_model()} ({os.cpu_count()} cores), python {platform.python_version()}, numpy {np.__version__}"
     )
     orient = "heading-up" if shape["heading_up"] else "world-aligned"
     print(f"grid: {args.size} x {args.size} cells of {args.cell_size:g}, {orient}, 7 channels; default world otherwise")

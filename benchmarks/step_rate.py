@@ -27,6 +27,7 @@ import platform
 import time
 
 import numpy as np
+from _machine import cpu_model  # benchmarks/ is on sys.path when a script runs
 
 from auv_capture_env import auv_capture_v0
 from auv_capture_env.core.step import Simulator
@@ -82,17 +83,6 @@ def time_mpe(steps: int, seed: int) -> float | None:
     return steps / (time.perf_counter() - start)
 
 
-def _cpu_model() -> str:
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=5000, help="steps per timing")
@@ -108,7 +98,7 @@ def main() -> None:
             mpe_rates.append(mpe)
     env_best, core_best = max(env_rates), max(core_rates)
     print(
-        f"machine: {_cpu_model()} ({os.cpu_count()} cores), python {platform.python_version()}, numpy {np.__version__}"
+        f"machine: {cpu_model()} ({os.cpu_count()} cores), python {platform.python_version()}, numpy {np.__version__}"
     )
     mpe_best = max(mpe_rates) if mpe_rates else None
 

@@ -43,7 +43,7 @@ import numpy as np
 from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.views import TeamView
 from auv_capture_env.policies.base import register_policy
-from auv_capture_env.policies.controller import velocity_to_action
+from auv_capture_env.policies.controller import ground_velocity_to_action
 
 __all__ = ["APFForces", "APFPolicy", "apf_forces"]
 
@@ -332,12 +332,7 @@ class APFPolicy:
         speed = np.minimum(cfg.auv.max_speed, rho_g)
         vx, vy = fx * inv * speed, fy * inv * speed
         self._last = (view.x[0].copy(), view.y[0].copy(), (fx * inv)[0], (fy * inv)[0], view.alive[0].copy())
-        if self.compensate_current:
-            vx = vx - view.current_u
-            vy = vy - view.current_v
-        vx = np.where(view.has_point, vx, 0.0)
-        vy = np.where(view.has_point, vy, 0.0)
-        return velocity_to_action(cfg, view.heading, vx, vy)
+        return ground_velocity_to_action(cfg, view, vx, vy, self.compensate_current)
 
     def overlays(self) -> list[dict[str, Any]]:
         """The last force direction of every live AUV of world 0, as short polylines (world units)."""

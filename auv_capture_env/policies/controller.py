@@ -10,8 +10,9 @@ import numpy as np
 
 from auv_capture_env.core.kinematics import DISCRETE_SPEEDS, DISCRETE_TURNS, velocity_command_to_controls
 from auv_capture_env.core.params import EnvConfig
+from auv_capture_env.core.views import TeamView
 
-__all__ = ["velocity_to_action"]
+__all__ = ["ground_velocity_to_action", "velocity_to_action"]
 
 
 def velocity_to_action(config: EnvConfig, heading: np.ndarray, vx: np.ndarray, vy: np.ndarray) -> np.ndarray:
@@ -31,3 +32,21 @@ def velocity_to_action(config: EnvConfig, heading: np.ndarray, vx: np.ndarray, v
     s = np.abs(speed_fraction[..., None] - DISCRETE_SPEEDS).argmin(axis=-1)
     k = np.abs(turn_fraction[..., None] - DISCRETE_TURNS).argmin(axis=-1)
     return (s * len(DISCRETE_TURNS) + k).astype(np.int64)
+
+
+def ground_velocity_to_action(
+    config: EnvConfig, view: TeamView, vx: np.ndarray, vy: np.ndarray, compensate_current: bool = True
+) -> np.ndarray:
+    """Action for a desired ground velocity ``(vx, vy)`` (each ``(B, N)``).
+
+    With ``compensate_current`` the measured current is subtracted, so the
+    water-relative command makes the ground track follow ``(vx, vy)`` while
+    the AUV can out-swim the current (a plain vector subtraction, not the
+    paper's VVS). AUVs without a capture point hold still.
+    """
+    if compensate_current:
+        vx = vx - view.current_u
+        vy = vy - view.current_v
+    vx = np.where(view.has_point, vx, 0.0)
+    vy = np.where(view.has_point, vy, 0.0)
+    return velocity_to_action(config, view.heading, vx, vy)

@@ -8,7 +8,7 @@ from auv_capture_env.core.kinematics import DISCRETE_SPEEDS, DISCRETE_TURNS
 from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.views import TeamView
 from auv_capture_env.policies.base import register_policy
-from auv_capture_env.policies.controller import velocity_to_action
+from auv_capture_env.policies.controller import ground_velocity_to_action
 
 __all__ = ["GreedyPolicy", "RandomPolicy"]
 
@@ -47,13 +47,7 @@ class GreedyPolicy:
         gy = view.point_y - view.y
         dist = np.hypot(gx, gy)
         scale = np.minimum(1.0, vmax / np.maximum(dist, 1e-9))
-        vx, vy = gx * scale, gy * scale
-        if self.compensate_current:
-            vx = vx - view.current_u
-            vy = vy - view.current_v
-        vx = np.where(view.has_point, vx, 0.0)
-        vy = np.where(view.has_point, vy, 0.0)
-        return velocity_to_action(cfg, view.heading, vx, vy)
+        return ground_velocity_to_action(cfg, view, gx * scale, gy * scale, self.compensate_current)
 
 
 class RandomPolicy:
