@@ -148,8 +148,7 @@ def resolve_config(args: argparse.Namespace) -> EnvConfig:
             return load_scenario(args.scenario, **overrides)
         return config_from_dict(None, **overrides)
     except ScenarioError as exc:
-        # One line: YAML parser messages span several.
-        raise CLIError(f"scenario {' '.join(str(exc).split())}") from None
+        raise _scenario_error(exc) from None
     except ConfigError as exc:
         raise CLIError(f"invalid config: {exc}") from None
 
@@ -289,13 +288,22 @@ def _write_pictures(
         raise CLIError(f"cannot write picture: {exc}") from None
 
 
-def cmd_scenarios(args: argparse.Namespace) -> int:  # noqa: ARG001 - the subcommand takes no options
-    """``auv-capture scenarios``: shipped scenario names and one-line descriptions."""
-    scenarios = list_scenarios()
-    width = max(len(n) for n in scenarios)
-    for name, description in scenarios.items():
+def _print_names(described: dict[str, str]) -> int:
+    """Names and their one-line descriptions in two aligned columns."""
+    width = max(len(n) for n in described)
+    for name, description in described.items():
         print(f"{name.ljust(width)}  {description}")
     return 0
+
+
+def _scenario_error(exc: ScenarioError) -> CLIError:
+    # One line: YAML parser messages span several.
+    return CLIError(f"scenario {' '.join(str(exc).split())}")
+
+
+def cmd_scenarios(args: argparse.Namespace) -> int:  # noqa: ARG001 - the subcommand takes no options
+    """``auv-capture scenarios``: shipped scenario names and one-line descriptions."""
+    return _print_names(list_scenarios())
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
@@ -309,7 +317,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
     try:
         load_scenario(scenario)
     except ScenarioError as exc:
-        raise CLIError(f"scenario {' '.join(str(exc).split())}") from None
+        raise _scenario_error(exc) from None
     seeds = list(range(args.seed, args.seed + args.seeds))
     bar = _progress(len(policies) * len(seeds))
     try:
@@ -332,11 +340,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
 
 def cmd_policies(args: argparse.Namespace) -> int:  # noqa: ARG001 - the subcommand takes no options
     """``auv-capture policies``: registered policy names and descriptions."""
-    names = policy_names()
-    width = max(len(n) for n in names)
-    for name, description in names.items():
-        print(f"{name.ljust(width)}  {description}")
-    return 0
+    return _print_names(policy_names())
 
 
 def cmd_config(args: argparse.Namespace) -> int:

@@ -27,24 +27,10 @@ from typing import Any
 
 import numpy as np
 from _machine import cpu_model  # benchmarks/ is on sys.path when a script runs
+from step_rate import time_env
 
 from auv_capture_env import auv_capture_v0
 from auv_capture_env.env.grid import GridBuilder
-
-
-def time_env(steps: int, seed: int, grid: dict[str, Any]) -> float:
-    env = auv_capture_v0.parallel_env(grid=grid)
-    env.reset(seed=seed)
-    rng = np.random.default_rng(seed)
-    actions = rng.uniform(-1, 1, size=(steps, env.config.auv.count, 2)).astype(np.float32)
-    index = {a: i for i, a in enumerate(env.possible_agents)}
-    start = time.perf_counter()
-    for k in range(steps):
-        if not env.agents:
-            env.reset()
-        row = actions[k]
-        env.step({a: row[index[a]] for a in env.agents})
-    return steps / (time.perf_counter() - start)
 
 
 def time_builder(calls: int, seed: int, grid: dict[str, Any]) -> float:
@@ -72,8 +58,8 @@ def main() -> None:
     on_cfg, off_cfg = {"enabled": True, **shape}, {"enabled": False}
     on_rates, off_rates = [], []
     for r in range(args.repeats):  # interleaved, so both variants see the same machine state
-        off_rates.append(time_env(args.steps, args.seed + r, off_cfg))
-        on_rates.append(time_env(args.steps, args.seed + r, on_cfg))
+        off_rates.append(time_env(args.steps, args.seed + r, grid=off_cfg))
+        on_rates.append(time_env(args.steps, args.seed + r, grid=on_cfg))
     builder_us = min(time_builder(max(args.steps // 5, 100), args.seed + r, on_cfg) for r in range(args.repeats))
     on_best, off_best = max(on_rates), max(off_rates)
     print(

@@ -25,6 +25,7 @@ import argparse
 import os
 import platform
 import time
+from typing import Any
 
 import numpy as np
 from _machine import cpu_model  # benchmarks/ is on sys.path when a script runs
@@ -33,8 +34,9 @@ from auv_capture_env import auv_capture_v0
 from auv_capture_env.core.step import Simulator
 
 
-def time_env(steps: int, seed: int) -> float:
-    env = auv_capture_v0.parallel_env()
+def time_env(steps: int, seed: int, **sections: Any) -> float:
+    """Env-steps/s of ``parallel_env(**sections)`` under pre-drawn random actions, resets included."""
+    env = auv_capture_v0.parallel_env(**sections)
     env.reset(seed=seed)
     rng = np.random.default_rng(seed)
     actions = rng.uniform(-1, 1, size=(steps, env.config.auv.count, 2)).astype(np.float32)

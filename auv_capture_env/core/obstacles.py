@@ -28,7 +28,7 @@ from auv_capture_env.core.state import MovingObstacleState, StaticObstacleState
 
 __all__ = [
     "FORM_CODES",
-    "advance_moving_obstacles",
+    "MovingObstacleStepper",
     "generate_static_obstacles",
     "init_moving_obstacles",
 ]
@@ -327,6 +327,7 @@ class MovingObstacleStepper:
                     heading = heading + rng.normal(0.0, self._turn_std, size=heading.shape)
                 x = obs.x[:, idx] + speed * dt * np.cos(heading)
                 y = obs.y[:, idx] + speed * dt * np.sin(heading)
+                box: tuple[float | np.ndarray, ...]
                 if self._per_obstacle_radius:  # hand-placed obstacles have their own radii
                     r = obs.radius[:, idx]
                     box = (r, self._workspace.width - r, r, self._workspace.height - r)
@@ -359,14 +360,3 @@ class MovingObstacleStepper:
                 obs.y[:, idx] = y
         obs.vx = (obs.x - old_x) / dt
         obs.vy = (obs.y - old_y) / dt
-
-
-def advance_moving_obstacles(
-    obs: MovingObstacleState,
-    params: MovingObstacleParams,
-    workspace: WorkspaceParams,
-    rng: np.random.Generator,
-    dt: float,
-) -> None:
-    """Advance moving obstacles by one step, in place (convenience over :class:`MovingObstacleStepper`)."""
-    MovingObstacleStepper(params, workspace)(obs, rng, dt)

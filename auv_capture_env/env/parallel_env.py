@@ -10,7 +10,7 @@ from gymnasium import spaces
 from gymnasium.utils import seeding
 from pettingzoo import ParallelEnv
 
-from auv_capture_env.core.params import EnvConfig, config_from_dict
+from auv_capture_env.core.params import EnvConfig, config_from_dict, config_to_dict
 from auv_capture_env.core.state import COLLISION_KINDS, WorldState
 from auv_capture_env.core.step import Simulator
 from auv_capture_env.core.views import TeamView, build_team_view
@@ -204,7 +204,7 @@ class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
             config = load_scenario(scenario, **sections)
             sections = {}
         if isinstance(config, EnvConfig):
-            config = config_from_dict(_config_as_dict(config), **sections) if sections else config
+            config = config_from_dict(config_to_dict(config), **sections) if sections else config
         else:
             config = config_from_dict(config, **sections)
         self.config: EnvConfig = config
@@ -480,9 +480,3 @@ class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
         if self._viewer is not None:
             self._viewer.close()
             self._viewer = None
-
-
-def _config_as_dict(config: EnvConfig) -> dict[str, Any]:
-    from auv_capture_env.core.params import config_to_dict
-
-    return config_to_dict(config)
