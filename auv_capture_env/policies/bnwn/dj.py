@@ -1,0 +1,148 @@
+"""Danger judgment (DJ) of moving obstacles (the algorithm box of Section IV-B).
+
+Each AUV keeps, for every moving obstacle, the track of the points its sonar
+saw inside its field of view (S-angle). DJ decides from such a track whether
+the obstacle threatens the AUV's leg to its red node; the speed of a
+dangerous obstacle becomes ``v_b`` of the dynamic grid.
+
+The box, for a track of ``L >= 2`` points ``p_1 .. p_L`` (``L < 2``: safe):
+
+1. Fit line A through the track (least squares: the principal axis); line B
+   is the leg from the AUV to the red node ``ST``. ``JD`` is their
+   intersection (parallel lines: safe).
+2. ``D_d1 = |JD - AUV|``, ``D_d0 = |JD - ST|``, ``D_d00 = |AUV - ST|``,
+   ``Time_1 = floor(D_d1 / s)`` with the AUV's step ``s``.
+3. Per track point: ``D_d2`` to JD, ``D_d7`` to the AUV, ``D_d6`` to ST;
+   ``d1 = argmin D_d2``; ``Time_2 = floor(D_d2[d1] / V_OB)`` with the
+   obstacle speed ``V_OB = |p_L - p_{L-1}| / dt``;
+   ``D_tance = D_d00 tan(S-angle)``.
+4. Dangerous iff the obstacle closes on JD, ST and the AUV
+   (``D_d2``, ``D_d6``, ``D_d7`` all shrink from ``p_{L-1}`` to ``p_L``)
+   and ``D_d0 <= D_d00``, unless it is still far
+   (``D_tance < D_d7[L]``) with arrival times more than 2 steps apart, or
+   its track never came within ``sqrt(3 F^2)`` of JD.
+
+Interpretations: ``F = 5`` (= E1), so ``sqrt(3 F^2) = sqrt(75) = D_max``
+(``distance_threshold``); we also require ``D_d1 <= D_d00`` (JD on the leg,
+not behind the AUV). Tracks are kept per obstacle identity (the env's
+obstacle index stands in for data association, which the paper does not
+discuss) and dropped after ``max_gap`` unseen steps.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["TrackBuffer", "danger_judgment"]
+
+
+class TrackBuffer:
+    """The last ``length`` sightings of every moving obstacle by every AUV, for B worlds.
+
+    Arrays ``x, y, t`` have shape ``(B, N, O, length)``, oldest first, NaN where empty.
+    """
+
+    def __init__(self, batch: int, agents: int, obstacles: int, length: int = 10, max_gap: int = 3) -> None:
+        if length < 2:
+            raise ValueError(f"track length must be >= 2, got {length}")
+        shape = (batch, agents, obstacles, length)
+        self.x = np.full(shape, np.nan)
+        self.y = np.full(shape, np.nan)
+        self.t = np.full(shape, np.nan)
+        self.max_gap = max_gap
+
+    def update(self, t: np.ndarray, seen_x: np.ndarray, seen_y: np.ndarray) -> None:
+        """Append this step's sightings (``(B, N, O)``, NaN where unseen) at times ``t`` ``(B,)``."""
+        seen = np.isfinite(seen_x)
+        last_t = self.t[..., -1]
+        stale = np.isfinite(last_t) & (t[:, None, None] - last_t > self.max_gap)
+        for arr in (self.x, self.y, self.t):
+            arr[stale] = np.nan
+        if not seen.any():
+            return
+        # Shift the tracks that got a new point, then write it at the end.
+        for arr, new in ((self.x, seen_x), (self.y, seen_y), (self.t, np.broadcast_to(t[:, None, None], seen.shape))):
+            shifted = np.concatenate([arr[..., 1:], new[..., None]], axis=-1)
+            arr[seen] = shifted[seen]
+
+    def count(self) -> np.ndarray:
+        """Points per track ``(B, N, O)``."""
+        return np.isfinite(self.x).sum(axis=-1)
+
+
+def danger_judgment(
+    tracks: TrackBuffer,
+    ax: np.ndarray,
+    ay: np.ndarray,
+    sx: np.ndarray,
+    sy: np.ndarray,
+    step: np.ndarray | float,
+    s_angle: float = np.pi / 4,
+    distance_threshold: float = float(np.sqrt(75.0)),
+) -> tuple[np.ndarray, np.ndarray]:
+    """DJ for every track of every AUV.
+
+    Args:
+        tracks: The sightings.
+        ax: ``(B, N)`` AUV positions x.
+        ay: ``(B, N)``.
+        sx: ``(B, N)`` red nodes x.
+        sy: ``(B, N)``.
+        step: The AUV's step ``s`` per iteration (scalar or ``(B, N)``).
+        s_angle: Sensor half-angle (paper: pi/4).
+        distance_threshold: ``sqrt(3 F^2)``.
+
+    Returns:
+        ``(dangerous, speed)``, both ``(B, N, O)``: the flag and the obstacle speed ``V_OB``.
+    """
+    px, py, pt = tracks.x, tracks.y, tracks.t
+    valid = np.isfinite(px)
+    count = valid.sum(axis=-1)
+    enough = count >= 2
+    # Last and previous points are at the end of the buffer (tracks are right-aligned).
+    lx, ly, lt = px[..., -1], py[..., -1], pt[..., -1]
+    qx, qy, qt = px[..., -2], py[..., -2], pt[..., -2]
+    dt = np.where(enough, lt - qt, 1.0)
+    v_ob = np.where(enough, np.hypot(lx - qx, ly - qy) / np.maximum(dt, 1e-9), 0.0)
+
+    # Principal axis of each track (least-squares line through its points).
+    w = valid.astype(float)
+    n = np.maximum(count, 1)
+    mx = np.where(valid, px, 0.0).sum(-1) / n
+    my = np.where(valid, py, 0.0).sum(-1) / n
+    cx = np.where(valid, px - mx[..., None], 0.0)
+    cy = np.where(valid, py - my[..., None], 0.0)
+    sxx, syy, sxy = (cx * cx * w).sum(-1), (cy * cy * w).sum(-1), (cx * cy * w).sum(-1)
+    phi = 0.5 * np.arctan2(2.0 * sxy, sxx - syy)
+    dxo, dyo = np.cos(phi), np.sin(phi)
+
+    # Line B: AUV -> red node. Intersection with line A (mean + s * dir).
+    bx, by = (sx - ax)[..., None], (sy - ay)[..., None]
+    d00 = np.hypot(bx, by)
+    denom = dxo * by - dyo * bx
+    parallel = np.abs(denom) < 1e-9 * np.maximum(d00, 1e-9)
+    rx, ry = mx - ax[..., None], my - ay[..., None]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s_b = (rx * dyo - ry * dxo) / -denom  # parameter along B
+    s_b = np.where(parallel, np.nan, s_b)
+    jx = ax[..., None] + s_b * bx
+    jy = ay[..., None] + s_b * by
+    d1 = np.hypot(jx - ax[..., None], jy - ay[..., None])
+    d0 = np.hypot(jx - sx[..., None], jy - sy[..., None])
+    step_len = np.broadcast_to(np.asarray(step, float), ax.shape)
+    time_1 = np.floor(d1 / np.maximum(step_len, 1e-9)[..., None])
+
+    d2 = np.hypot(px - jx[..., None], py - jy[..., None])
+    d7 = np.hypot(px - ax[..., None, None], py - ay[..., None, None])
+    d6 = np.hypot(px - sx[..., None, None], py - sy[..., None, None])
+    d2_min = np.where(valid, d2, np.inf).min(axis=-1)
+    time_2 = np.floor(d2_min / np.maximum(v_ob, 1e-9))
+    d_tance = d00 * np.tan(s_angle)
+
+    closing = (d2[..., -1] < d2[..., -2]) & (d6[..., -2] > d6[..., -1]) & (d7[..., -2] > d7[..., -1])
+    ahead = (d0 <= d00) & (d1 <= d00)
+    candidate = enough & ~parallel & closing & ahead
+    far_and_late = (d_tance < d7[..., -1]) & (np.abs(time_2 - time_1) > 2)
+    never_close = d2_min > distance_threshold
+    dangerous = candidate & ~far_and_late & ~never_close
+    return dangerous, v_ob

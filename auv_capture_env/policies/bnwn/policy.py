@@ -1,0 +1,632 @@
+"""The paper's method as a policy: BNWN path planning, DJ, dynamic grid and VVS.
+
+Per AUV and step (everything from what that AUV may know, a
+:class:`~auv_capture_env.core.views.TeamView`):
+
+1. **Plan** (at the first step, when the capture point changes, after VVS
+   reports an infeasible current, or when the AUV is pushed more than
+   ``replan_distance`` off its leg): the red-node chain from the AUV to its
+   capture point around the static map and the wrecks
+   (:mod:`~auv_capture_env.policies.bnwn.subtargets`).
+2. **Advance** to the next red node once within ``d_min`` of the current one.
+3. **DJ**: tracks of the moving obstacles the sonar saw; the fastest
+   dangerous one sets ``v_b`` (:mod:`~auv_capture_env.policies.bnwn.dj`).
+4. **Dynamic grid**: steps ``tau, kappa``, the ellipse toward the red node,
+   the candidate neurons (:mod:`~auv_capture_env.policies.bnwn.dynamic_grid`).
+5. **Pheromone and waypoint**: eq. 7 over the static obstacles, the moving
+   obstacles in view and the teammates; ``Z_n`` by eq. 15; the step
+   ``y (Z_n - R_o)`` of eq. 11-12.
+6. **VVS** (:mod:`~auv_capture_env.policies.vvs`): the water-relative
+   velocity whose sum with the measured current follows the step; the
+   turn-limited controller turns it into the env's action.
+
+Choices where the paper is silent (all arguments):
+
+* The static obstacles enter eq. 7 whether black, gray or green
+  (``repel_green=True``): a green node only matters once the AUV has been
+  pushed off its leg, where ignoring it would be unsafe. The influence radius
+  ``zeta R`` of each obstacle comes from the division against the line from
+  the AUV to its capture point at planning time, reduced (never below the
+  radius plus margin) so that the capture point stays outside it.
+* Moving obstacles in view are repulsive sources whether DJ flags them or
+  not (DJ only sets the grid's ``v_b``), at their seen position and, with
+  ``predict_moving``, one step ahead at their track's velocity (our addition:
+  one-step look-ahead against obstacles up to three times faster than the
+  AUV). Their influence radius is their radius plus ``moving_margin``.
+* Teammates are sources with influence radius ``teammate_radius`` (small,
+  so that AUVs on neighbouring capture points, ``R sqrt(2)`` apart, do not
+  push each other off).
+* The env caps the swimming speed at ``max_speed`` (5 by default), so grid
+  steps beyond it (``tau = 6.41`` for a slow obstacle) are swum at
+  ``max_speed``; the planner re-plans from the position actually reached at
+  every step, which is how the grid is anchored at ``A_n``.
+* On the last leg, once the capture point is within one step, the AUV lands
+  on it and then holds it against the current with the exact form of VVS
+  (``vvs.exact_velocity``): eq. 28's fixed speed cannot stop on a point.
+* With ``use_vvs=False`` the AUV swims along the step ignoring the current
+  (the paper's "without VVS" runs of Fig. 14-15).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from auv_capture_env.core.params import EnvConfig
+from auv_capture_env.core.views import TeamView
+from auv_capture_env.policies.base import register_policy
+from auv_capture_env.policies.bnwn.dj import TrackBuffer, danger_judgment
+from auv_capture_env.policies.bnwn.domains import divide_obstacles
+from auv_capture_env.policies.bnwn.dynamic_grid import (
+    GridParams,
+    ellipse,
+    neighbourhood_gain,
+    neuron_lattice,
+    pheromone,
+    select_neuron,
+)
+from auv_capture_env.policies.bnwn.subtargets import RedNodeChain, SubtargetParams, plan_red_nodes
+from auv_capture_env.policies.controller import velocity_to_action
+from auv_capture_env.policies.vvs import exact_velocity, synthesize
+
+__all__ = ["BNWNPolicy", "Decision"]
+
+
+@dataclass(frozen=True)
+class Decision:
+    """What BNWN thought at one step, every array ``(B, N, ...)`` (one row per AUV)."""
+
+    t: np.ndarray  # (B,) step
+    red_x: np.ndarray  # (B, N) current red node
+    red_y: np.ndarray  # (B, N)
+    red_index: np.ndarray  # (B, N) index of the red node in the chain (-1: no chain)
+    v_b: np.ndarray  # (B, N) speed of the dangerous obstacle fed to the grid (0: none)
+    dangerous: np.ndarray  # (B, N, O) DJ flag of each tracked moving obstacle
+    tau: np.ndarray  # (B, N) axial step
+    kappa: np.ndarray  # (B, N) lateral step
+    lambda_hw: np.ndarray  # (B, N) axial density a_w / tau
+    lambda_lw: np.ndarray  # (B, N) lateral density b_w / kappa
+    ellipse_center: np.ndarray  # (B, N, 2)
+    ellipse_axes: np.ndarray  # (B, N, 2) semi-axes (a_w, b_w)
+    ellipse_angle: np.ndarray  # (B, N) theta_w [rad]
+    neurons: np.ndarray  # (B, N, K, 2) candidate neurons
+    valid: np.ndarray  # (B, N, K) candidates that could be chosen
+    pheromone: np.ndarray  # (B, N, K) X of each candidate
+    chosen: np.ndarray  # (B, N) index of Z_n among the candidates
+    waypoint: np.ndarray  # (B, N, 2) the step's target R_o + y (Z_n - R_o)
+    vvs_feasible: np.ndarray  # (B, N) the current lets the AUV hold the planned direction
+    replanned: np.ndarray  # (B, N) the chain was (re)planned this step
+    active: np.ndarray  # (B, N) alive with a capture point
+
+    def world(self, b: int) -> dict[str, np.ndarray]:
+        """The arrays of world ``b`` as a dict (plain data)."""
+        return {k: (v[b] if k != "t" else v[b : b + 1]) for k, v in self.__dict__.items()}
+
+
+class BNWNPolicy:
+    """Bionic neural wave network planner with DJ and VVS (the paper's method).
+
+    Args:
+        e_a: Pheromone of the red node E_a (Table 1: 20).
+        e_b: Pheromone of obstacle sources E_b (Table 1: -20).
+        d_min: Arrival distance D_min at a red node (Table 1: 3).
+        d_max: Reach of local repulsion D_max (Table 1: sqrt(75)).
+        step_min: Lower clamp of the steps (Table 1's T1 = 30 is unusable; see dynamic_grid).
+        step_max: Upper clamp T2 (Table 1: 30).
+        psi1: Axial step learning rate (Table 1: 0.2).
+        psi2: Lateral step learning rate (Table 1: 0.1; 0.2 reproduces Table 2).
+        e1: Initial axial step E1 (Table 1: 5).
+        e2: Initial lateral step E2 (Table 1: 5).
+        v_e: Velocity threat boundary (Table 1: 8).
+        epsilon1: Zoom of the ellipse for candidates (Table 1: 1).
+        s_angle: Sensor half-angle for DJ; ``None`` takes the env's ``sensors.half_angle``
+            (Table 1: pi/4).
+        beta: ``a_w - c_w = beta tau`` (2 reproduces Table 2).
+        mu: Dimension control coefficient of eq. 13 (1: the 3 x 3 neighbourhood).
+        fast_lateral_rule: ``"ellipse"`` or ``"table2_fit"`` (see dynamic_grid).
+        zeta_high: Hazard coefficient near the line (eq. 1).
+        zeta_mid: Hazard coefficient between 2R and 3R.
+        zeta_low: Hazard coefficient far from the line.
+        epsilon: Discriminant factor of eq. 5.
+        k_gain: Effective distance gain K of eq. 5.
+        delta_zeta: Retry step of zeta in eq. 5.
+        use_vvs: Compensate the current with VVS (False: swim along the plan, drift).
+        vvs_mode: ``"heading"`` (eq. 28: swim at the step's speed, heading corrected) or
+            ``"exact"`` (land exactly on the waypoint when the top speed allows).
+        use_dj: Feed DJ's obstacle speed into the grid (False: v_b = 0 always).
+        predict_moving: Also repel from each seen obstacle's position one step ahead.
+        moving_margin: Influence radius of a moving obstacle beyond its radius.
+        teammate_radius: Influence radius of a live teammate.
+        repel_green: Green static obstacles enter eq. 7 too.
+        replan_distance: Re-plan when the AUV is this far off its current leg.
+        replan_interval: At most one infeasibility re-plan per AUV every this many steps.
+        track_length: Sightings kept per moving obstacle for DJ.
+        record: Keep every step's :class:`Decision` of world 0 in :attr:`history`.
+    """
+
+    name = "bnwn"
+
+    def __init__(
+        self,
+        *,
+        e_a: float = 20.0,
+        e_b: float = -20.0,
+        d_min: float = 3.0,
+        d_max: float = float(np.sqrt(75.0)),
+        step_min: float = 1.0,
+        step_max: float = 30.0,
+        psi1: float = 0.2,
+        psi2: float = 0.1,
+        e1: float = 5.0,
+        e2: float = 5.0,
+        v_e: float = 8.0,
+        epsilon1: float = 1.0,
+        s_angle: float | None = None,
+        beta: float = 2.0,
+        mu: float = 1.0,
+        fast_lateral_rule: str = "ellipse",
+        zeta_high: float = 1.5,
+        zeta_mid: float = 1.0,
+        zeta_low: float = 0.5,
+        epsilon: float = 5.0,
+        k_gain: float = 5.0,
+        delta_zeta: float = 0.1,
+        use_vvs: bool = True,
+        vvs_mode: str = "heading",
+        use_dj: bool = True,
+        predict_moving: bool = True,
+        moving_margin: float = 3.0,
+        teammate_radius: float = 3.0,
+        repel_green: bool = True,
+        replan_distance: float = 10.0,
+        replan_interval: int = 5,
+        track_length: int = 10,
+        record: bool = True,
+    ) -> None:
+        if vvs_mode not in ("heading", "exact"):
+            raise ValueError(f"vvs_mode must be 'heading' or 'exact', got {vvs_mode!r}")
+        if d_min <= 0:
+            raise ValueError(f"d_min must be positive, got {d_min}")
+        if replan_interval < 1:
+            raise ValueError(f"replan_interval must be >= 1, got {replan_interval}")
+        self.grid = GridParams(
+            e1=e1,
+            e2=e2,
+            psi1=psi1,
+            psi2=psi2,
+            v_e=v_e,
+            step_min=step_min,
+            step_max=step_max,
+            beta=beta,
+            epsilon1=epsilon1,
+            mu=mu,
+            fast_lateral_rule=fast_lateral_rule,
+            e_a=e_a,
+            e_b=e_b,
+            d_max=d_max,
+        )
+        self._subtarget_kwargs = {
+            "zeta_high": zeta_high,
+            "zeta_mid": zeta_mid,
+            "zeta_low": zeta_low,
+            "epsilon": epsilon,
+            "k_gain": k_gain,
+            "delta_zeta": delta_zeta,
+        }
+        self.d_min = d_min
+        self.s_angle = s_angle
+        self.use_vvs = use_vvs
+        self.vvs_mode = vvs_mode
+        self.use_dj = use_dj
+        self.predict_moving = predict_moving
+        self.moving_margin = moving_margin
+        self.teammate_radius = teammate_radius
+        self.repel_green = repel_green
+        self.replan_distance = replan_distance
+        self.replan_interval = replan_interval
+        self.track_length = track_length
+        self.record = record
+        self._config: EnvConfig | None = None
+        self.chains: list[list[RedNodeChain | None]] = []
+        self.history: list[Decision] = []
+        self.last: Decision | None = None
+
+    # ------------------------------------------------------------------ protocol
+    def reset(self, config: EnvConfig, rng: np.random.Generator) -> None:  # noqa: ARG002 - deterministic
+        """Forget the last episode's plans and tracks."""
+        self._config = config
+        ws = config.workspace
+        self.subtargets = SubtargetParams(
+            turn_radius=config.auv.turn_radius,
+            bounds=(0.0, 0.0, ws.width, ws.height),
+            margin=config.auv.body_radius + 1.0,
+            wall_margin=config.auv.turn_radius,
+            **self._subtarget_kwargs,
+        )
+        self.chains = []
+        self.history = []
+        self.last = None
+        self._tracks: TrackBuffer | None = None
+
+    def act(self, view: TeamView) -> np.ndarray:
+        """Actions of every AUV (see the module docstring for the steps)."""
+        cfg = view.config
+        if self._config is None or self._config is not cfg:
+            self.reset(cfg, np.random.default_rng(0))
+        b_size, n = view.x.shape
+        if not self.chains:
+            self._start(view)
+        active = view.alive & view.has_point
+        replanned = self._plan(view, active)
+        red_x, red_y, red_index, last_leg = self._advance(view, active)
+
+        # DJ on the tracks of moving obstacles in view.
+        assert self._tracks is not None
+        self._tracks.update(view.t.astype(float), view.moving_x, view.moving_y)
+        s_angle = cfg.sensors.half_angle if self.s_angle is None else self.s_angle
+        dangerous, v_ob = danger_judgment(
+            self._tracks, view.x, view.y, red_x, red_y, self.grid.e1, s_angle, self.grid.d_max
+        )
+        if not self.use_dj:
+            dangerous = np.zeros_like(dangerous)
+        dangerous &= active[..., None]
+        v_b = np.where(dangerous, v_ob, 0.0).max(axis=-1, initial=0.0)
+
+        # Dynamic grid and candidate neurons.
+        ell = ellipse(view.x, view.y, red_x, red_y, v_b, self.grid)
+        nx, ny, _, _, inside = neuron_lattice(view.x, view.y, ell, self.grid)
+        ws = cfg.workspace
+        wall = cfg.auv.body_radius + 0.5
+        in_ws = (nx >= wall) & (nx <= ws.width - wall) & (ny >= wall) & (ny <= ws.height - wall)
+        src_x, src_y, src_rho, src_phys = self._sources(view)
+        x_val, pruned = pheromone(nx, ny, red_x, red_y, src_x, src_y, src_rho, self.grid)
+        phys_gap = (
+            np.hypot(nx[..., :, None] - src_x[..., None, :], ny[..., :, None] - src_y[..., None, :])
+            - src_phys[..., None, :]
+        )
+        blocked = (np.where(np.isfinite(phys_gap), phys_gap, np.inf) <= 0.0).any(axis=-1)
+        valid = inside & in_ws & ~pruned
+        fallback = ~valid.any(axis=-1, keepdims=True)
+        valid = np.where(fallback, inside & in_ws & ~blocked, valid)
+        chi = np.abs(
+            np.angle(np.exp(1j * (np.arctan2(ny - view.y[..., None], nx - view.x[..., None]) - ell.theta[..., None])))
+        )
+        chi = np.where(np.hypot(nx - view.x[..., None], ny - view.y[..., None]) > 1e-9, chi, np.pi)
+        d_ij = np.hypot(nx - red_x[..., None], ny - red_y[..., None])
+        chosen, any_valid = select_neuron(x_val, valid, chi, d_ij)
+        zx = np.take_along_axis(nx, chosen[..., None], axis=-1)[..., 0]
+        zy = np.take_along_axis(ny, chosen[..., None], axis=-1)[..., 0]
+        gain = neighbourhood_gain(ell.lambda_hw, ell.lambda_lw)
+        disp_x = np.where(any_valid, gain * (zx - view.x), 0.0)
+        disp_y = np.where(any_valid, gain * (zy - view.y), 0.0)
+
+        # Landing on and holding the capture point: exact displacement.
+        dist_goal = np.hypot(view.point_x - view.x, view.point_y - view.y)
+        landing = last_leg & (dist_goal <= np.minimum(ell.tau, cfg.auv.max_speed * cfg.dt))
+        disp_x = np.where(landing, view.point_x - view.x, disp_x)
+        disp_y = np.where(landing, view.point_y - view.y, disp_y)
+
+        vx, vy, feasible = self._velocity(view, disp_x, disp_y, landing)
+        vx = np.where(active, vx, 0.0)
+        vy = np.where(active, vy, 0.0)
+        self._infeasible = active & ~feasible & ~landing
+        decision = Decision(
+            t=view.t.copy(),
+            red_x=red_x,
+            red_y=red_y,
+            red_index=red_index,
+            v_b=v_b,
+            dangerous=dangerous,
+            tau=ell.tau,
+            kappa=ell.kappa,
+            lambda_hw=ell.lambda_hw,
+            lambda_lw=ell.lambda_lw,
+            ellipse_center=np.stack([ell.center_x, ell.center_y], axis=-1),
+            ellipse_axes=np.stack([ell.a, ell.b], axis=-1),
+            ellipse_angle=ell.theta,
+            neurons=np.stack([nx, ny], axis=-1),
+            valid=valid,
+            pheromone=x_val,
+            chosen=chosen,
+            waypoint=np.stack([view.x + disp_x, view.y + disp_y], axis=-1),
+            vvs_feasible=feasible | ~active,
+            replanned=replanned,
+            active=active,
+        )
+        self.last = decision
+        if self.record:
+            self.history.append(decision)
+        del b_size, n
+        return velocity_to_action(cfg, view.heading, vx, vy)
+
+    # ------------------------------------------------------------------ parts
+    def _start(self, view: TeamView) -> None:
+        b_size, n = view.x.shape
+        self.chains = [[None] * n for _ in range(b_size)]
+        self._goal = np.full((b_size, n, 2), np.nan)
+        self._red_index = np.full((b_size, n), -1, dtype=np.int64)
+        self._static_rho = np.zeros((b_size, n, view.static_x.shape[1]))
+        self._last_replan = np.full((b_size, n), -(10**9), dtype=np.int64)
+        self._infeasible = np.zeros((b_size, n), bool)
+        self._tracks = TrackBuffer(b_size, n, view.moving_x.shape[-1], self.track_length)
+
+    def _obstacles(self, view: TeamView, b: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The static map of world ``b`` plus the wrecks of scrapped teammates."""
+        dead = ~view.alive[b]
+        r_wreck = np.full(int(dead.sum()), view.config.auv.body_radius)
+        return (
+            np.concatenate([view.static_x[b], view.x[b, dead]]),
+            np.concatenate([view.static_y[b], view.y[b, dead]]),
+            np.concatenate([view.static_r[b], r_wreck]),
+        )
+
+    def _plan(self, view: TeamView, active: np.ndarray) -> np.ndarray:
+        """(Re)plan the chains that need it; returns the ``(B, N)`` mask of AUVs re-planned."""
+        goal = np.stack([view.point_x, view.point_y], axis=-1)
+        moved_goal = ~np.all(np.isclose(goal, self._goal, atol=1e-6), axis=-1)
+        off_leg = self._off_leg(view) > self.replan_distance
+        t = view.t[:, None].astype(np.int64)
+        may_retry = t - self._last_replan >= self.replan_interval
+        need = active & (moved_goal | ((self._infeasible | off_leg) & may_retry))
+        for b, i in zip(*np.nonzero(need), strict=True):
+            ox, oy, orad = self._obstacles(view, b)
+            start = np.array([view.x[b, i], view.y[b, i]])
+            chain = plan_red_nodes(start, goal[b, i], ox, oy, orad, self.subtargets)
+            self.chains[b][i] = chain
+            self._red_index[b, i] = 0
+            self._goal[b, i] = goal[b, i]
+            self._last_replan[b, i] = t[b, 0]
+            m = view.static_x.shape[1]
+            div = divide_obstacles(
+                ox[:m],
+                oy[:m],
+                orad[:m],
+                start,
+                goal[b, i],
+                self.subtargets.turn_radius,
+                zeta_high=self.subtargets.zeta_high,
+                zeta_mid=self.subtargets.zeta_mid,
+                zeta_low=self.subtargets.zeta_low,
+                margin=self.subtargets.margin,
+            )
+            keep_goal_out = 0.9 * np.hypot(ox[:m] - goal[b, i, 0], oy[:m] - goal[b, i, 1])
+            self._static_rho[b, i] = np.maximum(
+                np.minimum(div.influence_radius, keep_goal_out), orad[:m] + self.subtargets.margin
+            )
+        self._infeasible &= ~need
+        return need
+
+    def _off_leg(self, view: TeamView) -> np.ndarray:
+        """Distance of every AUV from its current leg (0 without a chain)."""
+        out = np.zeros(view.x.shape)
+        for b, row in enumerate(self.chains):
+            for i, chain in enumerate(row):
+                if chain is None or self._red_index[b, i] < 0:
+                    continue
+                w = self._red_index[b, i]
+                poly = chain.polyline
+                p, q = poly[w], poly[w + 1]
+                d = q - p
+                L2 = float(d @ d)
+                r = np.array([view.x[b, i], view.y[b, i]]) - p
+                s = 0.0 if L2 <= 1e-12 else float(np.clip((r @ d) / L2, 0.0, 1.0))
+                out[b, i] = float(np.hypot(*(r - s * d)))
+        return out
+
+    def _advance(self, view: TeamView, active: np.ndarray) -> tuple[np.ndarray, ...]:
+        """Current red node of every AUV, moving on past the nodes already reached."""
+        b_size, n = view.x.shape
+        red = np.stack([view.x, view.y], axis=-1).astype(float)
+        last_leg = np.zeros((b_size, n), bool)
+        for b, i in zip(*np.nonzero(active), strict=True):
+            chain = self.chains[b][i]
+            if chain is None:
+                continue
+            nodes = chain.nodes
+            w = int(self._red_index[b, i])
+            pos = np.array([view.x[b, i], view.y[b, i]])
+            poly = chain.polyline
+            while w < len(nodes) - 1:
+                reached = np.hypot(*(nodes[w] - pos)) <= self.d_min
+                # Pass-by rule (ours): a node the AUV has gone past along its leg counts as reached,
+                # so that a vehicle with a turning radius never circles a node it missed by > D_min.
+                leg = poly[w + 1] - poly[w]
+                passed = float((pos - nodes[w]) @ leg) > 0.0
+                if not (reached or passed):
+                    break
+                w += 1
+            self._red_index[b, i] = w
+            red[b, i] = nodes[w]
+            last_leg[b, i] = w == len(nodes) - 1
+        return red[..., 0], red[..., 1], np.where(active, self._red_index, -1), last_leg
+
+    def _sources(self, view: TeamView) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Repulsive sources of eq. 7 for every AUV: ``(B, N, Q)`` positions, influence and physical radii."""
+        cfg = view.config
+        b_size, n = view.x.shape
+        body = cfg.auv.body_radius
+        m = view.static_x.shape[1]
+        parts_x = [np.broadcast_to(view.static_x[:, None, :], (b_size, n, m))]
+        parts_y = [np.broadcast_to(view.static_y[:, None, :], (b_size, n, m))]
+        rho = self._static_rho if self.repel_green else np.where(self._static_rho > 0, self._static_rho, np.nan)
+        parts_rho = [rho]
+        parts_phys = [np.broadcast_to(view.static_r[:, None, :] + body, (b_size, n, m))]
+        # Moving obstacles in view, and one step ahead along their track.
+        mr = view.moving_r + body
+        parts_x.append(view.moving_x)
+        parts_y.append(view.moving_y)
+        parts_rho.append(mr + self.moving_margin)
+        parts_phys.append(mr)
+        if self.predict_moving and self._tracks is not None:
+            tr = self._tracks
+            dt = np.maximum(tr.t[..., -1] - tr.t[..., -2], 1.0)
+            px = view.moving_x + (tr.x[..., -1] - tr.x[..., -2]) / dt * cfg.dt
+            py = view.moving_y + (tr.y[..., -1] - tr.y[..., -2]) / dt * cfg.dt
+            parts_x.append(px)
+            parts_y.append(py)
+            parts_rho.append(mr + self.moving_margin)
+            parts_phys.append(mr)
+        # Teammates (live ones and wrecks); an AUV is not its own source.
+        tx = np.broadcast_to(view.x[:, None, :], (b_size, n, n)).copy()
+        ty = np.broadcast_to(view.y[:, None, :], (b_size, n, n)).copy()
+        eye = np.eye(n, dtype=bool)[None]
+        tx[np.broadcast_to(eye, tx.shape)] = np.nan
+        ty[np.broadcast_to(eye, ty.shape)] = np.nan
+        alive = np.broadcast_to(view.alive[:, None, :], (b_size, n, n))
+        parts_x.append(tx)
+        parts_y.append(ty)
+        parts_rho.append(np.where(alive, self.teammate_radius, 2 * body + 1.0))
+        parts_phys.append(np.full((b_size, n, n), 2 * body))
+        return (
+            np.concatenate(parts_x, axis=-1),
+            np.concatenate(parts_y, axis=-1),
+            np.concatenate(parts_rho, axis=-1),
+            np.concatenate(parts_phys, axis=-1),
+        )
+
+    def _velocity(
+        self, view: TeamView, disp_x: np.ndarray, disp_y: np.ndarray, landing: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Water-relative velocity for the planned displacement, and the VVS feasibility flags."""
+        cfg = view.config
+        vmax = cfg.auv.max_speed
+        length = np.hypot(disp_x, disp_y)
+        speed = np.minimum(length / cfg.dt, vmax)
+        if not self.use_vvs:
+            scale = np.where(length > 1e-12, speed / np.maximum(length, 1e-12), 0.0)
+            return disp_x * scale, disp_y * scale, np.ones(disp_x.shape, bool)
+        exact = exact_velocity(disp_x, disp_y, view.current_u, view.current_v, vmax, cfg.dt)
+        if self.vvs_mode == "exact":
+            heading = exact
+        else:
+            heading = synthesize(disp_x, disp_y, speed, view.current_u, view.current_v)
+            # Exact form where the heading form cannot hold the line but the top speed can.
+            rescue = ~heading.feasible & exact.feasible & (length > 1e-12)
+            heading = type(heading)(
+                vx=np.where(rescue, exact.vx, heading.vx),
+                vy=np.where(rescue, exact.vy, heading.vy),
+                feasible=heading.feasible | rescue,
+                ground_speed=np.where(rescue, exact.ground_speed, heading.ground_speed),
+            )
+        vx = np.where(landing, exact.vx, heading.vx)
+        vy = np.where(landing, exact.vy, heading.vy)
+        feasible = np.where(landing, exact.feasible, heading.feasible | (length <= 1e-12))
+        return vx, vy, feasible
+
+    # ------------------------------------------------------------------ outputs
+    def planned_paths(self) -> list[list[np.ndarray | None]]:
+        """Every AUV's current chain ``[world][auv]`` as a polyline from where it was planned."""
+        return [[None if c is None else c.polyline for c in row] for row in self.chains]
+
+    def overlays(self) -> list[dict[str, Any]]:
+        """World 0's chains, ellipses, candidate neurons and chosen waypoints (renderer overlays)."""
+        out: list[dict[str, Any]] = []
+        if not self.chains:
+            return out
+        for i, chain in enumerate(self.chains[0]):
+            if chain is None:
+                continue
+            out.append({"kind": "polyline", "xy": chain.polyline, "agent": i, "linestyle": "--", "alpha": 0.6})
+            out.append(
+                {
+                    "kind": "points",
+                    "xy": chain.nodes,
+                    "color": "red",
+                    "marker": "o",
+                    "label": "red nodes" if i == 0 else None,
+                }
+            )
+        d = self.last
+        if d is None:
+            return out
+        for i in np.flatnonzero(d.active[0]):
+            out.extend(_ellipse_overlays(d, 0, int(i), candidates=True))
+        return out
+
+    def figure_overlays(self, every: int = 6) -> list[dict[str, Any]]:
+        """Overlays for a whole-episode figure like the paper's Fig. 12.
+
+        The chains and red nodes as planned last, and the ellipse of every AUV
+        every ``every`` steps from :attr:`history` (green in free motion, black
+        while DJ reports a dangerous obstacle, as in the paper's figure).
+        """
+        out = [ov for ov in self.overlays() if ov["kind"] in ("polyline", "points")]
+        for k, d in enumerate(self.history):
+            for i in np.flatnonzero(d.active[0]):
+                if k % every == 0 or d.v_b[0, i] > 0:
+                    out.extend(_ellipse_overlays(d, 0, int(i), candidates=False))
+        return out
+
+    def grid_series(self) -> dict[str, np.ndarray]:
+        """World 0's grid quantities over the episode, each ``(T, N)`` (NaN where inactive): Fig. 13's data."""
+        keys = ("tau", "kappa", "lambda_hw", "lambda_lw", "v_b")
+        if not self.history:
+            return {k: np.zeros((0, 0)) for k in ("t", *keys)}
+        series = {k: np.stack([np.where(d.active[0], getattr(d, k)[0], np.nan) for d in self.history]) for k in keys}
+        series["t"] = np.array([int(d.t[0]) for d in self.history])
+        series["distance"] = np.stack(
+            [
+                np.where(d.active[0], 2.0 * d.ellipse_axes[0, :, 0] - 2.0 * self.grid.beta * d.tau[0], np.nan)
+                for d in self.history
+            ]
+        )
+        return series
+
+
+def _ellipse_overlays(d: Decision, b: int, i: int, candidates: bool) -> list[dict[str, Any]]:
+    danger = bool(d.v_b[b, i] > 0)
+    colour = "black" if danger else "green"
+    out: list[dict[str, Any]] = [
+        {
+            "kind": "ellipse",
+            "center": d.ellipse_center[b, i],
+            "width": 2.0 * float(d.ellipse_axes[b, i, 0]),
+            "height": 2.0 * float(d.ellipse_axes[b, i, 1]),
+            "angle_deg": float(np.degrees(d.ellipse_angle[b, i])),
+            "color": colour,
+            "alpha": 0.7,
+            "linewidth": 0.8,
+            "label": "boundary (DJ: dangerous)" if danger else "boundary (free motion)",
+        }
+    ]
+    if candidates:
+        pts = d.neurons[b, i][d.valid[b, i]]
+        if len(pts):
+            out.append(
+                {
+                    "kind": "points",
+                    "xy": pts,
+                    "color": "grey",
+                    "marker": ".",
+                    "alpha": 0.8,
+                    "label": "candidate neurons",
+                }
+            )
+        out.append(
+            {
+                "kind": "points",
+                "xy": d.neurons[b, i, d.chosen[b, i]][None, :],
+                "color": colour,
+                "marker": "x",
+                "label": "chosen neuron",
+            }
+        )
+    return out
+
+
+register_policy(
+    "bnwn", BNWNPolicy, "the paper's method: BNWN red-node chains + dynamic grid + DJ + VVS current compensation"
+)
+
+
+def _bnwn_without_vvs(**kwargs: Any) -> BNWNPolicy:
+    policy = BNWNPolicy(use_vvs=False, **kwargs)
+    policy.name = "bnwn-novvs"
+    return policy
+
+
+register_policy(
+    "bnwn-novvs", _bnwn_without_vvs, "BNWN without VVS: the current is not compensated (Fig. 14's comparison)"
+)
