@@ -18,12 +18,13 @@ import math
 import numpy as np
 
 from auv_capture_env.core.params import CurrentParams, WorkspaceParams
+from auv_capture_env.core.random import RandomSource
 
 __all__ = ["current_velocity", "init_current_field", "max_current_speed"]
 
 
 def init_current_field(
-    params: CurrentParams, workspace: WorkspaceParams, rng: np.random.Generator, batch_size: int
+    params: CurrentParams, workspace: WorkspaceParams, rng: RandomSource, batch_size: int
 ) -> dict[str, np.ndarray]:
     """Draw the per-world parameters of the current model.
 

@@ -24,6 +24,7 @@ import dataclasses
 import numpy as np
 
 from auv_capture_env.core.params import MovingObstacleParams, StaticObstacleParams, WorkspaceParams
+from auv_capture_env.core.random import RandomSource, rows_of
 from auv_capture_env.core.state import MovingObstacleState, StaticObstacleState
 
 __all__ = [
@@ -61,7 +62,7 @@ def generate_static_obstacles(
     workspace: WorkspaceParams,
     keep_x: np.ndarray,
     keep_y: np.ndarray,
-    rng: np.random.Generator,
+    rng: RandomSource,
 ) -> StaticObstacleState:
     """Static obstacles: the explicit circles, or a seeded random layout.
 
@@ -96,9 +97,10 @@ def generate_static_obstacles(
         if todo.size == 0 or m == 0:
             break
         shape = (todo.size, max(_CANDIDATES, 4 * m))
-        r = rng.uniform(lo, hi, size=shape)
-        x = r + rng.random(shape) * np.maximum(workspace.width - 2 * r, 0.0)
-        y = r + rng.random(shape) * np.maximum(workspace.height - 2 * r, 0.0)
+        sub = rows_of(rng, todo)  # only the worlds still without a layout draw again
+        r = sub.uniform(lo, hi, size=shape)
+        x = r + sub.random(shape) * np.maximum(workspace.width - 2 * r, 0.0)
+        y = r + sub.random(shape) * np.maximum(workspace.height - 2 * r, 0.0)
         valid = _clear_of(x, y, r, keep_x[todo], keep_y[todo], params.clearance)
         order, enough = _first_valid(valid, m)
         done = todo[enough]
@@ -121,7 +123,7 @@ def init_moving_obstacles(
     workspace: WorkspaceParams,
     keep_x: np.ndarray,
     keep_y: np.ndarray,
-    rng: np.random.Generator,
+    rng: RandomSource,
 ) -> MovingObstacleState:
     """Draw moving obstacles, each starting ``params.clearance`` away from the keep-out points.
 
@@ -138,19 +140,22 @@ def init_moving_obstacles(
     batch, count = keep_x.shape[0], params.count
     if params.obstacles is not None:
         return _placed_moving_obstacles(params, batch)
-    state: MovingObstacleState | None = None
-    missing = np.ones((batch, count), dtype=bool)
-    for _ in range(_MAX_ROUNDS):
-        drawn, valid = _draw_moving_candidates(params, workspace, keep_x, keep_y, rng)
-        if state is None:
-            state = drawn
-        else:
-            for f in dataclasses.fields(drawn):
-                mine, theirs = getattr(state, f.name), getattr(drawn, f.name)
-                setattr(state, f.name, np.where(missing & valid, theirs, mine))
-        missing &= ~valid
-        if not missing.any():
+    state, valid = _draw_moving_candidates(params, workspace, keep_x, keep_y, rng)
+    missing = ~valid
+    for _ in range(_MAX_ROUNDS - 1):
+        todo = np.flatnonzero(missing.any(axis=1))
+        if todo.size == 0:
             return state
+        # Only the worlds still missing an obstacle draw again, so that each
+        # world's draws do not depend on the other worlds of the batch.
+        drawn, valid = _draw_moving_candidates(params, workspace, keep_x[todo], keep_y[todo], rows_of(rng, todo))
+        take = missing[todo] & valid
+        for f in dataclasses.fields(drawn):
+            mine = getattr(state, f.name)
+            mine[todo] = np.where(take, getattr(drawn, f.name), mine[todo])
+        missing[todo] &= ~valid
+    if not missing.any():
+        return state
     raise RuntimeError(
         f"could not place {count} moving obstacles with clearance {params.clearance}: "
         "lower moving_obstacles.clearance or radius"
@@ -204,7 +209,7 @@ def _draw_moving_candidates(
     workspace: WorkspaceParams,
     keep_x: np.ndarray,
     keep_y: np.ndarray,
-    rng: np.random.Generator,
+    rng: RandomSource,
 ) -> tuple[MovingObstacleState, np.ndarray]:
     """One round of rejection sampling: the first valid of a few candidates per obstacle, and which succeeded."""
     batch, count = keep_x.shape[0], params.count
@@ -212,7 +217,8 @@ def _draw_moving_candidates(
     forms = np.array([FORM_CODES[f] for f in params.forms], dtype=np.int64)
     shape = (batch, count, _MOVING_CANDIDATES)
     # One draw for every parameter; each form then uses the rows it needs.
-    u = rng.random((8, *shape))
+    # Drawn batch-first (world b's numbers in row b), then parameter-first.
+    u = np.moveaxis(rng.random((batch, 8, *shape[1:])), 1, 0)
     lo, hi = params.speed_range
     speed = lo + u[0] * (hi - lo)
     heading = (2.0 * u[1] - 1.0) * np.pi
@@ -314,7 +320,7 @@ class MovingObstacleStepper:
         r = params.radius
         self._box = (r, workspace.width - r, r, workspace.height - r)
 
-    def __call__(self, obs: MovingObstacleState, rng: np.random.Generator, dt: float) -> None:
+    def __call__(self, obs: MovingObstacleState, rng: RandomSource, dt: float) -> None:
         """Advance every moving obstacle by one step, in place."""
         old_x, old_y = obs.x, obs.y
         if len(self._groups) > 1:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from auv_capture_env.core.params import SensorParams, WorkspaceParams
+from auv_capture_env.core.random import RandomSource
 
 __all__ = ["beam_angles", "in_field_of_view", "sonar_ranges"]
 
@@ -31,7 +32,7 @@ def sonar_ranges(
     circle_r2: np.ndarray,
     params: SensorParams,
     workspace: WorkspaceParams,
-    rng: np.random.Generator | None = None,
+    rng: RandomSource | None = None,
     beams: np.ndarray | None = None,
     alive: np.ndarray | None = None,
 ) -> np.ndarray:

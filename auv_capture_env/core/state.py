@@ -44,6 +44,36 @@ class _ArrayState:
         """Number of worlds B."""
         return int(getattr(self, fields(self)[0].name).shape[0])  # type: ignore[arg-type]
 
+    @property
+    def nbytes(self) -> int:
+        """Bytes of every array held (recursively)."""
+        total = 0
+        for f in fields(self):  # type: ignore[arg-type]
+            value = getattr(self, f.name)
+            if isinstance(value, _ArrayState):
+                total += value.nbytes
+            elif isinstance(value, dict):
+                total += sum(int(v.nbytes) for v in value.values())
+            else:
+                total += int(value.nbytes)
+        return total
+
+    def put_rows(self, rows: np.ndarray, other: _ArrayState) -> None:
+        """Overwrite worlds ``rows`` in place with the worlds of ``other`` (a state of ``len(rows)`` worlds).
+
+        Arrays keep their identity (caches keyed on it must be refreshed for
+        those rows by their owners); only the given rows are written.
+        """
+        for f in fields(self):  # type: ignore[arg-type]
+            mine, theirs = getattr(self, f.name), getattr(other, f.name)
+            if isinstance(mine, _ArrayState):
+                mine.put_rows(rows, theirs)
+            elif isinstance(mine, dict):
+                for key, value in mine.items():
+                    value[rows] = theirs[key]
+            else:
+                mine[rows] = theirs
+
 
 @dataclass
 class AUVState(_ArrayState):

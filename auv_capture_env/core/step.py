@@ -35,6 +35,7 @@ from auv_capture_env.core.obstacles import (
     init_moving_obstacles,
 )
 from auv_capture_env.core.params import EnvConfig
+from auv_capture_env.core.random import RandomSource, rows_of
 from auv_capture_env.core.state import (
     COLLISION_AUV,
     COLLISION_BOUNDARY,
@@ -98,7 +99,7 @@ class Simulator:
         self._zeros_m = np.zeros((0, 0))
 
     # ------------------------------------------------------------------ reset
-    def reset(self, rng: np.random.Generator, batch_size: int = 1) -> WorldState:
+    def reset(self, rng: RandomSource, batch_size: int = 1) -> WorldState:
         """Initial state of ``batch_size`` worlds, everything random drawn from ``rng``."""
         cfg = self.config
         b, n = batch_size, cfg.auv.count
@@ -162,7 +163,7 @@ class Simulator:
         state: WorldState,
         speed_fraction: np.ndarray,
         turn_fraction: np.ndarray,
-        rng: np.random.Generator,
+        rng: RandomSource,
         current: tuple[np.ndarray, np.ndarray] | None = None,
     ) -> StepEvents:
         """Advance every world by one step, updating ``state`` in place.
@@ -359,7 +360,7 @@ class Simulator:
         py: np.ndarray,
         keep_x: np.ndarray,
         keep_y: np.ndarray,
-        rng: np.random.Generator,
+        rng: RandomSource,
         max_rounds: int = 50,
     ) -> None:
         """Redraw, in place, the static layouts of worlds whose capture points some AUV cannot reach."""
@@ -373,24 +374,41 @@ class Simulator:
             todo = todo[~ok]
             if todo.size == 0:
                 return
-            fresh = generate_static_obstacles(cfg.static_obstacles, cfg.workspace, keep_x[todo], keep_y[todo], rng)
+            fresh = generate_static_obstacles(
+                cfg.static_obstacles, cfg.workspace, keep_x[todo], keep_y[todo], rows_of(rng, todo)
+            )
             static.x[todo], static.y[todo], static.radius[todo] = fresh.x, fresh.y, fresh.radius
         raise RuntimeError(
             f"no layout with every capture point reachable in {max_rounds} draws: "
             "lower static_obstacles.count or radius_range"
         )
 
+    def put_worlds(self, state: WorldState, rows: np.ndarray, worlds: WorldState) -> None:
+        """Replace worlds ``rows`` of ``state`` in place by ``worlds`` (e.g. fresh episodes from :meth:`reset`).
+
+        Keeps the per-episode caches of ``state`` valid for those rows, so a
+        batch can restart some of its worlds without a full rebuild.
+        """
+        state.put_rows(rows, worlds)
+        if self._reach_src is state.static_obstacles.radius:
+            self._reach[rows] = self._reach_of(worlds)
+
+    def _reach_of(self, state: WorldState) -> np.ndarray:
+        """Contact distances ``(B, N, C)`` of every AUV to every circle of ``state``."""
+        sob = state.static_obstacles
+        body = self.config.auv.body_radius
+        b, n = state.auvs.x.shape
+        static = np.broadcast_to((sob.radius + body)[:, None, :], (b, n, sob.radius.shape[1]))
+        moving = state.moving_obstacles.radius + body
+        moving = np.broadcast_to(moving[:, None, :], (b, n, moving.shape[1]))
+        pairs = np.broadcast_to(self._pair_reach, (b, n, n))
+        return np.concatenate([static, moving, pairs], axis=2)
+
     def _contact_reach(self, state: WorldState) -> np.ndarray:
         """Contact distances ``(B, N, C)``; radii are fixed within an episode, so they are cached per episode."""
         sob = state.static_obstacles
         if self._reach_src is not sob.radius:
-            body = self.config.auv.body_radius
-            b, n = state.auvs.x.shape
-            static = np.broadcast_to((sob.radius + body)[:, None, :], (b, n, sob.radius.shape[1]))
-            moving = state.moving_obstacles.radius + body
-            moving = np.broadcast_to(moving[:, None, :], (b, n, moving.shape[1]))
-            pairs = np.broadcast_to(self._pair_reach, (b, n, n))
-            self._reach = np.concatenate([static, moving, pairs], axis=2)
+            self._reach = self._reach_of(state)
             self._reach_src = sob.radius
             self._zeros_m = np.zeros(sob.x.shape)
         return self._reach

@@ -21,14 +21,13 @@ from __future__ import annotations
 import numpy as np
 
 from auv_capture_env.core.params import TargetParams, WorkspaceParams
+from auv_capture_env.core.random import RandomSource
 from auv_capture_env.core.state import StaticObstacleState, TargetState
 
 __all__ = ["advance_target", "init_target"]
 
 
-def init_target(
-    params: TargetParams, workspace: WorkspaceParams, rng: np.random.Generator, batch_size: int
-) -> TargetState:
+def init_target(params: TargetParams, workspace: WorkspaceParams, rng: RandomSource, batch_size: int) -> TargetState:
     """Initial target state of B worlds."""
     if params.position is None:
         x = rng.uniform(0.25, 0.75, size=batch_size) * workspace.width
@@ -84,7 +83,7 @@ def advance_target(
     auv_x: np.ndarray,
     auv_y: np.ndarray,
     auv_alive: np.ndarray,
-    rng: np.random.Generator,
+    rng: RandomSource,
     dt: float,
 ) -> None:
     """Advance the target of every world by one step, in place.

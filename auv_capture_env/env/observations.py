@@ -15,6 +15,7 @@ import numpy as np
 
 from auv_capture_env.core.currents import max_current_speed
 from auv_capture_env.core.params import EnvConfig
+from auv_capture_env.core.random import RandomSource
 from auv_capture_env.core.sensors import beam_angles, sonar_ranges
 from auv_capture_env.core.state import WorldState
 from auv_capture_env.env.layout import Field, VectorLayout
@@ -102,7 +103,7 @@ class ObservationBuilder:
         self._r2 = np.zeros((1, 1, 0))
         self._offsets = {name: sl.start for name, sl in self.layout.slices.items()}
 
-    def sonar(self, state: WorldState, rng: np.random.Generator) -> np.ndarray:
+    def sonar(self, state: WorldState, rng: RandomSource) -> np.ndarray:
         """Sonar ranges ``(B, N, beams)`` [units] of every AUV."""
         a, s, m = state.auvs, state.static_obstacles, state.moving_obstacles
         cx = np.concatenate([s.x, m.x, a.x], axis=1)
@@ -116,16 +117,24 @@ class ObservationBuilder:
         """Squared radii ``(B, N, C)`` of the circles each AUV's sonar sees (itself hidden); cached per episode."""
         s = state.static_obstacles
         if self._r2_src is not s.radius:
-            a, m = state.auvs, state.moving_obstacles
-            body = np.full(a.x.shape, self.config.auv.body_radius)
-            r = np.concatenate([s.radius, m.radius, body], axis=1)
-            r2 = np.repeat((r * r)[:, None, :], a.x.shape[1], axis=1)
-            r2[:, np.arange(a.x.shape[1]), self._self_index] = -np.inf
-            self._r2, self._r2_src = r2, s.radius
+            self._r2, self._r2_src = self._r2_of(state), s.radius
         return self._r2
 
+    def _r2_of(self, state: WorldState) -> np.ndarray:
+        a, s, m = state.auvs, state.static_obstacles, state.moving_obstacles
+        body = np.full(a.x.shape, self.config.auv.body_radius)
+        r = np.concatenate([s.radius, m.radius, body], axis=1)
+        r2 = np.repeat((r * r)[:, None, :], a.x.shape[1], axis=1)
+        r2[:, np.arange(a.x.shape[1]), self._self_index] = -np.inf
+        return r2
+
+    def refresh_rows(self, state: WorldState, rows: np.ndarray, worlds: WorldState) -> None:
+        """Update the per-episode caches for worlds ``rows`` of ``state``, just replaced in place by ``worlds``."""
+        if self._r2_src is state.static_obstacles.radius:
+            self._r2[rows] = self._r2_of(worlds)
+
     def measured_current(
-        self, true_u: np.ndarray, true_v: np.ndarray, rng: np.random.Generator
+        self, true_u: np.ndarray, true_v: np.ndarray, rng: RandomSource
     ) -> tuple[np.ndarray, np.ndarray]:
         """Current as each AUV's sensor reads it (true value plus optional noise)."""
         std = self.config.sensors.current_noise_std

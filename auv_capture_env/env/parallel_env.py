@@ -17,13 +17,33 @@ from auv_capture_env.core.views import TeamView, build_team_view
 from auv_capture_env.env.actions import ActionDecoder, InvalidActionError
 from auv_capture_env.env.grid import GridBuilder
 from auv_capture_env.env.observations import ObservationBuilder
-from auv_capture_env.env.rewards import REWARD_PARTS, reward_parts, reward_weights
+from auv_capture_env.env.rewards import REWARD_PARTS, reward_parts, reward_weights, weighted_sum
 from auv_capture_env.metrics import agent_metrics, episode_metrics
 
-__all__ = ["AUVCaptureEnv", "Observation"]
+__all__ = ["AUVCaptureEnv", "Observation", "resolve_config"]
 
 # One agent's observation: the vector, or {"vector": ..., "grid": ...} when grid.enabled.
 Observation = np.ndarray | dict[str, np.ndarray]
+
+
+def resolve_config(
+    config: EnvConfig | Mapping[str, Any] | None = None, scenario: str | None = None, **sections: Any
+) -> EnvConfig:
+    """The env's config from the constructor arguments ``config=``, ``scenario=`` and keyword sections.
+
+    Raises:
+        ValueError: Both ``scenario`` and ``config`` were given.
+        ConfigError: An unknown key, a wrong type or an out-of-range value.
+    """
+    if scenario is not None:
+        if config is not None:
+            raise ValueError("give either scenario= or config=, not both")
+        from auv_capture_env.scenarios import load_scenario
+
+        return load_scenario(scenario, **sections)
+    if isinstance(config, EnvConfig):
+        return config_from_dict(config_to_dict(config), **sections) if sections else config
+    return config_from_dict(config, **sections)
 
 
 class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
@@ -196,17 +216,7 @@ class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}")
-        if scenario is not None:
-            if config is not None:
-                raise ValueError("give either scenario= or config=, not both")
-            from auv_capture_env.scenarios import load_scenario
-
-            config = load_scenario(scenario, **sections)
-            sections = {}
-        if isinstance(config, EnvConfig):
-            config = config_from_dict(config_to_dict(config), **sections) if sections else config
-        else:
-            config = config_from_dict(config, **sections)
+        config = resolve_config(config, scenario, **sections)
         self.config: EnvConfig = config
         self.render_mode = render_mode
         n = config.auv.count
@@ -358,7 +368,7 @@ class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
         events = self._sim.step(state, speed_fraction, turn_fraction, rng, current=self._true_current)
         self._sense()
         parts = reward_parts(cfg, state, events, alive_before, assignment_before)[:, 0]  # (P, N) of world 0
-        reward = (self._reward_weights @ parts).tolist()
+        reward = weighted_sum(self._reward_weights, parts).tolist()
         part_rows = parts.T.tolist()
 
         success = bool(events.success[0])

@@ -25,7 +25,7 @@ from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.state import WorldState
 from auv_capture_env.core.step import StepEvents
 
-__all__ = ["REWARD_PARTS", "parts_as_dict", "reward_parts", "reward_weights", "total_reward"]
+__all__ = ["REWARD_PARTS", "parts_as_dict", "reward_parts", "reward_weights", "total_reward", "weighted_sum"]
 
 REWARD_PARTS = ("progress", "occupy", "success", "collision", "energy", "time")
 
@@ -77,4 +77,17 @@ def reward_weights(config: EnvConfig) -> np.ndarray:
 
 def total_reward(config: EnvConfig, parts: np.ndarray) -> np.ndarray:
     """Weighted sum ``(B, N)`` of ``(P, B, N)`` parts."""
-    return np.tensordot(reward_weights(config), parts, axes=1)
+    return weighted_sum(reward_weights(config), parts)
+
+
+def weighted_sum(weights: np.ndarray, parts: np.ndarray) -> np.ndarray:
+    """``sum(weights[p] * parts[p])`` over the first axis, added in part order.
+
+    Element by element in a fixed order (not a BLAS product, whose summation
+    order depends on the array sizes), so a world's reward is the same in a
+    batch of any size.
+    """
+    out = weights[0] * parts[0]
+    for w, part in zip(weights[1:], parts[1:], strict=True):
+        out += w * part
+    return out

@@ -1,0 +1,413 @@
+"""``AUVCaptureVectorEnv``: B worlds of ``auv_capture_v0`` stepped in one call on the batch-first core."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any, ClassVar
+
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import seeding
+
+from auv_capture_env.core.params import EnvConfig
+from auv_capture_env.core.random import BatchedGenerator
+from auv_capture_env.core.state import COLLISION_KINDS, WorldState
+from auv_capture_env.core.step import Simulator
+from auv_capture_env.env.actions import ActionDecoder, InvalidActionError
+from auv_capture_env.env.observations import ObservationBuilder
+from auv_capture_env.env.parallel_env import resolve_config
+from auv_capture_env.env.rewards import REWARD_PARTS, parts_as_dict, reward_parts, reward_weights, weighted_sum
+from auv_capture_env.metrics import episode_metrics
+
+if TYPE_CHECKING:
+    from auv_capture_env.vector.gym import AUVCaptureGymVectorEnv
+
+__all__ = ["AUVCaptureVectorEnv"]
+
+
+class AUVCaptureVectorEnv:
+    """``num_envs`` worlds of ``auv_capture_v0``, stepped together; each behaves as its own ``parallel_env``.
+
+    World ``b`` gives the same observations, rewards, terminations,
+    truncations, reward parts and episode metrics as a lone
+    :class:`~auv_capture_env.env.parallel_env.AUVCaptureEnv` of the same
+    config reset with the same seed and given the same actions: the whole
+    batch goes through the same batch-first core, and every world draws its
+    random numbers from its own generator (see Seeding). Numpy only: no torch,
+    no SB3 (the SB3 ``VecEnv`` face lives in ``auv_capture_env.rl``).
+
+    ## Arguments
+
+    ``AUVCaptureVectorEnv(num_envs, config=None, scenario=None, **sections)``:
+    ``num_envs`` worlds (B >= 1); ``config``, ``scenario`` and keyword
+    sections as for ``auv_capture_v0.parallel_env``. The optional grid
+    observation (``grid.enabled``) is not supported here.
+
+    ## Spaces and shapes
+
+    ``B = num_envs`` worlds, ``N = num_agents`` AUV slots per world (agent
+    ``i`` is ``possible_agents[i]``), ``D`` observation size.
+
+    | attribute | value |
+    |---|---|
+    | ``single_observation_space`` | one agent's ``Box(low, high, (D,), float32)``, as in ``parallel_env`` |
+    | ``single_action_space`` | one agent's action space: ``Box(-1, 1, (2,), float32)`` or ``Discrete(15)`` |
+    | ``observation_space`` | ``Box`` of shape ``(B, N, D)`` |
+    | ``action_space`` | ``Box(-1, 1, (B, N, 2))`` or ``MultiDiscrete`` of shape ``(B, N)`` |
+    | ``observation_spec`` | the named slices of the ``D`` values |
+
+    ``step(actions)`` takes ``(B, N, 2)`` real numbers (``speed_turn``,
+    ``velocity``) or ``(B, N)`` integers (``discrete``), and returns
+    ``(obs, rewards, terminations, truncations, infos)``: ``obs`` float32
+    ``(B, N, D)``, ``rewards`` float32 ``(B, N)``, ``terminations`` and
+    ``truncations`` bool ``(B, N)``. Box values outside ``[-1, 1]`` are
+    clipped; a wrong shape or dtype, NaN or inf, or a discrete value out of
+    range in a live slot raises :class:`~auv_capture_env.env.actions.InvalidActionError`,
+    as ``parallel_env`` does. The actions of slots that are not live (scrapped
+    AUVs) are ignored, whatever they hold.
+
+    Per agent slot, ``rewards``, ``terminations`` and ``truncations`` are
+    those ``parallel_env`` returns for the agents it lists in that step (the
+    agents live at its start, ``infos["active"]``): an agent terminates in the
+    step it is scrapped or the mission ends (success, or fewer AUVs left than
+    capture points), and is truncated when the world reaches ``max_steps``
+    first. Slots already out before the step get reward 0 and ``False``
+    twice. A scrapped AUV's observation row is frozen at its last value until
+    its world resets (``infos["alive"]`` says which rows are live).
+
+    ## Autoreset
+
+    Same-step autoreset (Gymnasium's ``AutoresetMode.SAME_STEP``): a world's
+    episode ends when all its agents are done, ``infos["episode_done"][b]``.
+    In that same ``step`` the world restarts, and ``obs[b]`` is the first
+    observation of its next episode; the last observation of the ended
+    episode is ``infos["final_observation"][b]`` and its
+    :func:`~auv_capture_env.metrics.episode_metrics` dict is
+    ``infos["final_metrics"][b]`` (``None`` for worlds that go on). Rewards,
+    terminations, truncations and the other per-step infos of that world
+    still describe the step that ended the episode. The other worlds are not
+    touched.
+
+    ## Infos
+
+    A dict of arrays (``B`` first) with these keys, in ``reset`` those marked *:
+
+    | key | shape, dtype | meaning |
+    |---|---|---|
+    | ``alive`` * | (B, N) bool | slot is live in the returned ``obs`` (all ``True`` after a reset) |
+    | ``active`` | (B, N) bool | slot was live at the start of the step (the agents ``parallel_env`` lists) |
+    | ``episode_index`` * | (B,) int64 | index of the episode now running in each world (0 from ``reset(seed=...)``) |
+    | ``episode_seed`` * | (B,) int64 | seed of that episode: ``parallel_env().reset(seed=s)`` replays it |
+    | ``assigned_point`` * | (B, N) int64 | capture point of each AUV after the step, -1 for none |
+    | ``reward_parts`` | dict of (B, N) float64 | the named reward parts, as ``parallel_env``'s ``infos[agent]["reward_parts"]`` |
+    | ``collided`` | (B, N) bool | scrapped in this step |
+    | ``collision_kind`` | (B, N) int8 | kind code of this step's collision, names in :attr:`collision_kinds` |
+    | ``occupied`` | (B, N) bool | holds its assigned point |
+    | ``distance_to_point`` | (B, N) float64 | distance to the assigned point |
+    | ``episode_done`` | (B,) bool | the world's episode ended in this step (and the world was reset) |
+    | ``episode_terminated`` | (B,) bool | ended by success or failure |
+    | ``episode_truncated`` | (B,) bool | ended by ``max_steps`` |
+    | ``final_observation`` | (B, N, D) float32 | last observation of the ended episode (valid where ``episode_done``) |
+    | ``final_metrics`` | list of B | ``episode_metrics`` of the ended episode, or ``None`` |
+    | ``final_episode_seed`` | (B,) int64 | seed of the ended episode (valid where ``episode_done``) |
+
+    ## Seeding
+
+    Episode ``k`` of world ``b`` is seeded with ``seed + b + k * B``: after
+    ``reset(seed=s)``, world ``b`` runs the episode of ``parallel_env`` reset
+    with ``seed=s + b``, then, after its autoreset, the one of ``s + b + B``,
+    and so on, so every episode of every world has its own seed and is
+    reproducible alone (``infos["episode_seed"]``). ``reset()`` without a
+    seed starts the next episode of every world in the same sequence (or
+    draws ``s`` from entropy on the first reset). Each world's generator is
+    Gymnasium's ``seeding.np_random(seed)``, as in ``parallel_env``; the batch
+    holds them in a :class:`~auv_capture_env.core.random.BatchedGenerator`,
+    which hands world ``b``'s numbers to row ``b`` of each draw of the core.
+    Normal numbers drawn during steps (random-walk obstacles or target, sonar
+    and current noise) are drawn ahead in blocks of ``normal_buffer`` per
+    world, so the step has no loop over worlds; the numbers are the ones the
+    lone env would draw, in the same order.
+
+    Args:
+        num_envs: Number of worlds B.
+        config: An :class:`~auv_capture_env.core.params.EnvConfig` or a mapping.
+        scenario: A shipped scenario name or a YAML file (not with ``config``).
+        normal_buffer: Normal numbers drawn ahead per world (``0``: draw them
+            call by call).
+        **sections: Config sections merged over ``config`` or the scenario.
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {"name": "auv_capture_vector_v0", "autoreset_mode": "same_step"}
+    #: Names of the ``infos["collision_kind"]`` codes.
+    collision_kinds: ClassVar[tuple[str, ...]] = COLLISION_KINDS
+    #: Names of the ``infos["reward_parts"]`` entries.
+    reward_part_names: ClassVar[tuple[str, ...]] = REWARD_PARTS
+
+    def __init__(
+        self,
+        num_envs: int,
+        config: EnvConfig | Mapping[str, Any] | None = None,
+        scenario: str | None = None,
+        normal_buffer: int = 1024,
+        **sections: Any,
+    ) -> None:
+        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+            raise ValueError(f"num_envs must be a positive int, got {num_envs!r}")
+        cfg = resolve_config(config, scenario, **sections)
+        if cfg.grid.enabled:
+            raise ValueError("the vector env does not support grid observations (grid.enabled); use parallel_env")
+        self.config: EnvConfig = cfg
+        self.num_envs = int(num_envs)
+        self.num_agents = cfg.auv.count
+        self.possible_agents = [f"auv_{i}" for i in range(self.num_agents)]
+        self._normal_buffer = int(normal_buffer)
+        self._sim = Simulator(cfg)
+        self._obs_builder = ObservationBuilder(cfg)
+        # A second builder for the worlds restarted in a step, so that its
+        # per-episode caches (sized for those few worlds) do not evict the batch's.
+        self._reset_builder = ObservationBuilder(cfg)
+        self._decoder = ActionDecoder(cfg)
+        self._weights = reward_weights(cfg)
+        self.observation_spec = self._obs_builder.layout
+        self.state_spec = self._obs_builder.state_layout
+        b, n, d = self.num_envs, self.num_agents, self.observation_spec.size
+        low, high = self.observation_spec.low, self.observation_spec.high
+        self.single_observation_space = spaces.Box(low, high, dtype=np.float32)
+        self.single_action_space = self._decoder.space
+        self.observation_space = spaces.Box(
+            np.broadcast_to(low, (b, n, d)), np.broadcast_to(high, (b, n, d)), dtype=np.float32
+        )
+        if self._decoder.mode == "discrete":
+            self._num_discrete = int(self._decoder.space.n)  # type: ignore[attr-defined]
+            self.action_space: spaces.Space = spaces.MultiDiscrete(np.full((b, n), self._num_discrete))
+        else:
+            self._num_discrete = 0
+            self.action_space = spaces.Box(-1.0, 1.0, shape=(b, n, 2), dtype=np.float32)
+        self._state: WorldState | None = None
+        self._rng: BatchedGenerator | None = None
+        self._base_seed: int | None = None
+        self._episode = np.zeros(b, dtype=np.int64)
+        self._seeds = np.zeros(b, dtype=np.int64)
+        self._obs = np.zeros((b, n, d), dtype=np.float32)
+        self._true_current: tuple[np.ndarray, np.ndarray] | None = None
+        self._world_index = np.arange(b, dtype=np.int64)
+
+    # ------------------------------------------------------------ reset
+    def reset(
+        self, *, seed: int | None = None, options: Mapping[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        """Start a new episode in every world.
+
+        Args:
+            seed: World ``b`` is seeded with ``seed + b``; ``None`` starts the
+                next episode of every world (seeds ``+ B`` each time), or
+                draws ``seed`` from entropy on the first reset.
+            options: Accepted for API compatibility and ignored.
+
+        Returns:
+            ``(obs, infos)``: observations ``(B, N, D)`` float32 and the infos
+            marked * in the class docstring.
+        """
+        if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer))):
+            raise TypeError(f"seed must be an int or None, got {type(seed).__name__} {seed!r}")
+        if seed is not None and seed < 0:
+            raise ValueError(f"seed must be non-negative, got {seed}")
+        if options is not None and not isinstance(options, Mapping):
+            raise TypeError(f"options must be a dict or None, got {type(options).__name__}")
+        if seed is not None:
+            self._base_seed = int(seed)
+            self._episode[:] = 0
+        elif self._base_seed is None:
+            self._base_seed = int(np.random.default_rng().integers(0, 2**31))
+            self._episode[:] = 0
+        else:
+            self._episode += 1
+        self._seeds = self._base_seed + self._world_index + self._episode * self.num_envs
+        self._rng = BatchedGenerator(self._generators(self._seeds), buffer_size=self._normal_buffer)
+        state = self._state = self._sim.reset(self._rng, self.num_envs)
+        self._true_current = self._sim.current_at(state, state.auvs.x, state.auvs.y)
+        cu, cv = self._obs_builder.measured_current(*self._true_current, self._rng)
+        sonar = self._obs_builder.sonar(state, self._rng)
+        self._obs = self._obs_builder.observations(state, sonar, cu, cv)
+        infos = {
+            "alive": state.auvs.alive.copy(),
+            "episode_index": self._episode.copy(),
+            "episode_seed": self._seeds.copy(),
+            "assigned_point": state.capture.assignment.copy(),
+        }
+        return self._obs.copy(), infos
+
+    @staticmethod
+    def _generators(seeds: np.ndarray) -> list[np.random.Generator]:
+        # The generator parallel_env.reset(seed=s) makes, world by world (at reset only).
+        return [seeding.np_random(int(s))[0] for s in seeds.tolist()]
+
+    # ------------------------------------------------------------- step
+    def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        """Advance every world by one step; restart the worlds whose episode ended.
+
+        Args:
+            actions: ``(B, N, 2)`` real numbers, or ``(B, N)`` integers in
+                ``discrete`` mode; slots that are not live are ignored.
+
+        Returns:
+            ``(obs, rewards, terminations, truncations, infos)`` as described
+            in the class docstring.
+
+        Raises:
+            RuntimeError: Before :meth:`reset`.
+            InvalidActionError: Wrong shape or dtype, or a non-finite or out
+                of range value in a live slot.
+        """
+        state, rng, current = self._state, self._rng, self._true_current
+        if state is None or rng is None or current is None:
+            raise RuntimeError("step() called before reset()")
+        cfg, sim, builder = self.config, self._sim, self._obs_builder
+        auvs, cap = state.auvs, state.capture
+        active = auvs.alive.copy()  # put_rows below writes into the state's alive array
+        all_active = bool(np.logical_and.reduce(active, axis=None))
+        full = self._decode_actions(actions, active, all_active)
+        speed_fraction, turn_fraction = self._decoder.to_controls(full, auvs.heading)
+        assignment_before = cap.assignment.copy()
+        events = sim.step(state, speed_fraction, turn_fraction, rng, current=current)
+        auvs = state.auvs
+        true_u, true_v = sim.current_at(state, auvs.x, auvs.y)
+        cu, cv = builder.measured_current(true_u, true_v, rng)
+        sonar = builder.sonar(state, rng)
+        final_obs = builder.observations(state, sonar, cu, cv)
+        if not all_active:  # rows of AUVs scrapped before this step stay as they were
+            np.copyto(final_obs, self._obs, where=~active[:, :, None])
+        parts = reward_parts(cfg, state, events, active, assignment_before)
+        rewards = weighted_sum(self._weights, parts).astype(np.float32)
+
+        collided = events.collided
+        ended = events.success | events.failed
+        truncated = ~ended & (state.t >= cfg.max_steps)
+        done = ended | truncated
+        terminations = active & (collided | ended[:, None])
+        truncations = active & truncated[:, None] & ~terminations
+        final_metrics: list[dict[str, Any] | None] = [None] * self.num_envs
+        infos: dict[str, Any] = {
+            "active": active,
+            "reward_parts": parts_as_dict(parts),
+            "collided": collided,
+            "collision_kind": events.collision_kind,
+            # Copies: these arrays are the state's own, and restarted worlds are written into it below.
+            "occupied": events.auv_occupies.copy(),
+            "distance_to_point": events.distance_after.copy(),
+            "assigned_point": state.capture.assignment.copy(),
+            "episode_done": done,
+            "episode_terminated": ended,
+            "episode_truncated": truncated,
+            "final_observation": final_obs,
+            "final_metrics": final_metrics,
+            "final_episode_seed": self._seeds.copy(),
+        }
+        obs = final_obs.copy()
+        if np.logical_or.reduce(done, axis=None):
+            rows = np.flatnonzero(done)
+            success = events.success
+            for b in rows.tolist():  # only the worlds that ended, once per episode
+                ok = bool(success[b])
+                final_metrics[b] = episode_metrics(state, b, ok, int(state.t[b]) if ok else None)
+            obs[rows] = self._restart(rows, true_u, true_v)
+        self._true_current = (true_u, true_v)
+        self._obs = obs.copy()  # the caller may write into what it gets
+        infos["alive"] = state.auvs.alive.copy()
+        infos["episode_index"] = self._episode.copy()
+        infos["episode_seed"] = self._seeds.copy()
+        return obs, rewards, terminations, truncations, infos
+
+    def _restart(self, rows: np.ndarray, true_u: np.ndarray, true_v: np.ndarray) -> np.ndarray:
+        """Start the next episode of worlds ``rows`` in place; returns their first observations."""
+        state, rng = self._state, self._rng
+        assert state is not None and rng is not None
+        self._episode[rows] += 1
+        self._seeds[rows] = self._base_seed + rows + self._episode[rows] * self.num_envs
+        rng.set_generators(rows, self._generators(self._seeds[rows]))
+        sub_rng = rng.take(rows)
+        worlds = self._sim.reset(sub_rng, len(rows))
+        tu, tv = self._sim.current_at(worlds, worlds.auvs.x, worlds.auvs.y)
+        builder = self._reset_builder
+        cu, cv = builder.measured_current(tu, tv, sub_rng)
+        sonar = builder.sonar(worlds, sub_rng)
+        first = builder.observations(worlds, sonar, cu, cv)
+        rng.refill_rows(rows)
+        self._sim.put_worlds(state, rows, worlds)
+        self._obs_builder.refresh_rows(state, rows, worlds)
+        true_u[rows] = tu
+        true_v[rows] = tv
+        return first
+
+    def _decode_actions(self, actions: Any, active: np.ndarray, all_active: bool) -> np.ndarray:
+        """Validated actions ``(B, N, 2)`` float64 clipped to ``[-1, 1]``, or ``(B, N)`` int64; dead slots zeroed."""
+        b, n = self.num_envs, self.num_agents
+        try:
+            arr = np.asarray(actions)
+        except ValueError:  # ragged nesting
+            raise InvalidActionError(f"actions must be an array of shape {self._action_shape()}") from None
+        if self._num_discrete:
+            if arr.shape != (b, n) or arr.dtype.kind not in "iu":
+                raise InvalidActionError(
+                    f"actions must be integers of shape {(b, n)} (Discrete({self._num_discrete}) per agent), "
+                    f"got dtype {arr.dtype} shape {arr.shape}"
+                )
+            bad = np.asarray(((arr < 0) | (arr >= self._num_discrete)) & active)
+            if bad.any():
+                raise InvalidActionError(
+                    f"actions must be in 0..{self._num_discrete - 1}; out of range at (world, agent) {self._pairs(bad)}"
+                )
+            out = arr.astype(np.int64)
+            if not all_active:
+                out[~active] = 0
+            return out
+        if arr.shape != (b, n, 2) or arr.dtype.kind not in "fiu":
+            raise InvalidActionError(
+                f"actions must be real numbers of shape {(b, n, 2)}, got dtype {arr.dtype} shape {arr.shape}"
+            )
+        out = np.array(arr, dtype=np.float64)  # a copy: clipped and zeroed in place
+        if not all_active:
+            out[~active] = 0.0
+        if not np.logical_and.reduce(np.isfinite(out), axis=None):
+            bad = np.asarray(~np.isfinite(out).all(axis=2))
+            raise InvalidActionError(f"actions contain NaN or inf at (world, agent) {self._pairs(bad)}")
+        np.minimum(out, 1.0, out=out)
+        return np.maximum(out, -1.0, out=out)
+
+    def _action_shape(self) -> tuple[int, ...]:
+        return (self.num_envs, self.num_agents) if self._num_discrete else (self.num_envs, self.num_agents, 2)
+
+    @staticmethod
+    def _pairs(mask: np.ndarray, limit: int = 8) -> list[tuple[int, int]]:
+        found = np.argwhere(mask)[:limit]
+        return [(int(w), int(a)) for w, a in found]
+
+    # ---------------------------------------------------------- extras
+    def state(self) -> np.ndarray:
+        """Global state vectors ``(B, S)`` float32 (layout :attr:`state_spec`), for centralized critics."""
+        if self._state is None or self._true_current is None:
+            raise RuntimeError("state() called before reset()")
+        return self._obs_builder.global_state(self._state, *self._true_current)
+
+    @property
+    def world_state(self) -> WorldState:
+        """The core's state of the B worlds; read it, do not modify it."""
+        if self._state is None:
+            raise RuntimeError("world_state read before reset()")
+        return self._state
+
+    def state_nbytes(self) -> int:
+        """Bytes of the arrays of the world state (all B worlds)."""
+        return self.world_state.nbytes
+
+    def as_gymnasium_vector(self) -> AUVCaptureGymVectorEnv:
+        """This env behind Gymnasium's ``VectorEnv`` interface (each sub-env one world, obs ``(N, D)``)."""
+        from auv_capture_env.vector.gym import AUVCaptureGymVectorEnv
+
+        return AUVCaptureGymVectorEnv(self)
+
+    def close(self) -> None:
+        """Nothing to release (no renderer); for API symmetry."""
+
+    def __repr__(self) -> str:
+        return f"AUVCaptureVectorEnv(num_envs={self.num_envs}, num_agents={self.num_agents})"

@@ -1,0 +1,355 @@
+"""The vectorized env: equal to B lone parallel envs step by step, autoreset, errors, spaces, Gymnasium face."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import gymnasium
+import numpy as np
+import pytest
+from gymnasium import spaces
+from helpers import deep_equal, make_env, merge
+
+from auv_capture_env.core.random import BatchedGenerator
+from auv_capture_env.env.actions import InvalidActionError
+from auv_capture_env.vector import AUVCaptureGymVectorEnv, AUVCaptureVectorEnv
+
+# Every source of randomness the step draws from: random-walk obstacles and
+# target, sonar range and current noise; 5 AUVs for 4 points, so a world goes
+# on after losing one (dead slots, frozen rows, ignored actions).
+STOCHASTIC = {
+    "auv": {"count": 5, "start_jitter": 5.0},
+    "target": {"position": None, "motion": "random_walk"},
+    "moving_obstacles": {"count": 3, "motion": ["random_walk", "orbit", "patrol"]},
+    "current": {"kind": "vortex"},
+    "sensors": {"range_noise_std": 2.0, "current_noise_std": 0.3},
+}
+SHORT = {"max_steps": 25}
+CONFIGS = {
+    "default": {},
+    "stochastic": STOCHASTIC,
+    "discrete": {"action_mode": "discrete", "max_steps": 10},
+    "velocity": merge(STOCHASTIC, {"action_mode": "velocity"}),
+}
+
+
+def random_actions(venv: AUVCaptureVectorEnv, rng: np.random.Generator, alive: np.ndarray) -> np.ndarray:
+    """Random valid actions; slots that are not live get garbage (NaN or out of range), which must be ignored."""
+    b, n = venv.num_envs, venv.num_agents
+    if isinstance(venv.single_action_space, spaces.Discrete):
+        acts = rng.integers(0, venv.single_action_space.n, size=(b, n))
+        acts[~alive] = -7
+        return acts
+    # A forward bias so that worlds also reach their points now and then.
+    acts = rng.uniform(-1.0, 1.0, size=(b, n, 2)).astype(np.float32)
+    acts[..., 0] = np.maximum(acts[..., 0], rng.uniform(-1, 1, size=(b, n))).astype(np.float32)
+    acts[~alive] = np.nan
+    return acts
+
+
+def _compare_infos(vinfo: dict, b: int, i: int, info: dict) -> None:
+    parts = {name: float(vinfo["reward_parts"][name][b, i]) for name in info["reward_parts"]}
+    assert parts == info["reward_parts"]
+    assert bool(vinfo["collided"][b, i]) == info["collided"]
+    assert AUVCaptureVectorEnv.collision_kinds[vinfo["collision_kind"][b, i]] == info["collision_kind"]
+    assert bool(vinfo["occupied"][b, i]) == info["occupied"]
+    assert int(vinfo["assigned_point"][b, i]) == info["assigned_point"]
+    assert float(vinfo["distance_to_point"][b, i]) == info["distance_to_point"]
+
+
+def run_against_parallel(cfg: dict, num_envs: int, seed: int, steps: int, action_seed: int = 0) -> dict[str, int]:
+    """Step a vector env and ``num_envs`` parallel envs side by side; assert equality; count what happened."""
+    venv = AUVCaptureVectorEnv(num_envs, **cfg)
+    envs = [make_env(cfg) for _ in range(num_envs)]
+    obs, vinfo = venv.reset(seed=seed)
+    assert obs.shape == (num_envs, venv.num_agents, venv.observation_spec.size) and obs.dtype == np.float32
+    last = {}
+    for b, env in enumerate(envs):
+        o, info = env.reset(seed=seed + b)
+        assert int(vinfo["episode_seed"][b]) == seed + b
+        for i, a in enumerate(env.possible_agents):
+            np.testing.assert_array_equal(obs[b, i], o[a])
+            assert info[a]["assigned_point"] == vinfo["assigned_point"][b, i]
+            last[b, a] = o[a]
+    rng = np.random.default_rng(action_seed)
+    counts = {"episodes": 0, "successes": 0, "truncations": 0, "collisions": 0, "dead_slot_steps": 0}
+    alive = vinfo["alive"]
+    for _ in range(steps):
+        actions = random_actions(venv, rng, alive)
+        obs, rewards, terms, truncs, vinfo = venv.step(actions)
+        assert rewards.dtype == np.float32 and terms.dtype == truncs.dtype == bool
+        counts["dead_slot_steps"] += int((~vinfo["active"]).sum())
+        for b, env in enumerate(envs):
+            live = list(env.agents)
+            assert [a for i, a in enumerate(env.possible_agents) if vinfo["active"][b, i]] == live
+            o, r, te, tr, info = env.step({a: actions[b, env.possible_agents.index(a)] for a in live})
+            done = bool(vinfo["episode_done"][b])
+            assert done == (not env.agents)
+            seen = vinfo["final_observation"] if done else obs
+            for i, a in enumerate(env.possible_agents):
+                if a in o:
+                    np.testing.assert_array_equal(seen[b, i], o[a], err_msg=f"world {b} {a}")
+                    assert rewards[b, i] == np.float32(r[a])
+                    assert bool(terms[b, i]) == te[a] and bool(truncs[b, i]) == tr[a]
+                    _compare_infos(vinfo, b, i, info[a])
+                    last[b, a] = o[a]
+                    counts["collisions"] += info[a]["collided"]
+                else:  # scrapped before this step: frozen row, nothing reported
+                    np.testing.assert_array_equal(seen[b, i], last[b, a])
+                    assert rewards[b, i] == 0 and not terms[b, i] and not truncs[b, i]
+            if done:
+                metrics = next(info[a]["episode_metrics"] for a in o if "episode_metrics" in info[a])
+                assert deep_equal(vinfo["final_metrics"][b], metrics)
+                counts["episodes"] += 1
+                counts["successes"] += metrics["success"]
+                counts["truncations"] += bool(vinfo["episode_truncated"][b])
+                k = int(vinfo["episode_index"][b])
+                assert int(vinfo["episode_seed"][b]) == seed + b + k * num_envs
+                assert int(vinfo["final_episode_seed"][b]) == seed + b + (k - 1) * num_envs
+                o, _ = env.reset(seed=int(vinfo["episode_seed"][b]))
+                for i, a in enumerate(env.possible_agents):
+                    np.testing.assert_array_equal(obs[b, i], o[a], err_msg=f"world {b} {a} after reset")
+                    last[b, a] = o[a]
+                assert vinfo["alive"][b].all()
+            else:
+                assert vinfo["final_metrics"][b] is None
+                assert [bool(v) for v in vinfo["alive"][b]] == [a in env.agents for a in env.possible_agents]
+        alive = vinfo["alive"]
+        np.testing.assert_array_equal(venv.state()[0], envs[0].state())
+    return counts
+
+
+@pytest.mark.parametrize("name", list(CONFIGS))
+def test_vector_env_equals_parallel_envs_step_by_step(name):
+    counts = run_against_parallel(merge(SHORT, CONFIGS[name]), num_envs=6, seed=11, steps=70)
+    # The run covers what it is meant to: several episodes each, ended by collisions and by truncation.
+    assert counts["episodes"] >= 12
+    assert counts["collisions"] > 0 and counts["truncations"] > 0
+
+
+def test_worlds_that_lose_an_auv_go_on_with_frozen_rows_and_ignored_actions():
+    counts = run_against_parallel(merge(STOCHASTIC, {"max_steps": 40}), num_envs=8, seed=3, steps=60, action_seed=4)
+    assert counts["dead_slot_steps"] > 0
+
+
+def test_successes_match_too():
+    # Open water, the target close to the starts: random forward actions succeed sometimes; a
+    # tiny occupancy distance is not needed since the check compares whatever happens.
+    cfg = {
+        "static_obstacles": {"count": 0},
+        "moving_obstacles": {"count": 0},
+        "current": {"kind": "none"},
+        "auv": {"count": 1, "starts": [[140.0, 150.0, 0.0]]},
+        "capture": {"num_points": 1, "radius": 5.0, "occupy_distance": 6.0},
+        "max_steps": 12,
+    }
+    counts = run_against_parallel(cfg, num_envs=4, seed=0, steps=40, action_seed=1)
+    assert counts["successes"] > 0
+
+
+def test_batch_of_one_and_seed_continuation():
+    run_against_parallel(merge(STOCHASTIC, SHORT), num_envs=1, seed=5, steps=40)
+    venv = AUVCaptureVectorEnv(3, **SHORT)
+    venv.reset(seed=10)
+    _, infos = venv.reset()  # next episode of every world
+    assert infos["episode_index"].tolist() == [1, 1, 1]
+    assert infos["episode_seed"].tolist() == [13, 14, 15]
+
+
+def test_same_seed_same_rollout_and_different_seeds_differ():
+    def rollout(seed):
+        venv = AUVCaptureVectorEnv(4, **merge(STOCHASTIC, SHORT))
+        obs, infos = venv.reset(seed=seed)
+        rng = np.random.default_rng(0)
+        out = [obs]
+        for _ in range(30):
+            obs, rew, *_rest, infos = venv.step(random_actions(venv, rng, infos["alive"]))
+            out += [obs, rew]
+        return out
+
+    a, b, c = rollout(1), rollout(1), rollout(2)
+    assert all(np.array_equal(x, y) for x, y in zip(a, b, strict=True))
+    assert not np.array_equal(a[0], c[0])
+
+
+def test_unseeded_reset_draws_a_seed():
+    venv = AUVCaptureVectorEnv(2)
+    _, infos = venv.reset()
+    s = int(infos["episode_seed"][0])
+    assert infos["episode_seed"].tolist() == [s, s + 1]
+
+
+# ------------------------------------------------------------------ errors
+@pytest.mark.parametrize("mode", ["speed_turn", "discrete"])
+def test_bad_actions_raise_invalid_action_error(mode):
+    venv = AUVCaptureVectorEnv(3, action_mode=mode)
+    venv.reset(seed=0)
+    n = venv.num_agents
+    if mode == "discrete":
+        good = np.zeros((3, n), dtype=np.int64)
+        bad = [np.zeros((3, n + 1), dtype=np.int64), good.astype(np.float64), np.full((3, n), 15), good - 1]
+    else:
+        good = np.zeros((3, n, 2), dtype=np.float32)
+        nan = good.copy()
+        nan[1, 2, 0] = np.nan
+        inf = good.copy()
+        inf[0, 0, 1] = np.inf
+        bad = [good[:2], good[..., :1], good.astype(bool), np.full((3, n, 2), "1"), nan, inf, [[1, 2], [3]]]
+    for actions in bad:
+        with pytest.raises(InvalidActionError):
+            venv.step(actions)
+    venv.step(good)  # the env is still usable
+
+
+def test_nan_error_names_the_slot_and_matches_parallel_env():
+    venv = AUVCaptureVectorEnv(2)
+    venv.reset(seed=0)
+    actions = np.zeros((2, 4, 2))
+    actions[1, 3, 1] = np.nan
+    with pytest.raises(InvalidActionError, match=r"\(1, 3\)"):
+        venv.step(actions)
+    env = make_env({})
+    env.reset(seed=1)
+    with pytest.raises(InvalidActionError):
+        env.step({a: actions[1, i] for i, a in enumerate(env.possible_agents)})
+
+
+def test_misuse_errors():
+    with pytest.raises(ValueError):
+        AUVCaptureVectorEnv(0)
+    with pytest.raises(ValueError):
+        AUVCaptureVectorEnv(2, grid={"enabled": True})
+    venv = AUVCaptureVectorEnv(2)
+    with pytest.raises(RuntimeError):
+        venv.step(np.zeros((2, 4, 2)))
+    with pytest.raises(TypeError):
+        venv.reset(seed=1.5)  # type: ignore[arg-type]
+    with pytest.raises(ValueError):
+        venv.reset(seed=-1)
+
+
+def test_scenario_and_config_arguments():
+    venv = AUVCaptureVectorEnv(2, scenario="paper_static_current", max_steps=30)
+    assert venv.config.max_steps == 30
+    env = make_env({})
+    assert AUVCaptureVectorEnv(2, env.config).config == env.config
+    with pytest.raises(ValueError):
+        AUVCaptureVectorEnv(2, config={}, scenario="paper_default")
+
+
+# ------------------------------------------------------------------ spaces
+@pytest.mark.parametrize("mode", ["speed_turn", "velocity", "discrete"])
+def test_spaces(mode):
+    venv = AUVCaptureVectorEnv(5, action_mode=mode)
+    env = make_env({"action_mode": mode})
+    n, d = venv.num_agents, venv.observation_spec.size
+    assert venv.possible_agents == env.possible_agents and n == 4
+    assert venv.single_observation_space == env.observation_space("auv_0")
+    assert venv.single_action_space == env.action_space("auv_0")
+    assert venv.observation_space.shape == (5, n, d)
+    obs, _ = venv.reset(seed=0)
+    assert venv.observation_space.contains(obs)
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        venv.action_space.seed(int(rng.integers(1 << 30)))
+        obs, *_ = venv.step(venv.action_space.sample())
+        assert venv.observation_space.contains(obs)
+    assert venv.action_space.shape == ((5, n) if mode == "discrete" else (5, n, 2))
+
+
+def test_returned_arrays_are_the_callers():
+    venv = AUVCaptureVectorEnv(2, **STOCHASTIC)
+    obs, _ = venv.reset(seed=0)
+    obs[:] = 0.0  # must not leak into the env (frozen rows come from its own copy)
+    env = make_env(STOCHASTIC)
+    env.reset(seed=0)
+    obs2, *_ = venv.step(np.zeros((2, 5, 2)))
+    o2, *_ = env.step({a: np.zeros(2) for a in env.agents})
+    np.testing.assert_array_equal(obs2[0, 0], o2["auv_0"])
+
+
+def test_state_memory_is_reported():
+    venv = AUVCaptureVectorEnv(8)
+    venv.reset(seed=0)
+    per_world = venv.state_nbytes() / 8
+    assert 500 < per_world < 20_000
+
+
+# ---------------------------------------------------------- random streams
+def test_batched_generator_rows_equal_lone_generators():
+    seeds = [3, 4, 5]
+    gens = BatchedGenerator([np.random.default_rng(s) for s in seeds], buffer_size=7)
+    lone = [np.random.default_rng(s) for s in seeds]
+    u = gens.uniform(2.0, 5.0, size=(3, 4))
+    r = gens.random((3, 2, 2))
+    for b, g in enumerate(lone):
+        np.testing.assert_array_equal(u[b], g.uniform(2.0, 5.0, size=(1, 4))[0])
+        np.testing.assert_array_equal(r[b], g.random((2, 2)))
+    # Normals through the buffer (several refills, calls of different sizes) equal direct draws.
+    for size in (1, 3, 5, 2, 6, 4):
+        z = gens.normal(0.0, 0.3, size=(3, size))
+        for b, g in enumerate(lone):
+            np.testing.assert_array_equal(z[b], g.normal(0.0, 0.3, size=size))
+    with pytest.raises(RuntimeError):
+        gens.uniform(size=(3,))  # numbers are buffered ahead: a uniform draw now would be out of order
+    with pytest.raises(ValueError):
+        gens.normal(size=(2, 3))
+
+
+def test_batched_generator_reseeded_rows_continue_their_new_streams():
+    gens = BatchedGenerator([np.random.default_rng(s) for s in (0, 1)], buffer_size=5)
+    gens.normal(size=(2, 2))
+    gens.set_generators([1], [np.random.default_rng(9)])
+    lone = np.random.default_rng(9)
+    np.testing.assert_array_equal(gens.take([1]).random((1, 3))[0], lone.random(3))
+    gens.refill_rows([1])
+    for _ in range(4):
+        np.testing.assert_array_equal(gens.normal(size=(2, 3))[1], lone.normal(size=3))
+
+
+# --------------------------------------------------------- Gymnasium face
+def test_gymnasium_vector_face():
+    genv = AUVCaptureVectorEnv(3, **SHORT).as_gymnasium_vector()
+    assert isinstance(genv, gymnasium.vector.VectorEnv) and isinstance(genv, AUVCaptureGymVectorEnv)
+    assert genv.metadata["autoreset_mode"] == gymnasium.vector.AutoresetMode.SAME_STEP
+    assert genv.single_observation_space.shape == (4, genv.env.observation_spec.size)
+    assert genv.single_action_space.shape == (4, 2)
+    assert genv.observation_space == gymnasium.vector.utils.batch_space(genv.single_observation_space, 3)
+    obs, _ = genv.reset(seed=0)
+    assert genv.observation_space.contains(obs)
+    genv.action_space.seed(0)
+    ended = 0
+    for _ in range(60):
+        obs, reward, term, trunc, infos = genv.step(genv.action_space.sample())
+        assert genv.observation_space.contains(obs)
+        assert reward.shape == (3,) and reward.dtype == np.float64
+        np.testing.assert_allclose(reward, infos["agent_rewards"].sum(axis=1), rtol=1e-6)
+        done = term | trunc
+        np.testing.assert_array_equal(done, infos["_final_obs"])
+        for b in np.flatnonzero(done):
+            assert infos["final_obs"][b].shape == obs.shape[1:]
+            assert infos["final_info"]["episode_metrics"][b]["steps"] > 0
+        ended += int(done.sum())
+    assert ended >= 3
+    genv.close()
+    with pytest.raises(TypeError):
+        genv.reset(seed=[0, 1, 2])  # type: ignore[arg-type]
+
+
+def test_gymnasium_vector_wrappers_run():
+    from gymnasium.wrappers.vector import ClipAction, DictInfoToList, RecordEpisodeStatistics
+
+    genv = RecordEpisodeStatistics(ClipAction(AUVCaptureVectorEnv(2, **SHORT).as_gymnasium_vector()))
+    genv.reset(seed=1)
+    for _ in range(40):
+        genv.step(genv.action_space.sample() * 3)
+    assert len(genv.return_queue) > 0
+    listed = DictInfoToList(AUVCaptureVectorEnv(2, action_mode="discrete").as_gymnasium_vector())
+    _, infos = listed.reset(seed=0)
+    assert isinstance(infos, list) and len(infos) == 2
+
+
+def test_importing_the_vector_env_imports_no_torch():
+    code = "import sys, auv_capture_env.vector; assert 'torch' not in sys.modules and 'matplotlib' not in sys.modules"
+    subprocess.run([sys.executable, "-c", code], check=True)
