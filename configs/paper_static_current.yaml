@@ -15,22 +15,23 @@ target: {position: [150, 150], motion: static}
 capture: {num_points: 4, radius: 10.0, occupy_distance: 3.0, assignment_cost: similarity}
 static_obstacles:
   circles:
-    # AUV 1 (bottom-left -> (140, 150)): groups right of its red nodes
-    - [32, 26, 9]
-    - [44, 40, 8]
+    # Chosen so that each AUV's red-node chain has three nodes (Table 3 has
+    # three or four) and no obstacle lies within 50 of a start, where a vehicle
+    # with turning radius R cannot swerve around it.
+    # AUV 1 (bottom-left -> (140, 150)): a group right of its chain
+    - [52, 40, 9]
     - [78, 84, 12]
     - [96, 104, 9]
     # AUV 2 (top-right -> (160, 150))
-    - [270, 278, 8]
     - [236, 240, 11]
     - [218, 214, 8]
     - [190, 184, 10]
     # AUV 3 (bottom-right -> (150, 140))
-    - [266, 28, 9]
+    - [248, 52, 9]
     - [238, 64, 12]
     - [205, 92, 7]
     # AUV 4 (top-left -> (150, 160))
-    - [36, 262, 9]
+    - [52, 250, 9]
     - [70, 232, 8]
     - [104, 194, 10]
     # elsewhere
@@ -42,12 +43,13 @@ static_obstacles:
     - [30, 205, 7]
 moving_obstacles:
   obstacles:
-    # crosses AUV 1's path near its third red node, fast (Table 2: v_b ~ 14.1)
-    - {motion: patrol, position: [30, 150], end: [150, 30], speed: 14.14, radius: 5, phase: 0.1}
-    # crosses AUV 4's path near its second red node, slow (Table 2: v_b ~ 7.1)
-    - {motion: patrol, position: [60, 190], end: [140, 280], speed: 7.07, radius: 5, phase: 0.0}
-    - {motion: orbit, position: [120, 265], orbit_radius: 15, speed: 4.0, radius: 5}
-    - {motion: linear, position: [150, 120], heading: 0.0, speed: 4.0, radius: 5}
+    # Patrols beside the second leg of AUV 1 (fast, Table 2: v_b ~ 14.1) and
+    # of AUV 4 (slow, Table 2: v_b ~ 7.1), 14 to the open side of the leg, so
+    # that they come at the AUV inside its sonar cone, as in Table 2.
+    - {motion: patrol, position: [14.6, 54.0], end: [60.8, 131.2], speed: 14.14, radius: 5, phase: 0.5}
+    - {motion: patrol, position: [79.5, 285.4], end: [139.7, 212.0], speed: 7.07, radius: 5, phase: 0.5}
+    - {motion: orbit, position: [200, 260], orbit_radius: 15, speed: 4.0, radius: 5}
+    - {motion: linear, position: [150, 100], heading: 0.0, speed: 4.0, radius: 5}
 current: {kind: uniform, magnitude: 2.0, angle: 0.5235987755982988}
 sensors: {sonar_range: 60.0, half_angle: 0.7853981633974483, num_beams: 9}
 max_steps: 200

@@ -62,6 +62,7 @@ __all__ = [
     "neighbourhood_gain",
     "neuron_lattice",
     "pheromone",
+    "pheromone_from_gaps",
     "repulsion_factor",
     "select_neuron",
 ]
@@ -230,13 +231,25 @@ def pheromone(
         ``(X, pruned)``, both ``S + (K,)``.
     """
     d_ij = np.hypot(nx - red_x[..., None], ny - red_y[..., None])
-    x = params.e_a - attraction_factor(d_ij) * d_ij
-    if src_x.shape[-1] == 0:
-        return x, np.zeros(x.shape, bool)
     centre = np.hypot(nx[..., :, None] - src_x[..., None, :], ny[..., :, None] - src_y[..., None, :])
-    gap = centre - src_rho[..., None, :]
-    valid = np.isfinite(gap)
-    gap = np.where(valid, gap, np.inf)
+    return pheromone_from_gaps(d_ij, centre - src_rho[..., None, :], params)
+
+
+def pheromone_from_gaps(d_ij: np.ndarray, gap: np.ndarray, params: GridParams) -> tuple[np.ndarray, np.ndarray]:
+    """Eq. 7 from the distances already measured.
+
+    Args:
+        d_ij: ``S + (K,)`` neuron-to-red-node distances.
+        gap: ``S + (K, Q)`` neuron-to-influence-boundary distances ``D_bj`` (NaN: no source).
+        params: Grid parameters.
+
+    Returns:
+        ``(X, pruned)``, both ``S + (K,)``; pruned neurons lie inside an influence disk.
+    """
+    x = params.e_a - attraction_factor(d_ij) * d_ij
+    if gap.shape[-1] == 0:
+        return x, np.zeros(x.shape, bool)
+    gap = np.where(np.isfinite(gap), gap, np.inf)
     pruned = (gap <= 0.0).any(axis=-1)
     d_bj = np.maximum(gap, 1e-3)
     near = d_bj < params.d_max

@@ -40,7 +40,7 @@ Choices where the paper is silent (all arguments):
   steps beyond it (``tau = 6.41`` for a slow obstacle) are swum at
   ``max_speed``; the planner re-plans from the position actually reached at
   every step, which is how the grid is anchored at ``A_n``.
-* On the last leg, once the capture point is within one step, the AUV lands
+* On the last leg, once the capture point is within two steps, the AUV lands
   on it and then holds it against the current with the exact form of VVS
   (``vvs.exact_velocity``): eq. 28's fixed speed cannot stop on a point.
 * With ``use_vvs=False`` the AUV swims along the step ignoring the current
@@ -64,7 +64,7 @@ from auv_capture_env.policies.bnwn.dynamic_grid import (
     ellipse,
     neighbourhood_gain,
     neuron_lattice,
-    pheromone,
+    pheromone_from_gaps,
     select_neuron,
 )
 from auv_capture_env.policies.bnwn.subtargets import RedNodeChain, SubtargetParams, plan_red_nodes
@@ -136,7 +136,9 @@ class BNWNPolicy:
         vvs_mode: ``"heading"`` (eq. 28: swim at the step's speed, heading corrected) or
             ``"exact"`` (land exactly on the waypoint when the top speed allows).
         use_dj: Feed DJ's obstacle speed into the grid (False: v_b = 0 always).
-        predict_moving: Also repel from each seen obstacle's position one step ahead.
+        predict_moving: Extrapolate moving obstacles (from their tracks) and teammates
+            (from heading and speed) over ``lookahead`` steps when scoring neurons.
+        lookahead: Steps of that extrapolation.
         moving_margin: Influence radius of a moving obstacle beyond its radius.
         teammate_radius: Influence radius of a live teammate.
         repel_green: Green static obstacles enter eq. 7 too.
@@ -177,6 +179,7 @@ class BNWNPolicy:
         vvs_mode: str = "heading",
         use_dj: bool = True,
         predict_moving: bool = True,
+        lookahead: int = 3,
         moving_margin: float = 3.0,
         teammate_radius: float = 3.0,
         repel_green: bool = True,
@@ -221,6 +224,9 @@ class BNWNPolicy:
         self.vvs_mode = vvs_mode
         self.use_dj = use_dj
         self.predict_moving = predict_moving
+        if lookahead < 1:
+            raise ValueError(f"lookahead must be >= 1, got {lookahead}")
+        self.lookahead = lookahead
         self.moving_margin = moving_margin
         self.teammate_radius = teammate_radius
         self.repel_green = repel_green
@@ -276,25 +282,36 @@ class BNWNPolicy:
 
         # Dynamic grid and candidate neurons.
         ell = ellipse(view.x, view.y, red_x, red_y, v_b, self.grid)
-        nx, ny, _, _, inside = neuron_lattice(view.x, view.y, ell, self.grid)
+        nx, ny, lat_m, lat_n, inside = neuron_lattice(view.x, view.y, ell, self.grid)
+        self._hold_mask = (lat_m == 0) & (lat_n == 0)
+        # Where each candidate can really take the AUV in one step (turn-limited), and beyond.
+        reach_x, reach_y = self._reach(view, nx, ny)
         ws = cfg.workspace
         wall = cfg.auv.body_radius + 0.5
-        in_ws = (nx >= wall) & (nx <= ws.width - wall) & (ny >= wall) & (ny <= ws.height - wall)
-        src_x, src_y, src_rho, src_phys = self._sources(view)
-        x_val, pruned = pheromone(nx, ny, red_x, red_y, src_x, src_y, src_rho, self.grid)
-        phys_gap = (
-            np.hypot(nx[..., :, None] - src_x[..., None, :], ny[..., :, None] - src_y[..., None, :])
-            - src_phys[..., None, :]
-        )
+        in_ws = (reach_x >= wall) & (reach_x <= ws.width - wall) & (reach_y >= wall) & (reach_y <= ws.height - wall)
+        gap, phys_gap = self._gaps(view, reach_x, reach_y)
+        d_ij = np.hypot(reach_x - red_x[..., None], reach_y - red_y[..., None])
+        x_val, pruned = pheromone_from_gaps(d_ij, gap, self.grid)
         blocked = (np.where(np.isfinite(phys_gap), phys_gap, np.inf) <= 0.0).any(axis=-1)
-        valid = inside & in_ws & ~pruned
+        # The centre neuron (stay put) is for waiting out a moving obstacle or teammate only: with
+        # static obstacles alone, eq. 9's flat repulsion band would otherwise make it a trap.
+        m_static = view.static_x.shape[1]
+        moving_gap = np.where(np.isfinite(gap[..., m_static:]), gap[..., m_static:], np.inf).min(
+            axis=-1, initial=np.inf
+        )
+        threatened = (np.where(self._hold_mask, np.inf, moving_gap) < self.grid.d_max).any(axis=-1, keepdims=True)
+        valid = inside & in_ws & ~pruned & (~self._hold_mask | threatened)
+        # Escape (ours): when every neuron is inside some influence disk, eq. 7 cannot rank them
+        # (all carry the same capped repulsion); take the one with the most clearance instead.
         fallback = ~valid.any(axis=-1, keepdims=True)
-        valid = np.where(fallback, inside & in_ws & ~blocked, valid)
+        clearance = np.where(np.isfinite(gap), gap, np.inf).min(axis=-1, initial=np.inf)
+        escape_ok = inside & in_ws & ~blocked
+        x_val = np.where(fallback, np.where(escape_ok, np.minimum(clearance, 1e6), -np.inf), x_val)
+        valid = np.where(fallback, escape_ok, valid)
         chi = np.abs(
             np.angle(np.exp(1j * (np.arctan2(ny - view.y[..., None], nx - view.x[..., None]) - ell.theta[..., None])))
         )
         chi = np.where(np.hypot(nx - view.x[..., None], ny - view.y[..., None]) > 1e-9, chi, np.pi)
-        d_ij = np.hypot(nx - red_x[..., None], ny - red_y[..., None])
         chosen, any_valid = select_neuron(x_val, valid, chi, d_ij)
         zx = np.take_along_axis(nx, chosen[..., None], axis=-1)[..., 0]
         zy = np.take_along_axis(ny, chosen[..., None], axis=-1)[..., 0]
@@ -304,7 +321,7 @@ class BNWNPolicy:
 
         # Landing on and holding the capture point: exact displacement.
         dist_goal = np.hypot(view.point_x - view.x, view.point_y - view.y)
-        landing = last_leg & (dist_goal <= np.minimum(ell.tau, cfg.auv.max_speed * cfg.dt))
+        landing = last_leg & (dist_goal <= 2.0 * cfg.auv.max_speed * cfg.dt)
         disp_x = np.where(landing, view.point_x - view.x, disp_x)
         disp_y = np.where(landing, view.point_y - view.y, disp_y)
 
@@ -442,48 +459,92 @@ class BNWNPolicy:
             last_leg[b, i] = w == len(nodes) - 1
         return red[..., 0], red[..., 1], np.where(active, self._red_index, -1), last_leg
 
-    def _sources(self, view: TeamView) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Repulsive sources of eq. 7 for every AUV: ``(B, N, Q)`` positions, influence and physical radii."""
+    def _reach(self, view: TeamView, nx: np.ndarray, ny: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Position after one step toward each candidate under the speed and turn limits (``(B, N, K)``).
+
+        Our addition: the paper's lattice assumes the AUV can move to any
+        neighbour; a vehicle with a turning radius cannot, so every candidate
+        is scored where the AUV would actually get to by heading for it.
+        """
+        cfg = view.config
+        dx, dy = nx - view.x[..., None], ny - view.y[..., None]
+        speed = np.minimum(np.hypot(dx, dy) / cfg.dt, cfg.auv.max_speed)
+        max_turn = speed * cfg.dt / cfg.auv.turn_radius
+        error = np.angle(np.exp(1j * (np.arctan2(dy, dx) - view.heading[..., None])))
+        heading = view.heading[..., None] + np.clip(error, -max_turn, max_turn)
+        return view.x[..., None] + speed * cfg.dt * np.cos(heading), view.y[..., None] + speed * cfg.dt * np.sin(
+            heading
+        )
+
+    def _gaps(self, view: TeamView, reach_x: np.ndarray, reach_y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Neuron-to-influence-boundary distances ``D_bj`` and to the physical surface, ``(B, N, K, Q)``.
+
+        Sources: the static map (influence radius from the planning-time
+        division), wrecks, the moving obstacles in view and the live
+        teammates. Moving sources are extrapolated at their velocity (a
+        moving obstacle's from its track, a teammate's from its heading and
+        speed), and so is the AUV along its step, over ``lookahead`` steps;
+        the smallest gap counts.
+        """
         cfg = view.config
         b_size, n = view.x.shape
         body = cfg.auv.body_radius
         m = view.static_x.shape[1]
-        parts_x = [np.broadcast_to(view.static_x[:, None, :], (b_size, n, m))]
-        parts_y = [np.broadcast_to(view.static_y[:, None, :], (b_size, n, m))]
-        rho = self._static_rho if self.repel_green else np.where(self._static_rho > 0, self._static_rho, np.nan)
-        parts_rho = [rho]
-        parts_phys = [np.broadcast_to(view.static_r[:, None, :] + body, (b_size, n, m))]
-        # Moving obstacles in view, and one step ahead along their track.
-        mr = view.moving_r + body
-        parts_x.append(view.moving_x)
-        parts_y.append(view.moving_y)
-        parts_rho.append(mr + self.moving_margin)
-        parts_phys.append(mr)
+        rho_static = self._static_rho if self.repel_green else np.where(self._static_rho > 0, self._static_rho, np.nan)
+        sx = np.broadcast_to(view.static_x[:, None, :], (b_size, n, m))
+        sy = np.broadcast_to(view.static_y[:, None, :], (b_size, n, m))
+        centre = np.hypot(reach_x[..., None] - sx[..., None, :], reach_y[..., None] - sy[..., None, :])
+        gap_static = centre - rho_static[..., None, :]
+        phys_static = centre - (view.static_r[:, None, None, :] + body)
+
+        # Moving sources: obstacles in view, live teammates and wrecks.
+        mx, my, mr = view.moving_x, view.moving_y, view.moving_r + body
+        mvx = np.zeros_like(mx)
+        mvy = np.zeros_like(my)
         if self.predict_moving and self._tracks is not None:
             tr = self._tracks
             dt = np.maximum(tr.t[..., -1] - tr.t[..., -2], 1.0)
-            px = view.moving_x + (tr.x[..., -1] - tr.x[..., -2]) / dt * cfg.dt
-            py = view.moving_y + (tr.y[..., -1] - tr.y[..., -2]) / dt * cfg.dt
-            parts_x.append(px)
-            parts_y.append(py)
-            parts_rho.append(mr + self.moving_margin)
-            parts_phys.append(mr)
-        # Teammates (live ones and wrecks); an AUV is not its own source.
+            mvx = np.nan_to_num((tr.x[..., -1] - tr.x[..., -2]) / dt)
+            mvy = np.nan_to_num((tr.y[..., -1] - tr.y[..., -2]) / dt)
         tx = np.broadcast_to(view.x[:, None, :], (b_size, n, n)).copy()
         ty = np.broadcast_to(view.y[:, None, :], (b_size, n, n)).copy()
-        eye = np.eye(n, dtype=bool)[None]
-        tx[np.broadcast_to(eye, tx.shape)] = np.nan
-        ty[np.broadcast_to(eye, ty.shape)] = np.nan
-        alive = np.broadcast_to(view.alive[:, None, :], (b_size, n, n))
-        parts_x.append(tx)
-        parts_y.append(ty)
-        parts_rho.append(np.where(alive, self.teammate_radius, 2 * body + 1.0))
-        parts_phys.append(np.full((b_size, n, n), 2 * body))
+        eye = np.broadcast_to(np.eye(n, dtype=bool)[None], tx.shape)
+        tx[eye] = np.nan
+        ty[eye] = np.nan
+        alive = view.alive[:, None, :]
+        tvx = np.broadcast_to(np.where(view.alive, view.speed * np.cos(view.heading), 0.0)[:, None, :], tx.shape)
+        tvy = np.broadcast_to(np.where(view.alive, view.speed * np.sin(view.heading), 0.0)[:, None, :], tx.shape)
+        qx = np.concatenate([mx, tx], axis=-1)
+        qy = np.concatenate([my, ty], axis=-1)
+        qvx = np.concatenate([mvx, tvx], axis=-1)
+        qvy = np.concatenate([mvy, tvy], axis=-1)
+        # Teammates steer themselves: extrapolate them one step only.
+        q_horizon = np.concatenate([np.full(mx.shape, self.lookahead), np.ones(tx.shape)], axis=-1)
+        q_rho = np.concatenate(
+            [mr + self.moving_margin, np.broadcast_to(np.where(alive, self.teammate_radius, 2 * body + 1.0), tx.shape)],
+            axis=-1,
+        )
+        q_phys = np.concatenate([mr, np.full(tx.shape, 2 * body)], axis=-1)
+        step_x = reach_x - view.x[..., None]
+        step_y = reach_y - view.y[..., None]
+        dist = None
+        dt = cfg.dt
+        horizon = self.lookahead if self.predict_moving else 1
+        for h in range(1, horizon + 1):
+            px = view.x[..., None, None] + h * step_x[..., None]
+            py = view.y[..., None, None] + h * step_y[..., None]
+            ox = qx[..., None, :] + h * dt * qvx[..., None, :]
+            oy = qy[..., None, :] + h * dt * qvy[..., None, :]
+            d = np.hypot(px - ox, py - oy)
+            d = np.where(h <= q_horizon[..., None, :], d, np.nan)
+            dist = d if dist is None else np.fmin(dist, d)
+            if h == 1:
+                phys_moving = d - q_phys[..., None, :]
+        assert dist is not None
+        gap_moving = dist - q_rho[..., None, :]
         return (
-            np.concatenate(parts_x, axis=-1),
-            np.concatenate(parts_y, axis=-1),
-            np.concatenate(parts_rho, axis=-1),
-            np.concatenate(parts_phys, axis=-1),
+            np.concatenate([gap_static, gap_moving], axis=-1),
+            np.concatenate([phys_static, phys_moving], axis=-1),
         )
 
     def _velocity(
