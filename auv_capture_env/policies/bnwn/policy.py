@@ -460,20 +460,26 @@ class BNWNPolicy:
         return red[..., 0], red[..., 1], np.where(active, self._red_index, -1), last_leg
 
     def _reach(self, view: TeamView, nx: np.ndarray, ny: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Position after one step toward each candidate under the speed and turn limits (``(B, N, K)``).
+        """Ground position after one step toward each candidate (``(B, N, K)``).
 
         Our addition: the paper's lattice assumes the AUV can move to any
-        neighbour; a vehicle with a turning radius cannot, so every candidate
-        is scored where the AUV would actually get to by heading for it.
+        neighbour; a vehicle with a turning radius in a current cannot, so
+        every candidate is scored where the AUV would actually get to: the
+        water velocity it would command for that candidate (VVS or not, as
+        configured), its heading turned at most ``speed dt / R``, plus the
+        measured current.
         """
         cfg = view.config
         dx, dy = nx - view.x[..., None], ny - view.y[..., None]
-        speed = np.minimum(np.hypot(dx, dy) / cfg.dt, cfg.auv.max_speed)
+        cu, cv = view.current_u[..., None], view.current_v[..., None]
+        vx, vy, _ = self._velocity_for(cfg, dx, dy, cu, cv)
+        speed = np.minimum(np.hypot(vx, vy), cfg.auv.max_speed)
         max_turn = speed * cfg.dt / cfg.auv.turn_radius
-        error = np.angle(np.exp(1j * (np.arctan2(dy, dx) - view.heading[..., None])))
+        error = np.angle(np.exp(1j * (np.arctan2(vy, vx) - view.heading[..., None])))
         heading = view.heading[..., None] + np.clip(error, -max_turn, max_turn)
-        return view.x[..., None] + speed * cfg.dt * np.cos(heading), view.y[..., None] + speed * cfg.dt * np.sin(
-            heading
+        return (
+            view.x[..., None] + (speed * np.cos(heading) + cu) * cfg.dt,
+            view.y[..., None] + (speed * np.sin(heading) + cv) * cfg.dt,
         )
 
     def _gaps(self, view: TeamView, reach_x: np.ndarray, reach_y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -547,34 +553,40 @@ class BNWNPolicy:
             np.concatenate([phys_static, phys_moving], axis=-1),
         )
 
-    def _velocity(
-        self, view: TeamView, disp_x: np.ndarray, disp_y: np.ndarray, landing: np.ndarray
+    def _velocity_for(
+        self, cfg: EnvConfig, disp_x: np.ndarray, disp_y: np.ndarray, cu: np.ndarray, cv: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Water-relative velocity for the planned displacement, and the VVS feasibility flags."""
-        cfg = view.config
+        """Water-relative velocity that carries out the planned displacement, and the VVS feasibility flags."""
         vmax = cfg.auv.max_speed
         length = np.hypot(disp_x, disp_y)
         speed = np.minimum(length / cfg.dt, vmax)
         if not self.use_vvs:
             scale = np.where(length > 1e-12, speed / np.maximum(length, 1e-12), 0.0)
-            return disp_x * scale, disp_y * scale, np.ones(disp_x.shape, bool)
-        exact = exact_velocity(disp_x, disp_y, view.current_u, view.current_v, vmax, cfg.dt)
+            return disp_x * scale, disp_y * scale, np.ones(np.shape(disp_x), bool)
+        exact = exact_velocity(disp_x, disp_y, cu, cv, vmax, cfg.dt)
         if self.vvs_mode == "exact":
-            heading = exact
-        else:
-            heading = synthesize(disp_x, disp_y, speed, view.current_u, view.current_v)
-            # Exact form where the heading form cannot hold the line but the top speed can.
-            rescue = ~heading.feasible & exact.feasible & (length > 1e-12)
-            heading = type(heading)(
-                vx=np.where(rescue, exact.vx, heading.vx),
-                vy=np.where(rescue, exact.vy, heading.vy),
-                feasible=heading.feasible | rescue,
-                ground_speed=np.where(rescue, exact.ground_speed, heading.ground_speed),
-            )
-        vx = np.where(landing, exact.vx, heading.vx)
-        vy = np.where(landing, exact.vy, heading.vy)
-        feasible = np.where(landing, exact.feasible, heading.feasible | (length <= 1e-12))
-        return vx, vy, feasible
+            return exact.vx, exact.vy, exact.feasible
+        heading = synthesize(disp_x, disp_y, speed, cu, cv)
+        # The exact form where the heading form cannot hold the line but the top speed can.
+        rescue = ~heading.feasible & exact.feasible & (length > 1e-12)
+        vx = np.where(rescue, exact.vx, heading.vx)
+        vy = np.where(rescue, exact.vy, heading.vy)
+        return vx, vy, heading.feasible | rescue | (length <= 1e-12)
+
+    def _velocity(
+        self, view: TeamView, disp_x: np.ndarray, disp_y: np.ndarray, landing: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Commands for the chosen displacement; landing AUVs use the exact form (when VVS is on)."""
+        cfg = view.config
+        vx, vy, feasible = self._velocity_for(cfg, disp_x, disp_y, view.current_u, view.current_v)
+        if not self.use_vvs:
+            return vx, vy, feasible
+        exact = exact_velocity(disp_x, disp_y, view.current_u, view.current_v, cfg.auv.max_speed, cfg.dt)
+        return (
+            np.where(landing, exact.vx, vx),
+            np.where(landing, exact.vy, vy),
+            np.where(landing, exact.feasible, feasible),
+        )
 
     # ------------------------------------------------------------------ outputs
     def planned_paths(self) -> list[list[np.ndarray | None]]:

@@ -1,0 +1,388 @@
+"""BNWN parts on hand-built cases, the paper's Table 2 invariants, and the policy in the env."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from auv_capture_env import auv_capture_v0
+from auv_capture_env.policies import make_policy
+from auv_capture_env.policies.bnwn import BNWNPolicy
+from auv_capture_env.policies.bnwn.dj import TrackBuffer, danger_judgment
+from auv_capture_env.policies.bnwn.domains import BLACK, GRAY, GREEN, boundary_function, divide_obstacles
+from auv_capture_env.policies.bnwn.dynamic_grid import (
+    GridParams,
+    attraction_factor,
+    ellipse,
+    grid_steps,
+    neuron_lattice,
+    pheromone,
+    repulsion_factor,
+    select_neuron,
+)
+from auv_capture_env.policies.bnwn.subtargets import SubtargetParams, plan_red_nodes
+from auv_capture_env.policies.vvs import exact_velocity, synthesize
+from auv_capture_env.rollout import run_episode
+from auv_capture_env.scenarios import load_scenario
+
+# ---------------------------------------------------------------- Table 2
+
+
+@given(st.floats(0.0, 19.0))
+def test_table2_steps_sum_to_ten_with_equal_learning_rates(v_b):
+    tau, kappa, _ = grid_steps(np.array(v_b), GridParams(psi1=0.2, psi2=0.2))
+    assert float(tau + kappa) == pytest.approx(10.0)
+
+
+def test_table2_steps_for_the_fast_and_slow_obstacle():
+    params = GridParams(psi2=0.2)
+    tau, kappa, fast = grid_steps(np.array([14.14, 7.07, 0.0]), params)
+    np.testing.assert_allclose(tau, [2.17, 6.41, 5.0], atol=0.01)
+    np.testing.assert_allclose(kappa, [7.83, 3.59, 5.0], atol=0.01)
+    assert fast.tolist() == [True, False, False]
+
+
+def _densities(distance, v_b, params):
+    e = ellipse(np.array(0.0), np.array(0.0), np.asarray(distance, float), np.array(0.0), np.array(v_b), params)
+    return float(e.lambda_hw), float(e.lambda_lw)
+
+
+def test_table2_auv4_rows_reproduced():
+    # AUV 4, iterations 13-16: tau = 6.41, the AUV advances one axial step per iteration.
+    params = GridParams(psi2=0.2)
+    d0 = (7.13 - params.beta) * 2 * 6.414  # the distance implied by the first row
+    rows = [(7.13, 8.84), (6.63, 8.47), (6.12, 8.09), (5.63, 7.68)]
+    for k, (hw, lw) in enumerate(rows):
+        got = _densities(d0 - k * 6.414, 7.07, params)
+        assert got == pytest.approx((hw, lw), abs=0.02)
+
+
+def test_table2_auv1_rows_with_the_table2_fit_rule():
+    params = GridParams(psi2=0.2, fast_lateral_rule="table2_fit")
+    d0 = (10.86 - params.beta) * 2 * 2.172
+    for k, (hw, lw) in enumerate([(10.86, 4.73), (10.36, 4.59), (9.86, 4.46)]):
+        assert _densities(d0 - k * 2.172, 14.14, params) == pytest.approx((hw, lw), abs=0.02)
+    # The default rule keeps b_w = sqrt(a^2 - c^2): an ellipse, which these rows are not.
+    assert _densities(d0, 14.14, GridParams(psi2=0.2))[1] < 2.0
+
+
+@given(st.floats(20.0, 250.0), st.floats(1.0, 10.0))
+def test_free_motion_density_falls_half_per_step(distance, tau_like):
+    params = GridParams(e1=tau_like)
+    hw0, _ = _densities(distance, 0.0, params)
+    hw1, _ = _densities(distance - tau_like, 0.0, params)
+    assert hw0 - hw1 == pytest.approx(0.5)
+
+
+def test_lattice_is_the_three_by_three_neighbourhood_inside_the_ellipse():
+    params = GridParams()
+    e = ellipse(np.array([0.0]), np.array([0.0]), np.array([40.0]), np.array([0.0]), np.array([0.0]), params)
+    x, y, m, n, inside = neuron_lattice(np.array([0.0]), np.array([0.0]), e, params)
+    assert x.shape == (1, 9)
+    assert sorted(zip(m.tolist(), n.tolist(), strict=True)) == [(i, j) for i in (-1, 0, 1) for j in (-1, 0, 1)]
+    ahead = (m == 1) & (n == 0)
+    assert x[0, ahead][0] == pytest.approx(5.0) and y[0, ahead][0] == pytest.approx(0.0)
+    assert inside.all()
+
+
+# ---------------------------------------------------------------- pheromone
+
+
+def test_attraction_and_repulsion_factors_match_eq_8_and_9():
+    assert attraction_factor(np.array(0.0)) == pytest.approx(0.25)
+    assert attraction_factor(np.array(50.0)) == pytest.approx(1 / 3)
+    d = np.array([0.5, 2.0])
+    np.testing.assert_allclose(repulsion_factor(d), np.exp(d) * (2 - np.exp(-d)) / (1 + np.exp(-d)))
+
+
+def test_pheromone_prefers_the_neuron_nearest_the_red_node_and_avoids_obstacles():
+    params = GridParams()
+    nx = np.array([[5.0, 0.0, 3.5]])
+    ny = np.array([[0.0, 0.0, 3.5]])
+    red = (np.array([50.0]), np.array([0.0]))
+    free, pruned = pheromone(nx, ny, *red, np.zeros((1, 0)), np.zeros((1, 0)), np.zeros((1, 0)), params)
+    assert free.argmax() == 0 and not pruned.any()
+    # An obstacle whose influence disk covers the first neuron: pruned; the repulsion lowers its neighbour.
+    src = (np.array([[6.0]]), np.array([[0.0]]), np.array([[2.0]]))
+    x, pruned = pheromone(nx, ny, *red, *src, params)
+    assert pruned[0].tolist() == [True, False, False]
+    assert x[0, 2] < free[0, 2]
+
+
+def test_select_neuron_breaks_ties_by_angle_then_distance():
+    x = np.array([[1.0, 1.0, 1.0, 0.5]])
+    valid = np.array([[True, True, True, True]])
+    chi = np.array([[0.3, 0.1, 0.1, 0.0]])
+    d = np.array([[5.0, 6.0, 4.0, 1.0]])
+    idx, ok = select_neuron(x, valid, chi, d)
+    assert idx.tolist() == [2] and ok.all()
+    idx, ok = select_neuron(x, np.zeros_like(valid), chi, d)
+    assert not ok.any()
+
+
+# ---------------------------------------------------------------- domains
+
+
+def test_domain_division_colours_on_a_hand_built_map():
+    # Line from (0, 0) to (200, 0): one obstacle on it, one 15 beside it (joins by distance <= 2R),
+    # one far away.
+    x, y, r = np.array([100.0, 100.0, 100.0]), np.array([5.0, 20.0, 120.0]), np.array([5.0, 5.0, 5.0])
+    div = divide_obstacles(x, y, r, np.array([0.0, 0.0]), np.array([200.0, 0.0]), 10.0)
+    assert div.colour.tolist() == [BLACK, GRAY, GREEN]
+    assert div.domain.tolist() == [0, 0, -1] and div.parent.tolist() == [-1, 0, -1]
+    assert div.zeta.tolist() == [1.5, 1.5, 0.6]  # zeta_low = 0.5, raised so zeta R >= radius + margin
+    assert [d.tolist() for d in div.domains()] == [[0, 1]]
+    curve = boundary_function(div, div.domains()[0], side=1.0)
+    assert curve is None  # both members at the same along-line position
+    x2 = np.array([80.0, 110.0])
+    div2 = divide_obstacles(
+        x2, np.array([5.0, 8.0]), np.array([4.0, 4.0]), np.array([0.0, 0.0]), np.array([200.0, 0.0])
+    )
+    curve = boundary_function(div2, np.array([0, 1]), side=1.0)
+    assert curve is not None
+    assert float(curve(80.0)) == pytest.approx(5.0 + div2.influence_radius[0])
+    assert float(curve(110.0)) == pytest.approx(8.0 + div2.influence_radius[1])
+
+
+# ---------------------------------------------------------------- red nodes
+
+
+def _clear(chain, x, y, threat):
+    poly = chain.polyline
+    for p, q in itertools.pairwise(poly):
+        t = np.linspace(0, 1, 200)[:, None]
+        pts = p + t * (q - p)
+        d = np.hypot(pts[:, :1] - x[None, :], pts[:, 1:] - y[None, :])
+        assert (d >= threat - 1e-3).all()
+
+
+def test_red_node_chain_goes_around_one_obstacle_and_ends_at_the_goal():
+    params = SubtargetParams()
+    x, y, r = np.array([100.0]), np.array([102.0]), np.array([6.0])
+    chain = plan_red_nodes(np.array([20.0, 100.0]), np.array([180.0, 100.0]), x, y, r, params)
+    assert len(chain.nodes) == 2
+    np.testing.assert_allclose(chain.nodes[-1], [180.0, 100.0])
+    assert chain.nodes[0][1] < 100.0  # the obstacle leans left: detour on the right
+    _clear(chain, x, y, (1.5 + 1.0) * 10.0)
+
+
+def test_symmetric_obstacle_turns_counter_clockwise_and_free_line_is_direct():
+    params = SubtargetParams()
+    chain = plan_red_nodes(
+        np.array([20.0, 100.0]), np.array([180.0, 100.0]), np.array([100.0]), np.array([100.0]), np.array([5.0]), params
+    )
+    assert chain.nodes[0][1] > 100.0  # constraint 4: the counter-clockwise side wins a tie
+    free = plan_red_nodes(
+        np.array([20.0, 100.0]), np.array([180.0, 100.0]), np.array([100.0]), np.array([200.0]), np.array([5.0]), params
+    )
+    assert len(free.nodes) == 1
+
+
+def test_long_domain_gives_two_red_nodes():
+    # A row of obstacles along the line: the tangency points are more than K R apart (eq. 5, third case).
+    x = np.arange(70.0, 131.0, 15.0)
+    chain = plan_red_nodes(
+        np.array([10.0, 100.0]), np.array([190.0, 100.0]), x, np.full(x.size, 98.0), np.full(x.size, 5.0)
+    )
+    assert len(chain.nodes) == 3
+    assert chain.nodes[0][1] == pytest.approx(chain.nodes[1][1])  # both on the supporting line
+    _clear(chain, x, np.full(x.size, 98.0), 24.9)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.tuples(st.floats(60, 240), st.floats(60, 240), st.floats(3, 10)), min_size=1, max_size=8))
+def test_chain_always_ends_at_the_goal_inside_the_workspace(obstacles):
+    arr = np.array(obstacles)
+    chain = plan_red_nodes(np.array([10.0, 10.0]), np.array([290.0, 290.0]), arr[:, 0], arr[:, 1], arr[:, 2])
+    np.testing.assert_allclose(chain.nodes[-1], [290.0, 290.0])
+    assert ((chain.nodes >= 0) & (chain.nodes <= 300)).all()
+    assert len(chain.nodes) <= 2**8
+
+
+# ---------------------------------------------------------------- DJ
+
+
+def _track(points):
+    buf = TrackBuffer(1, 1, 1, length=10)
+    for k, (px, py) in enumerate(points):
+        buf.update(np.array([float(k)]), np.array([[[px]]]), np.array([[[py]]]))
+    return buf
+
+
+def _dj(points, auv=(0.0, 0.0), red=(60.0, 0.0)):
+    flag, speed = danger_judgment(
+        _track(points), np.array([[auv[0]]]), np.array([[auv[1]]]), np.array([[red[0]]]), np.array([[red[1]]]), 5.0
+    )
+    return bool(flag[0, 0, 0]), float(speed[0, 0, 0])
+
+
+def test_dj_flags_an_obstacle_about_to_cross_the_leg():
+    # Coming down toward (37, 0) on the leg, closing on the AUV, the red node and the crossing,
+    # and already within sqrt(75) of the crossing.
+    track = [(45.0, 20.0), (44.0, 16.0), (43.0, 12.0), (42.0, 8.0), (41.0, 4.0)]
+    flag, speed = _dj(track)
+    assert flag and speed == pytest.approx(np.hypot(1.0, 4.0))
+    # The same track two points earlier is still more than sqrt(75) from the crossing: not yet.
+    assert not _dj(track[:3])[0]
+    # Between the AUV and the red node but heading for the AUV only (away from the red node): safe.
+    assert not _dj([(45.0, 2.0), (40.0, 2.0), (35.0, 2.0)])[0]
+
+
+def test_dj_ignores_short_receding_and_parallel_tracks():
+    assert not _dj([(25.0, 10.0)])[0]  # fewer than 2 points
+    assert not _dj([(23.5, 8.0), (25.0, 12.0), (27.5, 18.0)])[0]  # moving away
+    assert not _dj([(10.0, 30.0), (20.0, 30.0), (30.0, 30.0)])[0]  # parallel to the leg
+
+
+# ---------------------------------------------------------------- VVS
+
+
+def test_vvs_feasible_cross_current_keeps_the_line():
+    r = synthesize(np.array(1.0), np.array(0.0), 5.0, np.array(0.0), np.array(2.0))
+    assert bool(r.feasible)
+    assert float(np.hypot(r.vx, r.vy)) == pytest.approx(5.0)
+    assert float(r.vy + 2.0) == pytest.approx(0.0)  # no cross-track ground motion
+    assert float(r.ground_speed) == pytest.approx(np.sqrt(21.0))
+
+
+def test_vvs_infeasible_cross_current_is_flagged_with_the_best_heading():
+    r = synthesize(np.array(1.0), np.array(0.0), 2.0, np.array(0.0), np.array(3.0))
+    assert not bool(r.feasible)
+    ground = np.array([float(r.vx), float(r.vy) + 3.0])
+    # The ground direction closest to +x reachable with |V_a| = 2 against a cross-current of 3.
+    best = np.arccos(np.sqrt(1 - (2.0 / 3.0) ** 2))
+    assert np.arctan2(ground[1], ground[0]) == pytest.approx(np.pi / 2 - np.arcsin(2 / 3) if best else 0.0, abs=1e-9)
+    assert float(np.hypot(r.vx, r.vy)) == pytest.approx(2.0)
+
+
+def test_vvs_head_current_and_the_paper_static_case():
+    head = synthesize(np.array(1.0), np.array(0.0), 3.0, np.array(-4.0), np.array(0.0))
+    assert not bool(head.feasible) and float(head.ground_speed) < 0
+    cu, cv = 2 * np.cos(np.pi / 6), 2 * np.sin(np.pi / 6)
+    against = synthesize(np.array(-cu), np.array(-cv), 2.17, np.array(cu), np.array(cv))
+    assert bool(against.feasible) and float(against.ground_speed) == pytest.approx(0.17)
+    for angle in np.linspace(-np.pi, np.pi, 13):
+        assert bool(synthesize(np.cos(angle), np.sin(angle), 5.0, np.array(cu), np.array(cv)).feasible)
+
+
+def test_exact_velocity_lands_on_the_waypoint():
+    r = exact_velocity(np.array(3.0), np.array(-1.0), np.array(1.0), np.array(0.5), 5.0)
+    assert bool(r.feasible)
+    assert float(r.vx + 1.0) == pytest.approx(3.0) and float(r.vy + 0.5) == pytest.approx(-1.0)
+
+
+# ---------------------------------------------------------------- the policy
+
+
+def test_bnwn_is_registered_and_rejects_bad_arguments():
+    assert isinstance(make_policy("bnwn"), BNWNPolicy)
+    assert make_policy("bnwn-novvs").use_vvs is False
+    for bad in ({"vvs_mode": "magic"}, {"psi1": 1.5}, {"d_min": 0.0}, {"lookahead": 0}, {"fast_lateral_rule": "x"}):
+        with pytest.raises(ValueError):
+            BNWNPolicy(**bad)
+
+
+@pytest.mark.slow
+def test_paper_comparison_path_is_near_straight_with_few_turns():
+    env = auv_capture_v0.parallel_env(config=load_scenario("paper_comparison"))
+    policy = make_policy("bnwn")
+    m = run_episode(env, policy, seed=0)
+    assert m["success"]
+    start = np.array(env.config.auv.starts[0][:2])
+    straight = float(np.hypot(*(np.array([140.0, 150.0]) - start)))
+    assert m["path_length"] / straight < 1.06  # Table 4: 1.011
+    assert m["turns_per_auv"][0] <= 6  # Table 4: 3
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("scenario", ["paper_no_current", "paper_static_current", "paper_dynamic_current"])
+def test_paper_chains_end_at_the_capture_points(scenario):
+    env = auv_capture_v0.parallel_env(config=load_scenario(scenario))
+    env.reset(seed=0)
+    policy = make_policy("bnwn")
+    policy.reset(env.config, np.random.default_rng(0))
+    policy.act(env.team_view())
+    view = env.team_view()
+    for i, chain in enumerate(policy.chains[0]):
+        np.testing.assert_allclose(chain.nodes[-1], [view.point_x[0, i], view.point_y[0, i]])
+        assert 2 <= len(chain.nodes) <= 4  # Table 3: 3 or 4 nodes
+        straight = float(np.hypot(*(chain.nodes[-1] - chain.start)))
+        assert chain.length / straight < 1.1
+
+
+@pytest.mark.slow
+def test_free_motion_density_is_linear_and_changes_when_an_obstacle_comes():
+    cfg = {
+        "auv": {"count": 1, "starts": [[20, 150, 0.0]]},
+        "capture": {"num_points": 1, "angle_offset": np.pi},
+        "static_obstacles": {"circles": []},
+        "moving_obstacles": {"obstacles": []},
+        "current": {"kind": "none"},
+    }
+    env = auv_capture_v0.parallel_env(**cfg)
+    policy = make_policy("bnwn")
+    run_episode(env, policy, seed=0)
+    s = policy.grid_series()
+    free = np.isfinite(s["lambda_hw"][:, 0]) & (s["tau"][:, 0] == 5.0)
+    hw = s["lambda_hw"][free, 0]
+    steps = np.diff(hw)[:15]
+    np.testing.assert_allclose(steps, -0.5, atol=0.05)  # one lattice column per step
+    dist = s["distance"][free, 0]
+    slope, intercept = np.polyfit(dist, hw, 1)
+    assert slope == pytest.approx(1 / (2 * 5.0)) and intercept == pytest.approx(2.0)
+
+    cfg["moving_obstacles"] = {
+        "obstacles": [{"motion": "linear", "position": [100, 200], "heading": -np.pi / 2, "speed": 6.0, "radius": 3}]
+    }
+    env = auv_capture_v0.parallel_env(**cfg)
+    policy = make_policy("bnwn")
+    m = run_episode(env, policy, seed=0)
+    s = policy.grid_series()
+    assert (np.nan_to_num(s["v_b"]) > 0).any()
+    assert (np.abs(np.nan_to_num(s["tau"], nan=5.0) - 5.0) > 0.1).any()
+    assert m["collisions"] == 0
+
+
+@pytest.mark.slow
+def test_vvs_keeps_the_auv_nearer_its_plan_under_a_static_current():
+    cfg = load_scenario("paper_static_current")
+    deviations = {}
+    for name in ("bnwn", "bnwn-novvs"):
+        env = auv_capture_v0.parallel_env(config=cfg)
+        m = run_episode(env, make_policy(name), seed=1)
+        deviations[name] = np.nanmean([v for v in m["cross_track_mean_per_auv"] if v is not None])
+    assert deviations["bnwn-novvs"] > 1.5 * deviations["bnwn"]
+
+
+def test_overlays_and_series_are_plain_data_the_renderer_accepts():
+    from auv_capture_env.render.frame import validate_overlays
+
+    env = auv_capture_v0.parallel_env(config=load_scenario("paper_no_current"))
+    policy = make_policy("bnwn")
+    env.reset(seed=3)
+    policy.reset(env.config, np.random.default_rng(0))
+    for _ in range(3):
+        actions = policy.act(env.team_view())[0]
+        env.step({a: actions[i] for i, a in enumerate(env.possible_agents) if a in env.agents})
+    assert validate_overlays(policy.overlays())
+    assert validate_overlays(policy.figure_overlays())
+    series = policy.grid_series()
+    assert series["tau"].shape == (3, 4)
+    d = policy.last.world(0)
+    assert d["neurons"].shape == (4, 9, 2) and d["chosen"].shape == (4,)
+
+
+@pytest.mark.slow
+def test_mission_on_paper_no_current_over_ten_seeds():
+    # The issue's goal is every seed of 20 on all three paper scenarios; measured at this
+    # version: 18/20 without current, 14/20 static, 11/20 time-varying (see the README).
+    # This pins the no-current level so a regression shows.
+    env = auv_capture_v0.parallel_env(config=load_scenario("paper_no_current"))
+    policy = make_policy("bnwn")
+    results = [run_episode(env, policy, seed) for seed in range(10)]
+    assert sum(m["success"] for m in results) >= 8
+    assert all(m["collisions_by_kind"]["static_obstacle"] == 0 for m in results)
