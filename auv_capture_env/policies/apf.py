@@ -168,7 +168,8 @@ class APFPolicy:
         rho0_team: Influence distance of the other AUVs (live ones and
             wrecks, which stay collision circles), or ``None`` for ``R / 2``;
             their contact distance is twice the body radius.
-        compensate_current: Subtract the measured current from the command.
+        compensate_current: Current compensation: ``True``/``"subtract"``, ``"vvs"`` or
+            ``False``/``"none"`` (see :func:`~auv_capture_env.policies.controller.compensate`).
         escape: Use the escape kicks (off: plain improved APF, which may
             stall in a local minimum).
         stall_force: A net force below this fraction of the attraction
@@ -198,7 +199,7 @@ class APFPolicy:
         rho0: float | None = None,
         rho0_moving: float | None = None,
         rho0_team: float | None = None,
-        compensate_current: bool = True,
+        compensate_current: bool | str = True,
         escape: bool = True,
         stall_force: float = 0.05,
         stall_steps: int = 5,
@@ -347,3 +348,12 @@ class APFPolicy:
 
 
 register_policy("apf", APFPolicy, "improved artificial potential field (goal-distance-scaled repulsion, escape kicks)")
+
+
+def _apf_vvs(**kwargs: object) -> APFPolicy:
+    policy = APFPolicy(compensate_current="vvs", **kwargs)  # type: ignore[arg-type]
+    policy.name = "apf+vvs"
+    return policy
+
+
+register_policy("apf+vvs", _apf_vvs, "improved APF with the paper's VVS current compensation")

@@ -62,7 +62,7 @@ from scipy import ndimage
 from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.views import TeamView
 from auv_capture_env.policies.base import register_policy
-from auv_capture_env.policies.controller import velocity_to_action
+from auv_capture_env.policies.controller import compensate, velocity_to_action
 
 __all__ = [
     "AStarPolicy",
@@ -398,7 +398,8 @@ class AStarPolicy:
         replan_cooldown: Fewest steps between two moving-obstacle re-plans of one AUV.
         goal_shift: Re-plan when the assigned point moves farther than this
             from the planned goal [units].
-        compensate_current: Subtract the measured current from the command.
+        compensate_current: Current compensation: ``True``/``"subtract"``, ``"vvs"`` or
+            ``False``/``"none"`` (see :func:`~auv_capture_env.policies.controller.compensate`).
 
     Attributes:
         paths: ``paths[b][i]``: AUV ``i``'s waypoints ``(K, 2)`` in world ``b``
@@ -426,7 +427,7 @@ class AStarPolicy:
         moving_margin: float = 3.0,
         replan_cooldown: int = 3,
         goal_shift: float = 3.0,
-        compensate_current: bool = True,
+        compensate_current: bool | str = True,
     ) -> None:
         if connectivity not in (4, 8):
             raise ValueError(f"connectivity must be 4 or 8, got {connectivity}")
@@ -500,8 +501,9 @@ class AStarPolicy:
                     vx[b, i], vy[b, i] = dx / dist * speed, dy / dist * speed
         if self.compensate_current:
             live = view.alive & view.has_point
-            vx = np.where(live, vx - view.current_u, 0.0)
-            vy = np.where(live, vy - view.current_v, 0.0)
+            vx, vy = compensate(cfg, view, vx, vy, self.compensate_current)
+            vx = np.where(live, vx, 0.0)
+            vy = np.where(live, vy, 0.0)
         return velocity_to_action(cfg, view.heading, vx, vy)
 
     def planned_paths(self) -> list[list[np.ndarray | None]]:
@@ -704,3 +706,12 @@ class AStarPolicy:
 
 
 register_policy("astar", AStarPolicy, "grid A* (4-connected, improved turn penalty optional) with path following")
+
+
+def _astar_vvs(**kwargs: object) -> AStarPolicy:
+    policy = AStarPolicy(compensate_current="vvs", **kwargs)  # type: ignore[arg-type]
+    policy.name = "astar+vvs"
+    return policy
+
+
+register_policy("astar+vvs", _astar_vvs, "grid A* with the paper's VVS current compensation")

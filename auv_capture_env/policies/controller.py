@@ -11,8 +11,9 @@ import numpy as np
 from auv_capture_env.core.kinematics import DISCRETE_SPEEDS, DISCRETE_TURNS, velocity_command_to_controls
 from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.views import TeamView
+from auv_capture_env.policies.vvs import synthesize
 
-__all__ = ["ground_velocity_to_action", "velocity_to_action"]
+__all__ = ["compensate", "ground_velocity_to_action", "velocity_to_action"]
 
 
 def velocity_to_action(config: EnvConfig, heading: np.ndarray, vx: np.ndarray, vy: np.ndarray) -> np.ndarray:
@@ -34,19 +35,47 @@ def velocity_to_action(config: EnvConfig, heading: np.ndarray, vx: np.ndarray, v
     return (s * len(DISCRETE_TURNS) + k).astype(np.int64)
 
 
+def compensate(
+    config: EnvConfig, view: TeamView, vx: np.ndarray, vy: np.ndarray, mode: bool | str = True
+) -> tuple[np.ndarray, np.ndarray]:
+    """Water-relative velocity that makes the ground velocity follow ``(vx, vy)`` under the measured current.
+
+    Args:
+        config: The env's config (top speed).
+        view: The AUVs' knowledge (their measured current).
+        vx: ``(B, N)`` desired ground velocity x.
+        vy: ``(B, N)`` desired ground velocity y.
+        mode: ``"subtract"`` (or ``True``): ``v - V_c``, a plain vector difference,
+            exact while the AUV can out-swim the current; ``"vvs"``: the paper's
+            velocity vector synthesis (:func:`auv_capture_env.policies.vvs.synthesize`):
+            swim at the desired speed with the heading that keeps the ground
+            track on the desired direction; ``"none"`` (or ``False``): ignore the current.
+
+    Returns:
+        The water-relative velocity ``(vx, vy)``.
+    """
+    mode = {True: "subtract", False: "none"}.get(mode, mode) if isinstance(mode, bool) else mode
+    if mode == "none":
+        return vx, vy
+    if mode == "subtract":
+        return vx - view.current_u, vy - view.current_v
+    if mode == "vvs":
+        speed = np.minimum(np.hypot(vx, vy), config.auv.max_speed)
+        result = synthesize(vx, vy, speed, view.current_u, view.current_v)
+        return result.vx, result.vy
+    raise ValueError(f"current compensation must be 'none', 'subtract' or 'vvs', got {mode!r}")
+
+
 def ground_velocity_to_action(
-    config: EnvConfig, view: TeamView, vx: np.ndarray, vy: np.ndarray, compensate_current: bool = True
+    config: EnvConfig, view: TeamView, vx: np.ndarray, vy: np.ndarray, compensate_current: bool | str = True
 ) -> np.ndarray:
     """Action for a desired ground velocity ``(vx, vy)`` (each ``(B, N)``).
 
-    With ``compensate_current`` the measured current is subtracted, so the
-    water-relative command makes the ground track follow ``(vx, vy)`` while
-    the AUV can out-swim the current (a plain vector subtraction, not the
-    paper's VVS). AUVs without a capture point hold still.
+    ``compensate_current`` is a mode of :func:`compensate` (``True`` =
+    ``"subtract"``, ``False`` = ``"none"``, or ``"vvs"``). AUVs without a
+    capture point hold still.
     """
-    if compensate_current:
-        vx = vx - view.current_u
-        vy = vy - view.current_v
+    vx, vy = compensate(config, view, vx, vy, compensate_current)
     vx = np.where(view.has_point, vx, 0.0)
     vy = np.where(view.has_point, vy, 0.0)
     return velocity_to_action(config, view.heading, vx, vy)
