@@ -242,7 +242,7 @@ def cmd_run(args: argparse.Namespace) -> int:
             )
             frames, states = metrics.pop("frames", None), metrics.pop("states", None)
             if first:
-                _write_pictures(args, env, frames, states)
+                _write_pictures(args, env, frames, states, policy)
             record = episode_record(metrics, scenario, args.policy)
             if args.json == "-":
                 print(json.dumps(record), flush=True)
@@ -267,23 +267,40 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 
 def _write_pictures(
-    args: argparse.Namespace, env: Any, frames: Sequence[Any] | None, states: Sequence[Any] | None
+    args: argparse.Namespace,
+    env: Any,
+    frames: Sequence[Any] | None,
+    states: Sequence[Any] | None,
+    policy: Any = None,
 ) -> None:
-    """The first episode's video (``--render``) and final-state figure (``--plot``)."""
-    from auv_capture_env.render import video
+    """The first episode's video (``--render``) and final-state figure (``--plot``).
+
+    A policy with ``figure_overlays()`` (``bnwn``) has its drawings added to
+    the ``--plot`` figure, and one with ``grid_series()`` also gets
+    ``<plot>_grid.png`` (its grid densities and steps over time).
+    """
+    from auv_capture_env.render import diagnostics, video
 
     try:
         if args.render and frames is not None:
             video.save_video(frames, args.render, fps=env.metadata["render_fps"])
             print(f"wrote {args.render} ({len(frames)} frames of seed {args.seed})", file=sys.stderr)
         if args.plot:
+            title = f"{args.scenario or 'default'} / {args.policy}, seed {args.seed}"
+            figure_overlays = getattr(policy, "figure_overlays", None)
             video.save_trajectory_plot(
                 list(states or [env.world_state]),
                 env.config,
                 args.plot,
-                title=f"{args.scenario or 'default'} / {args.policy}, seed {args.seed}",
+                overlays=figure_overlays() if figure_overlays is not None else None,
+                title=title,
             )
             print(f"wrote {args.plot}", file=sys.stderr)
+            grid_series = getattr(policy, "grid_series", None)
+            if grid_series is not None:
+                grid_path = Path(args.plot).with_name(Path(args.plot).stem + "_grid.png")
+                diagnostics.save_grid_series_plot(grid_series(), grid_path, title=f"{title}: dynamic grid")
+                print(f"wrote {grid_path}", file=sys.stderr)
     except (OSError, ImportError, ValueError) as exc:
         raise CLIError(f"cannot write picture: {exc}") from None
 

@@ -231,3 +231,22 @@ def test_make_frame_runs(tmp_path):
     out = tmp_path / "frame.png"
     assert_ok(run(str(ROOT / "docs" / "make_frame.py"), "--out", str(out)))
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.slow
+def test_decision_time_benchmark_runs():
+    proc = run(str(ROOT / "benchmarks" / "decision_time.py"), "--quick", "--scenarios", "paper_comparison")
+    assert_ok(proc)
+    assert "| paper_comparison | bnwn |" in proc.stdout
+
+
+@pytest.mark.slow
+def test_run_bnwn_plot_writes_the_trajectory_and_grid_figures(tmp_path):
+    out = tmp_path / "bnwn.png"
+    assert_ok(
+        run(
+            "-m", "auv_capture_env.cli", "run", "--scenario", "paper_comparison", "--policy", "bnwn", "--plot", str(out)
+        )
+    )
+    assert out.stat().st_size > 10_000
+    assert (tmp_path / "bnwn_grid.png").stat().st_size > 10_000

@@ -628,7 +628,8 @@ class BNWNPolicy:
         out = [ov for ov in self.overlays() if ov["kind"] in ("polyline", "points")]
         for k, d in enumerate(self.history):
             for i in np.flatnonzero(d.active[0]):
-                if k % every == 0 or d.v_b[0, i] > 0:
+                arrived = d.ellipse_axes[0, i, 0] - self.grid.beta * d.tau[0, i] < self.d_min  # c_w < D_min
+                if (k % every == 0 or d.v_b[0, i] > 0) and not arrived:
                     out.extend(_ellipse_overlays(d, 0, int(i), candidates=False))
         return out
 
