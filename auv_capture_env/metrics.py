@@ -15,7 +15,7 @@ import numpy as np
 from auv_capture_env.core.state import COLLISION_KINDS, WorldState
 from auv_capture_env.core.step import TURN_SENSITIVITY_DEG
 
-__all__ = ["agent_metrics", "distance_to_polyline", "episode_metrics"]
+__all__ = ["agent_metrics", "distance_to_polyline", "episode_metrics", "episode_metrics_rows"]
 
 
 def distance_to_polyline(points: np.ndarray, polyline: np.ndarray) -> np.ndarray:
@@ -85,25 +85,58 @@ def episode_metrics(state: WorldState, world: int, success: bool, capture_time: 
         obstacle at any step's start; ``None`` without obstacles), ``energy`` and ``energy_per_auv``,
         ``collisions`` (count) and ``collisions_by_kind``, ``auvs_lost``.
     """
+    return episode_metrics_rows(state, np.array([world]), np.array([success]), [capture_time])[0]
+
+
+def episode_metrics_rows(
+    state: WorldState, worlds: np.ndarray, success: np.ndarray, capture_time: list[int | None]
+) -> list[dict[str, Any]]:
+    """:func:`episode_metrics` of several worlds at once (array reads batched), in the order of ``worlds``.
+
+    Args:
+        state: World state at the episodes' end.
+        worlds: Indices of the worlds in the batch.
+        success: Per world, whether every capture point was occupied at once.
+        capture_time: Per world, the step of success, or ``None``.
+    """
     a = state.auvs
-    codes = a.collision[world]
-    by_kind = {name: int((codes == i).sum()) for i, name in enumerate(COLLISION_KINDS) if i > 0}
-    return {
-        "success": bool(success),
-        "steps": int(state.t[world]),
-        "capture_time": None if capture_time is None else int(capture_time),
-        "path_length": float(a.distance[world].sum()),
-        "path_length_per_auv": [float(v) for v in a.distance[world]],
-        "turns_per_auv": [int(v) for v in a.turns[world]],
-        "turns_by_threshold": {
-            f"{deg:g}deg": [int(v) for v in a.turns_by_threshold[world, :, k]]
-            for k, deg in enumerate(TURN_SENSITIVITY_DEG)
-        },
-        "speed_jumps_per_auv": [int(v) for v in a.speed_jumps[world]],
-        "min_clearance_per_auv": [_finite_or_none(v) for v in a.min_clearance[world]],
-        "energy": float(a.energy[world].sum()),
-        "energy_per_auv": [float(v) for v in a.energy[world]],
-        "collisions": int(np.count_nonzero(codes)),
-        "collisions_by_kind": by_kind,
-        "auvs_lost": int((~a.alive[world]).sum()),
+    codes = a.collision[worlds]
+    by_kind = [(name, (codes == i).sum(axis=1).tolist()) for i, name in enumerate(COLLISION_KINDS) if i > 0]
+    distance, energy = a.distance[worlds], a.energy[worlds]
+    turns_by = a.turns_by_threshold[worlds]
+    columns = {
+        "steps": state.t[worlds].tolist(),
+        "path_length": distance.sum(axis=1).tolist(),
+        "path_length_per_auv": distance.tolist(),
+        "turns_per_auv": a.turns[worlds].tolist(),
+        "turns_by_threshold": [turns_by[:, :, k].tolist() for k in range(len(TURN_SENSITIVITY_DEG))],
+        "speed_jumps_per_auv": a.speed_jumps[worlds].tolist(),
+        "min_clearance_per_auv": a.min_clearance[worlds].tolist(),
+        "energy": energy.sum(axis=1).tolist(),
+        "energy_per_auv": energy.tolist(),
+        "collisions": np.count_nonzero(codes, axis=1).tolist(),
+        "auvs_lost": (~a.alive[worlds]).sum(axis=1).tolist(),
     }
+    out = []
+    for r, (ok, t_capture) in enumerate(zip(np.asarray(success).tolist(), capture_time, strict=True)):
+        out.append(
+            {
+                "success": bool(ok),
+                "steps": columns["steps"][r],
+                "capture_time": None if t_capture is None else int(t_capture),
+                "path_length": columns["path_length"][r],
+                "path_length_per_auv": columns["path_length_per_auv"][r],
+                "turns_per_auv": columns["turns_per_auv"][r],
+                "turns_by_threshold": {
+                    f"{deg:g}deg": columns["turns_by_threshold"][k][r] for k, deg in enumerate(TURN_SENSITIVITY_DEG)
+                },
+                "speed_jumps_per_auv": columns["speed_jumps_per_auv"][r],
+                "min_clearance_per_auv": [_finite_or_none(v) for v in columns["min_clearance_per_auv"][r]],
+                "energy": columns["energy"][r],
+                "energy_per_auv": columns["energy_per_auv"][r],
+                "collisions": columns["collisions"][r],
+                "collisions_by_kind": {name: counts[r] for name, counts in by_kind},
+                "auvs_lost": columns["auvs_lost"][r],
+            }
+        )
+    return out

@@ -46,8 +46,11 @@ def _clear_of(
     """Mask of candidates ``(B, C)`` at least ``gap`` from every keep-out point ``(B, P)``."""
     if keep_x.shape[1] == 0:
         return np.ones(x.shape, dtype=bool)
-    d = np.hypot(x[:, :, None] - keep_x[:, None, :], y[:, :, None] - keep_y[:, None, :])
-    return (d - np.asarray(radius)[..., None] >= gap).all(axis=2)
+    dx = x[:, :, None] - keep_x[:, None, :]
+    dy = y[:, :, None] - keep_y[:, None, :]
+    # Squared distances against the squared bound: no hypot, the slowest part of a reset.
+    bound = np.asarray(radius) + gap
+    return np.logical_and.reduce(dx * dx + dy * dy >= (bound * bound)[..., None], axis=2)
 
 
 def _first_valid(valid: np.ndarray, count: int) -> tuple[np.ndarray, np.ndarray]:

@@ -142,21 +142,18 @@ class BatchedGenerator:
 
     def random(self, size: int | Sequence[int] | None = None) -> np.ndarray:
         """Uniform numbers in ``[0, 1)``, row ``b`` from world ``b``'s generator."""
-        shape, rest = self._split(size)
+        shape, _rest = self._split(size)
         self._check_unbuffered(None, "random()")
         out = np.empty(shape)
-        for b, g in enumerate(self._gens):
-            out[b] = g.random(rest) if rest else g.random()
+        for g, row in zip(self._gens, out.reshape(len(self._gens), -1), strict=True):
+            g.random(out=row)
         return out
 
     def uniform(self, low: float = 0.0, high: float = 1.0, size: int | Sequence[int] | None = None) -> np.ndarray:
         """Uniform numbers in ``[low, high)`` (scalar bounds), row ``b`` from world ``b``'s generator."""
-        shape, rest = self._split(size)
-        self._check_unbuffered(None, "uniform()")
-        out = np.empty(shape)
-        for b, g in enumerate(self._gens):
-            out[b] = g.uniform(low, high, rest) if rest else g.uniform(low, high)
-        return out
+        # Generator.uniform(low, high) is low + (high - low) * random(), number by number.
+        u = self.random(size)
+        return np.add(low, np.multiply(high - low, u, out=u), out=u)
 
     def standard_normal(self, size: int | Sequence[int] | None = None) -> np.ndarray:
         """Standard normal numbers, row ``b`` from world ``b``'s stream (served from the buffer)."""

@@ -8,12 +8,14 @@ AUV (live or wrecked) or wall it meets, capped at ``sonar_range``.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from auv_capture_env.core.params import SensorParams, WorkspaceParams
 from auv_capture_env.core.random import RandomSource
 
-__all__ = ["beam_angles", "in_field_of_view", "sonar_ranges"]
+__all__ = ["beam_angles", "in_field_of_view", "sonar_cull_bounds", "sonar_ranges"]
 
 
 def beam_angles(params: SensorParams) -> np.ndarray:
@@ -21,6 +23,36 @@ def beam_angles(params: SensorParams) -> np.ndarray:
     if params.num_beams == 1:
         return np.zeros(1)
     return np.linspace(-params.half_angle, params.half_angle, params.num_beams)
+
+
+# Culling runs in float32 (half the memory traffic of the exact float64
+# pass); a circle is dropped only if it misses the sonar's reach by more than
+# this fraction of the workspace size, far above float32 rounding.
+_CULL_MARGIN = 1e-4
+
+
+def sonar_cull_bounds(
+    circle_r2: np.ndarray, params: SensorParams, workspace: WorkspaceParams
+) -> tuple[np.ndarray, np.ndarray]:
+    """Per-circle bounds for :func:`sonar_ranges`'s culling (cache them with ``circle_r2``).
+
+    Args:
+        circle_r2: Squared circle radii ``(B, C)`` or ``(B, N, C)``; ``-inf`` hides a circle.
+        params: Sensor parameters.
+        workspace: Workspace size (sets the culling margin).
+
+    Returns:
+        ``(reach2, side)`` float32, shaped like ``circle_r2``: a circle can be
+        hit only where its squared centre distance is at most ``reach2`` and
+        its centre lies less than ``side`` outside both edges of the field of
+        view; hidden circles get ``-inf`` (never kept).
+    """
+    margin = _CULL_MARGIN * (workspace.width + workspace.height + params.sonar_range)
+    hidden = ~(circle_r2 >= 0)
+    r = np.sqrt(np.where(hidden, 0.0, circle_r2)) + margin
+    reach2 = np.where(hidden, -np.inf, (r + params.sonar_range) ** 2).astype(np.float32)
+    side = np.where(hidden, -np.inf, r).astype(np.float32)
+    return reach2, side
 
 
 def sonar_ranges(
@@ -35,8 +67,17 @@ def sonar_ranges(
     rng: RandomSource | None = None,
     beams: np.ndarray | None = None,
     alive: np.ndarray | None = None,
+    cull: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> np.ndarray:
     """Sonar ranges of every AUV.
+
+    Each ray's range is the nearest entry into a circle along it, found in
+    two passes: a float32 pass over every (AUV, circle) pair keeps the
+    circles within ``sonar_range`` of the AUV and not wholly outside its
+    field of view (a handful of the tens of circles), then the exact float64
+    ray tests run on those pairs only. The culled circles could only give
+    ranges beyond ``sonar_range``, which is the cap, so the result is the one
+    of testing every circle.
 
     Args:
         x: ``(B, N)`` AUV x.
@@ -53,24 +94,25 @@ def sonar_ranges(
         beams: Precomputed :func:`beam_angles` (saves recomputing them each step).
         alive: ``(B, N)`` live AUVs; when all are alive, the test for a ray
             starting inside a circle (possible only for wrecks) is skipped.
+        cull: Precomputed :func:`sonar_cull_bounds` of ``circle_r2``.
 
     Returns:
         ``(B, N, num_beams)`` ranges in ``[0, sonar_range]``.
     """
-    angles = heading[:, :, None] + (beam_angles(params) if beams is None else beams)  # (B, N, R)
-    ux, uy = np.cos(angles), np.sin(angles)
-    gx = circle_x[:, None, :] - x[:, :, None]  # (B, N, C): AUV to circle centre
-    gy = circle_y[:, None, :] - y[:, :, None]
-    r2 = circle_r2 if circle_r2.ndim == 3 else circle_r2[:, None, :]
-    c = gx * gx + gy * gy - r2  # +inf for hidden circles: never hit
-    q = gx[:, :, None, :] * ux[..., None] + gy[:, :, None, :] * uy[..., None]  # (B, N, R, C) along the beam
-    with np.errstate(invalid="ignore"):
-        # Entry distance q - sqrt(q^2 - c). Writing q |q| for q^2 turns circles
-        # behind the AUV (q < 0) into NaN, like misses; fmin skips every NaN.
-        near = q - np.sqrt(q * np.abs(q) - c[:, :, None, :])
-    ranges = np.fmin.reduce(near, axis=3) if near.shape[3] else np.full(angles.shape, np.nan)
-    if alive is None or not alive.all():  # a wreck may rest against (inside) an obstacle
-        ranges = np.where((c <= 0).any(axis=2)[..., None], 0.0, ranges)
+    b, n = x.shape
+    beams = beam_angles(params) if beams is None else beams
+    num_beams, num_circles = beams.shape[0], circle_x.shape[1]
+    # Beam directions by rotating the heading: two sin/cos per AUV instead of per beam.
+    ch, sh = np.cos(heading)[:, :, None], np.sin(heading)[:, :, None]
+    cb, sb = np.cos(beams), np.sin(beams)
+    ux = ch * cb - sh * sb  # (B, N, R)
+    uy = sh * cb + ch * sb
+    ranges = np.full((b * n, num_beams), np.nan)
+    if num_circles:
+        ranges, inside = _circle_ranges(x, y, ch, sh, ux, uy, circle_x, circle_y, circle_r2, params, workspace, cull)
+        if alive is None or not alive.all():  # a wreck may rest against (inside) an obstacle
+            ranges[inside] = 0.0
+    ranges = ranges.reshape(b, n, num_beams)
     rng_max = params.sonar_range
     # Walls matter only for AUVs closer to one than the sonar range.
     if (
@@ -90,6 +132,69 @@ def sonar_ranges(
             raise ValueError("sonar_ranges needs rng when range_noise_std > 0")
         ranges = np.clip(ranges + rng.normal(0.0, params.range_noise_std, ranges.shape), 0.0, params.sonar_range)
     return ranges
+
+
+def _circle_ranges(
+    x: np.ndarray,
+    y: np.ndarray,
+    ch: np.ndarray,
+    sh: np.ndarray,
+    ux: np.ndarray,
+    uy: np.ndarray,
+    circle_x: np.ndarray,
+    circle_y: np.ndarray,
+    circle_r2: np.ndarray,
+    params: SensorParams,
+    workspace: WorkspaceParams,
+    cull: tuple[np.ndarray, np.ndarray] | None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Nearest circle entry ``(B * N, R)`` along each ray (NaN: none), and which AUVs sit inside a circle."""
+    b, n = x.shape
+    num_circles, num_beams = circle_x.shape[1], ux.shape[2]
+    reach2, side = sonar_cull_bounds(circle_r2, params, workspace) if cull is None else cull
+    if reach2.ndim == 2:
+        reach2 = reach2[:, None, :]
+    # Dense float32 pass: circles within reach of each AUV.
+    x32, y32 = x.astype(np.float32)[:, :, None], y.astype(np.float32)[:, :, None]
+    gx = circle_x.astype(np.float32)[:, None, :] - x32  # (B, N, C) AUV to circle centre
+    gy = circle_y.astype(np.float32)[:, None, :] - y32
+    np.multiply(gx, gx, out=gx)
+    np.multiply(gy, gy, out=gy)
+    keep = np.add(gx, gy, out=gx) <= reach2
+    flat = np.flatnonzero(keep)
+    auv, col = np.divmod(flat, num_circles)  # AUV-major: each AUV's kept circles are consecutive
+    world = auv // n
+    px = circle_x[world, col] - x.reshape(-1)[auv]  # exact float64 offsets of the kept pairs
+    py = circle_y[world, col] - y.reshape(-1)[auv]
+    a = params.half_angle
+    if a <= np.pi / 2:  # a convex field of view: drop circles wholly beyond either of its edges
+        ca, sa = math.cos(a), math.sin(a)
+        hc, hs = ch.reshape(-1)[auv], sh.reshape(-1)[auv]
+        rx, ry = hc * ca + hs * sa, hs * ca - hc * sa  # edge at heading - a
+        lx, ly = hc * ca - hs * sa, hs * ca + hc * sa  # edge at heading + a
+        edge = side[world, col] if side.ndim == 2 else side.reshape(b * n, num_circles)[auv, col]
+        seen = (rx * py - ry * px >= -edge) & (px * ly - py * lx >= -edge)
+        auv, col, world, px, py = auv[seen], col[seen], world[seen], px[seen], py[seen]
+    # The exact float64 ray tests of the kept pairs (the same operations as testing every pair).
+    r2 = circle_r2[world, col] if circle_r2.ndim == 2 else circle_r2.reshape(b * n, num_circles)[auv, col]
+    c = px * px + py * py - r2
+    q = px[:, None] * ux.reshape(b * n, num_beams)[auv] + py[:, None] * uy.reshape(b * n, num_beams)[auv]
+    with np.errstate(invalid="ignore"):
+        # Entry distance q - sqrt(q^2 - c). Writing q |q| for q^2 turns circles
+        # behind the AUV (q < 0) into NaN, like misses; fmin skips every NaN.
+        near = q - np.sqrt(q * np.abs(q) - c[:, None])
+    # Minimum per AUV over its kept circles: the k-th circle of every AUV in
+    # one whole-array pass per k (a handful), as per-segment reductions are slow.
+    counts = np.bincount(auv, minlength=b * n)
+    rank = np.arange(auv.size) - (np.cumsum(counts) - counts)[auv]
+    ranges = np.full((b * n, num_beams), np.nan)
+    for k in range(int(counts.max()) if auv.size else 0):
+        sel = rank == k
+        rows = auv[sel]
+        ranges[rows] = near[sel] if k == 0 else np.fmin(ranges[rows], near[sel])
+    inside = np.zeros(b * n, dtype=bool)
+    inside[auv[c <= 0]] = True
+    return ranges, inside
 
 
 def in_field_of_view(

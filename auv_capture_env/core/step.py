@@ -96,6 +96,10 @@ class Simulator:
         self._num_obstacle_columns = config.static_obstacles.num_obstacles + config.moving_obstacles.num_obstacles
         self._reach_src: np.ndarray | None = None
         self._reach = np.zeros((1, 1, 0))
+        self._reach32 = np.zeros((1, 1, 0), dtype=np.float32)
+        # Float32 culling keeps every pair within this distance of touching; it is
+        # far above float32 rounding of workspace coordinates.
+        self._cull_margin = 1e-4 * (config.workspace.width + config.workspace.height) + 1e-6
         self._zeros_m = np.zeros((0, 0))
 
     # ------------------------------------------------------------------ reset
@@ -206,33 +210,18 @@ class Simulator:
         circle_y = np.concatenate([sob.y, mob_y0, y0], axis=1)
         circle_dx = np.concatenate([zeros_m, mob.x - mob_x0, dx], axis=1)
         circle_dy = np.concatenate([zeros_m, mob.y - mob_y0, dy], axis=1)
-        fx = x0[:, :, None] - circle_x[:, None, :]
-        fy = y0[:, :, None] - circle_y[:, None, :]
         reach = self._contact_reach(state)
-        s_all = first_contact(
-            fx, fy, dx[:, :, None] - circle_dx[:, None, :], dy[:, :, None] - circle_dy[:, None, :], reach
+        s_circles, pairs = self._swept_contacts(
+            alive0, x0, y0, dx, dy, circle_x, circle_y, circle_dx, circle_dy, reach, auvs.min_clearance
         )
-        # Clearance metric: surface gap to the nearest obstacle (static or moving) at the step's start.
-        m_o = self._num_obstacle_columns
-        if m_o:
-            gap = np.hypot(fx[:, :, :m_o], fy[:, :, :m_o]) - reach[:, :, :m_o]
-            np.minimum(
-                auvs.min_clearance, np.where(alive0, np.minimum.reduce(gap, axis=2), np.inf), out=auvs.min_clearance
-            )
-        s_circles = np.minimum.reduce(s_all, axis=2, initial=np.inf)
         s_wall = boundary_contact(x0, y0, dx, dy, cfg.workspace.width, cfg.workspace.height, body)
         s_first = np.minimum(s_circles, s_wall)
         collided = alive0 & (s_first <= 1.0)
         any_collision = bool(np.logical_or.reduce(collided, axis=None))
         if any_collision:
-            column = s_all.argmin(axis=2) if s_all.shape[2] else np.zeros(collided.shape, dtype=np.int64)
-            collision_kind = np.where(s_wall < s_circles, COLLISION_BOUNDARY, self._column_kind[column])
-            frac = np.where(collided, s_first, 1.0)
-            if self.config.auv.count > 1:
-                collided, collision_kind, frac = self._settle_pairs(
-                    alive0, x0, y0, dx, dy, s_all, s_wall, collided, collision_kind, frac
-                )
-            collision_kind = np.where(collided, collision_kind, 0).astype(np.int8)
+            collided, collision_kind, frac = self._resolve_contacts(
+                alive0, x0, y0, dx, dy, s_circles, s_wall, s_first, collided, pairs, reach.shape[2]
+            )
             dx, dy = dx * frac, dy * frac
             # Propulsion energy up to the contact, then the wreck is at rest.
             auvs.energy += speed**3 * dt * frac
@@ -296,6 +285,125 @@ class Simulator:
             success=np.logical_and.reduce(point_occupied, axis=1) & ~failed,
             failed=failed,
         )
+
+    def _swept_contacts(
+        self,
+        alive0: np.ndarray,
+        x0: np.ndarray,
+        y0: np.ndarray,
+        dx: np.ndarray,
+        dy: np.ndarray,
+        circle_x: np.ndarray,
+        circle_y: np.ndarray,
+        circle_dx: np.ndarray,
+        circle_dy: np.ndarray,
+        reach: np.ndarray,
+        min_clearance: np.ndarray,
+    ) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray]]:
+        """Earliest contact ``(B, N)`` of each live AUV with any circle; updates ``min_clearance`` in place.
+
+        A float32 pass over every (AUV, circle) pair keeps the pairs close
+        enough to touch within the step (centre distance at most the contact
+        distance plus both displacements, plus a margin far above float32
+        rounding); the exact float64 swept test runs on those only. Pairs
+        left out cannot touch, so the result is that of testing all pairs.
+        The clearance metric is handled the same way: float32 gaps find the
+        AUVs whose record may drop and their nearest obstacles, whose exact
+        gaps are then computed.
+
+        Returns:
+            ``(s, (flat, s_kept))``: the earliest contact fraction per AUV
+            (``inf``: none) and the kept pairs (flat ``(B, N, C)`` indices) with
+            their contact fractions, for :meth:`_resolve_contacts`.
+        """
+        b, n = x0.shape
+        num_circles = circle_x.shape[1]
+        reach32 = self._reach32
+        fx = x0.astype(np.float32)[:, :, None] - circle_x.astype(np.float32)[:, None, :]  # (B, N, C)
+        fy = y0.astype(np.float32)[:, :, None] - circle_y.astype(np.float32)[:, None, :]
+        np.multiply(fx, fx, out=fx)
+        np.multiply(fy, fy, out=fy)
+        gap = np.sqrt(np.add(fx, fy, out=fx), out=fx)
+        np.subtract(gap, reach32, out=gap)  # surface gap, NaN for an AUV and itself
+        m_o = self._num_obstacle_columns
+        if m_o:
+            # Clearance: only AUVs whose float32 gap may beat their record need the exact one.
+            gmin = np.minimum.reduce(gap[:, :, :m_o], axis=2)
+            check = alive0 & (gmin - self._cull_margin <= min_clearance)
+            if check.any():
+                near = check[:, :, None] & (gap[:, :, :m_o] <= (gmin + 2 * self._cull_margin)[:, :, None])
+                k_auv, k_col = np.nonzero(near.reshape(b * n, m_o))
+                k_world = k_auv // n
+                exact = (
+                    np.hypot(
+                        x0.reshape(-1)[k_auv] - circle_x[k_world, k_col],
+                        y0.reshape(-1)[k_auv] - circle_y[k_world, k_col],
+                    )
+                    - reach.reshape(b * n, num_circles)[k_auv, k_col]
+                )
+                best = np.full(b * n, np.inf)
+                np.minimum.at(best, k_auv, exact)
+                np.minimum(min_clearance, best.reshape(b, n), out=min_clearance)
+        step = np.hypot(dx, dy)
+        step_c = np.hypot(circle_dx, circle_dy)
+        limit = (step + self._cull_margin).astype(np.float32)[:, :, None] + step_c.astype(np.float32)[:, None, :]
+        keep = gap <= limit
+        keep &= alive0[:, :, None]
+        flat = np.flatnonzero(keep)
+        auv, col = np.divmod(flat, num_circles)
+        world = auv // n
+        s_kept = first_contact(
+            x0.reshape(-1)[auv] - circle_x[world, col],
+            y0.reshape(-1)[auv] - circle_y[world, col],
+            dx.reshape(-1)[auv] - circle_dx[world, col],
+            dy.reshape(-1)[auv] - circle_dy[world, col],
+            reach.reshape(-1)[flat],
+        )
+        s = np.full(b * n, np.inf)
+        np.minimum.at(s, auv, s_kept)
+        return s.reshape(b, n), (flat, s_kept)
+
+    def _resolve_contacts(
+        self,
+        alive0: np.ndarray,
+        x0: np.ndarray,
+        y0: np.ndarray,
+        dx: np.ndarray,
+        dy: np.ndarray,
+        s_circles: np.ndarray,
+        s_wall: np.ndarray,
+        s_first: np.ndarray,
+        collided: np.ndarray,
+        pairs: tuple[np.ndarray, np.ndarray],
+        num_circles: int,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Kinds and stopping fractions of this step's contacts, worked out in the worlds that have one."""
+        b, n = collided.shape
+        rows = np.flatnonzero(np.logical_or.reduce(collided, axis=1))
+        local = np.full(b, -1, dtype=np.int64)
+        local[rows] = np.arange(rows.size)
+        flat, s_kept = pairs
+        world = flat // (n * num_circles)
+        mine = local[world] >= 0
+        # The dense contact fractions of those worlds (pairs not kept cannot touch).
+        s_all = np.full((rows.size, n, num_circles), np.inf)
+        s_all.reshape(rows.size, -1)[local[world[mine]], flat[mine] % (n * num_circles)] = s_kept[mine]
+        sub_collided = collided[rows]
+        column = s_all.argmin(axis=2) if num_circles else np.zeros(sub_collided.shape, dtype=np.int64)
+        sub_wall = s_wall[rows]
+        kind = np.where(sub_wall < s_circles[rows], COLLISION_BOUNDARY, self._column_kind[column])
+        sub_frac = np.where(sub_collided, s_first[rows], 1.0)
+        if self.config.auv.count > 1:
+            sub_collided, kind, sub_frac = self._settle_pairs(
+                alive0[rows], x0[rows], y0[rows], dx[rows], dy[rows], s_all, sub_wall, sub_collided, kind, sub_frac
+            )
+        collided = collided.copy()
+        collided[rows] = sub_collided
+        collision_kind = np.zeros((b, n), dtype=np.int8)
+        collision_kind[rows] = np.where(sub_collided, kind, 0)
+        frac = np.ones((b, n))
+        frac[rows] = sub_frac
+        return collided, collision_kind, frac
 
     def _settle_pairs(
         self,
@@ -391,7 +499,8 @@ class Simulator:
         """
         state.put_rows(rows, worlds)
         if self._reach_src is state.static_obstacles.radius:
-            self._reach[rows] = self._reach_of(worlds)
+            reach = self._reach[rows] = self._reach_of(worlds)
+            self._reach32[rows] = reach
 
     def _reach_of(self, state: WorldState) -> np.ndarray:
         """Contact distances ``(B, N, C)`` of every AUV to every circle of ``state``."""
@@ -409,6 +518,7 @@ class Simulator:
         sob = state.static_obstacles
         if self._reach_src is not sob.radius:
             self._reach = self._reach_of(state)
+            self._reach32 = self._reach.astype(np.float32)
             self._reach_src = sob.radius
             self._zeros_m = np.zeros(sob.x.shape)
         return self._reach

@@ -16,7 +16,7 @@ import numpy as np
 from auv_capture_env.core.currents import max_current_speed
 from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.random import RandomSource
-from auv_capture_env.core.sensors import beam_angles, sonar_ranges
+from auv_capture_env.core.sensors import beam_angles, sonar_cull_bounds, sonar_ranges
 from auv_capture_env.core.state import WorldState
 from auv_capture_env.env.layout import Field, VectorLayout
 
@@ -101,6 +101,7 @@ class ObservationBuilder:
         self._build_gather()
         self._r2_src: np.ndarray | None = None
         self._r2 = np.zeros((1, 1, 0))
+        self._cull = (np.zeros((1, 1, 0), np.float32), np.zeros((1, 1, 0), np.float32))
         self._offsets = {name: sl.start for name, sl in self.layout.slices.items()}
 
     def sonar(self, state: WorldState, rng: RandomSource) -> np.ndarray:
@@ -108,9 +109,10 @@ class ObservationBuilder:
         a, s, m = state.auvs, state.static_obstacles, state.moving_obstacles
         cx = np.concatenate([s.x, m.x, a.x], axis=1)
         cy = np.concatenate([s.y, m.y, a.y], axis=1)
+        r2 = self._sonar_r2(state)
         return sonar_ranges(
-            a.x, a.y, a.heading, cx, cy, self._sonar_r2(state), self.config.sensors, self.config.workspace, rng,
-            beams=self._beams, alive=a.alive,
+            a.x, a.y, a.heading, cx, cy, r2, self.config.sensors, self.config.workspace, rng,
+            beams=self._beams, alive=a.alive, cull=self._cull,
         )  # fmt: skip
 
     def _sonar_r2(self, state: WorldState) -> np.ndarray:
@@ -118,6 +120,7 @@ class ObservationBuilder:
         s = state.static_obstacles
         if self._r2_src is not s.radius:
             self._r2, self._r2_src = self._r2_of(state), s.radius
+            self._cull = sonar_cull_bounds(self._r2, self.config.sensors, self.config.workspace)
         return self._r2
 
     def _r2_of(self, state: WorldState) -> np.ndarray:
@@ -131,7 +134,9 @@ class ObservationBuilder:
     def refresh_rows(self, state: WorldState, rows: np.ndarray, worlds: WorldState) -> None:
         """Update the per-episode caches for worlds ``rows`` of ``state``, just replaced in place by ``worlds``."""
         if self._r2_src is state.static_obstacles.radius:
-            self._r2[rows] = self._r2_of(worlds)
+            r2 = self._r2[rows] = self._r2_of(worlds)
+            reach2, side = sonar_cull_bounds(r2, self.config.sensors, self.config.workspace)
+            self._cull[0][rows], self._cull[1][rows] = reach2, side
 
     def measured_current(
         self, true_u: np.ndarray, true_v: np.ndarray, rng: RandomSource

@@ -17,7 +17,7 @@ from auv_capture_env.env.actions import ActionDecoder, InvalidActionError
 from auv_capture_env.env.observations import ObservationBuilder
 from auv_capture_env.env.parallel_env import resolve_config
 from auv_capture_env.env.rewards import REWARD_PARTS, parts_as_dict, reward_parts, reward_weights, weighted_sum
-from auv_capture_env.metrics import episode_metrics
+from auv_capture_env.metrics import episode_metrics_rows
 
 if TYPE_CHECKING:
     from auv_capture_env.vector.gym import AUVCaptureGymVectorEnv
@@ -306,10 +306,10 @@ class AUVCaptureVectorEnv:
         obs = final_obs.copy()
         if np.logical_or.reduce(done, axis=None):
             rows = np.flatnonzero(done)
-            success = events.success
-            for b in rows.tolist():  # only the worlds that ended, once per episode
-                ok = bool(success[b])
-                final_metrics[b] = episode_metrics(state, b, ok, int(state.t[b]) if ok else None)
+            ok = events.success[rows]
+            capture = [int(t) if s else None for t, s in zip(state.t[rows].tolist(), ok.tolist(), strict=True)]
+            for b, metrics in zip(rows.tolist(), episode_metrics_rows(state, rows, ok, capture), strict=True):
+                final_metrics[b] = metrics
             obs[rows] = self._restart(rows, true_u, true_v)
         self._true_current = (true_u, true_v)
         self._obs = obs.copy()  # the caller may write into what it gets
