@@ -353,3 +353,51 @@ def test_gymnasium_vector_wrappers_run():
 def test_importing_the_vector_env_imports_no_torch():
     code = "import sys, auv_capture_env.vector; assert 'torch' not in sys.modules and 'matplotlib' not in sys.modules"
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+# ------------------------------------------- culled and dense paths agree
+def test_culled_sonar_equals_testing_every_circle(monkeypatch):
+    from auv_capture_env.core import sensors
+    from auv_capture_env.core.params import SensorParams, WorkspaceParams
+
+    ws = WorkspaceParams()
+    for seed in range(40):
+        rng = np.random.default_rng(seed)
+        params = SensorParams(
+            num_beams=int(rng.integers(1, 12)),
+            half_angle=float(rng.choice([0.3, np.pi / 4, 1.5, 2.5])),
+            sonar_range=float(rng.uniform(10, 120)),
+        )
+        b, n, m = int(rng.integers(1, 6)), int(rng.integers(1, 5)), int(rng.integers(0, 30))
+        x, y, h = rng.uniform(0, 300, (b, n)), rng.uniform(0, 300, (b, n)), rng.uniform(-4, 4, (b, n))
+        cx = np.concatenate([rng.uniform(0, 300, (b, m)), x], axis=1)
+        cy = np.concatenate([rng.uniform(0, 300, (b, m)), y], axis=1)
+        cr = np.concatenate([rng.uniform(1, 15, (b, m)), np.full((b, n), 0.5)], axis=1)
+        r2 = np.repeat((cr * cr)[:, None, :], n, axis=1)
+        r2[:, np.arange(n), np.arange(n) + m] = -np.inf
+        if seed % 2:
+            r2, cx, cy = (cr * cr)[:, :m], cx[:, :m], cy[:, :m]
+        alive = rng.random((b, n)) < 0.7
+        monkeypatch.setattr(sensors, "_DENSE_PAIRS", 10**9)
+        dense = sensors.sonar_ranges(x, y, h, cx, cy, r2, params, ws, alive=alive)
+        monkeypatch.setattr(sensors, "_DENSE_PAIRS", 0)
+        culled = sensors.sonar_ranges(x, y, h, cx, cy, r2, params, ws, alive=alive)
+        np.testing.assert_array_equal(culled, dense)
+
+
+def test_culled_collisions_equal_testing_every_pair(monkeypatch):
+    from auv_capture_env.core import step as step_mod
+
+    def run(limit):
+        monkeypatch.setattr(step_mod, "_DENSE_PAIRS", limit)
+        venv = AUVCaptureVectorEnv(12, **merge(STOCHASTIC, {"max_steps": 30}))
+        obs, infos = venv.reset(seed=4)
+        rng = np.random.default_rng(2)
+        out = [obs]
+        for _ in range(40):
+            obs, rew, term, trunc, infos = venv.step(random_actions(venv, rng, infos["alive"]))
+            out += [obs, rew, term, trunc, infos["collision_kind"], venv.world_state.auvs.min_clearance.copy()]
+        return out
+
+    dense, culled = run(10**9), run(0)
+    assert all(np.array_equal(a, b) for a, b in zip(dense, culled, strict=True))

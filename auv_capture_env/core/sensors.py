@@ -29,6 +29,8 @@ def beam_angles(params: SensorParams) -> np.ndarray:
 # pass); a circle is dropped only if it misses the sonar's reach by more than
 # this fraction of the workspace size, far above float32 rounding.
 _CULL_MARGIN = 1e-4
+# Up to this many (AUV, circle) pairs every pair is tested (the B = 1 env); culling pays off above it.
+_DENSE_PAIRS = 2048
 
 
 def sonar_cull_bounds(
@@ -107,12 +109,23 @@ def sonar_ranges(
     cb, sb = np.cos(beams), np.sin(beams)
     ux = ch * cb - sh * sb  # (B, N, R)
     uy = sh * cb + ch * sb
-    ranges = np.full((b * n, num_beams), np.nan)
-    if num_circles:
-        ranges, inside = _circle_ranges(x, y, ch, sh, ux, uy, circle_x, circle_y, circle_r2, params, workspace, cull)
+    if b * n * num_circles <= _DENSE_PAIRS:
+        # Few pairs: testing all of them costs less than culling (same values either way).
+        gx = circle_x[:, None, :] - x[:, :, None]  # (B, N, C): AUV to circle centre
+        gy = circle_y[:, None, :] - y[:, :, None]
+        r2 = circle_r2 if circle_r2.ndim == 3 else circle_r2[:, None, :]
+        c = gx * gx + gy * gy - r2  # +inf for hidden circles: never hit
+        q = gx[:, :, None, :] * ux[..., None] + gy[:, :, None, :] * uy[..., None]  # (B, N, R, C) along the beam
+        with np.errstate(invalid="ignore"):
+            near = q - np.sqrt(q * np.abs(q) - c[:, :, None, :])
+        ranges = np.fmin.reduce(near, axis=3) if num_circles else np.full(ux.shape, np.nan)
         if alive is None or not alive.all():  # a wreck may rest against (inside) an obstacle
+            ranges = np.where((c <= 0).any(axis=2)[..., None], 0.0, ranges)
+    else:
+        ranges, inside = _circle_ranges(x, y, ch, sh, ux, uy, circle_x, circle_y, circle_r2, params, workspace, cull)
+        if alive is None or not alive.all():
             ranges[inside] = 0.0
-    ranges = ranges.reshape(b, n, num_beams)
+        ranges = ranges.reshape(b, n, num_beams)
     rng_max = params.sonar_range
     # Walls matter only for AUVs closer to one than the sonar range.
     if (

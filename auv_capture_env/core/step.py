@@ -50,6 +50,8 @@ from auv_capture_env.core.target import advance_target, init_target
 
 __all__ = ["TURN_SENSITIVITY_DEG", "Simulator", "StepEvents", "default_starts"]
 
+# Up to this many (AUV, circle) pairs the swept test runs on every pair (the B = 1 env); culling pays off above it.
+_DENSE_PAIRS = 2048
 # Turn thresholds [deg] at which turns are also counted, to report the metric's sensitivity.
 TURN_SENSITIVITY_DEG = (1.0, 2.0, 5.0, 10.0, 20.0)
 
@@ -318,6 +320,10 @@ class Simulator:
         """
         b, n = x0.shape
         num_circles = circle_x.shape[1]
+        if b * n * num_circles <= _DENSE_PAIRS:
+            return self._swept_contacts_dense(
+                alive0, x0, y0, dx, dy, circle_x, circle_y, circle_dx, circle_dy, reach, min_clearance
+            )
         reach32 = self._reach32
         fx = x0.astype(np.float32)[:, :, None] - circle_x.astype(np.float32)[:, None, :]  # (B, N, C)
         fy = y0.astype(np.float32)[:, :, None] - circle_y.astype(np.float32)[:, None, :]
@@ -362,6 +368,34 @@ class Simulator:
         s = np.full(b * n, np.inf)
         np.minimum.at(s, auv, s_kept)
         return s.reshape(b, n), (flat, s_kept)
+
+    def _swept_contacts_dense(
+        self,
+        alive0: np.ndarray,
+        x0: np.ndarray,
+        y0: np.ndarray,
+        dx: np.ndarray,
+        dy: np.ndarray,
+        circle_x: np.ndarray,
+        circle_y: np.ndarray,
+        circle_dx: np.ndarray,
+        circle_dy: np.ndarray,
+        reach: np.ndarray,
+        min_clearance: np.ndarray,
+    ) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray]]:
+        """:meth:`_swept_contacts` testing every pair: cheaper than culling for a few worlds, same values."""
+        fx = x0[:, :, None] - circle_x[:, None, :]
+        fy = y0[:, :, None] - circle_y[:, None, :]
+        s_all = first_contact(
+            fx, fy, dx[:, :, None] - circle_dx[:, None, :], dy[:, :, None] - circle_dy[:, None, :], reach
+        )
+        m_o = self._num_obstacle_columns
+        if m_o:
+            gap = np.hypot(fx[:, :, :m_o], fy[:, :, :m_o]) - reach[:, :, :m_o]
+            np.minimum(min_clearance, np.where(alive0, np.minimum.reduce(gap, axis=2), np.inf), out=min_clearance)
+        s_all = np.where(alive0[:, :, None], s_all, np.inf)
+        flat = np.arange(s_all.size)
+        return np.minimum.reduce(s_all, axis=2, initial=np.inf), (flat, s_all.reshape(-1))
 
     def _resolve_contacts(
         self,
