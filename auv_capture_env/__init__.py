@@ -10,6 +10,7 @@ from auv_capture_env import auv_capture_v0
 from auv_capture_env.core.params import ConfigError, EnvConfig, config_from_dict
 from auv_capture_env.env import AUVCaptureEnv, InvalidActionError, VectorLayout
 from auv_capture_env.policies import make_policy, policy_names
+from auv_capture_env.rl import register_envs as _register_envs  # noqa: F401 - Gymnasium ids, sb3: prefix; no torch
 from auv_capture_env.rollout import run_episode
 
 __version__ = "0.1.0"

@@ -40,6 +40,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import yaml
 
 from auv_capture_env import __version__, auv_capture_v0
@@ -53,6 +54,7 @@ from auv_capture_env.compare import (
 )
 from auv_capture_env.core.params import ConfigError, EnvConfig, config_from_dict, config_to_dict
 from auv_capture_env.policies import make_policy, policy_names
+from auv_capture_env.policies.base import is_policy_name, policy_prefixes
 from auv_capture_env.rollout import run_episode
 from auv_capture_env.scenarios import ScenarioError, list_scenarios, load_scenario
 
@@ -212,9 +214,8 @@ def _progress(total: int) -> Any:
 
 def cmd_run(args: argparse.Namespace) -> int:
     """``auv-capture run``: episodes of one policy, as a table or JSON records."""
-    names = policy_names()
-    if args.policy not in names:
-        raise CLIError(f"unknown policy {args.policy!r}; available: {', '.join(names)}")
+    if not is_policy_name(args.policy):
+        raise CLIError(f"unknown policy {args.policy!r}; available: {_available()}")
     config = resolve_config(args)
     if args.render:
         _check_output_path(args.render, "--render", (".gif", ".mp4"))
@@ -226,7 +227,7 @@ def cmd_run(args: argparse.Namespace) -> int:
             raise CLIError(f"--json: folder {Path(args.json).parent} does not exist")
         json_out = open(args.json, "w", encoding="utf-8")  # noqa: SIM115 - closed in finally
     scenario = str(args.scenario or "default")
-    policy = make_policy(args.policy)
+    policy = _make_policy(args.policy, config)
     env = auv_capture_v0.parallel_env(render_mode="rgb_array" if args.render else None, config=config)
     results = []
     bar = _progress(args.episodes)
@@ -326,15 +327,17 @@ def cmd_scenarios(args: argparse.Namespace) -> int:  # noqa: ARG001 - the subcom
 def cmd_compare(args: argparse.Namespace) -> int:
     """``auv-capture compare``: every policy on the same seeded episodes, a table, files and figures."""
     policies = [p.strip() for p in args.policies.split(",") if p.strip()]
-    names = policy_names()
-    unknown = [p for p in policies if p not in names]
+    unknown = [p for p in policies if not is_policy_name(p)]
     if not policies or unknown:
-        raise CLIError(f"unknown policies {unknown or [args.policies]}; available: {', '.join(names)}")
+        raise CLIError(f"unknown policies {unknown or [args.policies]}; available: {_available()}")
     scenario = args.scenario or "paper_default"
     try:
-        load_scenario(scenario)
+        config = load_scenario(scenario)
     except ScenarioError as exc:
         raise _scenario_error(exc) from None
+    for p in policies:
+        if ":" in p:  # a PREFIX:ARGUMENT policy (sb3:model.zip): load it once here so a bad file is a usage error
+            _make_policy(p, config)
     seeds = list(range(args.seed, args.seed + args.seeds))
     bar = _progress(len(policies) * len(seeds))
     try:
@@ -356,8 +359,29 @@ def cmd_compare(args: argparse.Namespace) -> int:
 
 
 def cmd_policies(args: argparse.Namespace) -> int:  # noqa: ARG001 - the subcommand takes no options
-    """``auv-capture policies``: registered policy names and descriptions."""
-    return _print_names(policy_names())
+    """``auv-capture policies``: registered policy names and prefixes, with descriptions."""
+    return _print_names({**policy_names(), **{f"{p}:ARG": d for p, d in policy_prefixes().items()}})
+
+
+def _available() -> str:
+    """The registered policy names and prefixes, for error messages."""
+    return ", ".join([*policy_names(), *(f"{p}:..." for p in policy_prefixes())])
+
+
+def _make_policy(name: str, config: EnvConfig) -> Any:
+    """:func:`make_policy`, with a failure to build it as a usage error.
+
+    A ``PREFIX:ARGUMENT`` policy (``sb3:model.zip``) is also reset once with
+    ``config``, so that a missing file, a missing extra or a model trained on
+    other spaces is reported before any episode runs.
+    """
+    try:
+        policy = make_policy(name)
+        if ":" in name:
+            policy.reset(config, np.random.default_rng(0))
+    except (ValueError, OSError, ImportError) as exc:
+        raise CLIError(f"policy {name!r}: {' '.join(str(exc).split())}") from None
+    return policy
 
 
 def cmd_config(args: argparse.Namespace) -> int:

@@ -25,7 +25,9 @@ def run_episode(
 
     Args:
         env: The parallel env.
-        policy: Any :class:`~auv_capture_env.policies.base.Policy`.
+        policy: Any :class:`~auv_capture_env.policies.base.Policy`. One with an
+            ``observe(observations)`` method gets the env's observation dict
+            after the reset and after every step (before its next ``act``).
         seed: Episode seed.
         render: Collect ``env.render()`` frames (needs ``render_mode="rgb_array"``).
             A policy with an ``overlays()`` method has its drawings passed to
@@ -43,8 +45,11 @@ def run_episode(
         without a plan or policies without the method),
         and, if asked, ``frames`` and ``states``.
     """
-    env.reset(seed=seed)
+    observations, _ = env.reset(seed=seed)
     policy.reset(env.config, np.random.default_rng([seed, 1]))
+    observe = getattr(policy, "observe", None)  # policies that read the observation vectors (learned ones)
+    if observe is not None:
+        observe(observations)
     index = {a: i for i, a in enumerate(env.possible_agents)}
     overlays = getattr(policy, "overlays", None) if render else None
     total = 0.0
@@ -64,7 +69,9 @@ def run_episode(
         decision_s.append(time.perf_counter() - start)
         if planned is not None:
             _record_deviation(view, planned(), deviation)
-        _, rewards, _, _, infos = env.step({a: actions[index[a]] for a in env.agents})
+        observations, rewards, _, _, infos = env.step({a: actions[index[a]] for a in env.agents})
+        if observe is not None and env.agents:
+            observe(observations)
         total += sum(rewards.values())
         if render:
             frames.append(_frame(env, overlays))
