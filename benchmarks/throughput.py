@@ -1,0 +1,360 @@
+"""Throughput of auv_capture_v0 (parallel and vectorized) against PettingZoo MPE, VMAS and a numpy floor.
+
+Measured in one run, on one machine, with pre-drawn random valid actions (so
+the figures are the environments' cost alone):
+
+* ``parallel_env``, B = 1, on the default paper setting (4 AUVs, 20 static
+  and 4 moving obstacles, uniform current, 38 observations per agent), the
+  PettingZoo dict API, episodes reset when they end;
+* ``AUVCaptureVectorEnv`` at each batch size B (default 1, 32, 256, 1024,
+  4096) on the same setting, same-step autoreset included (random actions
+  end episodes after a few dozen steps, so many worlds restart every step);
+* a numpy floor at the same B: the simplest comparable world step, in plain
+  numpy with x and y in separate ``(B, N)`` arrays: 4 unicycle agents, 20
+  static and 4 moving circles (linear, reflected at the walls), a
+  discrete-time overlap test of every agent against every circle, and an
+  observation of own pose, target and teammate offsets; no sonar, no swept
+  collisions, no capture logic, no resets;
+* PettingZoo MPE ``simple_tag`` (package ``mpe2``: 3 adversaries, 1 good
+  agent, 2 obstacles, continuous actions), when installed: one env per call,
+  so a batch of B is B calls in a Python loop (measured up to B = 256; its
+  rate does not depend on B);
+* VMAS ``simple_tag`` on the CPU (package ``vmas``, the same 4 agents and 2
+  obstacles, batched in torch), when installed; no resets (its episodes do
+  not end).
+
+It also reports the bytes of the world state per world and the time of a
+full ``reset`` of the vector env at each B (and of ``parallel_env.reset``).
+Ratios are env-steps/s over the MPE rate (its best) and over VMAS at the
+same B. MPE and VMAS are not dependencies of the project: install them in a
+separate environment to measure against them (see the README).
+
+Usage::
+
+    python benchmarks/throughput.py [--batch-sizes 1,32,256,1024,4096] [--seconds 2] [--repeats 3] [--out table.md] [--quick]
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.metadata
+import os
+import platform
+import sys
+import time
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+from _machine import cpu_model  # benchmarks/ is on sys.path when a script runs
+
+from auv_capture_env import auv_capture_v0
+from auv_capture_env.vector import AUVCaptureVectorEnv
+
+ACTION_POOL = 16  # distinct pre-drawn action arrays per variant, used in turn
+
+
+def _timed(step: Callable[[int], None], seconds: float, min_calls: int = 3) -> tuple[float, int]:
+    """Calls ``step(k)`` until ``seconds`` have passed (at least ``min_calls`` times); (seconds, calls)."""
+    calls = 0
+    start = time.perf_counter()
+    while True:
+        step(calls)
+        calls += 1
+        elapsed = time.perf_counter() - start
+        if calls >= min_calls and elapsed >= seconds:
+            return elapsed, calls
+
+
+def time_parallel_env(seconds: float, seed: int) -> tuple[float, float]:
+    """(env-steps/s, reset ms) of ``parallel_env`` on the default setting, resets included."""
+    env = auv_capture_v0.parallel_env()
+    start = time.perf_counter()
+    for k in range(20):
+        env.reset(seed=seed + k)
+    reset_ms = (time.perf_counter() - start) / 20 * 1e3
+    rng = np.random.default_rng(seed)
+    pool = rng.uniform(-1, 1, size=(4096, env.config.auv.count, 2)).astype(np.float32)
+    index = {a: i for i, a in enumerate(env.possible_agents)}
+
+    def step(k: int) -> None:
+        if not env.agents:
+            env.reset()
+        row = pool[k % len(pool)]
+        env.step({a: row[index[a]] for a in env.agents})
+
+    step(0)
+    elapsed, calls = _timed(step, seconds, min_calls=200)
+    return calls / elapsed, reset_ms
+
+
+def time_vector_env(batch: int, seconds: float, seed: int) -> dict[str, float]:
+    """env-steps/s, reset time and state bytes per world of ``AUVCaptureVectorEnv(batch)``."""
+    venv = AUVCaptureVectorEnv(batch)
+    start = time.perf_counter()
+    venv.reset(seed=seed)
+    reset_s = time.perf_counter() - start
+    rng = np.random.default_rng(seed)
+    pool = rng.uniform(-1, 1, size=(ACTION_POOL, batch, venv.num_agents, 2)).astype(np.float32)
+    ended = [0]
+
+    def step(k: int) -> None:
+        infos = venv.step(pool[k % ACTION_POOL])[4]
+        ended[0] += int(infos["episode_done"].sum())
+
+    for k in range(3):  # warm the caches
+        step(k)
+    ended[0] = 0
+    elapsed, calls = _timed(step, seconds)
+    return {
+        "rate": batch * calls / elapsed,
+        "reset_ms": reset_s * 1e3,
+        "state_bytes": venv.state_nbytes() / batch,
+        "resets_per_step": ended[0] / calls,
+    }
+
+
+class NumpyFloor:
+    """The simplest comparable world in plain numpy: x and y in separate ``(B, N)`` arrays.
+
+    4 unicycle agents with speed and turn controls, 20 static and 4 moving
+    circles (straight lines reflected at the walls), an overlap test of every
+    agent against every circle (agents that touch one stop), and per-agent
+    observations: own position and heading, offsets to the target and to the
+    teammates. No sonar, swept tests, capture logic or resets.
+    """
+
+    def __init__(self, batch: int, seed: int, n: int = 4, static: int = 20, moving: int = 4) -> None:
+        rng = np.random.default_rng(seed)
+        self.size, self.vmax, self.n = 300.0, 5.0, n
+        self.x = rng.uniform(0, self.size, (batch, n))
+        self.y = rng.uniform(0, self.size, (batch, n))
+        self.heading = rng.uniform(-np.pi, np.pi, (batch, n))
+        self.alive = np.ones((batch, n), dtype=bool)
+        self.cx = rng.uniform(0, self.size, (batch, static + moving))
+        self.cy = rng.uniform(0, self.size, (batch, static + moving))
+        self.cr = rng.uniform(4, 10, (batch, static + moving))
+        self.vx = np.zeros((batch, static + moving))
+        self.vy = np.zeros((batch, static + moving))
+        self.vx[:, static:] = rng.uniform(-8, 8, (batch, moving))
+        self.vy[:, static:] = rng.uniform(-8, 8, (batch, moving))
+        self.tx = np.full((batch, 1), 150.0)
+        self.ty = np.full((batch, 1), 150.0)
+        others = [[j for j in range(n) if j != i] for i in range(n)]
+        self.others = np.array(others, dtype=np.int64)
+
+    def step(self, speed: np.ndarray, turn: np.ndarray) -> np.ndarray:
+        """One step of every world; returns observations ``(B, N, 4 + 2 + 2 (N - 1))`` float32."""
+        v = (speed + 1.0) * (0.5 * self.vmax) * self.alive
+        self.heading = self.heading + turn * v * 0.1
+        self.x = np.clip(self.x + v * np.cos(self.heading), 0.0, self.size)
+        self.y = np.clip(self.y + v * np.sin(self.heading), 0.0, self.size)
+        self.cx = self.cx + self.vx
+        self.cy = self.cy + self.vy
+        out_x = (self.cx < 0) | (self.cx > self.size)
+        out_y = (self.cy < 0) | (self.cy > self.size)
+        self.vx = np.where(out_x, -self.vx, self.vx)
+        self.vy = np.where(out_y, -self.vy, self.vy)
+        dx = self.x[:, :, None] - self.cx[:, None, :]
+        dy = self.y[:, :, None] - self.cy[:, None, :]
+        hit = (dx * dx + dy * dy < (self.cr * self.cr)[:, None, :]).any(axis=2)
+        self.alive &= ~hit
+        obs = np.concatenate(
+            [
+                self.x / self.size,
+                self.y / self.size,
+                np.cos(self.heading),
+                np.sin(self.heading),
+                (self.tx - self.x) / self.size,
+                (self.ty - self.y) / self.size,
+                ((self.x[:, self.others] - self.x[:, :, None]) / self.size).reshape(len(self.x), -1),
+                ((self.y[:, self.others] - self.y[:, :, None]) / self.size).reshape(len(self.x), -1),
+            ],
+            axis=1,
+        )
+        return obs.astype(np.float32)
+
+
+def time_numpy_floor(batch: int, seconds: float, seed: int) -> float:
+    world = NumpyFloor(batch, seed)
+    rng = np.random.default_rng(seed)
+    pool = rng.uniform(-1, 1, size=(ACTION_POOL, 2, batch, world.n))
+
+    def step(k: int) -> None:
+        a = pool[k % ACTION_POOL]
+        world.step(a[0], a[1])
+
+    step(0)
+    elapsed, calls = _timed(step, seconds)
+    return batch * calls / elapsed
+
+
+def time_mpe(batch: int, seconds: float, seed: int) -> float | None:
+    """env-steps/s of ``batch`` MPE ``simple_tag`` envs stepped in turn, or ``None`` without ``mpe2``."""
+    try:
+        from mpe2 import simple_tag_v3
+    except ImportError:
+        return None
+    envs = []
+    for b in range(batch):
+        env = simple_tag_v3.parallel_env(
+            num_good=1, num_adversaries=3, num_obstacles=2, max_cycles=10**9, continuous_actions=True
+        )
+        env.reset(seed=seed + b)
+        envs.append(env)
+    agents = list(envs[0].agents)
+    rng = np.random.default_rng(seed)
+    pool = rng.uniform(0, 1, size=(ACTION_POOL, len(agents), 5)).astype(np.float32)
+
+    def step(k: int) -> None:
+        row = pool[k % ACTION_POOL]
+        acts = {a: row[i] for i, a in enumerate(agents)}
+        for env in envs:
+            env.step(acts)
+
+    step(0)
+    elapsed, calls = _timed(step, seconds)
+    return batch * calls / elapsed
+
+
+def time_vmas(batch: int, seconds: float, seed: int) -> float | None:
+    """env-steps/s of VMAS ``simple_tag`` on the CPU with ``batch`` envs, or ``None`` without ``vmas``."""
+    try:
+        import torch
+        import vmas
+    except ImportError:
+        return None
+    env = vmas.make_env("simple_tag", num_envs=batch, device="cpu", continuous_actions=True, seed=seed)
+    env.reset()
+    gen = torch.Generator().manual_seed(seed)
+    pool = [
+        [torch.rand(batch, env.get_agent_action_size(a), generator=gen) * 2 - 1 for a in env.agents]
+        for _ in range(ACTION_POOL)
+    ]
+
+    def step(k: int) -> None:
+        env.step(pool[k % ACTION_POOL])
+
+    step(0)
+    elapsed, calls = _timed(step, seconds)
+    return batch * calls / elapsed
+
+
+def _version(name: str) -> str | None:
+    try:
+        return importlib.metadata.version(name)
+    except importlib.metadata.PackageNotFoundError:
+        return None
+
+
+def machine_line() -> str:
+    parts = [
+        f"{cpu_model()} ({os.cpu_count()} cores)",
+        f"python {platform.python_version()}",
+        f"numpy {np.__version__}",
+    ]
+    for name in ("auv-capture-env", "pettingzoo", "gymnasium", "mpe2", "vmas", "torch"):
+        v = _version(name)
+        if v is not None:
+            parts.append(f"{name} {v}")
+    return ", ".join(parts)
+
+
+def _fmt(rate: float | None) -> str:
+    return "n/a" if rate is None else f"{rate:,.0f}"
+
+
+def _ratio(a: float | None, b: float | None) -> str:
+    return "n/a" if a is None or b is None or b == 0 else f"{a / b:.1f}x"
+
+
+def _best(measure: Callable[[], Any], repeats: int) -> Any:
+    """The best of ``repeats`` measurements (a shared machine only ever slows a run down)."""
+    results = [measure() for _ in range(repeats)]
+    if results[0] is None:
+        return None
+    if isinstance(results[0], dict):
+        return max(results, key=lambda r: r["rate"])
+    if isinstance(results[0], tuple):
+        return max(results, key=lambda r: r[0])
+    return max(results)
+
+
+def run(batch_sizes: list[int], seconds: float, seed: int, repeats: int = 3) -> str:
+    """Measure everything; return the Markdown report.
+
+    The numpy variants run first and torch (VMAS) last: torch's worker
+    threads keep spinning for a while after each call and would slow down
+    whatever runs next on a small machine.
+    """
+    pe_rate, pe_reset_ms = _best(lambda: time_parallel_env(seconds, seed), repeats)
+    n = 4
+    vec = {b: _best(lambda b=b: time_vector_env(b, seconds, seed), repeats) for b in batch_sizes}
+    floor = {b: _best(lambda b=b: time_numpy_floor(b, seconds, seed), repeats) for b in batch_sizes}
+    mpe_sizes = [b for b in batch_sizes if b <= 256]
+    mpe = {b: _best(lambda b=b: time_mpe(b, seconds, seed), repeats) for b in mpe_sizes}
+    mpe_best = max((r for r in mpe.values() if r is not None), default=None)
+    vmas = {b: _best(lambda b=b: time_vmas(b, seconds, seed), repeats) for b in batch_sizes}
+    rows = [(b, vec[b], floor[b], vmas[b], mpe.get(b)) for b in batch_sizes]
+    lines = [
+        f"machine: {machine_line()}",
+        "",
+        "command: `" + " ".join(["python", "benchmarks/throughput.py", *sys.argv[1:]]) + "`",
+        "",
+        "| variant | B | env-steps/s | agent-steps/s | vs MPE simple_tag | vs VMAS CPU (same B) "
+        "| vs numpy floor (same B) | resets per step | state bytes / world | reset ms |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+        f"| auv_capture_v0 parallel_env | 1 | {_fmt(pe_rate)} | {_fmt(pe_rate * n)} | {_ratio(pe_rate, mpe_best)} "
+        f"| {_ratio(pe_rate, rows[0][3] if rows and rows[0][0] == 1 else None)} | | | | {pe_reset_ms:.2f} |",
+    ]
+    for b, vec, floor, vmas_rate, _ in rows:
+        lines.append(
+            f"| AUVCaptureVectorEnv | {b} | {_fmt(vec['rate'])} | {_fmt(vec['rate'] * n)} "
+            f"| {_ratio(vec['rate'], mpe_best)} | {_ratio(vec['rate'], vmas_rate)} | {_ratio(vec['rate'], floor)} "
+            f"| {vec['resets_per_step']:.1f} | {vec['state_bytes']:,.0f} | {vec['reset_ms']:.1f} |"
+        )
+    for b, _, floor, _, _ in rows:
+        lines.append(
+            f"| numpy floor | {b} | {_fmt(floor)} | {_fmt(floor * n)} | {_ratio(floor, mpe_best)} | | 1.0x | | | |"
+        )
+    if mpe_best is None:
+        lines.append("| PettingZoo MPE simple_tag | | not installed (pip install mpe2) | | | | | | | |")
+    else:
+        for b, rate in mpe.items():
+            lines.append(f"| PettingZoo MPE simple_tag | {b} | {_fmt(rate)} | {_fmt(rate and rate * n)} | | | | | | |")
+    if all(r[3] is None for r in rows):
+        lines.append("| VMAS simple_tag (CPU) | | not installed (pip install vmas) | | | | | | | |")
+    else:
+        for b, _, floor, vmas_rate, _ in rows:
+            lines.append(
+                f"| VMAS simple_tag (CPU) | {b} | {_fmt(vmas_rate)} | {_fmt(vmas_rate and vmas_rate * n)} "
+                f"| {_ratio(vmas_rate, mpe_best)} | 1.0x | {_ratio(vmas_rate, floor)} | | | |"
+            )
+    return "\n".join(lines) + "\n"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--batch-sizes", default="1,32,256,1024,4096", help="comma-separated batch sizes")
+    parser.add_argument("--seconds", type=float, default=2.0, help="time per measurement")
+    parser.add_argument("--repeats", type=int, default=3, help="measurements per variant; the best is reported")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--out", help="also write the table to this Markdown file")
+    parser.add_argument("--quick", action="store_true", help="tiny sizes and times (a smoke test)")
+    args = parser.parse_args()
+    sizes = [int(s) for s in args.batch_sizes.split(",") if s.strip()]
+    if args.quick:
+        sizes, args.seconds, args.repeats = [1, 8], 0.05, 1
+    if not sizes or min(sizes) < 1:
+        parser.error("--batch-sizes needs positive integers")
+    if args.repeats < 1:
+        parser.error("--repeats must be at least 1")
+    report = run(sizes, args.seconds, args.seed, args.repeats)
+    print(report, end="")
+    if args.out:
+        with open(args.out, "w", encoding="utf-8") as f:
+            f.write(report)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,41 @@
+"""Smoke tests of the benchmark scripts: they run from the checkout and print what they promise (no timings checked)."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def run_script(*args: str, timeout: float = 300) -> subprocess.CompletedProcess[str]:
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (str(ROOT), env.get("PYTHONPATH", "")) if p)
+    return subprocess.run(
+        [sys.executable, *args], cwd=ROOT, env=env, capture_output=True, text=True, timeout=timeout, check=False
+    )
+
+
+def test_throughput_quick_writes_its_table(tmp_path):
+    out = tmp_path / "table.md"
+    proc = run_script(str(ROOT / "benchmarks" / "throughput.py"), "--quick", "--out", str(out))
+    assert proc.returncode == 0, proc.stderr
+    text = out.read_text(encoding="utf-8")
+    assert text == proc.stdout
+    assert text.startswith("machine: ")
+    for row in ("| auv_capture_v0 parallel_env | 1 |", "| AUVCaptureVectorEnv | 1 |", "| AUVCaptureVectorEnv | 8 |",
+                "| numpy floor | 8 |", "PettingZoo MPE simple_tag", "VMAS simple_tag (CPU)"):  # fmt: skip
+        assert row in text, row
+    # Every measured rate is a positive number.
+    vector_rows = [line for line in text.splitlines() if line.startswith("| AUVCaptureVectorEnv |")]
+    for line in vector_rows:
+        rate = float(line.split("|")[3].replace(",", ""))
+        assert rate > 0
+
+
+def test_throughput_rejects_bad_batch_sizes():
+    proc = run_script(str(ROOT / "benchmarks" / "throughput.py"), "--batch-sizes", "0,4")
+    assert proc.returncode == 2
+    assert "--batch-sizes" in proc.stderr
