@@ -53,10 +53,12 @@ moving_obstacles:
   obstacles:
     # Patrols beside the second leg of AUV 1 (fast, Table 2: v_b ~ 14.1) and
     # of AUV 4 (slow, Table 2: v_b ~ 7.1), 14 to the open side of the leg, so
-    # that they come at the AUV inside its sonar cone, as in Table 2.
+    # that they come at the AUV inside its sonar cone, as in Table 2. The
+    # orbit and the straight crosser are off the AUVs' chains (v0.1 had the
+    # orbit on AUV 2's chain), the crosser bouncing between the side walls.
     - {motion: patrol, position: [14.6, 54.0], end: [60.8, 131.2], speed: 14.14, radius: 5, phase: 0.5}
     - {motion: patrol, position: [79.5, 285.4], end: [139.7, 212.0], speed: 7.07, radius: 5, phase: 0.5}
-    - {motion: orbit, position: [200, 260], orbit_radius: 15, speed: 4.0, radius: 5}
+    - {motion: orbit, position: [150, 272], orbit_radius: 12, speed: 4.0, radius: 5}
     - {motion: linear, position: [150, 100], heading: 0.0, speed: 4.0, radius: 5}
 current: {kind: none}
 sensors: {sonar_range: 60.0, half_angle: 0.7853981633974483, num_beams: 9}

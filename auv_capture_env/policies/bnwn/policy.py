@@ -40,7 +40,7 @@ Choices where the paper is silent (all arguments):
   steps beyond it (``tau = 6.41`` for a slow obstacle) are swum at
   ``max_speed``; the planner re-plans from the position actually reached at
   every step, which is how the grid is anchored at ``A_n``.
-* On the last leg, once the capture point is within two steps, the AUV lands
+* On the last leg, once the capture point is within one step and the turn limit allows it, the AUV lands
   on it and then holds it against the current with the exact form of VVS
   (``vvs.exact_velocity``): eq. 28's fixed speed cannot stop on a point.
 * With ``use_vvs=False`` the AUV swims along the step ignoring the current
@@ -139,12 +139,19 @@ class BNWNPolicy:
         predict_moving: Extrapolate moving obstacles (from their tracks) and teammates
             (from heading and speed) over ``lookahead`` steps when scoring neurons.
         lookahead: Steps of that extrapolation.
+        teammate_lookahead: Steps teammates are extrapolated (at most ``lookahead``).
+        static_lookahead: Steps the AUV is carried on along a candidate step when measuring
+            its distance to static obstacles.
         moving_margin: Influence radius of a moving obstacle beyond its radius.
         teammate_radius: Influence radius of a live teammate.
         repel_green: Green static obstacles enter eq. 7 too.
         replan_distance: Re-plan when the AUV is this far off its current leg.
         replan_interval: At most one infeasibility re-plan per AUV every this many steps.
+        stall_steps: Re-plan (around teammates holding their points, too) after this many
+            steps without 0.5 of progress toward the red node.
         track_length: Sightings kept per moving obstacle for DJ.
+        track_memory: Steps an obstacle out of view is still dead-reckoned from its track
+            (at constant speed and turn rate) before its track is dropped.
         record: Keep every step's :class:`Decision` of world 0 in :attr:`history`.
     """
 
@@ -180,12 +187,16 @@ class BNWNPolicy:
         use_dj: bool = True,
         predict_moving: bool = True,
         lookahead: int = 3,
+        static_lookahead: int = 1,
+        teammate_lookahead: int = 1,
         moving_margin: float = 3.0,
         teammate_radius: float = 3.0,
         repel_green: bool = True,
         replan_distance: float = 10.0,
         replan_interval: int = 5,
+        stall_steps: int = 8,
         track_length: int = 10,
+        track_memory: int = 8,
         record: bool = True,
     ) -> None:
         if vvs_mode not in ("heading", "exact"):
@@ -227,12 +238,24 @@ class BNWNPolicy:
         if lookahead < 1:
             raise ValueError(f"lookahead must be >= 1, got {lookahead}")
         self.lookahead = lookahead
+        if static_lookahead < 1:
+            raise ValueError(f"static_lookahead must be >= 1, got {static_lookahead}")
+        self.static_lookahead = static_lookahead
+        if not 1 <= teammate_lookahead <= lookahead:
+            raise ValueError(f"teammate_lookahead must be in [1, lookahead], got {teammate_lookahead}")
+        self.teammate_lookahead = teammate_lookahead
         self.moving_margin = moving_margin
         self.teammate_radius = teammate_radius
         self.repel_green = repel_green
         self.replan_distance = replan_distance
         self.replan_interval = replan_interval
+        if stall_steps < 1:
+            raise ValueError(f"stall_steps must be >= 1, got {stall_steps}")
+        self.stall_steps = stall_steps
         self.track_length = track_length
+        if track_memory < 1:
+            raise ValueError(f"track_memory must be >= 1, got {track_memory}")
+        self.track_memory = track_memory
         self.record = record
         self._config: EnvConfig | None = None
         self.chains: list[list[RedNodeChain | None]] = []
@@ -302,8 +325,11 @@ class BNWNPolicy:
         threatened = (np.where(self._hold_mask, np.inf, moving_gap) < self.grid.d_max).any(axis=-1, keepdims=True)
         valid = inside & in_ws & ~pruned & (~self._hold_mask | threatened)
         # Escape (ours): when every neuron is inside some influence disk, eq. 7 cannot rank them
-        # (all carry the same capped repulsion); take the one with the most clearance instead.
-        fallback = ~valid.any(axis=-1, keepdims=True)
+        # (all carry the same capped repulsion), and when a moving obstacle or teammate is about
+        # to reach every allowed neuron, waiting or pressing on is worse than getting away; in
+        # both cases take the neuron with the most clearance instead.
+        best_moving = np.where(valid, moving_gap, -np.inf).max(axis=-1, keepdims=True)
+        fallback = ~valid.any(axis=-1, keepdims=True) | (best_moving < 0.5 * self.grid.d_max)
         clearance = np.where(np.isfinite(gap), gap, np.inf).min(axis=-1, initial=np.inf)
         escape_ok = inside & in_ws & ~blocked
         x_val = np.where(fallback, np.where(escape_ok, np.minimum(clearance, 1e6), -np.inf), x_val)
@@ -319,9 +345,16 @@ class BNWNPolicy:
         disp_x = np.where(any_valid, gain * (zx - view.x), 0.0)
         disp_y = np.where(any_valid, gain * (zy - view.y), 0.0)
 
-        # Landing on and holding the capture point: exact displacement.
-        dist_goal = np.hypot(view.point_x - view.x, view.point_y - view.y)
-        landing = last_leg & (dist_goal <= 2.0 * cfg.auv.max_speed * cfg.dt)
+        # Landing on the capture point with the exact displacement, where the turn limit lets the
+        # AUV do it this step (otherwise the grid brings it round), and holding it once there.
+        gx, gy = view.point_x - view.x, view.point_y - view.y
+        dist_goal = np.hypot(gx, gy)
+        land = exact_velocity(gx, gy, view.current_u, view.current_v, cfg.auv.max_speed, cfg.dt)
+        need_speed = np.hypot(land.vx, land.vy)
+        need_turn = np.abs(np.angle(np.exp(1j * (np.arctan2(land.vy, land.vx) - view.heading))))
+        turnable = need_turn <= need_speed * cfg.dt / cfg.auv.turn_radius + 0.05
+        holding = dist_goal <= cfg.capture.occupy_distance
+        landing = last_leg & ((land.feasible & turnable & (dist_goal <= cfg.auv.max_speed * cfg.dt)) | holding)
         disp_x = np.where(landing, view.point_x - view.x, disp_x)
         disp_y = np.where(landing, view.point_y - view.y, disp_y)
 
@@ -366,17 +399,31 @@ class BNWNPolicy:
         self._red_index = np.full((b_size, n), -1, dtype=np.int64)
         self._static_rho = np.zeros((b_size, n, view.static_x.shape[1]))
         self._last_replan = np.full((b_size, n), -(10**9), dtype=np.int64)
+        self._best_dist = np.full((b_size, n), np.inf)
+        self._stall = np.zeros((b_size, n), dtype=np.int64)
         self._infeasible = np.zeros((b_size, n), bool)
-        self._tracks = TrackBuffer(b_size, n, view.moving_x.shape[-1], self.track_length)
+        self._tracks = TrackBuffer(b_size, n, view.moving_x.shape[-1], self.track_length, max_gap=self.track_memory)
 
     def _obstacles(self, view: TeamView, b: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The static map of world ``b`` plus the wrecks of scrapped teammates."""
+        """The static map of world ``b``, then the wrecks, then the teammates holding their points.
+
+        A teammate that occupies its capture point stays there, so a chain
+        planned while it does goes around it (radius ``teammate_radius``).
+        """
+        cfg = view.config
         dead = ~view.alive[b]
-        r_wreck = np.full(int(dead.sum()), view.config.auv.body_radius)
+        holding = view.alive[b] & view.has_point[b]
+        holding &= np.hypot(view.x[b] - view.point_x[b], view.y[b] - view.point_y[b]) <= cfg.capture.occupy_distance
         return (
-            np.concatenate([view.static_x[b], view.x[b, dead]]),
-            np.concatenate([view.static_y[b], view.y[b, dead]]),
-            np.concatenate([view.static_r[b], r_wreck]),
+            np.concatenate([view.static_x[b], view.x[b, dead], view.x[b, holding]]),
+            np.concatenate([view.static_y[b], view.y[b, dead], view.y[b, holding]]),
+            np.concatenate(
+                [
+                    view.static_r[b],
+                    np.full(int(dead.sum()), cfg.auv.body_radius),
+                    np.full(int(holding.sum()), self.teammate_radius),
+                ]
+            ),
         )
 
     def _plan(self, view: TeamView, active: np.ndarray) -> np.ndarray:
@@ -386,13 +433,16 @@ class BNWNPolicy:
         off_leg = self._off_leg(view) > self.replan_distance
         t = view.t[:, None].astype(np.int64)
         may_retry = t - self._last_replan >= self.replan_interval
-        need = active & (moved_goal | ((self._infeasible | off_leg) & may_retry))
+        stalled = self._stall >= self.stall_steps
+        need = active & (moved_goal | ((self._infeasible | off_leg | stalled) & may_retry))
+        self._stall[need] = 0
         for b, i in zip(*np.nonzero(need), strict=True):
             ox, oy, orad = self._obstacles(view, b)
             start = np.array([view.x[b, i], view.y[b, i]])
             chain = plan_red_nodes(start, goal[b, i], ox, oy, orad, self.subtargets)
             self.chains[b][i] = chain
             self._red_index[b, i] = 0
+            self._best_dist[b, i] = np.inf
             self._goal[b, i] = goal[b, i]
             self._last_replan[b, i] = t[b, 0]
             m = view.static_x.shape[1]
@@ -454,9 +504,19 @@ class BNWNPolicy:
                 if not (reached or passed):
                     break
                 w += 1
+            if w != self._red_index[b, i]:
+                self._best_dist[b, i] = np.inf
             self._red_index[b, i] = w
             red[b, i] = nodes[w]
             last_leg[b, i] = w == len(nodes) - 1
+            # Stall watch (ours): no progress of 0.5 toward the red node for stall_steps steps
+            # (a local minimum of eq. 7, or teammates in the way) triggers a re-plan.
+            dist = float(np.hypot(*(nodes[w] - pos)))
+            if dist < self._best_dist[b, i] - 0.5:
+                self._best_dist[b, i] = dist
+                self._stall[b, i] = 0
+            elif dist > self.d_min:
+                self._stall[b, i] += 1
         return red[..., 0], red[..., 1], np.where(active, self._red_index, -1), last_leg
 
     def _reach(self, view: TeamView, nx: np.ndarray, ny: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -500,32 +560,75 @@ class BNWNPolicy:
         sx = np.broadcast_to(view.static_x[:, None, :], (b_size, n, m))
         sy = np.broadcast_to(view.static_y[:, None, :], (b_size, n, m))
         centre = np.hypot(reach_x[..., None] - sx[..., None, :], reach_y[..., None] - sy[..., None, :])
-        gap_static = centre - rho_static[..., None, :]
         phys_static = centre - (view.static_r[:, None, None, :] + body)
+        # The AUV carried on along the step for static_lookahead steps (a hold the turn limit
+        # cannot keep drifts with the current; a step toward an obstacle keeps closing on it).
+        for h in range(2, self.static_lookahead + 1):
+            fx = view.x[..., None] + h * (reach_x - view.x[..., None])
+            fy = view.y[..., None] + h * (reach_y - view.y[..., None])
+            centre = np.fmin(centre, np.hypot(fx[..., None] - sx[..., None, :], fy[..., None] - sy[..., None, :]))
+        gap_static = centre - rho_static[..., None, :]
 
         # Moving sources: obstacles in view, live teammates and wrecks.
         mx, my, mr = view.moving_x, view.moving_y, view.moving_r + body
         mvx = np.zeros_like(mx)
         mvy = np.zeros_like(my)
+        m_turn = np.zeros_like(mx)
         if self.predict_moving and self._tracks is not None:
+            # Constant speed and turn rate from the last three sightings (a circling obstacle is
+            # predicted on its circle, a straight one on its line).
             tr = self._tracks
-            dt = np.maximum(tr.t[..., -1] - tr.t[..., -2], 1.0)
-            mvx = np.nan_to_num((tr.x[..., -1] - tr.x[..., -2]) / dt)
-            mvy = np.nan_to_num((tr.y[..., -1] - tr.y[..., -2]) / dt)
+            dt1 = np.maximum(tr.t[..., -1] - tr.t[..., -2], 1.0)
+            dt2 = np.maximum(tr.t[..., -2] - tr.t[..., -3], 1.0)
+            v1x, v1y = (tr.x[..., -1] - tr.x[..., -2]) / dt1, (tr.y[..., -1] - tr.y[..., -2]) / dt1
+            v0x, v0y = (tr.x[..., -2] - tr.x[..., -3]) / dt2, (tr.y[..., -2] - tr.y[..., -3]) / dt2
+            mvx, mvy = np.nan_to_num(v1x), np.nan_to_num(v1y)
+            turn = np.angle(np.exp(1j * (np.arctan2(v1y, v1x) - np.arctan2(v0y, v0x)))) / dt1
+            m_turn = np.where(np.isfinite(turn) & (np.hypot(v0x, v0y) > 1e-6), turn, 0.0)
+            # An obstacle that slipped out of the cone a step or two ago is still there: dead-reckon
+            # it from its track (kept for tracks.max_gap steps).
+            age = view.t[:, None, None] - tr.t[..., -1]
+            lost = ~np.isfinite(mx) & np.isfinite(tr.x[..., -1]) & (age >= 1)
+            if lost.any():
+                ex, ey, evx, evy = tr.x[..., -1].copy(), tr.y[..., -1].copy(), mvx.copy(), mvy.copy()
+                cw, sw = np.cos(m_turn), np.sin(m_turn)
+                for k in range(1, tr.max_gap + 1):
+                    step_k = lost & (age >= k)
+                    ex = np.where(step_k, ex + evx, ex)
+                    ey = np.where(step_k, ey + evy, ey)
+                    evx, evy = (
+                        np.where(step_k, evx * cw - evy * sw, evx),
+                        np.where(step_k, evx * sw + evy * cw, evy),
+                    )
+                mx = np.where(lost, ex, mx)
+                my = np.where(lost, ey, my)
+                mvx = np.where(lost, evx, mvx)
+                mvy = np.where(lost, evy, mvy)
+                radius = np.nanmax(
+                    np.where(np.isfinite(view.moving_r), view.moving_r, np.nan), axis=(1, 2), initial=0.0
+                )
+                mr = np.where(lost, radius[:, None, None] + body, mr)
         tx = np.broadcast_to(view.x[:, None, :], (b_size, n, n)).copy()
         ty = np.broadcast_to(view.y[:, None, :], (b_size, n, n)).copy()
         eye = np.broadcast_to(np.eye(n, dtype=bool)[None], tx.shape)
         tx[eye] = np.nan
         ty[eye] = np.nan
         alive = view.alive[:, None, :]
-        tvx = np.broadcast_to(np.where(view.alive, view.speed * np.cos(view.heading), 0.0)[:, None, :], tx.shape)
-        tvy = np.broadcast_to(np.where(view.alive, view.speed * np.sin(view.heading), 0.0)[:, None, :], tx.shape)
+        tvx = np.broadcast_to(
+            np.where(view.alive, view.speed * np.cos(view.heading) + view.current_u, 0.0)[:, None, :], tx.shape
+        )
+        tvy = np.broadcast_to(
+            np.where(view.alive, view.speed * np.sin(view.heading) + view.current_v, 0.0)[:, None, :], tx.shape
+        )
         qx = np.concatenate([mx, tx], axis=-1)
         qy = np.concatenate([my, ty], axis=-1)
         qvx = np.concatenate([mvx, tvx], axis=-1)
         qvy = np.concatenate([mvy, tvy], axis=-1)
-        # Teammates steer themselves: extrapolate them one step only.
-        q_horizon = np.concatenate([np.full(mx.shape, self.lookahead), np.ones(tx.shape)], axis=-1)
+        q_turn = np.concatenate([m_turn, np.zeros(tx.shape)], axis=-1)
+        # Teammates steer themselves too: extrapolated over teammate_lookahead steps only.
+        q_horizon = np.concatenate(
+            [np.full(mx.shape, self.lookahead), np.full(tx.shape, self.teammate_lookahead)], axis=-1
+        )
         q_rho = np.concatenate(
             [mr + self.moving_margin, np.broadcast_to(np.where(alive, self.teammate_radius, 2 * body + 1.0), tx.shape)],
             axis=-1,
@@ -536,12 +639,16 @@ class BNWNPolicy:
         dist = None
         dt = cfg.dt
         horizon = self.lookahead if self.predict_moving else 1
+        ox, oy = qx, qy
+        cos_w, sin_w = np.cos(q_turn * dt), np.sin(q_turn * dt)
+        vx, vy = qvx, qvy
         for h in range(1, horizon + 1):
             px = view.x[..., None, None] + h * step_x[..., None]
             py = view.y[..., None, None] + h * step_y[..., None]
-            ox = qx[..., None, :] + h * dt * qvx[..., None, :]
-            oy = qy[..., None, :] + h * dt * qvy[..., None, :]
-            d = np.hypot(px - ox, py - oy)
+            if h > 1:
+                vx, vy = vx * cos_w - vy * sin_w, vx * sin_w + vy * cos_w
+            ox, oy = ox + dt * vx, oy + dt * vy
+            d = np.hypot(px - ox[..., None, :], py - oy[..., None, :])
             d = np.where(h <= q_horizon[..., None, :], d, np.nan)
             dist = d if dist is None else np.fmin(dist, d)
             if h == 1:
@@ -567,8 +674,9 @@ class BNWNPolicy:
         if self.vvs_mode == "exact":
             return exact.vx, exact.vy, exact.feasible
         heading = synthesize(disp_x, disp_y, speed, cu, cv)
-        # The exact form where the heading form cannot hold the line but the top speed can.
-        rescue = ~heading.feasible & exact.feasible & (length > 1e-12)
+        # The exact form where the heading form cannot hold the line but the top speed can, and
+        # for the centre neuron: waiting means holding station against the current, not drifting.
+        rescue = ~heading.feasible & exact.feasible | (length <= 1e-12)
         vx = np.where(rescue, exact.vx, heading.vx)
         vy = np.where(rescue, exact.vy, heading.vy)
         return vx, vy, heading.feasible | rescue | (length <= 1e-12)

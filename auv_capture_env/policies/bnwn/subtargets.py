@@ -26,8 +26,10 @@ angle, meet: eq. 5). We use its closed form:
 4. Constraints of the paper used as checks: the node lies inside the
    workspace, and the interior angle at ``ST`` is at least 90 degrees (the
    printed constraint 6, ``< 90``, would force sharp turns; we read it as
-   garbled). A side that fails is dropped; if both fail, the threat radii
-   shrink by ``delta_zeta R`` and the search is retried (eq. 5's
+   garbled). A side inside the workspace is dropped only if it fails the
+   workspace check; a sharp side is kept as a last resort when no side has a
+   right or obtuse angle. If both sides fail, the threat radii shrink by
+   ``delta_zeta R`` and the search is retried (eq. 5's
    ``zeta = zeta - delta zeta``), never below the obstacle's radius plus
    margin.
 5. Recurse on A->ST and ST->T up to ``max_depth``.
@@ -140,7 +142,7 @@ def _detour(
     u = t - a
     length = float(np.hypot(*u))
     u = u / length
-    best: tuple[float, list[np.ndarray]] | None = None
+    best: tuple[tuple[bool, float], list[np.ndarray]] | None = None
     for side in (1.0, -1.0):  # counter-clockwise first: it wins exact ties (constraint 4)
         n = np.array([-u[1], u[0]]) * side
         phi_a, ka = _tangent_angle(a, u, n, px, py, radius)
@@ -170,11 +172,12 @@ def _detour(
             v1, v2 = prev - here, nxt - here
             if float(v1 @ v2) > 1e-9 * float(np.hypot(*v1) * np.hypot(*v2)):
                 sharp = True  # interior angle below 90 degrees
-        if sharp:
-            continue
         total = float(np.hypot(*np.diff(np.vstack(corners), axis=0).T).sum())
-        if best is None or total < best[0] - 1e-9:
-            best = (total, nodes)
+        # Non-sharp detours first; a sharp one only when no side gives another (e.g. a goal
+        # tucked between obstacles, where every way in turns by more than 90 degrees).
+        key = (sharp, total)
+        if best is None or key < best[0]:
+            best = (key, nodes)
     return None if best is None else best[1]
 
 
