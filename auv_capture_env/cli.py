@@ -5,7 +5,7 @@ Usage::
     auv-capture run [--scenario NAME|FILE.yaml] [--policy greedy] [--seed 0] [--episodes 1]
                     [--set KEY=VALUE ...] [--render PATH.gif|.mp4] [--plot PATH.png] [--json [PATH]]
     auv-capture compare [--scenario NAME] [--policies greedy,apf,astar] [--seeds 20] [--seed 0]
-                        [--workers 1] [--out DIR]
+                        [--workers 1 | --backend ray [--address ADDR]] [--out DIR]
     auv-capture scenarios
     auv-capture policies
     auv-capture config [--scenario NAME|FILE.yaml] [--set KEY=VALUE ...]
@@ -45,6 +45,7 @@ import yaml
 
 from auv_capture_env import __version__, auv_capture_v0
 from auv_capture_env.compare import (
+    CompareError,
     compare_policies,
     episode_record,
     summarize,
@@ -335,27 +336,49 @@ def cmd_compare(args: argparse.Namespace) -> int:
         config = load_scenario(scenario)
     except ScenarioError as exc:
         raise _scenario_error(exc) from None
+    if args.backend != "ray" and args.address:
+        raise CLIError("--address is for --backend ray")
+    if args.backend == "ray" and args.workers > 1:
+        raise CLIError("--workers is for --backend local; Ray runs as many episodes at once as it has CPUs")
+    if args.backend == "ray" and importlib.util.find_spec("ray") is None:
+        raise CLIError("--backend ray needs Ray: pip install 'auv-capture-env[ray]'")
     for p in policies:
         if ":" in p:  # a PREFIX:ARGUMENT policy (sb3:model.zip): load it once here so a bad file is a usage error
             _make_policy(p, config)
     seeds = list(range(args.seed, args.seed + args.seeds))
     bar = _progress(len(policies) * len(seeds))
+    failures: list[dict[str, Any]] = []
     try:
         records = compare_policies(
-            scenario, policies, seeds, workers=args.workers, progress=bar.update if bar is not None else None
+            scenario,
+            policies,
+            seeds,
+            workers=args.workers,
+            progress=bar.update if bar is not None else None,
+            backend=args.backend,
+            address=args.address,
         )
+    except CompareError as exc:  # some Ray tasks failed: report them, keep the others' results
+        records, failures = exc.records, exc.failures
     finally:
         if bar is not None:
             bar.close()
+    for f in failures:
+        print(f"auv-capture: episode failed: policy {f['policy']}, seed {f['seed']}: {f['error']}", file=sys.stderr)
+    if not records:
+        raise CLIError(f"all {len(failures)} episodes failed")
     rows = summarize(records)
     print(f"scenario {scenario}, seeds {seeds[0]}..{seeds[-1]} ({len(seeds)} per policy), mean ± 95% CI")
     print(summary_markdown(rows))
     if args.out:
         written = write_outputs(records, rows, args.out)
-        if not args.no_figures:
+        if failures:  # the figures rerun each policy's first seed, which may be an episode that failed
+            (Path(args.out) / "failures.json").write_text(json.dumps(failures, indent=1), encoding="utf-8")
+            print("auv-capture: figures skipped because episodes failed", file=sys.stderr)
+        elif not args.no_figures:
             written += write_figures(records, scenario, policies, seeds[0], args.out)
         print(f"wrote {', '.join(str(p) for p in written)}", file=sys.stderr)
-    return 0
+    return 1 if failures else 0
 
 
 def cmd_policies(args: argparse.Namespace) -> int:  # noqa: ARG001 - the subcommand takes no options
@@ -467,6 +490,12 @@ def build_parser() -> argparse.ArgumentParser:
     comp.add_argument("--seeds", type=_positive_int, default=20, help="episodes per policy (default 20)")
     comp.add_argument("--seed", type=_non_negative_int, default=0, help="first seed (default 0)")
     comp.add_argument("--workers", type=_positive_int, default=1, help="worker processes (default 1)")
+    comp.add_argument(
+        "--backend", choices=("local", "ray"), default="local", help="local processes, or one Ray task per episode"
+    )
+    comp.add_argument(
+        "--address", metavar="ADDR", help="with --backend ray: the cluster (auto, HOST:6379); default local"
+    )
     comp.add_argument("--out", metavar="DIR", help="write results.json, summary.csv, summary.md and figures here")
     comp.add_argument("--no-figures", action="store_true", help="with --out, skip the figures")
     comp.set_defaults(func=cmd_compare)

@@ -2,8 +2,10 @@
 
 Every policy runs on seeds ``seed .. seed + n - 1`` of one scenario, so each
 row of the table is measured on identical worlds. Episodes are independent,
-so they can run in worker processes; the records are the same whatever the
-number of workers (each episode is seeded on its own).
+so they can run in worker processes, or as Ray tasks on a local Ray or a
+cluster (``backend="ray"``); the records are the same whatever the number of
+workers or the backend (each episode is seeded on its own), except the
+wall-clock field ``decision_time_ms``.
 """
 
 from __future__ import annotations
@@ -11,6 +13,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import re
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -19,6 +22,9 @@ from typing import Any
 import numpy as np
 
 __all__ = [
+    "BACKENDS",
+    "WALL_CLOCK_FIELDS",
+    "CompareError",
     "compare_policies",
     "episode_record",
     "summarize",
@@ -38,6 +44,28 @@ _SUMMARY: tuple[tuple[str, str, str], ...] = (
     ("steps", "steps", "value"),
     ("decision_time_ms", "decision ms/step", "value"),
 )
+
+
+BACKENDS = ("local", "ray")
+"""Where :func:`compare_policies` runs the episodes: this machine's processes, or Ray tasks."""
+
+WALL_CLOCK_FIELDS = ("decision_time_ms",)
+"""Record fields measured in wall-clock time: they differ between runs, machines and backends."""
+
+
+class CompareError(RuntimeError):
+    """Some episodes failed; the others' records are kept.
+
+    Attributes:
+        records: The records of the episodes that finished, ordered by policy then seed.
+        failures: One ``{"scenario", "policy", "seed", "error"}`` dict per failed episode.
+    """
+
+    def __init__(self, records: list[dict[str, Any]], failures: list[dict[str, Any]]) -> None:
+        self.records = records
+        self.failures = failures
+        lines = [f"{f['policy']} seed {f['seed']}: {f['error']}" for f in failures]
+        super().__init__(f"{len(failures)} of {len(records) + len(failures)} episodes failed:\n" + "\n".join(lines))
 
 
 def episode_record(metrics: dict[str, Any], scenario: str, policy: str) -> dict[str, Any]:
@@ -89,6 +117,8 @@ def compare_policies(
     seeds: Sequence[int],
     workers: int = 1,
     progress: Callable[[int], None] | None = None,
+    backend: str = "local",
+    address: str | None = None,
 ) -> list[dict[str, Any]]:
     """Run every policy on every seed of ``scenario``.
 
@@ -96,13 +126,28 @@ def compare_policies(
         scenario: Shipped scenario name or YAML path.
         policies: Registered policy names.
         seeds: Episode seeds, the same for every policy.
-        workers: Worker processes (1 runs in this process).
+        workers: Worker processes of the local backend (1 runs in this process).
         progress: Called with 1 after each finished episode.
+        backend: ``"local"`` or ``"ray"``: every (policy, seed) episode is a
+            Ray task, on the Ray this process already joined, or else on the
+            one ``ray.init(address=address)`` finds or starts.
+        address: Ray cluster address (``"auto"``, ``"HOST:6379"``); ``None``
+            starts a local Ray. Only with ``backend="ray"``.
 
     Returns:
         One record per (policy, seed), ordered by policy then seed.
+
+    Raises:
+        CompareError: With the Ray backend, when some episodes failed: it
+            holds the other episodes' records and each failure with its seed.
     """
+    if backend not in BACKENDS:
+        raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
+    if address is not None and backend != "ray":
+        raise ValueError("address is for backend='ray'")
     tasks = [(scenario, p, int(s)) for p in policies for s in seeds]
+    if backend == "ray":
+        return _compare_ray(tasks, address, progress)
     if workers <= 1:
         out = []
         for task in tasks:
@@ -117,6 +162,43 @@ def compare_policies(
             if progress is not None:
                 progress(1)
         return out
+
+
+def _compare_ray(
+    tasks: list[tuple[str, str, int]], address: str | None, progress: Callable[[int], None] | None
+) -> list[dict[str, Any]]:
+    """The tasks as Ray tasks, one episode each (one CPU each); failures collected, not raised one by one."""
+    import ray
+
+    started = not ray.is_initialized()
+    if started:
+        ray.init(address=address, include_dashboard=False, log_to_driver=False)
+    try:
+        run_one = ray.remote(num_cpus=1, max_retries=0)(_run_one)
+        refs = [run_one.remote(task) for task in tasks]
+        index = {ref: k for k, ref in enumerate(refs)}
+        results: list[dict[str, Any] | None] = [None] * len(tasks)
+        failed: dict[int, dict[str, Any]] = {}
+        pending = refs
+        while pending:
+            ready, pending = ray.wait(pending, num_returns=1)
+            k = index[ready[0]]
+            try:
+                results[k] = ray.get(ready[0])
+            except Exception as exc:  # a task's error (RayTaskError wraps it) or a lost worker
+                cause = getattr(exc, "cause", None) or exc
+                scenario, policy, seed = tasks[k]
+                error = " ".join(f"{type(cause).__name__}: {cause}".split())
+                failed[k] = {"scenario": scenario, "policy": policy, "seed": seed, "error": error}
+            if progress is not None:
+                progress(1)
+    finally:
+        if started:
+            ray.shutdown()
+    records = [r for r in results if r is not None]
+    if failed:
+        raise CompareError(records, [failed[k] for k in sorted(failed)])
+    return records
 
 
 def _mean_ci(values: Sequence[float]) -> tuple[float, float]:
@@ -184,6 +266,11 @@ def write_outputs(records: Sequence[dict[str, Any]], rows: Sequence[dict[str, An
     return [results, summary, markdown]
 
 
+def _file_stem(policy: str) -> str:
+    """``policy`` as a file-name part: ``rllib:runs/x/final`` -> ``rllib_runs_x_final`` (names stay as they are)."""
+    return re.sub(r"[^A-Za-z0-9_.+-]+", "_", policy).strip("_") or "policy"
+
+
 def _side_by_side(paths: Sequence[Path], out: Path) -> Path:
     """Paste same-height PNGs left to right into one PNG."""
     import imageio.v3 as iio
@@ -201,7 +288,8 @@ def write_figures(
     """Figures of a comparison: box plots, each policy's trajectories and speeds on one seed.
 
     Writes ``boxplots.png`` (path length and turns per policy over all
-    episodes), ``trajectories_<policy>.png`` (seed ``seed``, Fig. 16-18 style)
+    episodes), ``trajectories_<policy>.png`` (seed ``seed``, Fig. 16-18 style;
+    characters other than letters, digits and ``_.+-`` of the name become ``_``)
     and all of them side by side in ``trajectories.png``, and ``speed.png`` (water-relative speed of every AUV over time on that
     seed, one panel per policy: the paper's Fig. 19 criterion).
 
@@ -243,7 +331,7 @@ def write_figures(
         env = auv_capture_v0.parallel_env(scenario=scenario)
         result = run_episode(env, make_policy(policy), seed=seed, keep_states=True)
         states = result["states"]
-        path = folder / f"trajectories_{policy}.png"
+        path = folder / f"trajectories_{_file_stem(policy)}.png"
         save_trajectory_plot(states, env.config, path, title=f"{scenario} / {policy}, seed {seed}")
         written.append(path)
         speeds = np.array([s.auvs.speed[0] for s in states])  # (T + 1, N)
@@ -254,7 +342,8 @@ def write_figures(
         ax.set_title(policy, fontsize=9)
         ax.grid(alpha=0.3)
         env.close()
-    written.append(_side_by_side([folder / f"trajectories_{p}.png" for p in policies], folder / "trajectories.png"))
+    stems = [folder / f"trajectories_{_file_stem(p)}.png" for p in policies]
+    written.append(_side_by_side(stems, folder / "trajectories.png"))
     speed_fig.axes[-1].set_xlabel("step")
     speed_fig.axes[0].legend(fontsize=7, ncol=4)
     speed_fig.tight_layout()

@@ -14,6 +14,12 @@ Stable-Baselines3 and torch are imported explicitly:
   :class:`~auv_capture_env.policies.base.Policy`;
 * :mod:`auv_capture_env.rl.bc`: behaviour cloning into an SB3 policy.
 
+It also registers the prefix ``rllib:`` (``make_policy("rllib:CHECKPOINT")``,
+the ``ray`` extra); the RLlib modules import ray and torch and are imported
+explicitly too: :mod:`auv_capture_env.rl.rllib_env` (the env as an RLlib
+``MultiAgentEnv``) and :mod:`auv_capture_env.rl.rllib_policy` (a checkpoint
+as a policy).
+
 :mod:`auv_capture_env.rl.demos` (expert demonstrations, ``.npz``) needs numpy only.
 """
 
@@ -34,9 +40,21 @@ def _load_sb3_policy(path: str, **kwargs: Any) -> Policy:
     return SB3Policy(path, **kwargs)
 
 
+def _load_rllib_policy(path: str, **kwargs: Any) -> Policy:
+    """``rllib:CHECKPOINT``: load an RLlib checkpoint's modules (unpickles: trusted files only)."""
+    from auv_capture_env.rl.rllib_policy import RLlibPolicy  # ray and torch are imported here, on first use
+
+    return RLlibPolicy(path, **kwargs)
+
+
 register_envs()
 register_policy_prefix(
     "sb3",
     _load_sb3_policy,
     "a saved Stable-Baselines3 model, sb3:PATH.zip (needs the rl extra; loading unpickles: trusted files only)",
+)
+register_policy_prefix(
+    "rllib",
+    _load_rllib_policy,
+    "an RLlib checkpoint folder, rllib:DIR (needs the ray extra; loading unpickles: trusted files only)",
 )
