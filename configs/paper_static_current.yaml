@@ -46,8 +46,8 @@ moving_obstacles:
     # Patrols beside the second leg of AUV 1 (fast, Table 2: v_b ~ 14.1) and
     # of AUV 4 (slow, Table 2: v_b ~ 7.1), 14 to the open side of the leg, so
     # that they come at the AUV inside its sonar cone, as in Table 2. The
-    # orbit and the straight crosser are off the AUVs' chains (v0.1 had the
-    # orbit on AUV 2's chain), the crosser bouncing between the side walls.
+    # orbit is off the AUVs' chains (v0.1 had it on AUV 2's); the straight
+    # one bounces between the side walls across the chains of AUV 1 and 3.
     - {motion: patrol, position: [14.6, 54.0], end: [60.8, 131.2], speed: 14.14, radius: 5, phase: 0.5}
     - {motion: patrol, position: [79.5, 285.4], end: [139.7, 212.0], speed: 7.07, radius: 5, phase: 0.5}
     - {motion: orbit, position: [150, 272], orbit_radius: 12, speed: 4.0, radius: 5}

@@ -147,6 +147,8 @@ class BNWNPolicy:
         repel_green: Green static obstacles enter eq. 7 too.
         replan_distance: Re-plan when the AUV is this far off its current leg.
         replan_interval: At most one infeasibility re-plan per AUV every this many steps.
+        kinematic_approach: Near the capture point, rank neurons by the turn-limited path
+            length to it instead of the straight distance (see ``_approach_distance``).
         stall_steps: Re-plan (around teammates holding their points, too) after this many
             steps without 0.5 of progress toward the red node.
         track_length: Sightings kept per moving obstacle for DJ.
@@ -195,6 +197,7 @@ class BNWNPolicy:
         replan_distance: float = 10.0,
         replan_interval: int = 5,
         stall_steps: int = 8,
+        kinematic_approach: bool = True,
         track_length: int = 10,
         track_memory: int = 8,
         record: bool = True,
@@ -252,6 +255,7 @@ class BNWNPolicy:
         if stall_steps < 1:
             raise ValueError(f"stall_steps must be >= 1, got {stall_steps}")
         self.stall_steps = stall_steps
+        self.kinematic_approach = kinematic_approach
         self.track_length = track_length
         if track_memory < 1:
             raise ValueError(f"track_memory must be >= 1, got {track_memory}")
@@ -314,14 +318,16 @@ class BNWNPolicy:
         in_ws = (reach_x >= wall) & (reach_x <= ws.width - wall) & (reach_y >= wall) & (reach_y <= ws.height - wall)
         gap, phys_gap = self._gaps(view, reach_x, reach_y)
         d_ij = np.hypot(reach_x - red_x[..., None], reach_y - red_y[..., None])
+        if self.kinematic_approach:
+            d_ij = self._approach_distance(view, reach_x, reach_y, red_x, red_y, d_ij, last_leg)
         x_val, pruned = pheromone_from_gaps(d_ij, gap, self.grid)
         blocked = (np.where(np.isfinite(phys_gap), phys_gap, np.inf) <= 0.0).any(axis=-1)
-        # The centre neuron (stay put) is for waiting out a moving obstacle or teammate only: with
-        # static obstacles alone, eq. 9's flat repulsion band would otherwise make it a trap.
+        # The centre neuron (stay put) is for waiting out a moving obstacle or a moving teammate
+        # only: with static obstacles (or teammates holding their points) alone, eq. 9's flat
+        # repulsion band would otherwise make it a trap.
         m_static = view.static_x.shape[1]
-        moving_gap = np.where(np.isfinite(gap[..., m_static:]), gap[..., m_static:], np.inf).min(
-            axis=-1, initial=np.inf
-        )
+        mobile_gap = np.where(np.isfinite(gap[..., m_static:]) & self._mobile, gap[..., m_static:], np.inf)
+        moving_gap = mobile_gap.min(axis=-1, initial=np.inf)
         threatened = (np.where(self._hold_mask, np.inf, moving_gap) < self.grid.d_max).any(axis=-1, keepdims=True)
         valid = inside & in_ws & ~pruned & (~self._hold_mask | threatened)
         # Escape (ours): when every neuron is inside some influence disk, eq. 7 cannot rank them
@@ -537,10 +543,43 @@ class BNWNPolicy:
         max_turn = speed * cfg.dt / cfg.auv.turn_radius
         error = np.angle(np.exp(1j * (np.arctan2(vy, vx) - view.heading[..., None])))
         heading = view.heading[..., None] + np.clip(error, -max_turn, max_turn)
+        self._reach_heading = heading
         return (
             view.x[..., None] + (speed * np.cos(heading) + cu) * cfg.dt,
             view.y[..., None] + (speed * np.sin(heading) + cv) * cfg.dt,
         )
+
+    def _approach_distance(
+        self,
+        view: TeamView,
+        reach_x: np.ndarray,
+        reach_y: np.ndarray,
+        red_x: np.ndarray,
+        red_y: np.ndarray,
+        d_ij: np.ndarray,
+        last_leg: np.ndarray,
+    ) -> np.ndarray:
+        """``D_ij`` on the final approach, counted along the path a turn-limited AUV must fly.
+
+        Our addition. Near its capture point (within ``4 R`` on the last leg)
+        an AUV pointing the wrong way cannot reach it by turning on the spot:
+        the straight-line distance of eq. 7 then ranks best the neurons that
+        circle the point forever. Here a neuron's distance is the straight
+        distance plus the arc ``R |bearing error|`` needed to face the point
+        from the pose the AUV would have there, plus a full loop ``2 pi R``
+        when the point lies inside that pose's turning circle.
+        """
+        big_r = view.config.auv.turn_radius
+        heading = self._reach_heading
+        gx, gy = red_x[..., None] - reach_x, red_y[..., None] - reach_y
+        bearing = np.angle(np.exp(1j * (np.arctan2(gy, gx) - heading)))
+        side = np.where(bearing >= 0, 1.0, -1.0)
+        cx = reach_x - side * big_r * np.sin(heading)
+        cy = reach_y + side * big_r * np.cos(heading)
+        inside = np.hypot(red_x[..., None] - cx, red_y[..., None] - cy) < big_r
+        cost = d_ij + big_r * np.abs(bearing) + np.where(inside, 2.0 * np.pi * big_r, 0.0)
+        near = last_leg[..., None] & (np.hypot(red_x - view.x, red_y - view.y)[..., None] < 4.0 * big_r)
+        return np.where(near, cost, d_ij)
 
     def _gaps(self, view: TeamView, reach_x: np.ndarray, reach_y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Neuron-to-influence-boundary distances ``D_bj`` and to the physical surface, ``(B, N, K, Q)``.
@@ -655,6 +694,11 @@ class BNWNPolicy:
                 phys_moving = d - q_phys[..., None, :]
         assert dist is not None
         gap_moving = dist - q_rho[..., None, :]
+        # Sources that move over ground (a teammate holding its point does not): only these make
+        # waiting worthwhile.
+        self._mobile = np.concatenate([np.ones(mx.shape, bool), np.hypot(tvx, tvy) > 0.5 * view.config.dt], axis=-1)[
+            ..., None, :
+        ]
         return (
             np.concatenate([gap_static, gap_moving], axis=-1),
             np.concatenate([phys_static, phys_moving], axis=-1),

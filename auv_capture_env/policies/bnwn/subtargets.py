@@ -32,7 +32,11 @@ angle, meet: eq. 5). We use its closed form:
    ``delta_zeta R`` and the search is retried (eq. 5's
    ``zeta = zeta - delta zeta``), never below the obstacle's radius plus
    margin.
-5. Recurse on A->ST and ST->T up to ``max_depth``.
+5. Recurse on A->ST and ST->T up to ``max_depth``. Two guards are ours: a
+   detour longer than ``max_detour`` times its leg plus 4R is not taken
+   (nearly parallel tangent rays meet far away), and a chain of more than
+   ``max_nodes`` nodes is replaced by the straight line, leaving the
+   obstacles to the grid's repulsion.
 
 A or T inside a threat disk (a capture point near an obstacle, an AUV pushed
 off its leg) would make the tangent undefined; there the disk's radius is
@@ -66,6 +70,8 @@ class SubtargetParams:
     delta_zeta: float = 0.1  # retry step of zeta (eq. 5's zeta +- delta zeta)
     max_retries: int = 5  # shrink attempts before giving up on a domain
     max_depth: int = 8  # recursion depth limit
+    max_detour: float = 2.0  # a detour may be at most this times the leg plus 4 R (ours)
+    max_nodes: int = 8  # a longer chain is given up for the straight line (ours)
     margin: float = 1.0  # threat radii never below obstacle radius + margin
     bounds: tuple[float, float, float, float] = (0.0, 0.0, 300.0, 300.0)  # workspace x0, y0, x1, y1
     wall_margin: float = 2.0  # a red node must be this far inside the workspace
@@ -173,6 +179,8 @@ def _detour(
             if float(v1 @ v2) > 1e-9 * float(np.hypot(*v1) * np.hypot(*v2)):
                 sharp = True  # interior angle below 90 degrees
         total = float(np.hypot(*np.diff(np.vstack(corners), axis=0).T).sum())
+        if total > params.max_detour * length + 4.0 * params.turn_radius:
+            continue  # a far-flung node from near-parallel rays: not a detour worth taking
         # Non-sharp detours first; a sharp one only when no side gives another (e.g. a goal
         # tucked between obstacles, where every way in turns by more than 90 degrees).
         key = (sharp, total)
@@ -249,5 +257,9 @@ def plan_red_nodes(
             out.extend(legs(p, q, depth + 1))
         return out
 
-    chain.nodes = np.vstack(legs(start, goal, 0))
+    nodes = legs(start, goal, 0)
+    if len(nodes) > params.max_nodes:
+        # The recursion wandered (crowded map, detours around detours): leave it to the grid.
+        nodes = [goal]
+    chain.nodes = np.vstack(nodes)
     return chain
