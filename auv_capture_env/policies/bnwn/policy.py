@@ -149,6 +149,8 @@ class BNWNPolicy:
         replan_interval: At most one infeasibility re-plan per AUV every this many steps.
         kinematic_approach: Near the capture point, rank neurons by the turn-limited path
             length to it instead of the straight distance (see ``_approach_distance``).
+        share_intent: Teammates share their next step; each AUV decides knowing those of the
+            teammates before it in agent order (a second scoring pass).
         stall_steps: Re-plan (around teammates holding their points, too) after this many
             steps without 0.5 of progress toward the red node.
         track_length: Sightings kept per moving obstacle for DJ.
@@ -198,6 +200,7 @@ class BNWNPolicy:
         replan_interval: int = 5,
         stall_steps: int = 8,
         kinematic_approach: bool = True,
+        share_intent: bool = True,
         track_length: int = 10,
         track_memory: int = 8,
         record: bool = True,
@@ -256,6 +259,7 @@ class BNWNPolicy:
             raise ValueError(f"stall_steps must be >= 1, got {stall_steps}")
         self.stall_steps = stall_steps
         self.kinematic_approach = kinematic_approach
+        self.share_intent = share_intent
         self.track_length = track_length
         if track_memory < 1:
             raise ValueError(f"track_memory must be >= 1, got {track_memory}")
@@ -313,44 +317,10 @@ class BNWNPolicy:
         self._hold_mask = (lat_m == 0) & (lat_n == 0)
         # Where each candidate can really take the AUV in one step (turn-limited), and beyond.
         reach_x, reach_y = self._reach(view, nx, ny)
-        ws = cfg.workspace
-        wall = cfg.auv.body_radius + 0.5
-        in_ws = (reach_x >= wall) & (reach_x <= ws.width - wall) & (reach_y >= wall) & (reach_y <= ws.height - wall)
-        gap, phys_gap = self._gaps(view, reach_x, reach_y)
-        d_ij = np.hypot(reach_x - red_x[..., None], reach_y - red_y[..., None])
-        if self.kinematic_approach:
-            d_ij = self._approach_distance(view, reach_x, reach_y, red_x, red_y, d_ij, last_leg)
-        x_val, pruned = pheromone_from_gaps(d_ij, gap, self.grid)
-        blocked = (np.where(np.isfinite(phys_gap), phys_gap, np.inf) <= 0.0).any(axis=-1)
-        # The centre neuron (stay put) is for waiting out a moving obstacle or a moving teammate
-        # only: with static obstacles (or teammates holding their points) alone, eq. 9's flat
-        # repulsion band would otherwise make it a trap.
-        m_static = view.static_x.shape[1]
-        mobile_gap = np.where(np.isfinite(gap[..., m_static:]) & self._mobile, gap[..., m_static:], np.inf)
-        moving_gap = mobile_gap.min(axis=-1, initial=np.inf)
-        threatened = (np.where(self._hold_mask, np.inf, moving_gap) < self.grid.d_max).any(axis=-1, keepdims=True)
-        valid = inside & in_ws & ~pruned & (~self._hold_mask | threatened)
-        # Escape (ours): when every neuron is inside some influence disk, eq. 7 cannot rank them
-        # (all carry the same capped repulsion), and when a moving obstacle or teammate is about
-        # to reach every allowed neuron, waiting or pressing on is worse than getting away; in
-        # both cases take the neuron with the most clearance instead.
-        best_moving = np.where(valid, moving_gap, -np.inf).max(axis=-1, keepdims=True)
-        fallback = ~valid.any(axis=-1, keepdims=True) | (best_moving < 0.5 * self.grid.d_max)
-        clearance = np.where(np.isfinite(gap), gap, np.inf).min(axis=-1, initial=np.inf)
-        escape_ok = inside & in_ws & ~blocked
-        x_val = np.where(fallback, np.where(escape_ok, np.minimum(clearance, 1e6), -np.inf), x_val)
-        valid = np.where(fallback, escape_ok, valid)
         chi = np.abs(
             np.angle(np.exp(1j * (np.arctan2(ny - view.y[..., None], nx - view.x[..., None]) - ell.theta[..., None])))
         )
         chi = np.where(np.hypot(nx - view.x[..., None], ny - view.y[..., None]) > 1e-9, chi, np.pi)
-        chosen, any_valid = select_neuron(x_val, valid, chi, d_ij)
-        zx = np.take_along_axis(nx, chosen[..., None], axis=-1)[..., 0]
-        zy = np.take_along_axis(ny, chosen[..., None], axis=-1)[..., 0]
-        gain = neighbourhood_gain(ell.lambda_hw, ell.lambda_lw)
-        disp_x = np.where(any_valid, gain * (zx - view.x), 0.0)
-        disp_y = np.where(any_valid, gain * (zy - view.y), 0.0)
-
         # Landing on the capture point with the exact displacement, where the turn limit lets the
         # AUV do it this step (otherwise the grid brings it round), and holding it once there.
         gx, gy = view.point_x - view.x, view.point_y - view.y
@@ -361,6 +331,23 @@ class BNWNPolicy:
         turnable = need_turn <= need_speed * cfg.dt / cfg.auv.turn_radius + 0.05
         holding = dist_goal <= cfg.capture.occupy_distance
         landing = last_leg & ((land.feasible & turnable & (dist_goal <= cfg.auv.max_speed * cfg.dt)) | holding)
+        scored = self._score(view, reach_x, reach_y, red_x, red_y, inside, chi, last_leg, None)
+        if self.share_intent and n > 1:
+            # Intention sharing (ours): teammates tell each other where they are about to go; an
+            # AUV re-decides knowing the choices of the teammates before it in agent order, so
+            # two AUVs no longer dodge into the same spot.
+            intent_x = np.take_along_axis(reach_x, scored[2][..., None], axis=-1)[..., 0]
+            intent_y = np.take_along_axis(reach_y, scored[2][..., None], axis=-1)[..., 0]
+            intent_x = np.where(landing, view.point_x, np.where(active, intent_x, view.x))
+            intent_y = np.where(landing, view.point_y, np.where(active, intent_y, view.y))
+            scored = self._score(view, reach_x, reach_y, red_x, red_y, inside, chi, last_leg, (intent_x, intent_y))
+        x_val, valid, chosen, any_valid = scored
+        zx = np.take_along_axis(nx, chosen[..., None], axis=-1)[..., 0]
+        zy = np.take_along_axis(ny, chosen[..., None], axis=-1)[..., 0]
+        gain = neighbourhood_gain(ell.lambda_hw, ell.lambda_lw)
+        disp_x = np.where(any_valid, gain * (zx - view.x), 0.0)
+        disp_y = np.where(any_valid, gain * (zy - view.y), 0.0)
+
         disp_x = np.where(landing, view.point_x - view.x, disp_x)
         disp_y = np.where(landing, view.point_y - view.y, disp_y)
 
@@ -398,6 +385,50 @@ class BNWNPolicy:
         return velocity_to_action(cfg, view.heading, vx, vy)
 
     # ------------------------------------------------------------------ parts
+    def _score(
+        self,
+        view: TeamView,
+        reach_x: np.ndarray,
+        reach_y: np.ndarray,
+        red_x: np.ndarray,
+        red_y: np.ndarray,
+        inside: np.ndarray,
+        chi: np.ndarray,
+        last_leg: np.ndarray,
+        intent: tuple[np.ndarray, np.ndarray] | None,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Eq. 7 and eq. 15 over the candidates: ``(X, valid, chosen, any_valid)``."""
+        cfg = view.config
+        ws = cfg.workspace
+        wall = cfg.auv.body_radius + 0.5
+        in_ws = (reach_x >= wall) & (reach_x <= ws.width - wall) & (reach_y >= wall) & (reach_y <= ws.height - wall)
+        gap, phys_gap = self._gaps(view, reach_x, reach_y, intent)
+        d_ij = np.hypot(reach_x - red_x[..., None], reach_y - red_y[..., None])
+        if self.kinematic_approach:
+            d_ij = self._approach_distance(view, reach_x, reach_y, red_x, red_y, d_ij, last_leg)
+        x_val, pruned = pheromone_from_gaps(d_ij, gap, self.grid)
+        blocked = (np.where(np.isfinite(phys_gap), phys_gap, np.inf) <= 0.0).any(axis=-1)
+        # The centre neuron (stay put) is for waiting out a moving obstacle or a moving teammate
+        # only: with static obstacles (or teammates holding their points) alone, eq. 9's flat
+        # repulsion band would otherwise make it a trap.
+        m_static = view.static_x.shape[1]
+        mobile_gap = np.where(np.isfinite(gap[..., m_static:]) & self._mobile, gap[..., m_static:], np.inf)
+        moving_gap = mobile_gap.min(axis=-1, initial=np.inf)
+        threatened = (np.where(self._hold_mask, np.inf, moving_gap) < self.grid.d_max).any(axis=-1, keepdims=True)
+        valid = inside & in_ws & ~pruned & (~self._hold_mask | threatened)
+        # Escape (ours): when every neuron is inside some influence disk, eq. 7 cannot rank them
+        # (all carry the same capped repulsion), and when a moving obstacle or teammate is about
+        # to reach every allowed neuron, waiting or pressing on is worse than getting away; in
+        # both cases take the neuron with the most clearance instead.
+        best_moving = np.where(valid, moving_gap, -np.inf).max(axis=-1, keepdims=True)
+        fallback = ~valid.any(axis=-1, keepdims=True) | (best_moving < 0.5 * self.grid.d_max)
+        clearance = np.where(np.isfinite(gap), gap, np.inf).min(axis=-1, initial=np.inf)
+        escape_ok = inside & in_ws & ~blocked
+        x_val = np.where(fallback, np.where(escape_ok, np.minimum(clearance, 1e6), -np.inf), x_val)
+        valid = np.where(fallback, escape_ok, valid)
+        chosen, any_valid = select_neuron(x_val, valid, chi, d_ij)
+        return x_val, valid, chosen, any_valid
+
     def _start(self, view: TeamView) -> None:
         b_size, n = view.x.shape
         self.chains = [[None] * n for _ in range(b_size)]
@@ -581,7 +612,13 @@ class BNWNPolicy:
         near = last_leg[..., None] & (np.hypot(red_x - view.x, red_y - view.y)[..., None] < 4.0 * big_r)
         return np.where(near, cost, d_ij)
 
-    def _gaps(self, view: TeamView, reach_x: np.ndarray, reach_y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _gaps(
+        self,
+        view: TeamView,
+        reach_x: np.ndarray,
+        reach_y: np.ndarray,
+        intent: tuple[np.ndarray, np.ndarray] | None = None,
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Neuron-to-influence-boundary distances ``D_bj`` and to the physical surface, ``(B, N, K, Q)``.
 
         Sources: the static map (influence radius from the planning-time
@@ -659,6 +696,13 @@ class BNWNPolicy:
         tvy = np.broadcast_to(
             np.where(view.alive, view.speed * np.sin(view.heading) + view.current_v, 0.0)[:, None, :], tx.shape
         )
+        if intent is not None:
+            # Teammates earlier in agent order move to where they said they would.
+            before = np.broadcast_to(np.tril(np.ones((n, n), dtype=bool), k=-1)[None], tx.shape)
+            ivx = np.broadcast_to(((intent[0] - view.x) / view.config.dt)[:, None, :], tx.shape)
+            ivy = np.broadcast_to(((intent[1] - view.y) / view.config.dt)[:, None, :], tx.shape)
+            tvx = np.where(before, ivx, tvx)
+            tvy = np.where(before, ivy, tvy)
         qx = np.concatenate([mx, tx], axis=-1)
         qy = np.concatenate([my, ty], axis=-1)
         qvx = np.concatenate([mvx, tvx], axis=-1)
