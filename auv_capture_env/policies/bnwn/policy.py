@@ -191,7 +191,7 @@ class BNWNPolicy:
         use_dj: bool = True,
         predict_moving: bool = True,
         lookahead: int = 3,
-        static_lookahead: int = 1,
+        static_lookahead: int = 2,
         teammate_lookahead: int = 1,
         moving_margin: float = 3.0,
         teammate_radius: float = 3.0,
