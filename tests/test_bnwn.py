@@ -377,12 +377,13 @@ def test_overlays_and_series_are_plain_data_the_renderer_accepts():
 
 
 @pytest.mark.slow
-def test_mission_on_paper_no_current_over_ten_seeds():
+@pytest.mark.parametrize("scenario", ["paper_no_current", "paper_static_current"])
+def test_missions_on_the_paper_scenarios(scenario):
     # The goal is every seed of 20 on all three paper scenarios; measured at this
-    # version: 18/20 without current, 14/20 static, 11/20 time-varying (see the README).
-    # This pins the no-current level so a regression shows.
-    env = auv_capture_v0.parallel_env(config=load_scenario("paper_no_current"))
+    # version (seeds 0-19): 20/20 without current, 19/20 static, 19/20 time-varying (see the
+    # README). Ten seeds each pin the level so that a regression shows.
+    env = auv_capture_v0.parallel_env(config=load_scenario(scenario))
     policy = make_policy("bnwn")
     results = [run_episode(env, policy, seed) for seed in range(10)]
-    assert sum(m["success"] for m in results) >= 8
-    assert all(m["collisions_by_kind"]["static_obstacle"] == 0 for m in results)
+    assert sum(m["success"] for m in results) >= 9
+    assert sum(m["collisions"] for m in results) <= 1
