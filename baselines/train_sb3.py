@@ -262,7 +262,9 @@ class PeriodicEval(BaseCallback):
         return True
 
     def _on_training_end(self) -> None:
-        if self.model.num_timesteps not in {r["timesteps"] for r in read_eval(self.path)}:
+        # The final policy, unless an evaluation ran less than half an interval before.
+        earlier = read_eval(self.path)
+        if not earlier or self.model.num_timesteps - earlier[-1]["timesteps"] >= max(self.every // 2, 1):
             self.evaluate()
 
     def evaluate(self) -> dict[str, Any]:
