@@ -5,12 +5,15 @@ for PettingZoo parallel envs. It is not used here because it cannot end an
 episode in which an AUV is scrapped on the last step: it sets
 ``terminateds["__all__"] = all(terminateds.values())`` and
 ``truncateds["__all__"] = all(truncateds.values())`` over the agents of that
-step. When the episode hits ``max_steps`` and one AUV collides on that same
-step, that AUV is terminated and the others truncated (PettingZoo keeps the
-two apart), so neither ``__all__`` is set although the parallel env has no
-agents left; RLlib then steps a finished episode and the env raises
-``RuntimeError``. The wrapper also never updates ``agents`` as AUVs are
-scrapped, and resets the env without a seed when it is built.
+step. With fewer capture points than AUVs a scrapped AUV does not end the
+mission; if one collides on the step that hits ``max_steps``, it is
+terminated and the others truncated (PettingZoo keeps the two apart), so
+neither ``__all__`` is set although the parallel env has no agents left;
+RLlib then steps a finished episode and the env raises ``RuntimeError``
+(``tests/test_ray_env.py`` shows it). The wrapper also never updates
+``agents`` as AUVs are scrapped, and resets the env without a seed when it
+is built. (With as many points as AUVs, the default, the first collision
+fails the mission and every AUV terminates, which the wrapper handles.)
 
 :class:`AUVCaptureRLlibEnv` ends the episode when the parallel env says so
 (``env.agents`` empty): ``__all__`` is terminated when the mission ended
