@@ -719,9 +719,14 @@ class BNWNPolicy:
         q_phys = np.concatenate([mr, np.full(tx.shape, 2 * body)], axis=-1)
         step_x = reach_x - view.x[..., None]
         step_y = reach_y - view.y[..., None]
-        dist = None
         dt = cfg.dt
         horizon = self.lookahead if self.predict_moving else 1
+        # Half a step in first: two paths that cross mid-step meet there, not at the step's end.
+        half = np.hypot(
+            view.x[..., None, None] + 0.5 * step_x[..., None] - (qx + 0.5 * dt * qvx)[..., None, :],
+            view.y[..., None, None] + 0.5 * step_y[..., None] - (qy + 0.5 * dt * qvy)[..., None, :],
+        )
+        dist: np.ndarray = half
         ox, oy = qx, qy
         cos_w, sin_w = np.cos(q_turn * dt), np.sin(q_turn * dt)
         vx, vy = qvx, qvy
@@ -733,10 +738,9 @@ class BNWNPolicy:
             ox, oy = ox + dt * vx, oy + dt * vy
             d = np.hypot(px - ox[..., None, :], py - oy[..., None, :])
             d = np.where(h <= q_horizon[..., None, :], d, np.nan)
-            dist = d if dist is None else np.fmin(dist, d)
+            dist = np.fmin(dist, d)
             if h == 1:
-                phys_moving = d - q_phys[..., None, :]
-        assert dist is not None
+                phys_moving = np.fmin(d, half) - q_phys[..., None, :]
         gap_moving = dist - q_rho[..., None, :]
         # Sources that move over ground (a teammate holding its point does not): only these make
         # waiting worthwhile.
