@@ -128,3 +128,12 @@ def test_importing_the_package_imports_neither_ray_nor_torch() -> None:
         "sys.exit(f'imported {bad}' if bad else 0)\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_compare_backend_usage_errors(capsys: pytest.CaptureFixture) -> None:
+    from auv_capture_env.cli import main as cli_main
+
+    assert cli_main(["compare", "--policies", "greedy", "--seeds", "1", "--address", "auto"]) == 2
+    assert "--address is for --backend ray" in capsys.readouterr().err
+    assert cli_main(["compare", "--policies", "greedy", "--seeds", "1", "--backend", "ray", "--workers", "2"]) == 2
+    assert "--workers is for --backend local" in capsys.readouterr().err

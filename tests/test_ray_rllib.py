@@ -22,6 +22,7 @@ pytest.importorskip("ray.rllib")
 from auv_capture_env import auv_capture_v0, make_policy, run_episode  # noqa: E402
 from auv_capture_env.cli import main as cli_main  # noqa: E402
 from auv_capture_env.compare import WALL_CLOCK_FIELDS, CompareError, compare_policies  # noqa: E402
+from auv_capture_env.rl.rllib_policy import evaluate_modules, load_modules  # noqa: E402
 
 pytestmark = [
     pytest.mark.ray,
@@ -72,6 +73,11 @@ def test_training_saves_each_iteration_and_resumes(trained: Path, train_rllib: M
     evals = train_rllib.read_eval(trained / "eval.jsonl")
     assert [e["iteration"] for e in evals] == [0, 1]
     assert evals[1]["env_steps"] >= 64 and evals[1]["episodes"] == 2
+    # The evaluation ran the trained weights: the saved learner's modules give the same episodes.
+    config = train_rllib.resolve_env_config(train_rllib.env_config(train_rllib.parse_args(TINY)))
+    again = evaluate_modules(load_modules(trained / "final"), [1000, 1001], config=config)
+    same = train_rllib.summarize_eval(again, evals[1]["iteration"], evals[1]["env_steps"], evals[1]["wall_s"])
+    assert same == evals[1]
 
     with pytest.raises(SystemExit, match="--resume"):  # a second run into the same folder must ask for --resume
         train_rllib.train(train_rllib.parse_args([*TINY, "--seed", "3", "--out", str(trained.parent)]))
