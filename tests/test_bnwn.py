@@ -380,7 +380,7 @@ def test_overlays_and_series_are_plain_data_the_renderer_accepts():
 @pytest.mark.parametrize("scenario", ["paper_no_current", "paper_static_current"])
 def test_missions_on_the_paper_scenarios(scenario):
     # The goal is every seed of 20 on all three paper scenarios; measured at this
-    # version (seeds 0-19): 20/20 without current, 19/20 static, 19/20 time-varying (see the
+    # version (seeds 0-19): 20/20 without current, 19/20 static, 20/20 time-varying (see the
     # README). Ten seeds each pin the level so that a regression shows.
     env = auv_capture_v0.parallel_env(config=load_scenario(scenario))
     policy = make_policy("bnwn")
