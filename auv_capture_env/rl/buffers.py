@@ -89,5 +89,5 @@ class GhostMaskCallback(BaseCallback):
         buffer = getattr(self.model, "rollout_buffer", None)
         infos = self.locals.get("infos")
         if isinstance(buffer, MaskedRolloutBuffer) and infos is not None:
-            buffer.mark([not info.get("ghost", False) for info in infos])
+            buffer.mark(np.array([not info.get("ghost", False) for info in infos]))
         return True

@@ -121,7 +121,9 @@ def collect_demos(
     discrete = env.config.action_mode == "discrete"
     index = {a: i for i, a in enumerate(env.possible_agents)}
     columns: dict[str, list[Any]] = {k: [] for k in ("obs", "act", "rew", "done", "trunc", "ep", "agent", "step")}
-    kept_seeds, successes, returns = [], [], []
+    kept_seeds: list[int] = []
+    successes: list[bool] = []
+    returns: list[float] = []
     try:
         for seed in seeds:
             rows: dict[str, list[Any]] = {k: [] for k in columns}
@@ -214,7 +216,7 @@ def load_demos(path: str | Path) -> Demos:
         version = int(data["schema_version"]) if "schema_version" in data else None
         if version != SCHEMA_VERSION:
             raise ValueError(f"{path}: demonstration schema version {version}, expected {SCHEMA_VERSION}")
-        fields = {}
+        fields: dict[str, Any] = {}
         for name in Demos.__dataclass_fields__:
             if name not in data:
                 raise ValueError(f"{path}: missing key {name!r} of the demonstration schema")

@@ -37,7 +37,7 @@ episode ends, ``episode_metrics`` (see :func:`auv_capture_env.metrics.episode_me
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any, ClassVar
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -65,7 +65,7 @@ def _make_parallel(
 class _ParallelView(gym.Env):
     """Shared parts of the two views: the wrapped parallel env, rendering and closing."""
 
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array", "human"], "render_fps": 10}
+    metadata: dict[str, Any] = {"render_modes": ["rgb_array", "human"], "render_fps": 10}  # noqa: RUF012 - Gymnasium's convention
 
     def __init__(
         self,
@@ -82,7 +82,7 @@ class _ParallelView(gym.Env):
         # Latest observation of every AUV, kept for scrapped ones (frozen).
         self._obs = np.zeros((n, d), dtype=np.float32)
 
-    def _store(self, observations: Mapping[str, np.ndarray]) -> None:
+    def _store(self, observations: Mapping[str, Any]) -> None:
         for i, agent in enumerate(self.agents):  # at the API edge
             if agent in observations:
                 self._obs[i] = observations[agent]
@@ -147,6 +147,7 @@ class CentralizedAUVCaptureEnv(_ParallelView):
             is the sum over the AUVs that were live at the start of the step.
         """
         n = len(self.agents)
+        per_agent: np.ndarray
         if isinstance(self.action_space, spaces.MultiDiscrete):
             per_agent = np.asarray(action).reshape(n)
         else:
@@ -211,7 +212,7 @@ class SingleAUVCaptureEnv(_ParallelView):
         self._store(observations)
         return self._obs[self.agent_index].copy(), {"alive": self._alive()}
 
-    def _observe_others(self, observations: Mapping[str, np.ndarray]) -> None:
+    def _observe_others(self, observations: Mapping[str, Any]) -> None:
         observe = getattr(self.others, "observe", None)
         if observe is not None:
             observe(observations)

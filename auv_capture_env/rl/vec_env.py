@@ -162,6 +162,7 @@ class AUVCaptureSB3VecEnv(VecEnv):
         if self._actions is None:
             raise RuntimeError("step_wait() called without step_async()")
         b, n = self.num_worlds, self.num_agents
+        actions: np.ndarray
         if self._discrete:
             actions = self._actions.reshape(b, n).astype(np.int64, copy=False)
         else:

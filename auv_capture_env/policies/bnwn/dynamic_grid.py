@@ -250,7 +250,7 @@ def pheromone_from_gaps(d_ij: np.ndarray, gap: np.ndarray, params: GridParams) -
     if gap.shape[-1] == 0:
         return x, np.zeros(x.shape, bool)
     gap = np.where(np.isfinite(gap), gap, np.inf)
-    pruned = (gap <= 0.0).any(axis=-1)
+    pruned = np.asarray((gap <= 0.0).any(axis=-1))
     d_bj = np.maximum(gap, 1e-3)
     near = d_bj < params.d_max
     safe = np.where(near, d_bj, params.d_max)
@@ -282,4 +282,4 @@ def select_neuron(x: np.ndarray, valid: np.ndarray, chi: np.ndarray, d_ij: np.nd
     chi_key = np.where(tied, np.round(chi, 9), np.inf)
     tied &= chi_key <= chi_key.min(axis=-1, keepdims=True)
     d_key = np.where(tied, d_ij, np.inf)
-    return d_key.argmin(axis=-1), valid.any(axis=-1)
+    return np.asarray(d_key.argmin(axis=-1)), np.asarray(valid.any(axis=-1))

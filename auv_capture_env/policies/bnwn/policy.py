@@ -227,7 +227,7 @@ class BNWNPolicy:
             e_b=e_b,
             d_max=d_max,
         )
-        self._subtarget_kwargs = {
+        self._subtarget_kwargs: dict[str, Any] = {
             "zeta_high": zeta_high,
             "zeta_mid": zeta_mid,
             "zeta_low": zeta_low,
@@ -814,8 +814,8 @@ class BNWNPolicy:
         d = self.last
         if d is None:
             return out
-        for i in np.flatnonzero(d.active[0]):
-            out.extend(_ellipse_overlays(d, 0, int(i), candidates=True))
+        for k in np.flatnonzero(d.active[0]):
+            out.extend(_ellipse_overlays(d, 0, int(k), candidates=True))
         return out
 
     def figure_overlays(self, every: int = 6) -> list[dict[str, Any]]:
