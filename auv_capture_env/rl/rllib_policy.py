@@ -26,7 +26,7 @@ action clipping does for these ``Box(-1, 1)`` spaces, or the arg-max for
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -37,6 +37,7 @@ from ray.rllib.core.rl_module.multi_rl_module import MultiRLModule
 from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.views import TeamView
 from auv_capture_env.env.observations import observation_layout
+from auv_capture_env.rl.observing import ObservingPolicy
 
 __all__ = ["RLlibPolicy", "evaluate_modules", "load_modules"]
 
@@ -69,7 +70,7 @@ def load_modules(checkpoint: str | Path) -> MultiRLModule:
     return modules
 
 
-class RLlibPolicy:
+class RLlibPolicy(ObservingPolicy):
     """Acts with RLlib modules on the env's observations.
 
     Args:
@@ -117,34 +118,15 @@ class RLlibPolicy:
         self._config = config
         self._obs = np.zeros((1, n, d), dtype=np.float32)
 
-    def observe(self, observations: Mapping[str, np.ndarray] | np.ndarray) -> None:
-        """The env's observations: the per-agent dict of the parallel env, or an array ``(B, N, D)``.
-
-        Agents missing from the dict (scrapped) keep their last observation;
-        their actions are ignored by the env.
-        """
-        if self._config is None or self._obs is None:
-            raise RuntimeError("observe() called before reset()")
-        if isinstance(observations, np.ndarray):
-            self._obs = np.asarray(observations, dtype=np.float32).reshape(-1, *self._obs.shape[1:]).copy()
-            return
-        for i in range(self._config.auv.count):  # at the API edge
-            obs = observations.get(f"auv_{i}")
-            if obs is not None:
-                self._obs[0, i] = obs
-
     def act(self, view: TeamView) -> np.ndarray:
         """Deterministic actions ``(B, N, 2)`` (or ``(B, N)`` int for ``discrete``) from the observed vectors."""
-        if self._obs is None or self._config is None:
-            raise RuntimeError("act() called before reset() and observe()")
-        b, n, _ = self._obs.shape
-        if view.x.shape != (b, n):
-            raise ValueError(f"the view has {view.x.shape} AUVs but the observations {(b, n)}: call observe() first")
-        discrete = self._config.action_mode == "discrete"
+        obs, config = self._observed(view)
+        b, n, _ = obs.shape
+        discrete = config.action_mode == "discrete"
         out = np.zeros((b, n), dtype=np.int64) if discrete else np.zeros((b, n, 2), dtype=np.float32)
         for module_id in dict.fromkeys(self._module_of):  # one forward pass per module
             cols = [i for i, m in enumerate(self._module_of) if m == module_id]
-            out[:, cols] = self._deterministic(module_id, self._obs[:, cols]).reshape(out[:, cols].shape)
+            out[:, cols] = self._deterministic(module_id, obs[:, cols]).reshape(out[:, cols].shape)
         return out if discrete else np.clip(out, -1.0, 1.0)
 
     def _deterministic(self, module_id: str, obs: np.ndarray) -> np.ndarray:

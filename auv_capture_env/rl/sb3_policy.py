@@ -29,7 +29,7 @@ need its statistics, which this loader does not apply.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -41,6 +41,7 @@ from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.views import TeamView
 from auv_capture_env.env.actions import ActionDecoder
 from auv_capture_env.env.observations import observation_layout
+from auv_capture_env.rl.observing import ObservingPolicy
 
 __all__ = ["SB3Policy", "evaluate_model", "load_model"]
 
@@ -91,7 +92,7 @@ def _model_spaces(config: EnvConfig) -> tuple[int, int, spaces.Space]:
     return config.auv.count, observation_layout(config).size, ActionDecoder(config).space
 
 
-class SB3Policy:
+class SB3Policy(ObservingPolicy):
     """Acts with an SB3 model on the env's observations.
 
     Args:
@@ -144,32 +145,13 @@ class SB3Policy:
         self._config = config
         self._obs = np.zeros((1, n, d), dtype=np.float32)
 
-    def observe(self, observations: Mapping[str, np.ndarray] | np.ndarray) -> None:
-        """The env's observations: the per-agent dict of the parallel env, or an array ``(B, N, D)``.
-
-        Agents missing from the dict (scrapped) keep their last observation;
-        their actions are ignored by the env.
-        """
-        if self._config is None or self._obs is None:
-            raise RuntimeError("observe() called before reset()")
-        if isinstance(observations, np.ndarray):
-            self._obs = np.asarray(observations, dtype=np.float32).reshape(-1, *self._obs.shape[1:]).copy()
-            return
-        for i in range(self._config.auv.count):  # at the API edge
-            obs = observations.get(f"auv_{i}")
-            if obs is not None:
-                self._obs[0, i] = obs
-
     def act(self, view: TeamView) -> np.ndarray:
         """Deterministic actions ``(B, N, 2)`` (or ``(B, N)`` int for ``discrete``) from the observed vectors."""
-        if self._obs is None or self._config is None:
-            raise RuntimeError("act() called before reset() and observe()")
-        b, n, d = self._obs.shape
-        if view.x.shape != (b, n):
-            raise ValueError(f"the view has {view.x.shape} AUVs but the observations {(b, n)}: call observe() first")
-        batch = self._obs.reshape(b, n * d) if self._centralized else self._obs.reshape(b * n, d)
+        obs, config = self._observed(view)
+        b, n, d = obs.shape
+        batch = obs.reshape(b, n * d) if self._centralized else obs.reshape(b * n, d)
         actions, _ = self.model.predict(batch, deterministic=True)
-        if self._config.action_mode == "discrete":
+        if config.action_mode == "discrete":
             return np.asarray(actions, dtype=np.int64).reshape(b, n)
         return np.clip(np.asarray(actions, dtype=np.float32).reshape(b, n, 2), -1.0, 1.0)
 

@@ -209,8 +209,7 @@ class BNWNPolicy:
             raise ValueError(f"vvs_mode must be 'heading' or 'exact', got {vvs_mode!r}")
         if d_min <= 0:
             raise ValueError(f"d_min must be positive, got {d_min}")
-        if replan_interval < 1:
-            raise ValueError(f"replan_interval must be >= 1, got {replan_interval}")
+        _at_least_one("replan_interval", replan_interval)
         self.grid = GridParams(
             e1=e1,
             e2=e2,
@@ -241,12 +240,8 @@ class BNWNPolicy:
         self.vvs_mode = vvs_mode
         self.use_dj = use_dj
         self.predict_moving = predict_moving
-        if lookahead < 1:
-            raise ValueError(f"lookahead must be >= 1, got {lookahead}")
-        self.lookahead = lookahead
-        if static_lookahead < 1:
-            raise ValueError(f"static_lookahead must be >= 1, got {static_lookahead}")
-        self.static_lookahead = static_lookahead
+        self.lookahead = _at_least_one("lookahead", lookahead)
+        self.static_lookahead = _at_least_one("static_lookahead", static_lookahead)
         if not 1 <= teammate_lookahead <= lookahead:
             raise ValueError(f"teammate_lookahead must be in [1, lookahead], got {teammate_lookahead}")
         self.teammate_lookahead = teammate_lookahead
@@ -255,15 +250,11 @@ class BNWNPolicy:
         self.repel_green = repel_green
         self.replan_distance = replan_distance
         self.replan_interval = replan_interval
-        if stall_steps < 1:
-            raise ValueError(f"stall_steps must be >= 1, got {stall_steps}")
-        self.stall_steps = stall_steps
+        self.stall_steps = _at_least_one("stall_steps", stall_steps)
         self.kinematic_approach = kinematic_approach
         self.share_intent = share_intent
         self.track_length = track_length
-        if track_memory < 1:
-            raise ValueError(f"track_memory must be >= 1, got {track_memory}")
-        self.track_memory = track_memory
+        self.track_memory = _at_least_one("track_memory", track_memory)
         self.record = record
         self._config: EnvConfig | None = None
         self.chains: list[list[RedNodeChain | None]] = []
@@ -847,6 +838,12 @@ class BNWNPolicy:
             ]
         )
         return series
+
+
+def _at_least_one(name: str, value: int) -> int:
+    if value < 1:
+        raise ValueError(f"{name} must be >= 1, got {value}")
+    return value
 
 
 def _ellipse_overlays(d: Decision, b: int, i: int, candidates: bool) -> list[dict[str, Any]]:
