@@ -4,17 +4,19 @@ Per AUV and step (everything from what that AUV may know, a
 :class:`~auv_capture_env.core.views.TeamView`):
 
 1. **Plan** (at the first step, when the capture point changes, after VVS
-   reports an infeasible current, or when the AUV is pushed more than
-   ``replan_distance`` off its leg): the red-node chain from the AUV to its
-   capture point around the static map and the wrecks
+   reports an infeasible current, when the AUV is pushed more than
+   ``replan_distance`` off its leg, or when it stalls): the red-node chain
+   from the AUV to its capture point around the static map, the wrecks and
+   the teammates already holding their points
    (:mod:`~auv_capture_env.policies.bnwn.subtargets`).
-2. **Advance** to the next red node once within ``d_min`` of the current one.
+2. **Advance** to the next red node once within ``d_min`` of the current
+   one, or once past it along the leg.
 3. **DJ**: tracks of the moving obstacles the sonar saw; the fastest
    dangerous one sets ``v_b`` (:mod:`~auv_capture_env.policies.bnwn.dj`).
 4. **Dynamic grid**: steps ``tau, kappa``, the ellipse toward the red node,
    the candidate neurons (:mod:`~auv_capture_env.policies.bnwn.dynamic_grid`).
 5. **Pheromone and waypoint**: eq. 7 over the static obstacles, the moving
-   obstacles in view and the teammates; ``Z_n`` by eq. 15; the step
+   obstacles and the teammates; ``Z_n`` by eq. 15; the step
    ``y (Z_n - R_o)`` of eq. 11-12.
 6. **VVS** (:mod:`~auv_capture_env.policies.vvs`): the water-relative
    velocity whose sum with the measured current follows the step; the
@@ -28,21 +30,34 @@ Choices where the paper is silent (all arguments):
   ``zeta R`` of each obstacle comes from the division against the line from
   the AUV to its capture point at planning time, reduced (never below the
   radius plus margin) so that the capture point stays outside it.
-* Moving obstacles in view are repulsive sources whether DJ flags them or
-  not (DJ only sets the grid's ``v_b``), at their seen position and, with
-  ``predict_moving``, one step ahead at their track's velocity (our addition:
-  one-step look-ahead against obstacles up to three times faster than the
-  AUV). Their influence radius is their radius plus ``moving_margin``.
+* Moving obstacles are repulsive sources whether DJ flags them or not (DJ
+  only sets the grid's ``v_b``), with influence radius ``radius +
+  moving_margin``.
+  With ``predict_moving`` they are extrapolated over ``lookahead`` steps
+  (plus half a step) at the constant speed and turn rate of their last
+  three sightings, and an obstacle that left the sonar cone is dead-reckoned
+  for ``track_memory`` steps.
 * Teammates are sources with influence radius ``teammate_radius`` (small,
   so that AUVs on neighbouring capture points, ``R sqrt(2)`` apart, do not
-  push each other off).
+  push each other off), extrapolated at their ground velocity; with
+  ``share_intent`` each AUV also knows the next step of the teammates before
+  it in agent order (a second scoring pass).
+* Neurons are scored where the AUV would really get to: the commanded
+  water velocity (VVS or not) turned at most ``speed dt / R``, plus the
+  current; static obstacles are measured ``static_lookahead`` steps along.
+* The centre neuron (wait, holding station against the current) is allowed
+  only while something that moves over ground is near; when every neuron is
+  threatened, the one with the most clearance is taken (escape).
+* On the final approach (``kinematic_approach``), neurons are ranked by the
+  turn-limited path length to the capture point, not the straight distance.
 * The env caps the swimming speed at ``max_speed`` (5 by default), so grid
   steps beyond it (``tau = 6.41`` for a slow obstacle) are swum at
   ``max_speed``; the planner re-plans from the position actually reached at
   every step, which is how the grid is anchored at ``A_n``.
-* On the last leg, once the capture point is within one step and the turn limit allows it, the AUV lands
-  on it and then holds it against the current with the exact form of VVS
-  (``vvs.exact_velocity``): eq. 28's fixed speed cannot stop on a point.
+* On the last leg, once the capture point is within one step and the turn
+  limit allows it, the AUV lands on it and then holds it against the current
+  with the exact form of VVS (``vvs.exact_velocity``): eq. 28's fixed speed
+  cannot stop on a point.
 * With ``use_vvs=False`` the AUV swims along the step ignoring the current
   (the paper's "without VVS" runs of Fig. 14-15).
 """
