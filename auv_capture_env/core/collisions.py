@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["boundary_contact", "first_contact"]
+__all__ = ["boundary_contact", "first_contact", "first_contact_offsets"]
 
 NO_HIT = np.inf
 
@@ -39,6 +39,39 @@ def first_contact(fx: np.ndarray, fy: np.ndarray, dx: np.ndarray, dy: np.ndarray
     # comparisons; NaN radii (pairs to skip) fail them as well.
     s = np.where((s >= 0) & (s <= 1), s, NO_HIT)
     # Already touching at the start of the step.
+    return np.where(c <= 0, 0.0, s)
+
+
+def first_contact_offsets(gx: np.ndarray, gy: np.ndarray, dx: np.ndarray, dy: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """:func:`first_contact` from the offset toward the other body, with ``c`` given.
+
+    The same values as ``first_contact(-gx, -gy, dx, dy, r)`` (negating an
+    offset negates ``f . d`` exactly and leaves the squares unchanged), for
+    callers that already have the offsets and squared distances (the sonar's,
+    see :func:`auv_capture_env.core.sensors.circle_offsets`).
+
+    Args:
+        gx: Offset x from the first body to the other at the start (``-fx``).
+        gy: Offset y (``-fy``).
+        dx: Change of the relative offset ``f`` x over the step.
+        dy: Change of ``f`` y over the step.
+        c: ``gx^2 + gy^2 - r^2``: negative when already touching.
+
+    Returns:
+        Contact fraction in ``[0, 1]``, or ``inf`` where they do not touch.
+    """
+    a = dx * dx
+    a += dy * dy
+    b = gx * dx
+    b += gy * dy  # -(f . d)
+    root = b * b
+    root -= a * c
+    with np.errstate(divide="ignore", invalid="ignore"):
+        np.sqrt(root, out=root)
+        s = np.subtract(b, root, out=b)
+        s /= a
+    # As in first_contact: NaN (no touch, no motion, NaN radius) fails both comparisons.
+    s = np.where((s >= 0) & (s <= 1), s, NO_HIT)
     return np.where(c <= 0, 0.0, s)
 
 

@@ -15,7 +15,7 @@ import numpy as np
 from auv_capture_env.core.params import SensorParams, WorkspaceParams
 from auv_capture_env.core.random import RandomSource
 
-__all__ = ["beam_angles", "in_field_of_view", "sonar_cull_bounds", "sonar_ranges"]
+__all__ = ["beam_angles", "circle_offsets", "dense_pass", "in_field_of_view", "sonar_cull_bounds", "sonar_ranges"]
 
 
 def beam_angles(params: SensorParams) -> np.ndarray:
@@ -31,6 +31,34 @@ def beam_angles(params: SensorParams) -> np.ndarray:
 _CULL_MARGIN = 1e-4
 # Up to this many (AUV, circle) pairs every pair is tested (the B = 1 env); culling pays off above it.
 _DENSE_PAIRS = 2048
+
+
+def dense_pass(num_pairs: int) -> bool:
+    """Whether :func:`sonar_ranges` tests every one of ``num_pairs`` (AUV, circle) pairs rather than culling."""
+    return num_pairs <= _DENSE_PAIRS
+
+
+def circle_offsets(
+    x: np.ndarray, y: np.ndarray, circle_x: np.ndarray, circle_y: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Offsets from every AUV to every circle centre, and their squared lengths.
+
+    The sonar's dense pass and the next step's swept collision test (see
+    :meth:`auv_capture_env.core.step.Simulator.step`) need the same pair
+    geometry; computing it once serves both.
+
+    Args:
+        x: ``(B, N)`` AUV x.
+        y: ``(B, N)`` AUV y.
+        circle_x: ``(B, C)`` circle centre x.
+        circle_y: ``(B, C)`` circle centre y.
+
+    Returns:
+        ``(gx, gy, d2)``, each ``(B, N, C)``: ``circle - AUV`` and ``gx^2 + gy^2``.
+    """
+    gx = circle_x[:, None, :] - x[:, :, None]
+    gy = circle_y[:, None, :] - y[:, :, None]
+    return gx, gy, gx * gx + gy * gy
 
 
 def sonar_cull_bounds(
@@ -70,6 +98,10 @@ def sonar_ranges(
     beams: np.ndarray | None = None,
     alive: np.ndarray | None = None,
     cull: tuple[np.ndarray, np.ndarray] | None = None,
+    *,
+    beam_trig: tuple[np.ndarray, np.ndarray] | None = None,
+    heading_trig: tuple[np.ndarray, np.ndarray] | None = None,
+    offsets: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
 ) -> np.ndarray:
     """Sonar ranges of every AUV.
 
@@ -97,6 +129,10 @@ def sonar_ranges(
         alive: ``(B, N)`` live AUVs; when all are alive, the test for a ray
             starting inside a circle (possible only for wrecks) is skipped.
         cull: Precomputed :func:`sonar_cull_bounds` of ``circle_r2``.
+        beam_trig: Precomputed ``(cos, sin)`` of ``beams``.
+        heading_trig: Precomputed ``(cos, sin)`` of ``heading``, ``(B, N)`` each.
+        offsets: Precomputed :func:`circle_offsets` of these AUVs and circles;
+            used when every pair is tested (few pairs), ignored otherwise.
 
     Returns:
         ``(B, N, num_beams)`` ranges in ``[0, sonar_range]``.
@@ -105,21 +141,25 @@ def sonar_ranges(
     beams = beam_angles(params) if beams is None else beams
     num_beams, num_circles = beams.shape[0], circle_x.shape[1]
     # Beam directions by rotating the heading: two sin/cos per AUV instead of per beam.
-    ch, sh = np.cos(heading)[:, :, None], np.sin(heading)[:, :, None]
-    cb, sb = np.cos(beams), np.sin(beams)
+    ch, sh = (np.cos(heading), np.sin(heading)) if heading_trig is None else heading_trig
+    ch, sh = ch[:, :, None], sh[:, :, None]
+    cb, sb = (np.cos(beams), np.sin(beams)) if beam_trig is None else beam_trig
     ux = ch * cb - sh * sb  # (B, N, R)
     uy = sh * cb + ch * sb
-    if b * n * num_circles <= _DENSE_PAIRS:
+    if dense_pass(b * n * num_circles):
         # Few pairs: testing all of them costs less than culling (same values either way).
-        gx = circle_x[:, None, :] - x[:, :, None]  # (B, N, C): AUV to circle centre
-        gy = circle_y[:, None, :] - y[:, :, None]
+        gx, gy, d2 = circle_offsets(x, y, circle_x, circle_y) if offsets is None else offsets  # (B, N, C)
         r2 = circle_r2 if circle_r2.ndim == 3 else circle_r2[:, None, :]
-        c = gx * gx + gy * gy - r2  # +inf for hidden circles: never hit
-        q = gx[:, :, None, :] * ux[..., None] + gy[:, :, None, :] * uy[..., None]  # (B, N, R, C) along the beam
+        c = d2 - r2  # +inf for hidden circles: never hit
+        q = gx[:, :, None, :] * ux[..., None]  # (B, N, R, C) along the beam
+        q += gy[:, :, None, :] * uy[..., None]
+        root = q * np.abs(q)
+        root -= c[:, :, None, :]
         with np.errstate(invalid="ignore"):
-            near = q - np.sqrt(q * np.abs(q) - c[:, :, None, :])
+            np.sqrt(root, out=root)
+        near = np.subtract(q, root, out=q)
         ranges = np.fmin.reduce(near, axis=3) if num_circles else np.full(ux.shape, np.nan)
-        if alive is None or not alive.all():  # a wreck may rest against (inside) an obstacle
+        if alive is None or not np.logical_and.reduce(alive, axis=None):  # a wreck may rest against an obstacle
             ranges = np.where((c <= 0).any(axis=2)[..., None], 0.0, ranges)
     else:
         ranges, inside = _circle_ranges(x, y, ch, sh, ux, uy, circle_x, circle_y, circle_r2, params, workspace, cull)

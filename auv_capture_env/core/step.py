@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from auv_capture_env.core import capture as capture_mod
-from auv_capture_env.core.collisions import boundary_contact, first_contact
+from auv_capture_env.core.collisions import boundary_contact, first_contact, first_contact_offsets
 from auv_capture_env.core.currents import current_velocity, init_current_field
 from auv_capture_env.core.kinematics import propose_motion, wrap_angle
 from auv_capture_env.core.layout import reachable, start_poses
@@ -36,6 +36,7 @@ from auv_capture_env.core.obstacles import (
 )
 from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.random import RandomSource, rows_of
+from auv_capture_env.core.sensors import circle_offsets
 from auv_capture_env.core.state import (
     COLLISION_AUV,
     COLLISION_BOUNDARY,
@@ -50,7 +51,8 @@ from auv_capture_env.core.target import advance_target, init_target
 
 __all__ = ["TURN_SENSITIVITY_DEG", "Simulator", "StepEvents", "default_starts"]
 
-# Up to this many (AUV, circle) pairs the swept test runs on every pair (the B = 1 env); culling pays off above it.
+# Up to this many (AUV, circle) pairs the swept test runs on every pair (the B = 1 env); culling pays off above
+# it. The sonar's threshold too, so that the sonar's dense pass can hand its pair offsets to the step.
 _DENSE_PAIRS = 2048
 # Turn thresholds [deg] at which turns are also counted, to report the metric's sensitivity.
 TURN_SENSITIVITY_DEG = (1.0, 2.0, 5.0, 10.0, 20.0)
@@ -98,11 +100,13 @@ class Simulator:
         self._num_obstacle_columns = config.static_obstacles.num_obstacles + config.moving_obstacles.num_obstacles
         self._reach_src: np.ndarray | None = None
         self._reach = np.zeros((1, 1, 0))
+        self._reach2 = np.zeros((1, 1, 0))
         self._reach32 = np.zeros((1, 1, 0), dtype=np.float32)
         # Float32 culling keeps every pair within this distance of touching; it is
         # far above float32 rounding of workspace coordinates.
         self._cull_margin = 1e-4 * (config.workspace.width + config.workspace.height) + 1e-6
         self._zeros_m = np.zeros((0, 0))
+        self._flat = np.zeros(0, dtype=np.int64)
 
     # ------------------------------------------------------------------ reset
     def reset(self, rng: RandomSource, batch_size: int = 1) -> WorldState:
@@ -171,6 +175,7 @@ class Simulator:
         turn_fraction: np.ndarray,
         rng: RandomSource,
         current: tuple[np.ndarray, np.ndarray] | None = None,
+        offsets: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
     ) -> StepEvents:
         """Advance every world by one step, updating ``state`` in place.
 
@@ -181,6 +186,10 @@ class Simulator:
             rng: The env's generator.
             current: The true current ``(u, v)`` at the AUVs for this state,
                 if the caller already has it (saves evaluating it twice).
+            offsets: :func:`~auv_capture_env.core.sensors.circle_offsets` of
+                the AUVs against every circle of this state (static obstacles,
+                moving obstacles, AUVs, in that order), if the caller already
+                has them (the sonar's); used when every pair is tested.
 
         Returns:
             The step's events.
@@ -208,14 +217,23 @@ class Simulator:
         body = cfg.auv.body_radius
         sob = state.static_obstacles
         zeros_m = self._zeros_m if self._zeros_m.shape == sob.x.shape else np.zeros(sob.x.shape)
-        circle_x = np.concatenate([sob.x, mob_x0, x0], axis=1)  # (B, C)
-        circle_y = np.concatenate([sob.y, mob_y0, y0], axis=1)
-        circle_dx = np.concatenate([zeros_m, mob.x - mob_x0, dx], axis=1)
+        circle_dx = np.concatenate([zeros_m, mob.x - mob_x0, dx], axis=1)  # (B, C)
         circle_dy = np.concatenate([zeros_m, mob.y - mob_y0, dy], axis=1)
         reach = self._contact_reach(state)
-        s_circles, pairs = self._swept_contacts(
-            alive0, x0, y0, dx, dy, circle_x, circle_y, circle_dx, circle_dy, reach, auvs.min_clearance
-        )
+        if x0.size * reach.shape[2] <= _DENSE_PAIRS:
+            if offsets is None:
+                offsets = circle_offsets(
+                    x0, y0, np.concatenate([sob.x, mob_x0, x0], axis=1), np.concatenate([sob.y, mob_y0, y0], axis=1)
+                )
+            s_circles, pairs = self._swept_contacts_dense(
+                alive0, dx, dy, offsets, circle_dx, circle_dy, reach, auvs.min_clearance
+            )
+        else:
+            circle_x = np.concatenate([sob.x, mob_x0, x0], axis=1)
+            circle_y = np.concatenate([sob.y, mob_y0, y0], axis=1)
+            s_circles, pairs = self._swept_contacts(
+                alive0, x0, y0, dx, dy, circle_x, circle_y, circle_dx, circle_dy, reach, auvs.min_clearance
+            )
         s_wall = boundary_contact(x0, y0, dx, dy, cfg.workspace.width, cfg.workspace.height, body)
         s_first = np.minimum(s_circles, s_wall)
         collided = alive0 & (s_first <= 1.0)
@@ -320,10 +338,6 @@ class Simulator:
         """
         b, n = x0.shape
         num_circles = circle_x.shape[1]
-        if b * n * num_circles <= _DENSE_PAIRS:
-            return self._swept_contacts_dense(
-                alive0, x0, y0, dx, dy, circle_x, circle_y, circle_dx, circle_dy, reach, min_clearance
-            )
         reach32 = self._reach32
         fx = x0.astype(np.float32)[:, :, None] - circle_x.astype(np.float32)[:, None, :]  # (B, N, C)
         fy = y0.astype(np.float32)[:, :, None] - circle_y.astype(np.float32)[:, None, :]
@@ -372,30 +386,31 @@ class Simulator:
     def _swept_contacts_dense(
         self,
         alive0: np.ndarray,
-        x0: np.ndarray,
-        y0: np.ndarray,
         dx: np.ndarray,
         dy: np.ndarray,
-        circle_x: np.ndarray,
-        circle_y: np.ndarray,
+        offsets: tuple[np.ndarray, np.ndarray, np.ndarray],
         circle_dx: np.ndarray,
         circle_dy: np.ndarray,
         reach: np.ndarray,
         min_clearance: np.ndarray,
     ) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray]]:
-        """:meth:`_swept_contacts` testing every pair: cheaper than culling for a few worlds, same values."""
-        fx = x0[:, :, None] - circle_x[:, None, :]
-        fy = y0[:, :, None] - circle_y[:, None, :]
-        s_all = first_contact(
-            fx, fy, dx[:, :, None] - circle_dx[:, None, :], dy[:, :, None] - circle_dy[:, None, :], reach
+        """:meth:`_swept_contacts` testing every pair: cheaper than culling for a few worlds, same values.
+
+        ``offsets`` are the ``(circle - AUV, squared distance)`` of every pair
+        (:func:`~auv_capture_env.core.sensors.circle_offsets`).
+        """
+        gx, gy, d2 = offsets
+        s_all = first_contact_offsets(
+            gx, gy, dx[:, :, None] - circle_dx[:, None, :], dy[:, :, None] - circle_dy[:, None, :], d2 - self._reach2
         )
         m_o = self._num_obstacle_columns
         if m_o:
-            gap = np.hypot(fx[:, :, :m_o], fy[:, :, :m_o]) - reach[:, :, :m_o]
+            gap = np.hypot(gx[:, :, :m_o], gy[:, :, :m_o]) - reach[:, :, :m_o]
             np.minimum(min_clearance, np.where(alive0, np.minimum.reduce(gap, axis=2), np.inf), out=min_clearance)
         s_all = np.where(alive0[:, :, None], s_all, np.inf)
-        flat = np.arange(s_all.size)
-        return np.minimum.reduce(s_all, axis=2, initial=np.inf), (flat, s_all.reshape(-1))
+        if self._flat.size != s_all.size:
+            self._flat = np.arange(s_all.size)
+        return np.minimum.reduce(s_all, axis=2, initial=np.inf), (self._flat, s_all.reshape(-1))
 
     def _resolve_contacts(
         self,
@@ -534,6 +549,7 @@ class Simulator:
         state.put_rows(rows, worlds)
         if self._reach_src is state.static_obstacles.radius:
             reach = self._reach[rows] = self._reach_of(worlds)
+            self._reach2[rows] = reach * reach
             self._reach32[rows] = reach
 
     def _reach_of(self, state: WorldState) -> np.ndarray:
@@ -552,6 +568,7 @@ class Simulator:
         sob = state.static_obstacles
         if self._reach_src is not sob.radius:
             self._reach = self._reach_of(state)
+            self._reach2 = self._reach * self._reach
             self._reach32 = self._reach.astype(np.float32)
             self._reach_src = sob.radius
             self._zeros_m = np.zeros(sob.x.shape)

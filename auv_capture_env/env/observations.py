@@ -16,7 +16,7 @@ import numpy as np
 from auv_capture_env.core.currents import max_current_speed
 from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.random import RandomSource
-from auv_capture_env.core.sensors import beam_angles, sonar_cull_bounds, sonar_ranges
+from auv_capture_env.core.sensors import beam_angles, circle_offsets, dense_pass, sonar_cull_bounds, sonar_ranges
 from auv_capture_env.core.state import WorldState
 from auv_capture_env.env.layout import Field, VectorLayout
 
@@ -98,21 +98,53 @@ class ObservationBuilder:
         self._others = np.array([[j for j in range(n) if j != i] for i in range(n)], dtype=np.int64).reshape(n, n - 1)
         self._self_index = np.arange(n) + config.static_obstacles.num_obstacles + config.moving_obstacles.num_obstacles
         self._beams = beam_angles(config.sensors)
+        self._beam_trig = (np.cos(self._beams), np.sin(self._beams))
         self._build_gather()
         self._r2_src: np.ndarray | None = None
         self._r2 = np.zeros((1, 1, 0))
         self._cull = (np.zeros((1, 1, 0), np.float32), np.zeros((1, 1, 0), np.float32))
         self._offsets = {name: sl.start for name, sl in self.layout.slices.items()}
+        self._inv_points = 1.0 / config.capture.num_points
+        self._inv_max_steps = 1.0 / config.max_steps
+        self._rows = np.zeros((0, 1), dtype=np.int64)
+        self._zeros = np.zeros((0, 1))
 
-    def sonar(self, state: WorldState, rng: RandomSource) -> np.ndarray:
-        """Sonar ranges ``(B, N, beams)`` [units] of every AUV."""
+    def _rows_and_zeros(self, b: int) -> tuple[np.ndarray, np.ndarray]:
+        """World indices ``(B, 1)`` and a zero column ``(B, 1)``, kept between steps of the same batch size."""
+        if self._rows.shape[0] != b:
+            self._rows, self._zeros = np.arange(b)[:, None], np.zeros((b, 1))
+        return self._rows, self._zeros
+
+    def sonar(
+        self,
+        state: WorldState,
+        rng: RandomSource,
+        heading_trig: tuple[np.ndarray, np.ndarray] | None = None,
+        offsets_out: list[tuple[np.ndarray, np.ndarray, np.ndarray]] | None = None,
+    ) -> np.ndarray:
+        """Sonar ranges ``(B, N, beams)`` [units] of every AUV.
+
+        Args:
+            state: World state.
+            rng: Generator for range noise.
+            heading_trig: ``(cos, sin)`` of the AUVs' headings, if the caller has them.
+            offsets_out: When given and every pair is tested (few pairs), the
+                :func:`~auv_capture_env.core.sensors.circle_offsets` of this
+                state are appended to it, for the next step's collision test.
+        """
         a, s, m = state.auvs, state.static_obstacles, state.moving_obstacles
         cx = np.concatenate([s.x, m.x, a.x], axis=1)
         cy = np.concatenate([s.y, m.y, a.y], axis=1)
         r2 = self._sonar_r2(state)
+        offsets = None
+        if dense_pass(a.x.size * cx.shape[1]):
+            offsets = circle_offsets(a.x, a.y, cx, cy)
+            if offsets_out is not None:
+                offsets_out.append(offsets)
         return sonar_ranges(
             a.x, a.y, a.heading, cx, cy, r2, self.config.sensors, self.config.workspace, rng,
             beams=self._beams, alive=a.alive, cull=self._cull,
+            beam_trig=self._beam_trig, heading_trig=heading_trig, offsets=offsets,
         )  # fmt: skip
 
     def _sonar_r2(self, state: WorldState) -> np.ndarray:
@@ -153,6 +185,7 @@ class ObservationBuilder:
         sonar: np.ndarray,
         current_u: np.ndarray,
         current_v: np.ndarray,
+        heading_trig: tuple[np.ndarray, np.ndarray] | None = None,
     ) -> np.ndarray:
         """Observations ``(B, N, D)`` float32.
 
@@ -166,29 +199,25 @@ class ObservationBuilder:
             sonar: ``(B, N, beams)`` sonar ranges from :meth:`sonar`.
             current_u: ``(B, N)`` measured current x.
             current_v: ``(B, N)`` measured current y.
+            heading_trig: ``(cos, sin)`` of the AUVs' headings, if the caller has them.
         """
-        cfg = self.config
         a, cap, tgt = state.auvs, state.capture, state.target
         b, n = a.x.shape
         has = cap.assignment >= 0
-        rows = np.arange(b)[:, None]
+        rows, zeros = self._rows_and_zeros(b)
         # Without a point, the "point" is the AUV itself, so its offset is 0.
         px = np.where(has, cap.x[rows, cap.assignment], a.x)
         py = np.where(has, cap.y[rows, cap.assignment], a.y)
-        scalars = np.stack(
-            [
-                tgt.x, tgt.y, tgt.vx, tgt.vy,
-                np.add.reduce(cap.occupied, axis=1) * (1.0 / cap.occupied.shape[1]),
-                np.maximum(1.0 - state.t * (1.0 / cfg.max_steps), 0.0),
-                np.zeros(b),
-            ],
-            axis=1,
-        )  # fmt: skip
+        cos_h, sin_h = (np.cos(a.heading), np.sin(a.heading)) if heading_trig is None else heading_trig
+        # Per-world scalars go in as (B, 1) views: no stack of tiny arrays.
+        frac = np.add.reduce(cap.occupied, axis=1, keepdims=True) * self._inv_points
+        time_left = np.maximum(1.0 - state.t[:, None] * self._inv_max_steps, 0.0)
         src = np.concatenate(
             [
-                a.x, a.y, np.cos(a.heading), np.sin(a.heading), a.speed, a.ground_vx, a.ground_vy,
+                a.x, a.y, cos_h, sin_h, a.speed, a.ground_vx, a.ground_vy,
                 current_u, current_v, px, py, cap.distance, a.alive, has, cap.auv_occupies,
-                sonar.reshape(b, -1), scalars,
+                sonar.reshape(b, -1), tgt.x[:, None], tgt.y[:, None], tgt.vx[:, None], tgt.vy[:, None],
+                frac, time_left, zeros,
             ],
             axis=1,
         )  # fmt: skip

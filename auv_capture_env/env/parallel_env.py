@@ -249,6 +249,7 @@ class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
         self._obs: np.ndarray | None = None
         self._current: tuple[np.ndarray, np.ndarray] | None = None
         self._sonar: np.ndarray | None = None
+        self._offsets: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
         self._capture_time: int | None = None
         self._live_keys: set[str] = set()
         self._renderer: Any = None
@@ -306,8 +307,13 @@ class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
         true_u, true_v = self._sim.current_at(state, a.x, a.y)
         self._true_current = (true_u, true_v)
         self._current = self._obs_builder.measured_current(true_u, true_v, rng)
-        self._sonar = self._obs_builder.sonar(state, rng)
-        self._obs = self._obs_builder.observations(state, self._sonar, *self._current)
+        # cos/sin of the headings and the AUV-circle offsets are computed once here
+        # for the sonar, the observations and (offsets) the next step's collision test.
+        trig = (np.cos(a.heading), np.sin(a.heading))
+        offsets: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+        self._sonar = self._obs_builder.sonar(state, rng, heading_trig=trig, offsets_out=offsets)
+        self._offsets = offsets[0] if offsets else None
+        self._obs = self._obs_builder.observations(state, self._sonar, *self._current, heading_trig=trig)
         if self._grid_builder is not None:
             self._grid = self._grid_builder.grids(state, *self._current)
 
@@ -365,7 +371,9 @@ class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
         assignment_before = state.capture.assignment.copy()
         rng = self.np_random
         assert rng is not None  # set by reset()
-        events = self._sim.step(state, speed_fraction, turn_fraction, rng, current=self._true_current)
+        events = self._sim.step(
+            state, speed_fraction, turn_fraction, rng, current=self._true_current, offsets=self._offsets
+        )
         self._sense()
         parts = reward_parts(cfg, state, events, alive_before, assignment_before)[:, 0]  # (P, N) of world 0
         reward = weighted_sum(self._reward_weights, parts).tolist()
