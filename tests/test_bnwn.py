@@ -377,13 +377,13 @@ def test_overlays_and_series_are_plain_data_the_renderer_accepts():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("scenario", ["paper_no_current", "paper_static_current"])
+@pytest.mark.parametrize("scenario", ["paper_no_current", "paper_static_current", "paper_dynamic_current"])
 def test_missions_on_the_paper_scenarios(scenario):
-    # The goal is every seed of 20 on all three paper scenarios; measured at this
-    # version (seeds 0-19): 20/20 without current, 19/20 static, 20/20 time-varying (see the
-    # README). Ten seeds each pin the level so that a regression shows.
+    # The check: every capture point occupied with no collision, for every seed of a
+    # fixed set of 20, on each of the three paper scenarios.
     env = auv_capture_v0.parallel_env(config=load_scenario(scenario))
     policy = make_policy("bnwn")
-    results = [run_episode(env, policy, seed) for seed in range(10)]
-    assert sum(m["success"] for m in results) >= 9
-    assert sum(m["collisions"] for m in results) <= 1
+    results = [run_episode(env, policy, seed) for seed in range(20)]
+    failed = [(seed, m["collisions_by_kind"], m["steps"]) for seed, m in enumerate(results) if not m["success"]]
+    assert not failed
+    assert all(m["collisions"] == 0 for m in results)

@@ -166,6 +166,8 @@ class BNWNPolicy:
             length to it instead of the straight distance (see ``_approach_distance``).
         share_intent: Teammates share their next step; each AUV decides knowing those of the
             teammates before it in agent order (a second scoring pass).
+        turn_weight: Pheromone taken off per radian of heading change a neuron asks for
+            (0: eq. 15's angle term only as a tie-break).
         stall_steps: Re-plan (around teammates holding their points, too) after this many
             steps without 0.5 of progress toward the red node.
         track_length: Sightings kept per moving obstacle for DJ.
@@ -216,6 +218,7 @@ class BNWNPolicy:
         stall_steps: int = 8,
         kinematic_approach: bool = True,
         share_intent: bool = True,
+        turn_weight: float = 0.5,
         track_length: int = 10,
         track_memory: int = 8,
         record: bool = True,
@@ -268,6 +271,9 @@ class BNWNPolicy:
         self.stall_steps = _at_least_one("stall_steps", stall_steps)
         self.kinematic_approach = kinematic_approach
         self.share_intent = share_intent
+        if turn_weight < 0:
+            raise ValueError(f"turn_weight must be >= 0, got {turn_weight}")
+        self.turn_weight = turn_weight
         self.track_length = track_length
         self.track_memory = _at_least_one("track_memory", track_memory)
         self.record = record
@@ -413,6 +419,12 @@ class BNWNPolicy:
         if self.kinematic_approach:
             d_ij = self._approach_distance(view, reach_x, reach_y, red_x, red_y, d_ij, last_leg)
         x_val, pruned = pheromone_from_gaps(d_ij, gap, self.grid)
+        if self.turn_weight > 0:
+            # Eq. 15 combines "min D_ij" with "min chi" (the neuron's angle off the grid's axis); we
+            # weigh in the heading change the neuron asks for, so that near-ties do not make the AUV
+            # weave step after step (which also sweeps its sonar cone off what it was tracking).
+            turn = np.abs(np.angle(np.exp(1j * (self._reach_heading - view.heading[..., None]))))
+            x_val = x_val - self.turn_weight * turn
         blocked = (np.where(np.isfinite(phys_gap), phys_gap, np.inf) <= 0.0).any(axis=-1)
         # The centre neuron (stay put) is for waiting out a moving obstacle or a moving teammate
         # only: with static obstacles (or teammates holding their points) alone, eq. 9's flat
