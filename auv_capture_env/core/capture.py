@@ -83,8 +83,22 @@ def occupancy(
     point_x: np.ndarray,
     point_y: np.ndarray,
     occupy_distance: float,
+    *,
+    rows: np.ndarray | None = None,
+    points: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Which points are occupied.
+
+    Args:
+        auv_x: ``(B, N)`` AUV x.
+        auv_y: ``(B, N)`` AUV y.
+        alive: ``(B, N)`` live AUVs.
+        assignment: ``(B, N)`` point index per AUV, ``-1`` for none.
+        point_x: ``(B, K)`` capture point x.
+        point_y: ``(B, K)`` capture point y.
+        occupy_distance: An AUV this close to its point occupies it.
+        rows: ``np.arange(B)[:, None]``, if the caller keeps it (saves building it each step).
+        points: ``np.arange(K)``, likewise.
 
     Returns:
         ``(point_occupied (B, K), auv_occupies (B, N), distance (B, N))``,
@@ -92,13 +106,14 @@ def occupancy(
         (``0`` for AUVs with none).
     """
     has = assignment >= 0
-    rows = np.arange(assignment.shape[0])[:, None]
+    if rows is None:
+        rows = np.arange(assignment.shape[0])[:, None]
     # -1 (no point) indexes the last point; those entries are masked by `has`.
     px = point_x[rows, assignment]
     py = point_y[rows, assignment]
     distance = np.hypot(px - auv_x, py - auv_y)
     distance *= has
     auv_occupies = alive & has & (distance <= occupy_distance)
-    onehot = assignment[:, :, None] == np.arange(point_x.shape[1])
+    onehot = assignment[:, :, None] == (np.arange(point_x.shape[1]) if points is None else points)
     onehot &= auv_occupies[:, :, None]
     return np.logical_or.reduce(onehot, axis=1), auv_occupies, distance

@@ -331,11 +331,12 @@ class MovingObstacleStepper:
         for code, idx in self._groups:
             speed = obs.speed[:, idx]
             if code in (FORM_CODES["linear"], FORM_CODES["random_walk"]):
-                heading = obs.heading[:, idx]
+                heading = old_heading = obs.heading[:, idx]
                 if code == FORM_CODES["random_walk"] and self._turn_std > 0:
                     heading = heading + rng.normal(0.0, self._turn_std, size=heading.shape)
-                x = obs.x[:, idx] + speed * dt * np.cos(heading)
-                y = obs.y[:, idx] + speed * dt * np.sin(heading)
+                step = speed * dt if dt != 1.0 else speed  # x * 1.0 is x: skip it at the paper's dt = 1
+                x = obs.x[:, idx] + step * np.cos(heading)
+                y = obs.y[:, idx] + step * np.sin(heading)
                 box: tuple[float | np.ndarray, ...]
                 if self._per_obstacle_radius:  # hand-placed obstacles have their own radii
                     r = obs.radius[:, idx]
@@ -343,7 +344,8 @@ class MovingObstacleStepper:
                 else:
                     box = self._box
                 x, y, heading = _reflect_in_box(x, y, heading, *box)
-                obs.heading[:, idx] = heading
+                if heading is not old_heading:  # neither turned nor reflected: nothing to write back
+                    obs.heading[:, idx] = heading
             elif code == FORM_CODES["orbit"]:
                 rho = obs.orbit_radius[:, idx]
                 phase = obs.phase[:, idx] + obs.direction[:, idx] * speed * dt / rho
@@ -367,5 +369,8 @@ class MovingObstacleStepper:
             else:
                 obs.x[:, idx] = x
                 obs.y[:, idx] = y
-        obs.vx = (obs.x - old_x) / dt
-        obs.vy = (obs.y - old_y) / dt
+        obs.vx = obs.x - old_x
+        obs.vy = obs.y - old_y
+        if dt != 1.0:
+            obs.vx /= dt
+            obs.vy /= dt

@@ -97,6 +97,7 @@ class Simulator:
         self._column_kind = np.array([COLLISION_STATIC] * m + [COLLISION_MOVING] * o + [COLLISION_AUV] * n, np.int8)
         self._default_starts = default_starts(config)
         self._turn_thresholds = np.radians(np.asarray([config.turn_threshold_deg, *TURN_SENSITIVITY_DEG]))
+        self._neg_turn_thresholds = -self._turn_thresholds
         self._num_obstacle_columns = config.static_obstacles.num_obstacles + config.moving_obstacles.num_obstacles
         self._reach_src: np.ndarray | None = None
         self._reach = np.zeros((1, 1, 0))
@@ -107,6 +108,8 @@ class Simulator:
         self._cull_margin = 1e-4 * (config.workspace.width + config.workspace.height) + 1e-6
         self._zeros_m = np.zeros((0, 0))
         self._flat = np.zeros(0, dtype=np.int64)
+        self._rows = np.zeros((0, 1), dtype=np.int64)
+        self._points = np.arange(config.capture.num_points)
 
     # ------------------------------------------------------------------ reset
     def reset(self, rng: RandomSource, batch_size: int = 1) -> WorldState:
@@ -250,14 +253,15 @@ class Simulator:
             auvs.collision = np.where(collided, collision_kind, auvs.collision).astype(np.int8)
         else:
             collision_kind = np.zeros(collided.shape, dtype=np.int8)
-            auvs.energy += speed**3 * dt
+            # x * 1.0 is x: skip the multiplication at the paper's dt = 1.
+            auvs.energy += speed**3 * dt if dt != 1.0 else speed**3
         auvs.x = x0 + dx
         auvs.y = y0 + dy
         # A turn is a run of consecutive steps turning the same way by more than
         # the threshold: a corner flown over several steps counts once.
         # All thresholds at once: column 0 is turn_threshold_deg, then TURN_SENSITIVITY_DEG.
         dpsi = wrap_angle(heading - auvs.heading)[..., None]
-        sign = np.subtract(dpsi > self._turn_thresholds, dpsi < -self._turn_thresholds, dtype=np.int8)
+        sign = np.subtract(dpsi > self._turn_thresholds, dpsi < self._neg_turn_thresholds, dtype=np.int8)
         new_turn = (sign != 0) & (sign != auvs.turn_sign)
         auvs.turn_sign = sign
         auvs.turns += new_turn[..., 0]
@@ -288,9 +292,12 @@ class Simulator:
             cap.assignment[rows] = capture_mod.assign_points(cost, auvs.alive[rows])
         if any_collision:
             cap.assignment = np.where(auvs.alive, cap.assignment, -1)
+        if self._rows.shape[0] != auvs.x.shape[0]:
+            self._rows = np.arange(auvs.x.shape[0])[:, None]
         point_occupied, auv_occupies, distance_after = capture_mod.occupancy(
-            auvs.x, auvs.y, auvs.alive, cap.assignment, cap.x, cap.y, cfg.capture.occupy_distance
-        )
+            auvs.x, auvs.y, auvs.alive, cap.assignment, cap.x, cap.y, cfg.capture.occupy_distance,
+            rows=self._rows, points=self._points,
+        )  # fmt: skip
         cap.occupied = point_occupied
         cap.auv_occupies = auv_occupies
         cap.distance = distance_after

@@ -17,7 +17,7 @@ from auv_capture_env.core.views import TeamView, build_team_view
 from auv_capture_env.env.actions import ActionDecoder, InvalidActionError
 from auv_capture_env.env.grid import GridBuilder
 from auv_capture_env.env.observations import ObservationBuilder
-from auv_capture_env.env.rewards import REWARD_PARTS, reward_parts, reward_weights, weighted_sum
+from auv_capture_env.env.rewards import REWARD_PARTS, reward_parts, reward_weights, weighted_sum_rows
 from auv_capture_env.metrics import agent_metrics, episode_metrics
 
 __all__ = ["AUVCaptureEnv", "Observation", "resolve_config"]
@@ -226,7 +226,7 @@ class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
         self._sim = Simulator(config)
         self._obs_builder = ObservationBuilder(config)
         self._decoder = ActionDecoder(config)
-        self._reward_weights = reward_weights(config)
+        self._reward_weights = reward_weights(config).tolist()
         self.observation_spec = self._obs_builder.layout
         self.state_spec = self._obs_builder.state_layout
         obs_space: spaces.Space = spaces.Box(self.observation_spec.low, self.observation_spec.high, dtype=np.float32)
@@ -376,8 +376,8 @@ class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
         )
         self._sense()
         parts = reward_parts(cfg, state, events, alive_before, assignment_before)[:, 0]  # (P, N) of world 0
-        reward = weighted_sum(self._reward_weights, parts).tolist()
         part_rows = parts.T.tolist()
+        reward = weighted_sum_rows(self._reward_weights, part_rows)
 
         success = bool(events.success[0])
         failed = bool(events.failed[0])
