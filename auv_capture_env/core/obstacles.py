@@ -20,6 +20,7 @@ away from AUVs: avoiding them is the AUVs' task.
 from __future__ import annotations
 
 import dataclasses
+import functools
 
 import numpy as np
 
@@ -207,6 +208,14 @@ def _placed_moving_obstacles(params: MovingObstacleParams, batch: int) -> Moving
     )
 
 
+@functools.lru_cache(maxsize=64)
+def _form_codes(forms: tuple[str, ...]) -> tuple[np.ndarray, bool, bool]:
+    """Form codes ``(O,)`` (read-only) and whether any orbits or patrols, once per form tuple rather than per reset."""
+    codes = np.array([FORM_CODES[f] for f in forms], dtype=np.int64)
+    codes.flags.writeable = False
+    return codes, "orbit" in forms, "patrol" in forms
+
+
 def _draw_moving_candidates(
     params: MovingObstacleParams,
     workspace: WorkspaceParams,
@@ -217,7 +226,7 @@ def _draw_moving_candidates(
     """One round of rejection sampling: the first valid of a few candidates per obstacle, and which succeeded."""
     batch, count = keep_x.shape[0], params.count
     w, h, r = workspace.width, workspace.height, params.radius
-    forms = np.array([FORM_CODES[f] for f in params.forms], dtype=np.int64)
+    forms, has_orbit, has_patrol = _form_codes(params.forms)
     shape = (batch, count, _MOVING_CANDIDATES)
     # One draw for every parameter; each form then uses the rows it needs.
     # Drawn batch-first (world b's numbers in row b), then parameter-first.
@@ -228,8 +237,6 @@ def _draw_moving_candidates(
     direction = np.where(u[2] < 0.5, -1.0, 1.0)
     lo, hi = params.orbit_radius_range
     orbit_radius = lo + u[3] * (hi - lo)
-    has_orbit = bool((forms == FORM_CODES["orbit"]).any())
-    has_patrol = bool((forms == FORM_CODES["patrol"]).any())
     # Orbit centres are drawn so that the whole orbit stays inside when it fits.
     margin = np.minimum(orbit_radius + r, min(w, h) / 2) if has_orbit else np.full(shape, min(r, min(w, h) / 2))
     ax = margin + u[4] * (w - 2 * margin)

@@ -168,12 +168,12 @@ def sonar_ranges(
         ranges = ranges.reshape(b, n, num_beams)
     rng_max = params.sonar_range
     # Walls matter only for AUVs closer to one than the sonar range.
-    if (
-        x.min() < rng_max
-        or y.min() < rng_max
-        or x.max() > workspace.width - rng_max
-        or y.max() > workspace.height - rng_max
-    ):
+    if x.size <= 16:  # a few AUVs (the B = 1 env): Python's min and max beat four numpy reductions
+        xs, ys = x.ravel().tolist(), y.ravel().tolist()
+        lo_x, lo_y, hi_x, hi_y = min(xs), min(ys), max(xs), max(ys)
+    else:
+        lo_x, lo_y, hi_x, hi_y = x.min(), y.min(), x.max(), y.max()
+    if lo_x < rng_max or lo_y < rng_max or hi_x > workspace.width - rng_max or hi_y > workspace.height - rng_max:
         xx, yy = x[:, :, None], y[:, :, None]
         with np.errstate(divide="ignore"):
             tx = np.abs(np.where(ux >= 0, workspace.width - xx, xx) / ux)

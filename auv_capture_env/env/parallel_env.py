@@ -294,8 +294,10 @@ class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
         self.agents = list(self.possible_agents)
         self._live_keys = set(self.agents)
         self._sense()
-        infos = {a: {"assigned_point": int(self._state.capture.assignment[0, i])} for i, a in enumerate(self.agents)}
-        obs: dict[str, Observation] = {a: self._obs[0, i] for i, a in enumerate(self.agents)}  # type: ignore[index]
+        assigned = self._state.capture.assignment[0].tolist()
+        infos = {a: {"assigned_point": assigned[i]} for i, a in enumerate(self.agents)}
+        rows = self._obs[0]  # type: ignore[index]
+        obs: dict[str, Observation] = {a: rows[i] for i, a in enumerate(self.agents)}
         if self._grid_builder is not None:
             obs = self._with_grids(obs)
         return obs, infos
@@ -392,9 +394,10 @@ class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
         dist = events.distance_after[0].tolist()
 
         obs, rewards, terms, truncs, infos = {}, {}, {}, {}, {}
+        obs_rows = self._obs[0]  # type: ignore[index]
         for agent in live:
             i = self._index[agent]
-            obs[agent] = self._obs[0, i]  # type: ignore[index]
+            obs[agent] = obs_rows[i]
             rewards[agent] = reward[i]
             term = collided[i] or ended
             terms[agent] = term
