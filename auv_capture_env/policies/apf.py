@@ -44,6 +44,7 @@ from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.views import TeamView
 from auv_capture_env.policies.base import register_policy
 from auv_capture_env.policies.controller import ground_velocity_to_action
+from auv_capture_env.policies.wrappers import VVSWrapper
 
 __all__ = ["APFForces", "APFPolicy", "apf_forces"]
 
@@ -281,8 +282,8 @@ class APFPolicy:
         rho0 = np.concatenate([np.full(m, rho0_s), np.full(o, rho0_m), np.full(n, rho0_t)])
         return apf_forces(view.x, view.y, view.point_x, view.point_y, cx, cy, reach, rho0, self.k_att, self.eta, self.n)
 
-    def act(self, view: TeamView) -> np.ndarray:
-        """Actions ``(B, N, ...)`` for every AUV."""
+    def desired_ground_velocity(self, view: TeamView) -> tuple[np.ndarray, np.ndarray]:
+        """The potential field's ground velocity for every AUV (``(B, N)`` each), before current compensation."""
         cfg = self._config or view.config
         shape = view.x.shape
         gx, gy = view.point_x - view.x, view.point_y - view.y
@@ -333,7 +334,12 @@ class APFPolicy:
         speed = np.minimum(cfg.auv.max_speed, rho_g)
         vx, vy = fx * inv * speed, fy * inv * speed
         self._last = (view.x[0].copy(), view.y[0].copy(), (fx * inv)[0], (fy * inv)[0], view.alive[0].copy())
-        return ground_velocity_to_action(cfg, view, vx, vy, self.compensate_current)
+        return vx, vy
+
+    def act(self, view: TeamView) -> np.ndarray:
+        """Actions ``(B, N, ...)`` for every AUV."""
+        cfg = self._config or view.config
+        return ground_velocity_to_action(cfg, view, *self.desired_ground_velocity(view), self.compensate_current)
 
     def overlays(self) -> list[dict[str, Any]]:
         """The last force direction of every live AUV of world 0, as short polylines (world units)."""
@@ -350,10 +356,6 @@ class APFPolicy:
 register_policy("apf", APFPolicy, "improved artificial potential field (goal-distance-scaled repulsion, escape kicks)")
 
 
-def _apf_vvs(**kwargs: object) -> APFPolicy:
-    policy = APFPolicy(compensate_current="vvs", **kwargs)  # type: ignore[arg-type]
-    policy.name = "apf+vvs"
-    return policy
-
-
-register_policy("apf+vvs", _apf_vvs, "improved APF with the paper's VVS current compensation")
+register_policy(
+    "apf+vvs", lambda **kw: VVSWrapper(APFPolicy(**kw)), "improved APF with the paper's VVS current compensation"
+)

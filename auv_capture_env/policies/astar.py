@@ -63,6 +63,7 @@ from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.views import TeamView
 from auv_capture_env.policies.base import register_policy
 from auv_capture_env.policies.controller import compensate, velocity_to_action
+from auv_capture_env.policies.wrappers import VVSWrapper
 
 __all__ = [
     "AStarPolicy",
@@ -466,8 +467,8 @@ class AStarPolicy:
         self.unreachable = np.zeros((0, 0), dtype=bool)
         self.plans = 0
 
-    def act(self, view: TeamView) -> np.ndarray:
-        """Actions ``(B, N, ...)`` for every AUV."""
+    def desired_ground_velocity(self, view: TeamView) -> tuple[np.ndarray, np.ndarray]:
+        """Ground velocity along the planned path for every AUV (``(B, N)`` each), before current compensation."""
         cfg = self._config or view.config
         b_count, n_count = view.x.shape
         if len(self._tracks) != b_count or (self._tracks and len(self._tracks[0]) != n_count):
@@ -499,6 +500,12 @@ class AStarPolicy:
                 dist = math.hypot(dx, dy)
                 if dist > 1e-9:
                     vx[b, i], vy[b, i] = dx / dist * speed, dy / dist * speed
+        return vx, vy
+
+    def act(self, view: TeamView) -> np.ndarray:
+        """Actions ``(B, N, ...)`` for every AUV."""
+        cfg = self._config or view.config
+        vx, vy = self.desired_ground_velocity(view)
         if self.compensate_current:
             live = view.alive & view.has_point
             vx, vy = compensate(cfg, view, vx, vy, self.compensate_current)
@@ -708,10 +715,6 @@ class AStarPolicy:
 register_policy("astar", AStarPolicy, "grid A* (4-connected, improved turn penalty optional) with path following")
 
 
-def _astar_vvs(**kwargs: object) -> AStarPolicy:
-    policy = AStarPolicy(compensate_current="vvs", **kwargs)  # type: ignore[arg-type]
-    policy.name = "astar+vvs"
-    return policy
-
-
-register_policy("astar+vvs", _astar_vvs, "grid A* with the paper's VVS current compensation")
+register_policy(
+    "astar+vvs", lambda **kw: VVSWrapper(AStarPolicy(**kw)), "grid A* with the paper's VVS current compensation"
+)

@@ -39,15 +39,18 @@ class GreedyPolicy:
         """Remember the config (limits and action mode)."""
         self._config = config
 
+    def desired_ground_velocity(self, view: TeamView) -> tuple[np.ndarray, np.ndarray]:
+        """Straight at the capture point at top speed, slowing to land on it (``(B, N)`` each)."""
+        vmax = (self._config or view.config).auv.max_speed
+        gx = view.point_x - view.x
+        gy = view.point_y - view.y
+        scale = np.minimum(1.0, vmax / np.maximum(np.hypot(gx, gy), 1e-9))
+        return gx * scale, gy * scale
+
     def act(self, view: TeamView) -> np.ndarray:
         """Actions ``(B, N, ...)`` for every AUV."""
         cfg = self._config or view.config
-        vmax = cfg.auv.max_speed
-        gx = view.point_x - view.x
-        gy = view.point_y - view.y
-        dist = np.hypot(gx, gy)
-        scale = np.minimum(1.0, vmax / np.maximum(dist, 1e-9))
-        return ground_velocity_to_action(cfg, view, gx * scale, gy * scale, self.compensate_current)
+        return ground_velocity_to_action(cfg, view, *self.desired_ground_velocity(view), self.compensate_current)
 
 
 class RandomPolicy:
