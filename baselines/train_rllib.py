@@ -46,7 +46,6 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import ray
 from ray.rllib.algorithms.algorithm import Algorithm
 from ray.rllib.algorithms.ppo import PPOConfig
@@ -55,6 +54,7 @@ from ray.rllib.core.rl_module.rl_module import RLModuleSpec
 
 from auv_capture_env.cli import parse_overrides
 from auv_capture_env.core.params import EnvConfig
+from auv_capture_env.rl.records import read_jsonl, summarize_episodes
 from auv_capture_env.rl.rllib_env import (
     SHARED,
     per_agent_mapping,
@@ -199,20 +199,13 @@ def summarize_eval(results: list[dict[str, Any]], iteration: int, env_steps: int
         "iteration": int(iteration),
         "env_steps": int(env_steps),
         "wall_s": round(wall_s, 1),
-        "episodes": len(results),
-        "success_rate": float(np.mean([bool(r["success"]) for r in results])),
-        "return_mean": float(np.mean([r["return"] for r in results])),
-        "steps_mean": float(np.mean([r["steps"] for r in results])),
-        "collisions_mean": float(np.mean([r["collisions"] for r in results])),
-        "path_length_mean": float(np.mean([r["path_length"] for r in results])),
+        **summarize_episodes(results),
     }
 
 
 def read_eval(path: Path) -> list[dict[str, Any]]:
     """The records of an ``eval.jsonl`` (empty if there is none)."""
-    if not path.exists():
-        return []
-    return [json.loads(line) for line in path.read_text(encoding="utf-8").splitlines() if line.strip()]
+    return read_jsonl(path)
 
 
 def _env_steps(algo: Algorithm) -> int:

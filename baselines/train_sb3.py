@@ -45,7 +45,6 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 from gymnasium import spaces
 from stable_baselines3 import PPO, SAC, TD3
 from stable_baselines3.common.base_class import BaseAlgorithm
@@ -57,6 +56,7 @@ from auv_capture_env.core.params import EnvConfig, config_from_dict
 from auv_capture_env.rl.bc import behaviour_cloning
 from auv_capture_env.rl.buffers import GhostMaskCallback, MaskedRolloutBuffer
 from auv_capture_env.rl.demos import load_demos
+from auv_capture_env.rl.records import read_jsonl, summarize_episodes
 from auv_capture_env.rl.sb3_policy import evaluate_model
 from auv_capture_env.rl.vec_env import AUVCaptureSB3VecEnv
 from auv_capture_env.scenarios import load_scenario
@@ -283,20 +283,13 @@ def summarize_eval(results: list[dict[str, Any]], timesteps: int, wall_s: float)
     return {
         "timesteps": int(timesteps),
         "wall_s": round(wall_s, 1),
-        "episodes": len(results),
-        "success_rate": float(np.mean([bool(r["success"]) for r in results])),
-        "return_mean": float(np.mean([r["return"] for r in results])),
-        "steps_mean": float(np.mean([r["steps"] for r in results])),
-        "collisions_mean": float(np.mean([r["collisions"] for r in results])),
-        "path_length_mean": float(np.mean([r["path_length"] for r in results])),
+        **summarize_episodes(results),
     }
 
 
 def read_eval(path: Path) -> list[dict[str, Any]]:
     """The records of an ``eval.jsonl`` (empty if there is none)."""
-    if not path.exists():
-        return []
-    return [json.loads(line) for line in path.read_text(encoding="utf-8").splitlines() if line.strip()]
+    return read_jsonl(path)
 
 
 # --------------------------------------------------------------------------- training
