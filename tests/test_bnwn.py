@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from auv_capture_env import auv_capture_v0
 from auv_capture_env.policies import make_policy
 from auv_capture_env.policies.bnwn import BNWNPolicy
-from auv_capture_env.policies.bnwn.dj import TrackBuffer, danger_judgment
+from auv_capture_env.policies.bnwn.dj import TrackBuffer, danger_closest_approach, danger_judgment
 from auv_capture_env.policies.bnwn.domains import BLACK, GRAY, GREEN, boundary_function, divide_obstacles
 from auv_capture_env.policies.bnwn.dynamic_grid import (
     GridParams,
@@ -238,6 +238,20 @@ def test_dj_ignores_short_receding_and_parallel_tracks():
     assert not _dj([(10.0, 30.0), (20.0, 30.0), (30.0, 30.0)])[0]  # parallel to the leg
 
 
+def test_closest_approach_rule_flags_a_head_on_obstacle_the_paper_rule_misses():
+    head_on = [(60.0, 1.0), (55.0, 1.0), (50.0, 1.0)]  # coming down the leg toward the AUV
+    assert not _dj(head_on, red=(80.0, 0.0))[0]
+    flag, speed = danger_closest_approach(
+        _track(head_on), np.array([[0.0]]), np.array([[0.0]]), np.array([[80.0]]), np.array([[0.0]]), 5.0
+    )
+    assert bool(flag[0, 0, 0]) and float(speed[0, 0, 0]) == pytest.approx(5.0)
+    away = [(50.0, 30.0), (55.0, 35.0), (60.0, 40.0)]  # off to the side and leaving
+    flag, _ = danger_closest_approach(
+        _track(away), np.array([[0.0]]), np.array([[0.0]]), np.array([[80.0]]), np.array([[0.0]]), 5.0
+    )
+    assert not bool(flag[0, 0, 0])
+
+
 # ---------------------------------------------------------------- VVS
 
 
@@ -281,7 +295,15 @@ def test_exact_velocity_lands_on_the_waypoint():
 def test_bnwn_is_registered_and_rejects_bad_arguments():
     assert isinstance(make_policy("bnwn"), BNWNPolicy)
     assert make_policy("bnwn-novvs").use_vvs is False
-    for bad in ({"vvs_mode": "magic"}, {"psi1": 1.5}, {"d_min": 0.0}, {"lookahead": 0}, {"fast_lateral_rule": "x"}):
+    for bad in (
+        {"vvs_mode": "magic"},
+        {"psi1": 1.5},
+        {"d_min": 0.0},
+        {"lookahead": 0},
+        {"fast_lateral_rule": "x"},
+        {"dj_rule": "x"},
+        {"turn_weight": -1.0},
+    ):
         with pytest.raises(ValueError):
             BNWNPolicy(**bad)
 

@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["TrackBuffer", "danger_judgment"]
+__all__ = ["TrackBuffer", "danger_closest_approach", "danger_judgment"]
 
 
 class TrackBuffer:
@@ -146,3 +146,55 @@ def danger_judgment(
     never_close = d2_min > distance_threshold
     dangerous = candidate & ~far_and_late & ~never_close
     return dangerous, v_ob
+
+
+def danger_closest_approach(
+    tracks: TrackBuffer,
+    ax: np.ndarray,
+    ay: np.ndarray,
+    sx: np.ndarray,
+    sy: np.ndarray,
+    step: np.ndarray | float,
+    horizon: float = 10.0,
+    distance_threshold: float = float(np.sqrt(75.0)),
+) -> tuple[np.ndarray, np.ndarray]:
+    """An alternative to the paper's DJ (ours): the closest point of approach.
+
+    The AUV is assumed to move along its leg to the red node at ``step`` per
+    iteration, the obstacle at the velocity of its last two sightings; the
+    obstacle is dangerous if, within ``horizon`` iterations, the two come
+    closer than ``distance_threshold`` (the paper's ``sqrt(3 F^2)``). Unlike
+    the paper's rule it also flags obstacles coming head-on or from behind
+    along the leg, whose track never crosses it.
+
+    Args:
+        tracks: The sightings.
+        ax: ``(B, N)`` AUV positions x.
+        ay: ``(B, N)``.
+        sx: ``(B, N)`` red nodes x.
+        sy: ``(B, N)``.
+        step: The AUV's step per iteration.
+        horizon: Look-ahead in iterations.
+        distance_threshold: Danger distance.
+
+    Returns:
+        ``(dangerous, speed)``, both ``(B, N, O)``.
+    """
+    px, py, pt = tracks.x, tracks.y, tracks.t
+    enough = np.isfinite(px[..., -1]) & np.isfinite(px[..., -2])
+    dt = np.where(enough, np.maximum(pt[..., -1] - pt[..., -2], 1.0), 1.0)
+    vox = np.where(enough, (px[..., -1] - px[..., -2]) / dt, 0.0)
+    voy = np.where(enough, (py[..., -1] - py[..., -2]) / dt, 0.0)
+    lx, ly = (sx - ax)[..., None], (sy - ay)[..., None]
+    length = np.maximum(np.hypot(lx, ly), 1e-9)
+    step_len = np.broadcast_to(np.asarray(step, float), ax.shape)[..., None]
+    vax, vay = lx / length * step_len, ly / length * step_len
+    # Relative position and velocity of the obstacle seen from the AUV.
+    rx = np.where(enough, px[..., -1], 0.0) - ax[..., None]
+    ry = np.where(enough, py[..., -1], 0.0) - ay[..., None]
+    wx, wy = vox - vax, voy - vay
+    w2 = wx * wx + wy * wy
+    t_cpa = np.clip(-(rx * wx + ry * wy) / np.maximum(w2, 1e-12), 0.0, horizon)
+    d_cpa = np.hypot(rx + t_cpa * wx, ry + t_cpa * wy)
+    dangerous = enough & (d_cpa < distance_threshold)
+    return dangerous, np.where(enough, np.hypot(vox, voy), 0.0)

@@ -72,7 +72,7 @@ import numpy as np
 from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.views import TeamView
 from auv_capture_env.policies.base import register_policy
-from auv_capture_env.policies.bnwn.dj import TrackBuffer, danger_judgment
+from auv_capture_env.policies.bnwn.dj import TrackBuffer, danger_closest_approach, danger_judgment
 from auv_capture_env.policies.bnwn.domains import divide_obstacles
 from auv_capture_env.policies.bnwn.dynamic_grid import (
     GridParams,
@@ -151,6 +151,9 @@ class BNWNPolicy:
         vvs_mode: ``"heading"`` (eq. 28: swim at the step's speed, heading corrected) or
             ``"exact"`` (land exactly on the waypoint when the top speed allows).
         use_dj: Feed DJ's obstacle speed into the grid (False: v_b = 0 always).
+        dj_rule: ``"paper"`` (the algorithm box, read literally: it fires only for an
+            obstacle about to cross the leg, rarely in practice) or ``"closest_approach"``
+            (ours: predicted closest approach within 10 iterations below ``d_max``).
         predict_moving: Extrapolate moving obstacles (from their tracks) and teammates
             (from heading and speed) over ``lookahead`` steps when scoring neurons.
         lookahead: Steps of that extrapolation.
@@ -206,6 +209,7 @@ class BNWNPolicy:
         use_vvs: bool = True,
         vvs_mode: str = "heading",
         use_dj: bool = True,
+        dj_rule: str = "paper",
         predict_moving: bool = True,
         lookahead: int = 3,
         static_lookahead: int = 2,
@@ -257,6 +261,9 @@ class BNWNPolicy:
         self.use_vvs = use_vvs
         self.vvs_mode = vvs_mode
         self.use_dj = use_dj
+        if dj_rule not in ("paper", "closest_approach"):
+            raise ValueError(f"dj_rule must be 'paper' or 'closest_approach', got {dj_rule!r}")
+        self.dj_rule = dj_rule
         self.predict_moving = predict_moving
         self.lookahead = _at_least_one("lookahead", lookahead)
         self.static_lookahead = _at_least_one("static_lookahead", static_lookahead)
@@ -315,9 +322,14 @@ class BNWNPolicy:
         assert self._tracks is not None
         self._tracks.update(view.t.astype(float), view.moving_x, view.moving_y)
         s_angle = cfg.sensors.half_angle if self.s_angle is None else self.s_angle
-        dangerous, v_ob = danger_judgment(
-            self._tracks, view.x, view.y, red_x, red_y, self.grid.e1, s_angle, self.grid.d_max
-        )
+        if self.dj_rule == "paper":
+            dangerous, v_ob = danger_judgment(
+                self._tracks, view.x, view.y, red_x, red_y, self.grid.e1, s_angle, self.grid.d_max
+            )
+        else:
+            dangerous, v_ob = danger_closest_approach(
+                self._tracks, view.x, view.y, red_x, red_y, self.grid.e1, distance_threshold=self.grid.d_max
+            )
         if not self.use_dj:
             dangerous = np.zeros_like(dangerous)
         dangerous &= active[..., None]
