@@ -2,8 +2,8 @@
 
 Every AUV is pulled toward its assigned capture point and pushed away from
 the static obstacles, the moving obstacles it sees and the other AUVs, with
-the Ge-Cui goal-distance-scaled repulsion (the paper's ref. [27], see
-``/work/shared/notes/algorithms.md`` section (g)):
+the Ge-Cui goal-distance-scaled repulsion (our reading of the paper's
+improved APF, ref. [27], which it does not specify):
 
 * attraction ``F_att = k_att (q_g - q)``;
 * per obstacle with surface distance ``rho = |q - c| - r - body < rho0``:
