@@ -311,7 +311,7 @@ class BNWNPolicy:
         cfg = view.config
         if self._config is None or self._config is not cfg:
             self.reset(cfg, np.random.default_rng(0))
-        b_size, n = view.x.shape
+        n = view.x.shape[1]
         if not self.chains:
             self._start(view)
         active = view.alive & view.has_point
@@ -405,7 +405,6 @@ class BNWNPolicy:
         self.last = decision
         if self.record:
             self.history.append(decision)
-        del b_size, n
         return velocity_to_action(cfg, view.heading, vx, vy)
 
     # ------------------------------------------------------------------ parts
