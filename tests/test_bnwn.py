@@ -200,7 +200,7 @@ def test_chain_always_ends_at_the_goal_inside_the_workspace(obstacles):
     chain = plan_red_nodes(np.array([10.0, 10.0]), np.array([290.0, 290.0]), arr[:, 0], arr[:, 1], arr[:, 2])
     np.testing.assert_allclose(chain.nodes[-1], [290.0, 290.0])
     assert ((chain.nodes >= 0) & (chain.nodes <= 300)).all()
-    assert len(chain.nodes) <= 2**8
+    assert len(chain.nodes) <= SubtargetParams().max_nodes
 
 
 # ---------------------------------------------------------------- DJ
