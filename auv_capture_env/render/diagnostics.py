@@ -69,6 +69,10 @@ def save_grid_series_plot(series: Mapping[str, np.ndarray], path: str | Path, ti
                 ax.scatter(t[hot], arrays[key][hot, i], color=auv_colour(i), edgecolor="black", s=22, zorder=3)
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
+        if key in ("tau", "kappa"):
+            # Steps stay at E1 = E2 = 5 in free motion: show them on a fixed scale, not zoomed on noise.
+            top = float(np.nanmax(arrays[key], initial=0.0)) if np.isfinite(arrays[key]).any() else 0.0
+            ax.set_ylim(0.0, max(10.0, top + 1.0))
     for ax in axes[1]:
         ax.set_xlabel("iteration (step)")
     axes[0, 0].legend(fontsize=8, ncol=2, title="black-edged: DJ dangerous", title_fontsize=8)
