@@ -12,7 +12,7 @@
 # obstacles, the two patrols beside the legs of AUV 1 and AUV 4, two more
 # moving obstacles, max speed 5, 200 steps. (v0.1 had obstacles 25 from the
 # starts, too close for a vehicle with turning radius R to swerve around.)
-description: "Paper VI-A: 4 AUVs, 18 static obstacles in groups, 4 moving obstacles (7 and 14 per step crossers), no current"
+description: "Paper VI-A: 4 AUVs, 18 static obstacles in groups, 4 moving obstacles (patrols at 7 and 14 per step), no current"
 auv:
   count: 4
   max_speed: 5.0
