@@ -69,6 +69,21 @@ class TrackBuffer:
         """Points per track ``(B, N, O)``."""
         return np.isfinite(self.x).sum(axis=-1)
 
+    def velocity(self, lag: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Velocity between two consecutive sightings, ``lag`` sightings back from the newest.
+
+        Returns:
+            ``(vx, vy, dt, known)``, each ``(B, N, O)``: the velocity (0 where
+            unknown), the time between the two sightings (at least 1) and
+            whether the track has both points.
+        """
+        a, b = -1 - lag, -2 - lag
+        known = np.isfinite(self.x[..., a]) & np.isfinite(self.x[..., b])
+        dt = np.maximum(self.t[..., a] - self.t[..., b], 1.0)
+        vx = np.where(known, (self.x[..., a] - self.x[..., b]) / dt, 0.0)
+        vy = np.where(known, (self.y[..., a] - self.y[..., b]) / dt, 0.0)
+        return vx, vy, np.where(known, dt, 1.0), known
+
 
 def danger_judgment(
     tracks: TrackBuffer,
@@ -95,15 +110,11 @@ def danger_judgment(
     Returns:
         ``(dangerous, speed)``, both ``(B, N, O)``: the flag and the obstacle speed ``V_OB``.
     """
-    px, py, pt = tracks.x, tracks.y, tracks.t
+    px, py = tracks.x, tracks.y
     valid = np.isfinite(px)
     count = valid.sum(axis=-1)
-    enough = count >= 2
-    # Last and previous points are at the end of the buffer (tracks are right-aligned).
-    lx, ly, lt = px[..., -1], py[..., -1], pt[..., -1]
-    qx, qy, qt = px[..., -2], py[..., -2], pt[..., -2]
-    dt = np.where(enough, lt - qt, 1.0)
-    v_ob = np.where(enough, np.hypot(lx - qx, ly - qy) / np.maximum(dt, 1e-9), 0.0)
+    vox, voy, _, enough = tracks.velocity()  # tracks are right-aligned: >= 2 points <=> the last two
+    v_ob = np.hypot(vox, voy)
 
     # Principal axis of each track (least-squares line through its points).
     w = valid.astype(float)
@@ -180,11 +191,8 @@ def danger_closest_approach(
     Returns:
         ``(dangerous, speed)``, both ``(B, N, O)``.
     """
-    px, py, pt = tracks.x, tracks.y, tracks.t
-    enough = np.isfinite(px[..., -1]) & np.isfinite(px[..., -2])
-    dt = np.where(enough, np.maximum(pt[..., -1] - pt[..., -2], 1.0), 1.0)
-    vox = np.where(enough, (px[..., -1] - px[..., -2]) / dt, 0.0)
-    voy = np.where(enough, (py[..., -1] - py[..., -2]) / dt, 0.0)
+    px, py = tracks.x, tracks.y
+    vox, voy, _, enough = tracks.velocity()
     lx, ly = (sx - ax)[..., None], (sy - ay)[..., None]
     length = np.maximum(np.hypot(lx, ly), 1e-9)
     step_len = np.broadcast_to(np.asarray(step, float), ax.shape)[..., None]
@@ -197,4 +205,4 @@ def danger_closest_approach(
     t_cpa = np.clip(-(rx * wx + ry * wy) / np.maximum(w2, 1e-12), 0.0, horizon)
     d_cpa = np.hypot(rx + t_cpa * wx, ry + t_cpa * wy)
     dangerous = enough & (d_cpa < distance_threshold)
-    return dangerous, np.where(enough, np.hypot(vox, voy), 0.0)
+    return dangerous, np.hypot(vox, voy)

@@ -84,7 +84,7 @@ from auv_capture_env.policies.bnwn.dynamic_grid import (
 )
 from auv_capture_env.policies.bnwn.subtargets import RedNodeChain, SubtargetParams, plan_red_nodes
 from auv_capture_env.policies.controller import velocity_to_action
-from auv_capture_env.policies.vvs import exact_velocity, synthesize
+from auv_capture_env.policies.vvs import VVSResult, exact_velocity, synthesize
 
 __all__ = ["BNWNPolicy", "Decision"]
 
@@ -118,6 +118,21 @@ class Decision:
     def world(self, b: int) -> dict[str, np.ndarray]:
         """The arrays of world ``b`` as a dict (plain data)."""
         return {k: (v[b] if k != "t" else v[b : b + 1]) for k, v in self.__dict__.items()}
+
+
+@dataclass(frozen=True)
+class _Candidates:
+    """Per-step facts about every candidate neuron that both scoring passes share (``(B, N, K, ...)``)."""
+
+    reach_x: np.ndarray  # (B, N, K) where the AUV gets to by heading for the neuron
+    reach_y: np.ndarray  # (B, N, K)
+    inside: np.ndarray  # (B, N, K) inside the zoomed ellipse
+    in_ws: np.ndarray  # (B, N, K) reach inside the workspace
+    chi: np.ndarray  # (B, N, K) angle off the grid's axis
+    d_ij: np.ndarray  # (B, N, K) distance to the red node (turn-limited on the final approach)
+    turn: np.ndarray  # (B, N, K) heading change asked for
+    gap_static: np.ndarray  # (B, N, K, M) to the static influence boundaries
+    phys_static: np.ndarray  # (B, N, K, M) to the static surfaces
 
 
 class BNWNPolicy:
@@ -338,13 +353,14 @@ class BNWNPolicy:
         # Dynamic grid and candidate neurons.
         ell = ellipse(view.x, view.y, red_x, red_y, v_b, self.grid)
         nx, ny, lat_m, lat_n, inside = neuron_lattice(view.x, view.y, ell, self.grid)
-        self._hold_mask = (lat_m == 0) & (lat_n == 0)
         # Where each candidate can really take the AUV in one step (turn-limited), and beyond.
-        reach_x, reach_y = self._reach(view, nx, ny)
+        reach_x, reach_y, reach_heading = self._reach(view, nx, ny)
         chi = np.abs(
             np.angle(np.exp(1j * (np.arctan2(ny - view.y[..., None], nx - view.x[..., None]) - ell.theta[..., None])))
         )
         chi = np.where(np.hypot(nx - view.x[..., None], ny - view.y[..., None]) > 1e-9, chi, np.pi)
+        cand = self._candidates(view, reach_x, reach_y, reach_heading, red_x, red_y, inside, chi, last_leg)
+        hold = (lat_m == 0) & (lat_n == 0)
         # Landing on the capture point with the exact displacement, where the turn limit lets the
         # AUV do it this step (otherwise the grid brings it round), and holding it once there.
         gx, gy = view.point_x - view.x, view.point_y - view.y
@@ -355,7 +371,7 @@ class BNWNPolicy:
         turnable = need_turn <= need_speed * cfg.dt / cfg.auv.turn_radius + 0.05
         holding = dist_goal <= cfg.capture.occupy_distance
         landing = last_leg & ((land.feasible & turnable & (dist_goal <= cfg.auv.max_speed * cfg.dt)) | holding)
-        scored = self._score(view, reach_x, reach_y, red_x, red_y, inside, chi, last_leg, None)
+        scored = self._score(view, cand, hold, None)
         if self.share_intent and n > 1:
             # Intention sharing (ours): teammates tell each other where they are about to go; an
             # AUV re-decides knowing the choices of the teammates before it in agent order, so
@@ -364,7 +380,7 @@ class BNWNPolicy:
             intent_y = np.take_along_axis(reach_y, scored[2][..., None], axis=-1)[..., 0]
             intent_x = np.where(landing, view.point_x, np.where(active, intent_x, view.x))
             intent_y = np.where(landing, view.point_y, np.where(active, intent_y, view.y))
-            scored = self._score(view, reach_x, reach_y, red_x, red_y, inside, chi, last_leg, (intent_x, intent_y))
+            scored = self._score(view, cand, hold, (intent_x, intent_y))
         x_val, valid, chosen, any_valid = scored
         zx = np.take_along_axis(nx, chosen[..., None], axis=-1)[..., 0]
         zy = np.take_along_axis(ny, chosen[..., None], axis=-1)[..., 0]
@@ -375,7 +391,7 @@ class BNWNPolicy:
         disp_x = np.where(landing, view.point_x - view.x, disp_x)
         disp_y = np.where(landing, view.point_y - view.y, disp_y)
 
-        vx, vy, feasible = self._velocity(view, disp_x, disp_y, landing)
+        vx, vy, feasible = self._velocity(view, disp_x, disp_y, landing, land)
         vx = np.where(active, vx, 0.0)
         vy = np.where(active, vy, 0.0)
         self._infeasible = active & ~feasible & ~landing
@@ -408,43 +424,55 @@ class BNWNPolicy:
         return velocity_to_action(cfg, view.heading, vx, vy)
 
     # ------------------------------------------------------------------ parts
-    def _score(
+    def _candidates(
         self,
         view: TeamView,
         reach_x: np.ndarray,
         reach_y: np.ndarray,
+        reach_heading: np.ndarray,
         red_x: np.ndarray,
         red_y: np.ndarray,
         inside: np.ndarray,
         chi: np.ndarray,
         last_leg: np.ndarray,
-        intent: tuple[np.ndarray, np.ndarray] | None,
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Eq. 7 and eq. 15 over the candidates: ``(X, valid, chosen, any_valid)``."""
+    ) -> _Candidates:
+        """What does not depend on the teammates' announced steps, computed once per step for both passes."""
         cfg = view.config
         ws = cfg.workspace
         wall = cfg.auv.body_radius + 0.5
         in_ws = (reach_x >= wall) & (reach_x <= ws.width - wall) & (reach_y >= wall) & (reach_y <= ws.height - wall)
-        gap, phys_gap = self._gaps(view, reach_x, reach_y, intent)
+        gap_static, phys_static = self._static_gaps(view, reach_x, reach_y)
         d_ij = np.hypot(reach_x - red_x[..., None], reach_y - red_y[..., None])
         if self.kinematic_approach:
-            d_ij = self._approach_distance(view, reach_x, reach_y, red_x, red_y, d_ij, last_leg)
-        x_val, pruned = pheromone_from_gaps(d_ij, gap, self.grid)
+            d_ij = self._approach_distance(view, reach_x, reach_y, reach_heading, red_x, red_y, d_ij, last_leg)
+        turn = np.abs(np.angle(np.exp(1j * (reach_heading - view.heading[..., None]))))
+        return _Candidates(reach_x, reach_y, inside, in_ws, chi, d_ij, turn, gap_static, phys_static)
+
+    def _score(
+        self, view: TeamView, cand: _Candidates, hold: np.ndarray, intent: tuple[np.ndarray, np.ndarray] | None
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Eq. 7 and eq. 15 over the candidates: ``(X, valid, chosen, any_valid)``.
+
+        ``hold`` marks the centre neuron; ``intent`` the announced next
+        positions of the teammates (``None`` in the first pass).
+        """
+        gap_moving, phys_moving, mobile = self._moving_gaps(view, cand.reach_x, cand.reach_y, intent)
+        gap = np.concatenate([cand.gap_static, gap_moving], axis=-1)
+        phys_gap = np.concatenate([cand.phys_static, phys_moving], axis=-1)
+        x_val, pruned = pheromone_from_gaps(cand.d_ij, gap, self.grid)
         if self.turn_weight > 0:
             # Eq. 15 combines "min D_ij" with "min chi" (the neuron's angle off the grid's axis); we
             # weigh in the heading change the neuron asks for, so that near-ties do not make the AUV
             # weave step after step (which also sweeps its sonar cone off what it was tracking).
-            turn = np.abs(np.angle(np.exp(1j * (self._reach_heading - view.heading[..., None]))))
-            x_val = x_val - self.turn_weight * turn
+            x_val = x_val - self.turn_weight * cand.turn
         blocked = (np.where(np.isfinite(phys_gap), phys_gap, np.inf) <= 0.0).any(axis=-1)
         # The centre neuron (stay put) is for waiting out a moving obstacle or a moving teammate
         # only: with static obstacles (or teammates holding their points) alone, eq. 9's flat
         # repulsion band would otherwise make it a trap.
-        m_static = view.static_x.shape[1]
-        mobile_gap = np.where(np.isfinite(gap[..., m_static:]) & self._mobile, gap[..., m_static:], np.inf)
+        mobile_gap = np.where(np.isfinite(gap_moving) & mobile, gap_moving, np.inf)
         moving_gap = mobile_gap.min(axis=-1, initial=np.inf)
-        threatened = (np.where(self._hold_mask, np.inf, moving_gap) < self.grid.d_max).any(axis=-1, keepdims=True)
-        valid = inside & in_ws & ~pruned & (~self._hold_mask | threatened)
+        threatened = (np.where(hold, np.inf, moving_gap) < self.grid.d_max).any(axis=-1, keepdims=True)
+        valid = cand.inside & cand.in_ws & ~pruned & (~hold | threatened)
         # Escape (ours): when every neuron is inside some influence disk, eq. 7 cannot rank them
         # (all carry the same capped repulsion), and when a moving obstacle or teammate is about
         # to reach every allowed neuron, waiting or pressing on is worse than getting away; in
@@ -452,10 +480,10 @@ class BNWNPolicy:
         best_moving = np.where(valid, moving_gap, -np.inf).max(axis=-1, keepdims=True)
         fallback = ~valid.any(axis=-1, keepdims=True) | (best_moving < 0.5 * self.grid.d_max)
         clearance = np.where(np.isfinite(gap), gap, np.inf).min(axis=-1, initial=np.inf)
-        escape_ok = inside & in_ws & ~blocked
+        escape_ok = cand.inside & cand.in_ws & ~blocked
         x_val = np.where(fallback, np.where(escape_ok, np.minimum(clearance, 1e6), -np.inf), x_val)
         valid = np.where(fallback, escape_ok, valid)
-        chosen, any_valid = select_neuron(x_val, valid, chi, d_ij)
+        chosen, any_valid = select_neuron(x_val, valid, cand.chi, cand.d_ij)
         return x_val, valid, chosen, any_valid
 
     def _start(self, view: TeamView) -> None:
@@ -585,8 +613,8 @@ class BNWNPolicy:
                 self._stall[b, i] += 1
         return red[..., 0], red[..., 1], np.where(active, self._red_index, -1), last_leg
 
-    def _reach(self, view: TeamView, nx: np.ndarray, ny: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Ground position after one step toward each candidate (``(B, N, K)``).
+    def _reach(self, view: TeamView, nx: np.ndarray, ny: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Ground position after one step toward each candidate, and the heading there (``(B, N, K)`` each).
 
         Our addition: the paper's lattice assumes the AUV can move to any
         neighbour; a vehicle with a turning radius in a current cannot, so
@@ -603,10 +631,10 @@ class BNWNPolicy:
         max_turn = speed * cfg.dt / cfg.auv.turn_radius
         error = np.angle(np.exp(1j * (np.arctan2(vy, vx) - view.heading[..., None])))
         heading = view.heading[..., None] + np.clip(error, -max_turn, max_turn)
-        self._reach_heading = heading
         return (
             view.x[..., None] + (speed * np.cos(heading) + cu) * cfg.dt,
             view.y[..., None] + (speed * np.sin(heading) + cv) * cfg.dt,
+            heading,
         )
 
     def _approach_distance(
@@ -614,6 +642,7 @@ class BNWNPolicy:
         view: TeamView,
         reach_x: np.ndarray,
         reach_y: np.ndarray,
+        heading: np.ndarray,
         red_x: np.ndarray,
         red_y: np.ndarray,
         d_ij: np.ndarray,
@@ -630,7 +659,6 @@ class BNWNPolicy:
         when the point lies inside that pose's turning circle.
         """
         big_r = view.config.auv.turn_radius
-        heading = self._reach_heading
         gx, gy = red_x[..., None] - reach_x, red_y[..., None] - reach_y
         bearing = np.angle(np.exp(1j * (np.arctan2(gy, gx) - heading)))
         side = np.where(bearing >= 0, 1.0, -1.0)
@@ -641,21 +669,12 @@ class BNWNPolicy:
         near = last_leg[..., None] & (np.hypot(red_x - view.x, red_y - view.y)[..., None] < 4.0 * big_r)
         return np.where(near, cost, d_ij)
 
-    def _gaps(
-        self,
-        view: TeamView,
-        reach_x: np.ndarray,
-        reach_y: np.ndarray,
-        intent: tuple[np.ndarray, np.ndarray] | None = None,
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """Neuron-to-influence-boundary distances ``D_bj`` and to the physical surface, ``(B, N, K, Q)``.
+    def _static_gaps(self, view: TeamView, reach_x: np.ndarray, reach_y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Candidate-to-static-obstacle distances: to the influence boundary (``D_bj``) and to the surface.
 
-        Sources: the static map (influence radius from the planning-time
-        division), wrecks, the moving obstacles in view and the live
-        teammates. Moving sources are extrapolated at their velocity (a
-        moving obstacle's from its track, a teammate's from its heading and
-        speed), and so is the AUV along its step, over ``lookahead`` steps;
-        the smallest gap counts.
+        Both ``(B, N, K, M)``; the influence radius comes from the
+        planning-time division. The AUV is carried on along its step for
+        ``static_lookahead`` steps and the smallest distance counts.
         """
         cfg = view.config
         b_size, n = view.x.shape
@@ -672,8 +691,28 @@ class BNWNPolicy:
             fx = view.x[..., None] + h * (reach_x - view.x[..., None])
             fy = view.y[..., None] + h * (reach_y - view.y[..., None])
             centre = np.fmin(centre, np.hypot(fx[..., None] - sx[..., None, :], fy[..., None] - sy[..., None, :]))
-        gap_static = centre - rho_static[..., None, :]
+        return centre - rho_static[..., None, :], phys_static
 
+    def _moving_gaps(
+        self,
+        view: TeamView,
+        reach_x: np.ndarray,
+        reach_y: np.ndarray,
+        intent: tuple[np.ndarray, np.ndarray] | None = None,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Candidate-to-moving-source distances: ``(D_bj, to the surface, mobile)``, ``(B, N, K, O + N)``.
+
+        Sources: the moving obstacles in view (or dead-reckoned), the live
+        teammates and the wrecks. Moving sources are extrapolated at their
+        velocity (a moving obstacle's from its track, a teammate's from its
+        heading, speed and the current it measures, or its announced step
+        with ``intent``), and so is the AUV along its step, over
+        ``lookahead`` steps; the smallest gap counts. ``mobile`` marks the
+        sources that move over ground (only these make waiting worthwhile).
+        """
+        cfg = view.config
+        b_size, n = view.x.shape
+        body = cfg.auv.body_radius
         # Moving sources: obstacles in view, live teammates and wrecks.
         mx, my, mr = view.moving_x, view.moving_y, view.moving_r + body
         mvx = np.zeros_like(mx)
@@ -683,13 +722,10 @@ class BNWNPolicy:
             # Constant speed and turn rate from the last three sightings (a circling obstacle is
             # predicted on its circle, a straight one on its line).
             tr = self._tracks
-            dt1 = np.maximum(tr.t[..., -1] - tr.t[..., -2], 1.0)
-            dt2 = np.maximum(tr.t[..., -2] - tr.t[..., -3], 1.0)
-            v1x, v1y = (tr.x[..., -1] - tr.x[..., -2]) / dt1, (tr.y[..., -1] - tr.y[..., -2]) / dt1
-            v0x, v0y = (tr.x[..., -2] - tr.x[..., -3]) / dt2, (tr.y[..., -2] - tr.y[..., -3]) / dt2
-            mvx, mvy = np.nan_to_num(v1x), np.nan_to_num(v1y)
-            turn = np.angle(np.exp(1j * (np.arctan2(v1y, v1x) - np.arctan2(v0y, v0x)))) / dt1
-            m_turn = np.where(np.isfinite(turn) & (np.hypot(v0x, v0y) > 1e-6), turn, 0.0)
+            mvx, mvy, dt1, known1 = tr.velocity()
+            v0x, v0y, _, known0 = tr.velocity(lag=1)
+            turn = np.angle(np.exp(1j * (np.arctan2(mvy, mvx) - np.arctan2(v0y, v0x)))) / dt1
+            m_turn = np.where(known1 & known0 & (np.hypot(v0x, v0y) > 1e-6), turn, 0.0)
             # An obstacle that slipped out of the cone a step or two ago is still there: dead-reckon
             # it from its track (kept for tracks.max_gap steps).
             age = view.t[:, None, None] - tr.t[..., -1]
@@ -770,16 +806,9 @@ class BNWNPolicy:
             dist = np.fmin(dist, d)
             if h == 1:
                 phys_moving = np.fmin(d, half) - q_phys[..., None, :]
-        gap_moving = dist - q_rho[..., None, :]
-        # Sources that move over ground (a teammate holding its point does not): only these make
-        # waiting worthwhile.
-        self._mobile = np.concatenate([np.ones(mx.shape, bool), np.hypot(tvx, tvy) > 0.5 * view.config.dt], axis=-1)[
-            ..., None, :
-        ]
-        return (
-            np.concatenate([gap_static, gap_moving], axis=-1),
-            np.concatenate([phys_static, phys_moving], axis=-1),
-        )
+        # A teammate holding its point does not move over ground.
+        mobile = np.concatenate([np.ones(mx.shape, bool), np.hypot(tvx, tvy) > 0.5 * cfg.dt], axis=-1)[..., None, :]
+        return dist - q_rho[..., None, :], phys_moving, mobile
 
     def _velocity_for(
         self, cfg: EnvConfig, disp_x: np.ndarray, disp_y: np.ndarray, cu: np.ndarray, cv: np.ndarray
@@ -803,18 +832,16 @@ class BNWNPolicy:
         return vx, vy, heading.feasible | rescue | (length <= 1e-12)
 
     def _velocity(
-        self, view: TeamView, disp_x: np.ndarray, disp_y: np.ndarray, landing: np.ndarray
+        self, view: TeamView, disp_x: np.ndarray, disp_y: np.ndarray, landing: np.ndarray, land: VVSResult
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Commands for the chosen displacement; landing AUVs use the exact form (when VVS is on)."""
-        cfg = view.config
-        vx, vy, feasible = self._velocity_for(cfg, disp_x, disp_y, view.current_u, view.current_v)
+        """Commands for the chosen displacement; landing AUVs use ``land``, the exact form (when VVS is on)."""
+        vx, vy, feasible = self._velocity_for(view.config, disp_x, disp_y, view.current_u, view.current_v)
         if not self.use_vvs:
             return vx, vy, feasible
-        exact = exact_velocity(disp_x, disp_y, view.current_u, view.current_v, cfg.auv.max_speed, cfg.dt)
         return (
-            np.where(landing, exact.vx, vx),
-            np.where(landing, exact.vy, vy),
-            np.where(landing, exact.feasible, feasible),
+            np.where(landing, land.vx, vx),
+            np.where(landing, land.vy, vy),
+            np.where(landing, land.feasible, feasible),
         )
 
     # ------------------------------------------------------------------ outputs
