@@ -54,7 +54,8 @@ def compensate(
     Returns:
         The water-relative velocity ``(vx, vy)``.
     """
-    mode = {True: "subtract", False: "none"}.get(mode, mode) if isinstance(mode, bool) else mode
+    if isinstance(mode, bool):
+        mode = "subtract" if mode else "none"
     if mode == "none":
         return vx, vy
     if mode == "subtract":
