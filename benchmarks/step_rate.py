@@ -9,8 +9,11 @@ Reports, from the same run, the best of ``--repeats`` timings of:
 
 * ``parallel_env``: the full PettingZoo ``step`` (validation, core, sensors,
   observations, rewards, infos);
+* the same with the compiled kernels switched off (``AUV_CAPTURE_JIT=0``,
+  the numpy reference, identical results): the ratio is what the kernels
+  of :mod:`auv_capture_env.core.jit` buy;
 * ``core``: the core's ``Simulator.step`` alone at B = 1, the floor under the
-  env layer; the ratio says how much the API adapter costs;
+  env layer, with and without the kernels;
 * PettingZoo MPE ``simple_tag`` (4 agents, 2 obstacles, continuous actions),
   when the ``mpe2`` package is installed, as an outside reference.
 
@@ -31,6 +34,7 @@ import numpy as np
 from _machine import cpu_model  # benchmarks/ is on sys.path when a script runs
 
 from auv_capture_env import auv_capture_v0
+from auv_capture_env.core import jit
 from auv_capture_env.core.step import Simulator
 
 
@@ -85,39 +89,57 @@ def time_mpe(steps: int, seed: int) -> float | None:
     return steps / (time.perf_counter() - start)
 
 
+def with_kernels(enabled: bool, fn: Any, *args: Any) -> float:
+    """``fn(*args)`` with the compiled kernels on or off (the numpy reference); restores the setting."""
+    saved = jit.ENABLED
+    jit.ENABLED = enabled and saved
+    try:
+        return fn(*args)
+    finally:
+        jit.ENABLED = saved
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=5000, help="steps per timing")
     parser.add_argument("--repeats", type=int, default=5, help="timings per variant; the best is reported")
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
-    env_rates, core_rates, mpe_rates = [], [], []
+    with_kernels(True, time_env, 200, args.seed)  # compile (or load the cached kernels) before timing
+    rates: dict[str, list[float]] = {"env": [], "env_ref": [], "core": [], "core_ref": [], "mpe": []}
     for r in range(args.repeats):
-        env_rates.append(time_env(args.steps, args.seed + r))
-        core_rates.append(time_core(args.steps, args.seed + r))
-        mpe = time_mpe(args.steps, args.seed + r)
+        seed = args.seed + r
+        rates["env"].append(with_kernels(True, time_env, args.steps, seed))
+        rates["env_ref"].append(with_kernels(False, time_env, args.steps, seed))
+        rates["core"].append(with_kernels(True, time_core, args.steps, seed))
+        rates["core_ref"].append(with_kernels(False, time_core, args.steps, seed))
+        mpe = time_mpe(args.steps, seed)
         if mpe is not None:
-            mpe_rates.append(mpe)
-    env_best, core_best = max(env_rates), max(core_rates)
+            rates["mpe"].append(mpe)
+    best = {k: max(v) for k, v in rates.items() if v}
     print(
         f"machine: {cpu_model()} ({os.cpu_count()} cores), python {platform.python_version()}, numpy {np.__version__}"
+        f", compiled kernels: {'yes' if jit.ENABLED else 'no (numba missing or AUV_CAPTURE_JIT=0)'}"
     )
-    mpe_best = max(mpe_rates) if mpe_rates else None
+    ref = best["env_ref"]
 
     def vs_mpe(rate: float) -> str:
-        return f"{rate / mpe_best:.2f}" if mpe_best else "n/a (pip install mpe2)"
+        return f"{rate / best['mpe']:.2f}" if "mpe" in best else "n/a (pip install mpe2)"
 
-    print(f"| variant | env-steps/s (best of {args.repeats}) | median | ratio to core | ratio to MPE simple_tag |")
+    print(f"| variant | env-steps/s (best of {args.repeats}) | median | ratio to numpy-reference env "
+          "| ratio to MPE simple_tag |")  # fmt: skip
     print("|---|---|---|---|---|")
-    print(
-        f"| auv_capture_v0 parallel_env (B = 1) | {env_best:,.0f} | {np.median(env_rates):,.0f} "
-        f"| {env_best / core_best:.2f} | {vs_mpe(env_best)} |"
-    )
-    print(f"| auv_capture core Simulator.step (B = 1) | {core_best:,.0f} | {np.median(core_rates):,.0f} | 1.00 "
-          f"| {vs_mpe(core_best)} |")  # fmt: skip
-    if mpe_best:
-        print(f"| MPE simple_tag_v3 parallel_env | {mpe_best:,.0f} | {np.median(mpe_rates):,.0f} "
-              f"| {mpe_best / core_best:.2f} | 1.00 |")  # fmt: skip
+    rows = [
+        ("auv_capture_v0 parallel_env (B = 1)", "env"),
+        ("parallel_env, numpy reference (AUV_CAPTURE_JIT=0)", "env_ref"),
+        ("core Simulator.step alone (B = 1)", "core"),
+        ("core Simulator.step alone, numpy reference", "core_ref"),
+        ("MPE simple_tag_v3 parallel_env", "mpe"),
+    ]
+    for label, key in rows:
+        if key in best:
+            print(f"| {label} | {best[key]:,.0f} | {np.median(rates[key]):,.0f} | {best[key] / ref:.2f} "
+                  f"| {vs_mpe(best[key])} |")  # fmt: skip
 
 
 if __name__ == "__main__":

@@ -12,6 +12,7 @@ import math
 
 import numpy as np
 
+from auv_capture_env.core import jit
 from auv_capture_env.core.params import SensorParams, WorkspaceParams
 from auv_capture_env.core.random import RandomSource
 
@@ -142,6 +143,15 @@ def sonar_ranges(
     num_beams, num_circles = beams.shape[0], circle_x.shape[1]
     # Beam directions by rotating the heading: two sin/cos per AUV instead of per beam.
     ch, sh = (np.cos(heading), np.sin(heading)) if heading_trig is None else heading_trig
+    if jit.ENABLED:  # one compiled pass over every pair, culling by range as it goes
+        cb, sb = (np.cos(beams), np.sin(beams)) if beam_trig is None else beam_trig
+        r2 = circle_r2 if circle_r2.ndim == 3 else np.broadcast_to(circle_r2[:, None, :], (b, n, num_circles))
+        ranges = jit.sonar_dense(
+            x, y, ch, sh, cb, sb, circle_x, circle_y, r2,
+            alive is None or not np.logical_and.reduce(alive, axis=None),
+            float(params.sonar_range), float(workspace.width), float(workspace.height),
+        )  # fmt: skip
+        return _add_range_noise(ranges, params, rng)
     ch, sh = ch[:, :, None], sh[:, :, None]
     cb, sb = (np.cos(beams), np.sin(beams)) if beam_trig is None else beam_trig
     ux = ch * cb - sh * sb  # (B, N, R)
@@ -179,7 +189,10 @@ def sonar_ranges(
             tx = np.abs(np.where(ux >= 0, workspace.width - xx, xx) / ux)
             ty = np.abs(np.where(uy >= 0, workspace.height - yy, yy) / uy)
         ranges = np.fmin(np.fmin(ranges, tx), ty)
-    ranges = np.maximum(np.fmin(ranges, rng_max), 0.0)
+    return _add_range_noise(np.maximum(np.fmin(ranges, rng_max), 0.0), params, rng)
+
+
+def _add_range_noise(ranges: np.ndarray, params: SensorParams, rng: RandomSource | None) -> np.ndarray:
     if params.range_noise_std > 0:
         if rng is None:
             raise ValueError("sonar_ranges needs rng when range_noise_std > 0")

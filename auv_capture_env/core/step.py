@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from auv_capture_env.core import capture as capture_mod
+from auv_capture_env.core import jit
 from auv_capture_env.core.collisions import boundary_contact, first_contact, first_contact_offsets
 from auv_capture_env.core.currents import current_velocity, init_current_field
 from auv_capture_env.core.kinematics import propose_motion, wrap_angle
@@ -223,21 +224,27 @@ class Simulator:
         circle_dx = np.concatenate([zeros_m, mob.x - mob_x0, dx], axis=1)  # (B, C)
         circle_dy = np.concatenate([zeros_m, mob.y - mob_y0, dy], axis=1)
         reach = self._contact_reach(state)
-        if x0.size * reach.shape[2] <= _DENSE_PAIRS:
-            if offsets is None:
-                offsets = circle_offsets(
-                    x0, y0, np.concatenate([sob.x, mob_x0, x0], axis=1), np.concatenate([sob.y, mob_y0, y0], axis=1)
-                )
-            s_circles, pairs = self._swept_contacts_dense(
-                alive0, dx, dy, offsets, circle_dx, circle_dy, reach, auvs.min_clearance
-            )
+        circle_x = np.concatenate([sob.x, mob_x0, x0], axis=1)
+        circle_y = np.concatenate([sob.y, mob_y0, y0], axis=1)
+        if jit.ENABLED:  # one compiled pass: every pair and the walls
+            s_all, s_circles, s_wall = jit.swept_dense(
+                x0, y0, dx, dy, circle_x, circle_y, circle_dx, circle_dy, reach, self._reach2, alive0,
+                self._num_obstacle_columns, auvs.min_clearance,
+                float(cfg.workspace.width), float(cfg.workspace.height), float(body),
+            )  # fmt: skip
+            pairs = (self._flat_indices(s_all.size), s_all.reshape(-1))
         else:
-            circle_x = np.concatenate([sob.x, mob_x0, x0], axis=1)
-            circle_y = np.concatenate([sob.y, mob_y0, y0], axis=1)
-            s_circles, pairs = self._swept_contacts(
-                alive0, x0, y0, dx, dy, circle_x, circle_y, circle_dx, circle_dy, reach, auvs.min_clearance
-            )
-        s_wall = boundary_contact(x0, y0, dx, dy, cfg.workspace.width, cfg.workspace.height, body)
+            if x0.size * reach.shape[2] <= _DENSE_PAIRS:
+                if offsets is None:
+                    offsets = circle_offsets(x0, y0, circle_x, circle_y)
+                s_circles, pairs = self._swept_contacts_dense(
+                    alive0, dx, dy, offsets, circle_dx, circle_dy, reach, auvs.min_clearance
+                )
+            else:
+                s_circles, pairs = self._swept_contacts(
+                    alive0, x0, y0, dx, dy, circle_x, circle_y, circle_dx, circle_dy, reach, auvs.min_clearance
+                )
+            s_wall = boundary_contact(x0, y0, dx, dy, cfg.workspace.width, cfg.workspace.height, body)
         s_first = np.minimum(s_circles, s_wall)
         collided = alive0 & (s_first <= 1.0)
         any_collision = bool(np.logical_or.reduce(collided, axis=None))
@@ -294,10 +301,15 @@ class Simulator:
             cap.assignment = np.where(auvs.alive, cap.assignment, -1)
         if self._rows.shape[0] != auvs.x.shape[0]:
             self._rows = np.arange(auvs.x.shape[0])[:, None]
-        point_occupied, auv_occupies, distance_after = capture_mod.occupancy(
-            auvs.x, auvs.y, auvs.alive, cap.assignment, cap.x, cap.y, cfg.capture.occupy_distance,
-            rows=self._rows, points=self._points,
-        )  # fmt: skip
+        if jit.ENABLED:
+            point_occupied, auv_occupies, distance_after = jit.occupancy(
+                auvs.x, auvs.y, auvs.alive, cap.assignment, cap.x, cap.y, float(cfg.capture.occupy_distance)
+            )
+        else:
+            point_occupied, auv_occupies, distance_after = capture_mod.occupancy(
+                auvs.x, auvs.y, auvs.alive, cap.assignment, cap.x, cap.y, cfg.capture.occupy_distance,
+                rows=self._rows, points=self._points,
+            )  # fmt: skip
         cap.occupied = point_occupied
         cap.auv_occupies = auv_occupies
         cap.distance = distance_after
@@ -415,9 +427,13 @@ class Simulator:
             gap = np.hypot(gx[:, :, :m_o], gy[:, :, :m_o]) - reach[:, :, :m_o]
             np.minimum(min_clearance, np.where(alive0, np.minimum.reduce(gap, axis=2), np.inf), out=min_clearance)
         s_all = np.where(alive0[:, :, None], s_all, np.inf)
-        if self._flat.size != s_all.size:
-            self._flat = np.arange(s_all.size)
-        return np.minimum.reduce(s_all, axis=2, initial=np.inf), (self._flat, s_all.reshape(-1))
+        return np.minimum.reduce(s_all, axis=2, initial=np.inf), (self._flat_indices(s_all.size), s_all.reshape(-1))
+
+    def _flat_indices(self, size: int) -> np.ndarray:
+        """``arange(size)``, kept between steps of the same batch size."""
+        if self._flat.size != size:
+            self._flat = np.arange(size)
+        return self._flat
 
     def _resolve_contacts(
         self,

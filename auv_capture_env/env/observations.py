@@ -13,6 +13,7 @@ import math
 
 import numpy as np
 
+from auv_capture_env.core import jit
 from auv_capture_env.core.currents import max_current_speed
 from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.random import RandomSource
@@ -137,7 +138,7 @@ class ObservationBuilder:
         cy = np.concatenate([s.y, m.y, a.y], axis=1)
         r2 = self._sonar_r2(state)
         offsets = None
-        if dense_pass(a.x.size * cx.shape[1]):
+        if not jit.ENABLED and dense_pass(a.x.size * cx.shape[1]):  # the compiled step needs no offsets
             offsets = circle_offsets(a.x, a.y, cx, cy)
             if offsets_out is not None:
                 offsets_out.append(offsets)
@@ -221,6 +222,11 @@ class ObservationBuilder:
             ],
             axis=1,
         )  # fmt: skip
+        if jit.ENABLED:
+            out32 = jit.gather_observations(
+                src, self._gather_a, self._gather_b, self._gather_scale, self._low_flat, self._high_flat
+            )
+            return out32.reshape(b, n, self.layout.size)
         out = np.subtract(src[:, self._gather_a], src[:, self._gather_b])
         out *= self._gather_scale
         obs = out.astype(np.float32).reshape(b, n, self.layout.size)
@@ -285,6 +291,8 @@ class ObservationBuilder:
         self._gather_a = ga.reshape(-1)
         self._gather_b = gb.reshape(-1)
         self._gather_scale = sc.reshape(-1)
+        self._low_flat = np.tile(lay.low.astype(np.float32), n)
+        self._high_flat = np.tile(lay.high.astype(np.float32), n)
 
     def global_state(self, state: WorldState, true_u: np.ndarray, true_v: np.ndarray) -> np.ndarray:
         """Global state ``(B, S)`` float32 (true current, no sensor noise)."""

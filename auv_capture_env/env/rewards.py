@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from auv_capture_env.core import jit
 from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.state import WorldState
 from auv_capture_env.core.step import StepEvents
@@ -58,6 +59,12 @@ def reward_parts(
         ``(P, B, N)`` float64, parts in :data:`REWARD_PARTS` order (see
         :func:`parts_as_dict` for a named view).
     """
+    if jit.ENABLED:
+        return _reward_parts_kernel(
+            alive_before, assignment_before, state.capture.assignment, events.distance_before,
+            events.distance_after, events.auv_occupies, events.success, state.auvs.alive, events.collided,
+            state.auvs.speed, 1.0 / config.auv.max_speed,
+        )  # fmt: skip
     b, n = alive_before.shape
     out = np.empty((len(REWARD_PARTS), b, n))
     live = alive_before
@@ -71,6 +78,39 @@ def reward_parts(
     np.subtract(0.0, speed * speed * speed * live, out=out[4])
     np.subtract(0.0, live, out=out[5])
     return out
+
+
+def _reward_parts(
+    alive_before: np.ndarray,
+    assignment_before: np.ndarray,
+    assignment: np.ndarray,
+    distance_before: np.ndarray,
+    distance_after: np.ndarray,
+    occupies: np.ndarray,
+    success: np.ndarray,
+    alive: np.ndarray,
+    collided: np.ndarray,
+    speed: np.ndarray,
+    inv_max_speed: float,
+) -> np.ndarray:
+    """:func:`reward_parts` in one compiled pass: the same operations in the same order (bit-identical)."""
+    b, n = alive_before.shape
+    out = np.empty((6, b, n))
+    for w in range(b):
+        for i in range(n):
+            live = alive_before[w, i]
+            same = assignment_before[w, i] == assignment[w, i] and assignment_before[w, i] >= 0 and live
+            out[0, w, i] = (distance_before[w, i] - distance_after[w, i]) * ((1.0 if same else 0.0) * inv_max_speed)
+            out[1, w, i] = 1.0 if occupies[w, i] else 0.0
+            out[2, w, i] = 1.0 if success[w] and alive[w, i] else 0.0
+            out[3, w, i] = 0.0 - (1.0 if collided[w, i] else 0.0)
+            s = speed[w, i] * inv_max_speed
+            out[4, w, i] = 0.0 - s * s * s * (1.0 if live else 0.0)
+            out[5, w, i] = 0.0 - (1.0 if live else 0.0)
+    return out
+
+
+_reward_parts_kernel = jit.compile_kernel(_reward_parts)
 
 
 def parts_as_dict(parts: np.ndarray) -> dict[str, np.ndarray]:

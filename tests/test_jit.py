@@ -1,0 +1,203 @@
+"""The compiled kernels give the numpy reference's results bit for bit.
+
+Each kernel is checked against the numpy code it replaces on random worlds
+(hypothesis), then whole rollouts are compared with the kernels on and off
+(``jit.ENABLED`` is read at every call, so flipping it switches paths).
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from helpers import deep_equal, make_env, merge, random_policy, rollout
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from auv_capture_env.core import capture, jit
+from auv_capture_env.core.collisions import boundary_contact
+from auv_capture_env.core.params import SensorParams, WorkspaceParams, config_from_dict
+from auv_capture_env.core.sensors import beam_angles, circle_offsets, sonar_ranges
+from auv_capture_env.core.step import Simulator
+from auv_capture_env.vector import AUVCaptureVectorEnv
+
+pytestmark = pytest.mark.skipif(not jit.ENABLED, reason="numba missing or AUV_CAPTURE_JIT=0")
+
+WORKSPACE = WorkspaceParams()
+
+
+def bits_equal(a: np.ndarray, b: np.ndarray) -> bool:
+    """Same shape, dtype and bytes (so -0.0 differs from 0.0, and NaN payloads count)."""
+    a, b = np.ascontiguousarray(a), np.ascontiguousarray(b)
+    return a.shape == b.shape and a.dtype == b.dtype and a.tobytes() == b.tobytes()
+
+
+@pytest.fixture
+def reference(monkeypatch: pytest.MonkeyPatch):
+    """A context switch: ``with reference(): ...`` runs the numpy code."""
+
+    class Switch:
+        def __enter__(self) -> None:
+            monkeypatch.setattr(jit, "ENABLED", False)
+
+        def __exit__(self, *exc: object) -> None:
+            monkeypatch.setattr(jit, "ENABLED", True)
+
+    return Switch
+
+
+def random_world(seed: int, n: int, circles: int, near_walls: bool):
+    rng = np.random.default_rng(seed)
+    lo, hi = (0.0, 300.0) if near_walls else (70.0, 230.0)
+    x, y = rng.uniform(lo, hi, (2, 1, n))
+    heading = rng.uniform(-np.pi, np.pi, (1, n))
+    cx, cy = rng.uniform(0, 300, (2, 1, circles))
+    # Some circles right on top of AUVs (wrecks resting against obstacles), some far.
+    cx[0, : min(n, circles)] = x[0, : min(n, circles)] + rng.uniform(-3, 3, min(n, circles))
+    r2 = np.broadcast_to(rng.uniform(1, 12, (1, 1, circles)) ** 2, (1, n, circles)).copy()
+    if circles:
+        r2[0, rng.integers(0, n), rng.integers(0, circles)] = -np.inf
+    return rng, x, y, heading, cx, cy, r2
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    n=st.integers(1, 8),
+    circles=st.integers(0, 40),
+    beams=st.integers(1, 17),
+    near_walls=st.booleans(),
+    some_dead=st.booleans(),
+)
+def test_sonar_kernel_matches_numpy(seed, n, circles, beams, near_walls, some_dead):
+    rng, x, y, heading, cx, cy, r2 = random_world(seed, n, circles, near_walls)
+    params = SensorParams(num_beams=beams, sonar_range=float(rng.uniform(10, 120)))
+    alive = np.ones((1, n), dtype=bool)
+    if some_dead:
+        alive[0, 0] = False
+    compiled = sonar_ranges(x, y, heading, cx, cy, r2, params, WORKSPACE, alive=alive)
+    jit.ENABLED = False
+    try:
+        expected = sonar_ranges(x, y, heading, cx, cy, r2, params, WORKSPACE, alive=alive)
+    finally:
+        jit.ENABLED = True
+    assert bits_equal(compiled, expected)
+    assert beam_angles(params).shape == (beams,)
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), n=st.integers(1, 8), points=st.integers(1, 8))
+def test_occupancy_kernel_matches_numpy(seed, n, points):
+    rng = np.random.default_rng(seed)
+    b = 3
+    px, py = rng.uniform(0, 50, (2, b, points))
+    # AUVs near their points so that some occupy them.
+    assignment = rng.integers(-1, points, (b, n))
+    ax = np.take_along_axis(px, np.maximum(assignment, 0), axis=1) + rng.normal(0, 3, (b, n))
+    ay = np.take_along_axis(py, np.maximum(assignment, 0), axis=1) + rng.normal(0, 3, (b, n))
+    alive = rng.random((b, n)) < 0.8
+    got = jit.occupancy(ax, ay, alive, assignment, px, py, 3.0)
+    want = capture.occupancy(ax, ay, alive, assignment, px, py, 3.0)
+    for g, w in zip(got, want, strict=True):
+        assert bits_equal(g, w)
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), n=st.integers(1, 8), obstacles=st.integers(0, 30))
+def test_swept_kernel_matches_numpy(seed, n, obstacles):
+    rng = np.random.default_rng(seed)
+    sim = Simulator(config_from_dict({"auv": {"count": n}, "capture": {"num_points": 1}}))
+    b, m = 2, obstacles
+    x0, y0 = rng.uniform(0, 300, (2, b, n))
+    # Large steps (fast AUV plus current) that may leave the workspace.
+    dx, dy = rng.normal(0, 15, (2, b, n))
+    ox, oy = rng.uniform(0, 300, (2, b, m))
+    if m and n:
+        ox[:, 0], oy[:, 0] = x0[:, 0] + rng.normal(0, 4, b), y0[:, 0] + rng.normal(0, 4, b)
+    circle_x = np.concatenate([ox, x0], axis=1)
+    circle_y = np.concatenate([oy, y0], axis=1)
+    circle_dx = np.concatenate([rng.normal(0, 10, (b, m)), dx], axis=1)
+    circle_dy = np.concatenate([rng.normal(0, 10, (b, m)), dy], axis=1)
+    radius = rng.uniform(2, 15, (b, 1, m)) + 1.0
+    reach = np.concatenate([np.broadcast_to(radius, (b, n, m)), np.broadcast_to(sim._pair_reach, (b, n, n))], axis=2)
+    alive = rng.random((b, n)) < 0.8
+    sim._num_obstacle_columns = m
+    sim._reach2 = reach * reach
+    clearance_got, clearance_want = np.full((2, b, n), 50.0)
+    s_all, s_min, s_wall = jit.swept_dense(
+        x0, y0, dx, dy, circle_x, circle_y, circle_dx, circle_dy, reach, sim._reach2, alive, m, clearance_got,
+        300.0, 300.0, 1.0,
+    )  # fmt: skip
+    want_min, (_, want_all) = sim._swept_contacts_dense(
+        alive, dx, dy, circle_offsets(x0, y0, circle_x, circle_y), circle_dx, circle_dy, reach, clearance_want
+    )
+    assert bits_equal(s_all.reshape(-1), want_all)
+    assert bits_equal(s_min, want_min)
+    assert bits_equal(clearance_got, clearance_want)
+    assert bits_equal(s_wall, boundary_contact(x0, y0, dx, dy, 300.0, 300.0, 1.0))
+
+
+ROLLOUT_CONFIGS = {
+    "default": {},
+    "paper_static_current": {"scenario": "paper_static_current"},
+    "random_medium": {"scenario": "random_medium"},
+    # Noise, vortex current, wrecks against obstacles, a walking target.
+    "noisy": {
+        "auv": {"count": 5, "start_jitter": 5.0},
+        "target": {"position": None, "motion": "random_walk"},
+        "moving_obstacles": {"count": 3, "motion": ["random_walk", "orbit", "patrol"]},
+        "current": {"kind": "vortex"},
+        "sensors": {"range_noise_std": 2.0, "current_noise_std": 0.3},
+    },
+}
+
+
+def _records(cfg: dict, seed: int):
+    env = make_env(merge(cfg, {"max_steps": 80}))
+    return rollout(env, random_policy(np.random.default_rng(seed + 1)), 250, seed=seed)
+
+
+@pytest.mark.parametrize("name", list(ROLLOUT_CONFIGS))
+def test_rollouts_identical_with_and_without_kernels(name, reference):
+    compiled = _records(ROLLOUT_CONFIGS[name], seed=7)
+    with reference():
+        expected = _records(ROLLOUT_CONFIGS[name], seed=7)
+    assert len(compiled) == len(expected)
+    collisions = 0
+    for t, (a, b) in enumerate(zip(compiled, expected, strict=True)):
+        assert a.kind == b.kind, f"record {t}"
+        for agent in b.observations:
+            assert bits_equal(a.observations[agent], b.observations[agent]), f"record {t}, {agent}"
+        assert a.rewards == b.rewards, f"record {t}"
+        assert deep_equal(a.infos, b.infos), f"record {t}"
+        collisions += sum(bool(info.get("collided")) for info in b.infos.values())
+    assert collisions > 0  # the contact paths were exercised
+
+
+@pytest.mark.parametrize("num_envs", [8, 96])  # every pair tested (8 worlds) and culled (96)
+def test_vector_env_identical_with_and_without_kernels(num_envs, reference):
+    def run() -> list[np.ndarray]:
+        venv = AUVCaptureVectorEnv(num_envs, max_steps=60)
+        obs, _ = venv.reset(seed=3)
+        rng = np.random.default_rng(0)
+        out = [obs]
+        for _ in range(120):
+            actions = rng.uniform(-1, 1, (num_envs, venv.num_agents, 2)).astype(np.float32)
+            obs, rew, term, trunc, info = venv.step(actions)
+            out += [obs, rew, term, trunc, info["collided"], info["reward_parts"]["progress"]]
+        return out
+
+    compiled = run()
+    with reference():
+        expected = run()
+    assert all(bits_equal(np.asarray(a), np.asarray(b)) for a, b in zip(compiled, expected, strict=True))
+
+
+def test_environment_variable_turns_the_kernels_off():
+    code = "from auv_capture_env.core import jit; print(jit.ENABLED)"
+    env = {**os.environ, "AUV_CAPTURE_JIT": "0"}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
