@@ -47,6 +47,9 @@ def _forces_one(q, goal, circles, **kw):
 def test_apf_is_registered():
     assert "apf" in policy_names()
     assert isinstance(make_policy("apf"), APFPolicy)
+    reactive = make_policy("apf-reactive")
+    assert isinstance(reactive, APFPolicy) and not reactive.anticipate and reactive.name == "apf-reactive"
+    assert make_policy("apf").anticipate
 
 
 def test_repulsion_pushes_away_from_an_obstacle_next_to_the_auv():

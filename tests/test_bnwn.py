@@ -308,6 +308,20 @@ def test_bnwn_is_registered_and_rejects_bad_arguments():
             BNWNPolicy(**bad)
 
 
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_paper_comparison_chain_is_table3_auv1_chain(seed):
+    # The scenario's obstacles were placed so that this chain is Table 3's AUV-1 chain.
+    env = auv_capture_v0.parallel_env(scenario="paper_comparison")
+    env.reset(seed=seed)
+    policy = make_policy("bnwn")
+    policy.reset(env.config, np.random.default_rng(0))
+    policy.act(env.team_view())
+    nodes = policy.chains[0][0].nodes
+    table3 = np.array([[12.69, 35.82], [32.69, 55.82], [67.69, 101.82], [140.0, 150.0]])
+    assert nodes.shape == table3.shape
+    assert np.hypot(*(nodes - table3).T).max() < 1.5
+
+
 @pytest.mark.slow
 def test_paper_comparison_path_is_near_straight_with_few_turns():
     env = auv_capture_v0.parallel_env(config=load_scenario("paper_comparison"))
@@ -316,8 +330,8 @@ def test_paper_comparison_path_is_near_straight_with_few_turns():
     assert m["success"]
     start = np.array(env.config.auv.starts[0][:2])
     straight = float(np.hypot(*(np.array([140.0, 150.0]) - start)))
-    assert m["path_length"] / straight < 1.06  # Table 4: 1.011
-    assert m["turns_per_auv"][0] <= 6  # Table 4: 3
+    assert m["path_length"] / straight < 1.03  # Table 4: 1.011
+    assert m["turns_per_auv"][0] <= 4  # Table 4: 3
 
 
 @pytest.mark.slow

@@ -356,6 +356,15 @@ class APFPolicy:
 register_policy("apf", APFPolicy, "improved artificial potential field (goal-distance-scaled repulsion, escape kicks)")
 
 
+def _apf_reactive(**kwargs: Any) -> APFPolicy:
+    policy = APFPolicy(**{"anticipate": False, **kwargs})
+    policy.name = "apf-reactive"
+    return policy
+
+
+register_policy("apf-reactive", _apf_reactive, "improved APF that kicks only once stalled (no head-on anticipation)")
+
+
 register_policy(
     "apf+vvs", lambda **kw: VVSWrapper(APFPolicy(**kw)), "improved APF with the paper's VVS current compensation"
 )

@@ -28,9 +28,10 @@ index; the inner loop allocates nothing but heap tuples.
 
 Path following: one plan per AUV, made at its first :meth:`AStarPolicy.act`
 (from its position to its assigned capture point). The AUV steers at a
-"carrot" ``carrot`` units ahead of its projection on the current leg (pure
-pursuit, which pulls it back onto the leg after the wide turns its turning
-radius forces), at full speed, and moves on to the next leg once within
+"carrot" ``carrot`` units along the path ahead of its projection on the
+current leg (pure pursuit, which pulls it back onto the path after the wide
+turns its turning radius forces, and flies a staircase of one-cell legs as
+the line it approximates), at full speed, and moves on to the next leg once within
 ``switch_radius`` of the corner, past it, or within a lead distance
 ``corner_lead * turn_radius * tan(turn / 2)`` of it. On the last leg the speed
 is capped by the distance to the capture point, so that the AUV lands on it;
@@ -373,11 +374,14 @@ class AStarPolicy:
         inflation: Margin added to every static obstacle's radius, or ``None``
             for the AUV body radius plus ``safety_margin``.
         safety_margin: Clearance beyond the body radius used when
-            ``inflation`` is ``None``. Chosen 7.0 (inflation 7.5 with the
-            default body radius 0.5, below the turning radius R = 10, the
-            paper's influence radius): the AUV swings up to about R wide of
-            a grid corner, and margins of 3 and 5 still gave static hits on
-            ``paper_no_current``.
+            ``inflation`` is ``None``, or ``None`` for the turning radius R
+            (chosen: the AUV swings up to about R wide of a 90-degree grid
+            corner). Over 100 seeds each, R = 10 against the earlier 7.0 gave
+            success 100% vs 92% on ``paper_comparison``, 16% vs 3% on
+            ``paper_static_current``, 6% vs 1% on ``paper_dynamic_current``,
+            18% vs 15% on ``random_medium``, 73% vs 77% on ``random_easy`` and
+            5% vs 8% on ``paper_no_current``; margins of 3 and 5 gave static
+            hits on ``paper_no_current``.
         wall_clearance: Cells closer than body radius plus this to a wall are
             blocked (chosen 2.5: touching a wall scraps the AUV, and paths
             that hug the border leave no room for a current or a turn).
@@ -417,7 +421,7 @@ class AStarPolicy:
         self,
         cell_size: float = 1.0,
         inflation: float | None = None,
-        safety_margin: float = 7.0,
+        safety_margin: float | None = None,
         wall_clearance: float = 2.5,
         connectivity: int = 4,
         turn_penalty: float = 0.0,
@@ -436,9 +440,11 @@ class AStarPolicy:
             raise ValueError(f"cell_size must be positive and finite, got {cell_size}")
         if turn_penalty < 0:
             raise ValueError(f"turn_penalty must be >= 0, got {turn_penalty}")
+        if safety_margin is not None and not safety_margin >= 0:
+            raise ValueError(f"safety_margin must be >= 0 or None, got {safety_margin}")
         self.cell_size = float(cell_size)
         self.inflation = inflation
-        self.safety_margin = float(safety_margin)
+        self.safety_margin = None if safety_margin is None else float(safety_margin)
         self.wall_clearance = float(wall_clearance)
         self.connectivity = int(connectivity)
         self.turn_penalty = float(turn_penalty)
@@ -535,7 +541,10 @@ class AStarPolicy:
 
     # ------------------------------------------------------------------ planning
     def _inflation(self, cfg: EnvConfig) -> float:
-        return self.inflation if self.inflation is not None else cfg.auv.body_radius + self.safety_margin
+        if self.inflation is not None:
+            return self.inflation
+        margin = cfg.auv.turn_radius if self.safety_margin is None else self.safety_margin
+        return cfg.auv.body_radius + margin
 
     def _static_grid(self, view: TeamView, b: int) -> OccupancyGrid:
         grid = self._grids.get(b)
@@ -670,15 +679,30 @@ class AStarPolicy:
         return track.escaping
 
     def _carrot(self, track: _Track, x: float, y: float) -> tuple[float, float]:
-        """The point ``carrot`` units ahead of the AUV's projection on its current leg (at most the waypoint)."""
-        ax, ay = track.waypoints[track.k - 1]
-        tx, ty = track.waypoints[track.k]
+        """The point ``carrot`` units along the path ahead of the AUV's projection on its current leg.
+
+        The distance is measured along the path, across the following
+        waypoints (at most to the last one), so that a staircase of one-cell
+        legs (a 4-connected path along an inflated obstacle) is followed as
+        the line it approximates rather than stair by stair: a turn-limited
+        AUV cannot fly one-unit stairs, and a carrot clipped at each stair's
+        end lies beside it, which makes the AUV circle.
+        """
+        wp = track.waypoints
+        ax, ay = wp[track.k - 1]
+        tx, ty = wp[track.k]
         leg = math.hypot(tx - ax, ty - ay)
-        if leg < 1e-9:
-            return float(tx), float(ty)
-        along = ((x - ax) * (tx - ax) + (y - ay) * (ty - ay)) / leg
-        f = min(max(along, 0.0) + self.carrot, leg) / leg
-        return float(ax + f * (tx - ax)), float(ay + f * (ty - ay))
+        along = 0.0 if leg < 1e-9 else ((x - ax) * (tx - ax) + (y - ay) * (ty - ay)) / leg
+        ahead = min(max(along, 0.0), leg) + self.carrot
+        for j in range(track.k, len(wp)):
+            ax, ay = wp[j - 1]
+            tx, ty = wp[j]
+            leg = math.hypot(tx - ax, ty - ay)
+            if ahead <= leg:
+                f = ahead / leg
+                return float(ax + f * (tx - ax)), float(ay + f * (ty - ay))
+            ahead -= leg
+        return float(wp[-1][0]), float(wp[-1][1])
 
     def _blocking_obstacle(self, view: TeamView, b: int, i: int, track: _Track) -> tuple[float, float, float] | None:
         """The nearest seen moving obstacle that comes within its inflated radius of the path ahead, if any."""
