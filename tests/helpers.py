@@ -22,6 +22,16 @@ OPEN_WATER: dict[str, Any] = {
     "current": {"kind": "none"},
 }
 
+# Every source of randomness at once: jittered starts, a random-walk target,
+# random-walk obstacles, vortex positions, sensor noise.
+STOCHASTIC: dict[str, Any] = {
+    "auv": {"count": 5, "start_jitter": 5.0},
+    "target": {"position": None, "motion": "random_walk"},
+    "moving_obstacles": {"count": 3, "motion": ["random_walk", "orbit", "patrol"]},
+    "current": {"kind": "vortex"},
+    "sensors": {"range_noise_std": 2.0, "current_noise_std": 0.3},
+}
+
 # A small, fast config with a bit of everything.
 SMALL: dict[str, Any] = {
     "auv": {"count": 4},

@@ -4,21 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from helpers import deep_equal, make_env, random_policy, records_equal, rollout
+from helpers import STOCHASTIC, deep_equal, make_env, random_policy, records_equal, rollout
 
 CONFIGS: dict[str, dict] = {
     "default": {},
     "discrete": {"action_mode": "discrete"},
     "velocity": {"action_mode": "velocity"},
-    # Every source of randomness at once: layouts, jittered starts, vortex
-    # positions, random-walk obstacles and target, sensor noise.
-    "all_random": {
-        "auv": {"count": 5, "start_jitter": 5.0},
-        "target": {"position": None, "motion": "random_walk"},
-        "moving_obstacles": {"count": 3, "motion": ["random_walk", "orbit", "patrol"]},
-        "current": {"kind": "vortex"},
-        "sensors": {"range_noise_std": 2.0, "current_noise_std": 0.3},
-    },
+    "all_random": STOCHASTIC,  # every source of randomness at once
     "evasive_piecewise": {
         "target": {"motion": "evasive", "speed": 2.0},
         "current": {"kind": "piecewise", "jitter": 0.4},

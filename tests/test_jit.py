@@ -13,7 +13,7 @@ import sys
 
 import numpy as np
 import pytest
-from helpers import deep_equal, make_env, merge, random_policy, rollout
+from helpers import STOCHASTIC, deep_equal, make_env, merge, random_policy, rollout
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -144,14 +144,7 @@ ROLLOUT_CONFIGS = {
     "default": {},
     "paper_static_current": {"scenario": "paper_static_current"},
     "random_medium": {"scenario": "random_medium"},
-    # Noise, vortex current, wrecks against obstacles, a walking target.
-    "noisy": {
-        "auv": {"count": 5, "start_jitter": 5.0},
-        "target": {"position": None, "motion": "random_walk"},
-        "moving_obstacles": {"count": 3, "motion": ["random_walk", "orbit", "patrol"]},
-        "current": {"kind": "vortex"},
-        "sensors": {"range_noise_std": 2.0, "current_noise_std": 0.3},
-    },
+    "stochastic": STOCHASTIC,  # noise, vortex current, a walking target
 }
 
 

@@ -9,7 +9,7 @@ import gymnasium
 import numpy as np
 import pytest
 from gymnasium import spaces
-from helpers import deep_equal, make_env, merge
+from helpers import STOCHASTIC, deep_equal, make_env, merge
 
 from auv_capture_env.core.random import BatchedGenerator
 from auv_capture_env.env.actions import InvalidActionError
@@ -18,13 +18,6 @@ from auv_capture_env.vector import AUVCaptureGymVectorEnv, AUVCaptureVectorEnv
 # Every source of randomness the step draws from: random-walk obstacles and
 # target, sonar range and current noise; 5 AUVs for 4 points, so a world goes
 # on after losing one (dead slots, frozen rows, ignored actions).
-STOCHASTIC = {
-    "auv": {"count": 5, "start_jitter": 5.0},
-    "target": {"position": None, "motion": "random_walk"},
-    "moving_obstacles": {"count": 3, "motion": ["random_walk", "orbit", "patrol"]},
-    "current": {"kind": "vortex"},
-    "sensors": {"range_noise_std": 2.0, "current_noise_std": 0.3},
-}
 SHORT = {"max_steps": 25}
 CONFIGS = {
     "default": {},

@@ -197,7 +197,9 @@ class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
 
     * v0: initial release; the optional grid observation (``grid`` section,
       off by default) was added within v0 and leaves the default
-      observations unchanged.
+      observations unchanged. The compiled kernels of
+      :mod:`auv_capture_env.core.jit` (also within v0) change no result:
+      ``AUV_CAPTURE_JIT=0`` gives the same values bit for bit.
     """
 
     metadata: ClassVar[dict[str, Any]] = {
