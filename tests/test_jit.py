@@ -71,9 +71,12 @@ def random_world(seed: int, n: int, circles: int, near_walls: bool):
     beams=st.integers(1, 17),
     near_walls=st.booleans(),
     some_dead=st.booleans(),
+    shared_radii=st.booleans(),
 )
-def test_sonar_kernel_matches_numpy(seed, n, circles, beams, near_walls, some_dead):
+def test_sonar_kernel_matches_numpy(seed, n, circles, beams, near_walls, some_dead, shared_radii):
     rng, x, y, heading, cx, cy, r2 = random_world(seed, n, circles, near_walls)
+    if shared_radii:  # one (B, C) radius row for every AUV instead of (B, N, C)
+        r2 = np.abs(r2[:, 0, :])
     params = SensorParams(num_beams=beams, sonar_range=float(rng.uniform(10, 120)))
     alive = np.ones((1, n), dtype=bool)
     if some_dead:
