@@ -197,3 +197,17 @@ def test_environment_variable_turns_the_kernels_off():
     env = {**os.environ, "AUV_CAPTURE_JIT": "0"}
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_missing_numba_falls_back_to_numpy_with_a_warning():
+    code = (
+        "import sys, warnings\n"
+        "sys.modules['numba'] = None  # makes `import numba` fail\n"
+        "with warnings.catch_warnings(record=True) as caught:\n"
+        "    warnings.simplefilter('always')\n"
+        "    from auv_capture_env.core import jit\n"
+        "print(jit.ENABLED, any('numpy reference' in str(w.message) for w in caught))\n"
+    )
+    env = {k: v for k, v in os.environ.items() if k != "AUV_CAPTURE_JIT"}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False True"

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 import os
+import warnings
 from collections.abc import Callable
 from typing import Any
 
@@ -36,7 +37,12 @@ def _load_numba() -> Callable[..., Any] | None:
         return None
     try:
         from numba import njit
-    except ImportError:  # pragma: no cover - numba is a dependency; this guards exotic platforms
+    except ImportError as exc:  # pragma: no cover - numba is a dependency; this guards exotic platforms
+        warnings.warn(
+            f"numba could not be imported ({exc}); auv_capture_env runs its numpy reference instead "
+            "(the same results, slower). Set AUV_CAPTURE_JIT=0 to choose that without this warning.",
+            stacklevel=2,
+        )
         return None
     return njit(cache=True, nogil=True, error_model="numpy")
 
