@@ -1,19 +1,28 @@
-"""Compiled kernels for the two pair tests of a step: sonar rays and swept contacts.
+"""Compiled kernels for the hot parts of a step (numba), bit-identical to the numpy reference.
 
-At small batch sizes (the B = 1 PettingZoo env) a step costs what its
-numpy calls cost, not what its arithmetic costs: the sonar's ray test and the
-swept collision test are some forty small array operations over ``(B, N, C)``
-and ``(B, N, beams, C)`` pairs. These kernels do the same arithmetic in one
-compiled loop each (numba), in the same order and without fast-math or fused
-multiply-adds, so their results are bit-identical to the numpy reference in
-:mod:`auv_capture_env.core.sensors` and :mod:`auv_capture_env.core.step`
-(``tests/test_jit.py`` checks this on random worlds and on whole rollouts).
+At small batch sizes (the B = 1 PettingZoo env) a step costs what its numpy
+calls cost, not what its arithmetic costs: the sonar's ray test and the
+swept collision test alone were some forty small array operations over
+``(B, N, beams, C)`` and ``(B, N, C)`` pairs. Each kernel here does the
+arithmetic of the numpy code it replaces in one compiled loop, with the same
+floating-point operations in the same order and without fast-math, so its
+results are bit-identical to that code, which stays as the reference:
 
-They are used when numba can be imported and the environment variable
-``AUV_CAPTURE_JIT`` is not ``0``; otherwise the numpy reference runs, with the
-same results. :data:`ENABLED` says which. Compiled code is cached on disk
-(numba's ``cache=True``), so only the first run on a machine pays the
-compilation (a few seconds).
+* :func:`sonar_dense`: the sonar (:func:`~auv_capture_env.core.sensors.sonar_ranges`);
+* :func:`swept_dense`: the swept contact tests of
+  :meth:`~auv_capture_env.core.step.Simulator.step`, walls included;
+* :func:`occupancy`: :func:`~auv_capture_env.core.capture.occupancy`;
+* :func:`gather_observations`: the last pass of the observation builder;
+* :func:`compile_kernel`: the same compilation for kernels of the layers
+  above (the env's reward parts).
+
+``tests/test_jit.py`` checks the agreement on random worlds and on whole
+rollouts. The kernels are used when numba can be imported and the
+environment variable ``AUV_CAPTURE_JIT`` is not ``0``; otherwise the numpy
+reference runs, with the same results, more slowly. :data:`ENABLED` says
+which, and is read at every call. Compiled code is cached on disk (numba's
+``cache=True``), so only the first run on a machine pays the compilation
+(about two seconds).
 """
 
 from __future__ import annotations
