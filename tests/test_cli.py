@@ -234,6 +234,14 @@ def test_make_frame_runs(tmp_path):
 
 
 @pytest.mark.slow
+def test_make_table4_figure_runs(tmp_path):
+    out = tmp_path / "table4.png"
+    proc = run(str(ROOT / "docs" / "make_table4_figure.py"), "--policies", "bnwn,apf", "--out", str(out))
+    assert_ok(proc)
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.slow
 def test_decision_time_benchmark_runs():
     proc = run(str(ROOT / "benchmarks" / "decision_time.py"), "--quick", "--scenarios", "paper_comparison")
     assert_ok(proc)
