@@ -211,3 +211,24 @@ def test_missing_numba_falls_back_to_numpy_with_a_warning():
     env = {k: v for k, v in os.environ.items() if k != "AUV_CAPTURE_JIT"}
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False True"
+
+
+def test_kernels_compile_without_a_writable_cache():
+    # No cache locator at all, as for a read-only install without a home directory: compile in memory.
+    caching = pytest.importorskip("numba.core.caching")
+    if not hasattr(getattr(caching, "CacheImpl", None), "_locator_classes"):
+        pytest.skip("this numba keeps its cache locators elsewhere")
+    code = (
+        "import numba.core.caching as caching\n"
+        "caching.CacheImpl._locator_classes = []\n"
+        "import numpy as np\n"
+        "from auv_capture_env import auv_capture_v0\n"
+        "from auv_capture_env.core import jit\n"
+        "env = auv_capture_v0.parallel_env()\n"
+        "env.reset(seed=0)\n"
+        "env.step({a: np.zeros(2, np.float32) for a in env.agents})\n"
+        "print(jit.ENABLED)\n"
+    )
+    env = {k: v for k, v in os.environ.items() if k != "AUV_CAPTURE_JIT"}
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "True"

@@ -21,8 +21,10 @@ rollouts. The kernels are used when numba can be imported and the
 environment variable ``AUV_CAPTURE_JIT`` is not ``0``; otherwise the numpy
 reference runs, with the same results, more slowly. :data:`ENABLED` says
 which, and is read at every call. Compiled code is cached on disk (numba's
-``cache=True``), so only the first run on a machine pays the compilation
-(about two seconds).
+``cache=True``: beside this file, else in the user's cache directory, or
+where ``NUMBA_CACHE_DIR`` points), so only the first run on a machine pays
+the compilation (about two seconds); without any writable place the kernels
+are compiled in every process.
 """
 
 from __future__ import annotations
@@ -53,7 +55,14 @@ def _load_numba() -> Callable[..., Any] | None:
             stacklevel=2,
         )
         return None
-    return njit(cache=True, nogil=True, error_model="numpy")
+
+    def compile_with_cache(function: Callable[..., Any]) -> Callable[..., Any]:
+        try:
+            return njit(cache=True, nogil=True, error_model="numpy")(function)
+        except RuntimeError:  # no writable cache directory (a read-only install, no home): compile every run
+            return njit(cache=False, nogil=True, error_model="numpy")(function)
+
+    return compile_with_cache
 
 
 _njit = _load_numba()
