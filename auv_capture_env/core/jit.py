@@ -37,9 +37,6 @@ from typing import Any
 
 import numpy as np
 
-# Relative margin of the sonar's range culling: far above float64 rounding of workspace coordinates.
-_SONAR_CULL_MARGIN = 1e-9
-
 __all__ = ["ENABLED", "compile_kernel", "gather_observations", "occupancy", "sonar_dense", "swept_dense"]
 
 
@@ -80,6 +77,7 @@ def _sonar_dense(
     circle_x: np.ndarray,
     circle_y: np.ndarray,
     circle_r2: np.ndarray,
+    reach2: np.ndarray,
     check_inside: bool,
     sonar_range: float,
     width: float,
@@ -89,15 +87,16 @@ def _sonar_dense(
 
     Same arithmetic as the dense pass of
     :func:`~auv_capture_env.core.sensors.sonar_ranges`, which documents the
-    arguments; ``circle_r2`` is ``(B, N, C)`` and ``check_inside`` says that a
-    wreck may rest inside a circle (the ray then returns 0).
+    arguments; ``circle_r2`` is ``(B, N, C)``, ``reach2`` its
+    :func:`~auv_capture_env.core.sensors.sonar_cull_bounds` (the same shape),
+    and ``check_inside`` says that a wreck may rest inside a circle (the ray
+    then returns 0).
     """
     b, n = x.shape
     num_beams = cb.shape[0]
     num_circles = circle_x.shape[1]
     out = np.empty((b, n, num_beams))
     near_wall = (sonar_range, width - sonar_range, height - sonar_range)
-    margin = _SONAR_CULL_MARGIN * (width + height + sonar_range)
     # The circles in reach of the current AUV, as positions in circle order.
     gx = np.empty(num_circles)
     gy = np.empty(num_circles)
@@ -114,9 +113,9 @@ def _sonar_dense(
                 cj = d2 - circle_r2[w, i, j]
                 if cj <= 0:
                     inside = True
-                # A circle whose near side is beyond the range can only give a
+                # A circle out of reach (or hidden: reach2 = -inf) can only give a
                 # range the cap replaces by sonar_range: skip it.
-                elif d2 > (sonar_range + math.sqrt(circle_r2[w, i, j]) + margin) ** 2 or not cj < math.inf:
+                elif d2 > reach2[w, i, j]:
                     continue
                 gx[kept], gy[kept], c[kept] = ox, oy, cj
                 kept += 1

@@ -143,11 +143,14 @@ def sonar_ranges(
     num_beams, num_circles = beams.shape[0], circle_x.shape[1]
     # Beam directions by rotating the heading: two sin/cos per AUV instead of per beam.
     ch, sh = (np.cos(heading), np.sin(heading)) if heading_trig is None else heading_trig
-    if jit.ENABLED:  # one compiled pass over every pair, culling by range as it goes
+    if jit.ENABLED:  # one compiled pass over every pair, with the float32 pass's culling bound
         cb, sb = (np.cos(beams), np.sin(beams)) if beam_trig is None else beam_trig
-        r2 = circle_r2 if circle_r2.ndim == 3 else np.broadcast_to(circle_r2[:, None, :], (b, n, num_circles))
+        reach2 = sonar_cull_bounds(circle_r2, params, workspace)[0] if cull is None else cull[0]
+        shape = (b, n, num_circles)
         ranges = jit.sonar_dense(
-            x, y, ch, sh, cb, sb, circle_x, circle_y, r2,
+            x, y, ch, sh, cb, sb, circle_x, circle_y,
+            np.broadcast_to(circle_r2 if circle_r2.ndim == 3 else circle_r2[:, None, :], shape),
+            np.broadcast_to(reach2 if reach2.ndim == 3 else reach2[:, None, :], shape),
             alive is None or not np.logical_and.reduce(alive, axis=None),
             float(params.sonar_range), float(workspace.width), float(workspace.height),
         )  # fmt: skip
