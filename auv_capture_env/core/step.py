@@ -299,13 +299,13 @@ class Simulator:
             cap.assignment[rows] = capture_mod.assign_points(cost, auvs.alive[rows])
         if any_collision:
             cap.assignment = np.where(auvs.alive, cap.assignment, -1)
-        if self._rows.shape[0] != auvs.x.shape[0]:
-            self._rows = np.arange(auvs.x.shape[0])[:, None]
         if jit.ENABLED:
             point_occupied, auv_occupies, distance_after = jit.occupancy(
                 auvs.x, auvs.y, auvs.alive, cap.assignment, cap.x, cap.y, float(cfg.capture.occupy_distance)
             )
         else:
+            if self._rows.shape[0] != auvs.x.shape[0]:
+                self._rows = np.arange(auvs.x.shape[0])[:, None]
             point_occupied, auv_occupies, distance_after = capture_mod.occupancy(
                 auvs.x, auvs.y, auvs.alive, cap.assignment, cap.x, cap.y, cfg.capture.occupy_distance,
                 rows=self._rows, points=self._points,

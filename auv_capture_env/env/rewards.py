@@ -37,6 +37,7 @@ __all__ = [
 ]
 
 REWARD_PARTS = ("progress", "occupy", "success", "collision", "energy", "time")
+_NUM_PARTS = len(REWARD_PARTS)
 
 
 def reward_parts(
@@ -95,7 +96,7 @@ def _reward_parts(
 ) -> np.ndarray:
     """:func:`reward_parts` in one compiled pass: the same operations in the same order (bit-identical)."""
     b, n = alive_before.shape
-    out = np.empty((6, b, n))
+    out = np.empty((_NUM_PARTS, b, n))
     for w in range(b):
         for i in range(n):
             live = alive_before[w, i]
