@@ -20,10 +20,25 @@ from auv_capture_env.env.observations import ObservationBuilder
 from auv_capture_env.env.rewards import REWARD_PARTS, reward_parts, reward_weights, weighted_sum_rows
 from auv_capture_env.metrics import agent_metrics, episode_metrics
 
-__all__ = ["AUVCaptureEnv", "Observation", "resolve_config"]
+__all__ = ["AUVCaptureEnv", "Observation", "check_reset_arguments", "resolve_config"]
 
 # One agent's observation: the vector, or {"vector": ..., "grid": ...} when grid.enabled.
 Observation = np.ndarray | dict[str, np.ndarray]
+
+
+def check_reset_arguments(seed: Any, options: Any) -> None:
+    """Refuse a ``reset`` seed that is not a non-negative int (or None) and options that are not a mapping.
+
+    Raises:
+        TypeError: A seed of another type (``bool`` included), or options that are not a mapping.
+        ValueError: A negative seed.
+    """
+    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer))):
+        raise TypeError(f"seed must be an int or None, got {type(seed).__name__} {seed!r}")
+    if seed is not None and seed < 0:
+        raise ValueError(f"seed must be non-negative, got {seed}")
+    if options is not None and not isinstance(options, Mapping):
+        raise TypeError(f"options must be a dict or None, got {type(options).__name__}")
 
 
 def resolve_config(
@@ -282,12 +297,7 @@ class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
         Returns:
             ``(observations, infos)`` per agent.
         """
-        if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer))):
-            raise TypeError(f"seed must be an int or None, got {type(seed).__name__} {seed!r}")
-        if seed is not None and seed < 0:
-            raise ValueError(f"seed must be non-negative, got {seed}")
-        if options is not None and not isinstance(options, Mapping):
-            raise TypeError(f"options must be a dict or None, got {type(options).__name__}")
+        check_reset_arguments(seed, options)
         if seed is not None or self.np_random is None:
             self.np_random, self.np_random_seed = seeding.np_random(None if seed is None else int(seed))
         rng = self.np_random

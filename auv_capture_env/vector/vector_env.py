@@ -15,7 +15,7 @@ from auv_capture_env.core.state import COLLISION_KINDS, WorldState
 from auv_capture_env.core.step import Simulator
 from auv_capture_env.env.actions import ActionDecoder, InvalidActionError
 from auv_capture_env.env.observations import ObservationBuilder
-from auv_capture_env.env.parallel_env import resolve_config
+from auv_capture_env.env.parallel_env import check_reset_arguments, resolve_config
 from auv_capture_env.env.rewards import REWARD_PARTS, parts_as_dict, reward_parts, reward_weights, weighted_sum
 from auv_capture_env.metrics import episode_metrics_rows
 
@@ -208,12 +208,7 @@ class AUVCaptureVectorEnv:
             ``(obs, infos)``: observations ``(B, N, D)`` float32 and the infos
             marked * in the class docstring.
         """
-        if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer))):
-            raise TypeError(f"seed must be an int or None, got {type(seed).__name__} {seed!r}")
-        if seed is not None and seed < 0:
-            raise ValueError(f"seed must be non-negative, got {seed}")
-        if options is not None and not isinstance(options, Mapping):
-            raise TypeError(f"options must be a dict or None, got {type(options).__name__}")
+        check_reset_arguments(seed, options)
         if seed is not None:
             self._base_seed = int(seed)
             self._episode[:] = 0
