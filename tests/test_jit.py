@@ -35,6 +35,16 @@ def bits_equal(a: np.ndarray, b: np.ndarray) -> bool:
     return a.shape == b.shape and a.dtype == b.dtype and a.tobytes() == b.tobytes()
 
 
+def python_output(code: str, jit_setting: str | None = None) -> str:
+    """What ``python -c code`` prints, with ``AUV_CAPTURE_JIT`` set to ``jit_setting`` (unset for None)."""
+    env = {k: v for k, v in os.environ.items() if k != "AUV_CAPTURE_JIT"}
+    if jit_setting is not None:
+        env["AUV_CAPTURE_JIT"] = jit_setting
+    return subprocess.run(
+        [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
+    ).stdout.strip()
+
+
 @pytest.fixture
 def reference(monkeypatch: pytest.MonkeyPatch):
     """A context switch: ``with reference(): ...`` runs the numpy code."""
@@ -194,9 +204,7 @@ def test_vector_env_identical_with_and_without_kernels(num_envs, reference):
 
 def test_environment_variable_turns_the_kernels_off():
     code = "from auv_capture_env.core import jit; print(jit.ENABLED)"
-    env = {**os.environ, "AUV_CAPTURE_JIT": "0"}
-    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
-    assert out.stdout.strip() == "False"
+    assert python_output(code, jit_setting="0") == "False"
 
 
 def test_missing_numba_falls_back_to_numpy_with_a_warning():
@@ -208,9 +216,7 @@ def test_missing_numba_falls_back_to_numpy_with_a_warning():
         "    from auv_capture_env.core import jit\n"
         "print(jit.ENABLED, any('numpy reference' in str(w.message) for w in caught))\n"
     )
-    env = {k: v for k, v in os.environ.items() if k != "AUV_CAPTURE_JIT"}
-    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
-    assert out.stdout.strip() == "False True"
+    assert python_output(code) == "False True"
 
 
 def test_kernels_compile_without_a_writable_cache():
@@ -229,6 +235,4 @@ def test_kernels_compile_without_a_writable_cache():
         "env.step({a: np.zeros(2, np.float32) for a in env.agents})\n"
         "print(jit.ENABLED)\n"
     )
-    env = {k: v for k, v in os.environ.items() if k != "AUV_CAPTURE_JIT"}
-    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
-    assert out.stdout.strip() == "True"
+    assert python_output(code) == "True"
