@@ -10,6 +10,15 @@ Usage::
     python baselines/train_sb3.py --scenario random_easy --total-steps 500000 --n-envs 8 --seed 0 --out runs
     python baselines/train_sb3.py --scenario random_easy --init-from-demos demos/bnwn_random_easy.npz
     python baselines/train_sb3.py --scenario random_easy --resume      # continue from the last checkpoint
+    python baselines/train_sb3.py --recipe ippo_random_easy --seed 1   # a recipe of baselines/recipes/
+    python baselines/train_sb3.py --recipe ippo_random_easy --all-seeds
+
+A recipe (:mod:`recipe`, ``baselines/recipes/NAME.yaml``) sets the scenario,
+budget, seeds and hyper-parameters, and may add observation and reward
+normalization (SB3's ``VecNormalize``), a curriculum (a sequence of
+scenarios with their step counts) and the centralized critic of MAPPO
+(:mod:`auv_capture_env.rl.mappo`); flags given on the command line override
+it. Its runs are named ``{recipe}_seed{seed}``.
 
 Everything lands in ``OUT/RUN`` with ``RUN = {algo}_{scenario}_seed{seed}``
 (``_bc`` appended with ``--init-from-demos``):
@@ -26,12 +35,23 @@ Everything lands in ``OUT/RUN`` with ``RUN = {algo}_{scenario}_seed{seed}``
   steps, collisions, path length);
 * ``model.zip``: the final model, a policy like any other
   (``auv-capture compare --policies bnwn,sb3:OUT/RUN/model.zip``);
+* ``model.npz`` (PPO): the final actor exported for the numpy forward pass
+  (``npz:OUT/RUN/model.npz``, no torch needed; the file records the recipe,
+  seed, commit and steps), and ``best.npz``, the actor of the evaluation
+  with the highest success rate. PPO's evaluations run this exported actor,
+  so they include the ``VecNormalize`` statistics when a recipe uses them;
+* ``vecnormalize.pkl`` (with normalization): SB3's statistics, also kept
+  with every checkpoint for ``--resume``;
 * ``tb/``: TensorBoard logs, when tensorboard is installed
   (``tensorboard --logdir OUT``).
 
 Steps are environment samples, one per AUV per world step (SB3's
 ``num_timesteps``). Everything is seeded by ``--seed``: torch, the worlds
-(the batched env's generator), PPO's minibatch order.
+(the batched env's generator), PPO's minibatch order. Torch runs
+``--torch-threads`` threads (default 1). Each ``eval.jsonl`` record also
+has ``env_s`` (seconds spent stepping the env so far) and ``eval_s``
+(seconds spent evaluating), so that ``wall_s - env_s - eval_s`` is SB3's
+own work (rollout inference and the PPO update).
 """
 
 from __future__ import annotations
@@ -41,7 +61,7 @@ import importlib.util
 import json
 import sys
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -50,16 +70,26 @@ from stable_baselines3 import PPO, SAC, TD3
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
+from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper, VecNormalize
+from stable_baselines3.common.vec_env.base_vec_env import VecEnvStepReturn
+from torch import nn
 
+from auv_capture_env import auv_capture_v0
 from auv_capture_env.cli import parse_overrides
 from auv_capture_env.core.params import EnvConfig, config_from_dict
+from auv_capture_env.policies.pretrained import PretrainedPolicy, save_weights
 from auv_capture_env.rl.bc import behaviour_cloning
 from auv_capture_env.rl.buffers import GhostMaskCallback, MaskedRolloutBuffer
 from auv_capture_env.rl.demos import load_demos
+from auv_capture_env.rl.export import git_commit, weights_from_model
 from auv_capture_env.rl.records import read_jsonl, summarize_episodes
 from auv_capture_env.rl.sb3_policy import evaluate_model
 from auv_capture_env.rl.vec_env import AUVCaptureSB3VecEnv
+from auv_capture_env.rollout import run_episode
 from auv_capture_env.scenarios import load_scenario
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from recipe import Recipe, RecipeError, load_recipe
 
 ALGOS: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "sac": SAC, "td3": TD3}
 
@@ -91,6 +121,51 @@ class Args:
     device: str = "cpu"
     progress: bool = True
     set: list[str] = field(default_factory=list)
+    n_epochs: int = 5
+    gae_lambda: float = 0.95
+    clip_range: float = 0.2
+    vf_coef: float = 0.5
+    max_grad_norm: float = 0.5
+    activation: str = "tanh"
+    norm_obs: bool = False
+    norm_reward: bool = False
+    central_critic: bool = False
+    curriculum: list[list[Any]] = field(default_factory=list)  # [[scenario, steps], ...]
+    recipe: str | None = None
+    torch_threads: int = 1
+
+
+def recipe_defaults(recipe: Recipe) -> dict[str, Any]:
+    """The :class:`Args` values that ``recipe`` sets (command-line flags override them)."""
+    ppo = recipe.ppo
+    return {
+        "scenario": recipe.scenario,
+        "algo": "ppo",
+        "total_steps": recipe.total_steps,
+        "n_envs": recipe.n_envs,
+        "seed": recipe.seeds[0],
+        "eval_every": recipe.eval.every,
+        "eval_seeds": recipe.eval.seeds,
+        "eval_seed_start": recipe.eval.seed_start,
+        "n_steps": ppo.n_steps,
+        "batch_size": ppo.batch_size,
+        "learning_rate": ppo.learning_rate,
+        "gamma": ppo.gamma,
+        "ent_coef": ppo.ent_coef,
+        "net_arch": ",".join(str(w) for w in ppo.net_arch),
+        "n_epochs": ppo.n_epochs,
+        "gae_lambda": ppo.gae_lambda,
+        "clip_range": ppo.clip_range,
+        "vf_coef": ppo.vf_coef,
+        "max_grad_norm": ppo.max_grad_norm,
+        "activation": ppo.activation,
+        "norm_obs": recipe.normalize.obs,
+        "norm_reward": recipe.normalize.reward,
+        "central_critic": recipe.algo == "mappo",
+        "curriculum": [[p.scenario, p.steps] for p in recipe.curriculum],
+        "set": list(recipe.set),
+        "recipe": recipe.name,
+    }
 
 
 def parse_args(argv: list[str] | None = None) -> Args:
@@ -120,8 +195,36 @@ def parse_args(argv: list[str] | None = None) -> Args:
     p.add_argument("--net-arch", default=d.net_arch, help="hidden layer sizes of every network (default %(default)s)")
     p.add_argument("--device", default=d.device, help="torch device (default %(default)s)")
     p.add_argument("--no-progress", dest="progress", action="store_false", help="no progress bar")
-    ns = p.parse_args(argv)
-    args = Args(**vars(ns))
+    p.add_argument("--n-epochs", type=int, default=d.n_epochs, help="PPO: epochs over each rollout")
+    p.add_argument("--gae-lambda", type=float, default=d.gae_lambda, help="PPO: GAE lambda")
+    p.add_argument("--clip-range", type=float, default=d.clip_range, help="PPO: clip range")
+    p.add_argument("--vf-coef", type=float, default=d.vf_coef, help="PPO: value-loss weight")
+    p.add_argument("--max-grad-norm", type=float, default=d.max_grad_norm, help="PPO: gradient clipping")
+    p.add_argument("--activation", choices=["tanh", "relu"], default=d.activation, help="hidden activation")
+    p.add_argument("--norm-obs", action=argparse.BooleanOptionalAction, default=d.norm_obs, help="VecNormalize obs")
+    p.add_argument("--norm-reward", action=argparse.BooleanOptionalAction, default=d.norm_reward, help="... rewards")
+    p.add_argument(
+        "--central-critic",
+        action=argparse.BooleanOptionalAction,
+        default=d.central_critic,
+        help="MAPPO: the critic also reads env.state() (auv_capture_env.rl.mappo)",
+    )
+    p.add_argument("--torch-threads", type=int, default=d.torch_threads, help="torch.set_num_threads (default 1)")
+    p.add_argument("--recipe", default=None, help="baselines/recipes/NAME.yaml (or a path); flags override it")
+    p.add_argument("--all-seeds", action="store_true", help="with --recipe: train every seed of the recipe in turn")
+    first, _ = p.parse_known_args(argv)
+    if first.recipe:
+        try:
+            recipe = load_recipe(first.recipe)
+        except RecipeError as exc:
+            p.error(str(exc))
+        p.set_defaults(**recipe_defaults(recipe))
+    ns = vars(p.parse_args(argv))
+    all_seeds = ns.pop("all_seeds")
+    if all_seeds and not ns["recipe"]:
+        p.error("--all-seeds needs --recipe")
+    args = Args(**ns)
+    args.all_seeds = all_seeds  # type: ignore[attr-defined]
     for name in ("total_steps", "n_envs", "n_steps", "batch_size", "eval_seeds", "bc_epochs", "buffer_size"):
         if getattr(args, name) <= 0:
             p.error(f"--{name.replace('_', '-')} must be positive")
@@ -130,19 +233,78 @@ def parse_args(argv: list[str] | None = None) -> Args:
             p.error(f"--{name.replace('_', '-')} must be non-negative")
     if args.init_from_demos and args.algo != "ppo":
         p.error("--init-from-demos clones into PPO's actor-critic policy; use --algo ppo")
+    if args.central_critic and (args.algo != "ppo" or args.init_from_demos):
+        p.error("--central-critic is for PPO from scratch")
+    planned = sum(int(s) for _, s in args.curriculum)
+    if args.curriculum and planned != args.total_steps:  # --total-steps rescales the recipe's phases
+        scaled = [[sc, max(1, int(st) * args.total_steps // planned)] for sc, st in args.curriculum]
+        scaled[-1][1] = args.total_steps - sum(st for _, st in scaled[:-1])
+        if scaled[-1][1] <= 0:
+            p.error("--total-steps is too small for the recipe's curriculum")
+        args.curriculum = scaled
     return args
 
 
 def run_name(args: Args) -> str:
-    """``{algo}_{scenario}_seed{seed}``, ``_bc`` appended when starting from demonstrations."""
+    """``{algo}_{scenario}_seed{seed}`` (``{recipe}_seed{seed}``), ``_bc`` appended when starting from demonstrations."""
+    if args.recipe:
+        return f"{Path(args.recipe).stem}_seed{args.seed}" + ("_bc" if args.init_from_demos else "")
     scenario = Path(args.scenario).stem
     return f"{args.algo}_{scenario}_seed{args.seed}" + ("_bc" if args.init_from_demos else "")
 
 
-def resolve_config(args: Args) -> EnvConfig:
-    """The training config: the scenario with the ``--set`` overrides."""
+def resolve_config(args: Args, scenario: str | None = None) -> EnvConfig:
+    """The training config: the scenario (or ``scenario``, a curriculum phase's) with the ``--set`` overrides."""
     overrides = parse_overrides(args.set)
-    return load_scenario(args.scenario, **overrides) if args.scenario else config_from_dict(None, **overrides)
+    name = scenario or args.scenario
+    return load_scenario(name, **overrides) if name else config_from_dict(None, **overrides)
+
+
+class TimedVecEnv(VecEnvWrapper):
+    """Counts the seconds spent in the env's ``step_wait`` and ``reset`` (``env_s``)."""
+
+    def __init__(self, venv: VecEnv) -> None:
+        super().__init__(venv)
+        self.env_s = 0.0
+
+    def reset(self) -> Any:
+        """Reset the wrapped env, timed."""
+        t = time.perf_counter()
+        obs = self.venv.reset()
+        self.env_s += time.perf_counter() - t
+        return obs
+
+    def step_wait(self) -> VecEnvStepReturn:
+        """Step the wrapped env, timed."""
+        t = time.perf_counter()
+        out = self.venv.step_wait()
+        self.env_s += time.perf_counter() - t
+        return out
+
+
+def make_env(args: Args, config: EnvConfig) -> VecEnv:
+    """The training env: the batched adapter (with the global state for MAPPO), timed, maybe normalized."""
+    base: AUVCaptureSB3VecEnv
+    if args.central_critic:
+        from auv_capture_env.rl.mappo import CentralStateVecEnv
+
+        base = CentralStateVecEnv(num_worlds=args.n_envs, config=config)
+    else:
+        base = AUVCaptureSB3VecEnv(num_worlds=args.n_envs, config=config)
+    env: VecEnv = TimedVecEnv(base)
+    if args.norm_obs or args.norm_reward:
+        env = VecNormalize(env, norm_obs=args.norm_obs, norm_reward=args.norm_reward, gamma=args.gamma)
+    return env
+
+
+def find_wrapper(env: VecEnv, cls: type) -> Any:
+    """The first wrapper of type ``cls`` around ``env`` (``env`` itself included), or ``None``."""
+    current: Any = env
+    while current is not None:
+        if isinstance(current, cls):
+            return current
+        current = getattr(current, "venv", None)
+    return None
 
 
 def latest_checkpoint(run_dir: Path) -> Path | None:
@@ -151,8 +313,12 @@ def latest_checkpoint(run_dir: Path) -> Path | None:
     return found[-1] if found else None
 
 
-def make_model(args: Args, env: AUVCaptureSB3VecEnv, tb_dir: str | None) -> BaseAlgorithm:
+def make_model(args: Args, env: VecEnv, tb_dir: str | None) -> BaseAlgorithm:
     """A fresh model of ``args.algo`` on ``env``."""
+    policy_kwargs: dict[str, Any] = {
+        "net_arch": [int(w) for w in args.net_arch.split(",") if w.strip()],
+        "activation_fn": {"tanh": nn.Tanh, "relu": nn.ReLU}[args.activation],
+    }
     common: dict[str, Any] = {
         "learning_rate": args.learning_rate,
         "gamma": args.gamma,
@@ -160,16 +326,25 @@ def make_model(args: Args, env: AUVCaptureSB3VecEnv, tb_dir: str | None) -> Base
         "device": args.device,
         "tensorboard_log": tb_dir,
         "verbose": 0,
-        "policy_kwargs": {"net_arch": [int(w) for w in args.net_arch.split(",") if w.strip()]},
+        "policy_kwargs": policy_kwargs,
     }
     if args.algo == "ppo":
+        policy: Any = "MlpPolicy"
+        if args.central_critic:
+            from auv_capture_env.rl.mappo import CentralCriticPolicy, CentralStateVecEnv
+
+            policy = CentralCriticPolicy
+            policy_kwargs["actor_dim"] = find_wrapper(env, CentralStateVecEnv).own_size
         return PPO(
-            "MlpPolicy",
+            policy,
             env,
             n_steps=args.n_steps,
             batch_size=args.batch_size,
-            n_epochs=5,
-            gae_lambda=0.95,
+            n_epochs=args.n_epochs,
+            gae_lambda=args.gae_lambda,
+            clip_range=args.clip_range,
+            vf_coef=args.vf_coef,
+            max_grad_norm=args.max_grad_norm,
             ent_coef=args.ent_coef,
             # Ghost slots (scrapped AUVs) are kept out of the losses, see auv_capture_env.rl.buffers.
             rollout_buffer_class=MaskedRolloutBuffer,
@@ -236,18 +411,33 @@ class Checkpoints(BaseCallback):
         self.model.save(path)
         if isinstance(self.model, OffPolicyAlgorithm):
             self.model.save_replay_buffer(self.folder / "replay_buffer.pkl")
+        norm = find_wrapper(self.model.get_env(), VecNormalize)
+        if norm is not None:
+            norm.save(str(self.folder / f"vecnormalize_{self.model.num_timesteps:010d}.pkl"))
         return path
 
 
 class PeriodicEval(BaseCallback):
-    """Evaluates the policy on fixed seeds with the shared metrics; appends the results to ``eval.jsonl``."""
+    """Evaluates the policy on fixed seeds with the shared metrics; appends the results to ``eval.jsonl``.
 
-    def __init__(self, path: Path, config: EnvConfig, seeds: list[int], every: int, name: str) -> None:
+    PPO is evaluated through its exported actor (the numpy forward pass of
+    ``pretrained:`` policies, with the ``VecNormalize`` statistics when the env
+    has them), the file that ships; the best evaluation's actor is written to
+    ``best.npz`` next to ``eval.jsonl``. Other algorithms are evaluated with SB3's ``predict``.
+    """
+
+    def __init__(
+        self, path: Path, config: EnvConfig, seeds: list[int], every: int, name: str, metadata: dict[str, Any]
+    ) -> None:
         super().__init__()
         self.path, self.config, self.seeds, self.every, self.name = path, config, seeds, every, name
+        self.metadata = metadata
         self.next = 0
         earlier = read_eval(path)  # a resumed run counts its wall-clock time on from its last record
         self.start = time.time() - (earlier[-1]["wall_s"] if earlier else 0.0)
+        self.eval_s = float(earlier[-1].get("eval_s", 0.0)) if earlier else 0.0
+        self.env_s0 = float(earlier[-1].get("env_s", 0.0)) if earlier else 0.0
+        self.best = max((r["success_rate"] for r in earlier), default=-1.0)
 
     def _on_training_start(self) -> None:
         done = {r["timesteps"] for r in read_eval(self.path)}
@@ -261,18 +451,46 @@ class PeriodicEval(BaseCallback):
             self.next = (self.model.num_timesteps // self.every + 1) * self.every
         return True
 
-    def _on_training_end(self) -> None:
-        # The final policy, unless an evaluation ran less than half an interval before.
+    def final(self) -> None:
+        """The final policy, unless an evaluation ran less than half an interval before."""
         earlier = read_eval(self.path)
         if not earlier or self.model.num_timesteps - earlier[-1]["timesteps"] >= max(self.every // 2, 1):
             self.evaluate()
 
+    def exported(self) -> Any:
+        """The current actor as :class:`~auv_capture_env.policies.pretrained.PretrainedWeights` (PPO)."""
+        norm = find_wrapper(self.model.get_env(), VecNormalize)
+        kwargs: dict[str, Any] = {}
+        if norm is not None and norm.norm_obs:
+            kwargs = {"obs_rms": norm.obs_rms, "clip_obs": norm.clip_obs, "epsilon": norm.epsilon}
+        meta = {**self.metadata, "timesteps": int(self.model.num_timesteps)}
+        return weights_from_model(self.model, self.config, metadata=meta, **kwargs)
+
     def evaluate(self) -> dict[str, Any]:
         """One evaluation: record, log and return it."""
-        results = evaluate_model(self.model, self.seeds, config=self.config, name=self.name)
+        t = time.time()
+        weights = None
+        if isinstance(self.model, PPO):
+            weights = self.exported()
+            env = auv_capture_v0.parallel_env(config=self.config)
+            policy = PretrainedPolicy(weights, name=self.name)
+            try:
+                results = [run_episode(env, policy, seed=int(s)) for s in self.seeds]
+            finally:
+                env.close()
+        else:
+            results = evaluate_model(self.model, self.seeds, config=self.config, name=self.name)
+        self.eval_s += time.time() - t
         record = summarize_eval(results, self.model.num_timesteps, time.time() - self.start)
+        timed = find_wrapper(self.model.get_env(), TimedVecEnv)
+        record["env_s"] = round(self.env_s0 + (timed.env_s if timed is not None else 0.0), 1)
+        record["eval_s"] = round(self.eval_s, 1)
         with self.path.open("a", encoding="utf-8") as f:
             f.write(json.dumps(record) + "\n")
+        if weights is not None and record["success_rate"] > self.best:
+            self.best = record["success_rate"]
+            weights.metadata["eval"] = record
+            save_weights(self.path.parent / "best.npz", weights)
         for key in ("success_rate", "return_mean", "steps_mean", "collisions_mean"):
             self.logger.record(f"eval/{key}", record[key])
         return record
@@ -295,25 +513,65 @@ def read_eval(path: Path) -> list[dict[str, Any]]:
 # --------------------------------------------------------------------------- training
 
 
+def phases(args: Args) -> list[tuple[str, int]]:
+    """The training phases ``(scenario, end step)``: the curriculum's, or the one scenario up to ``total_steps``."""
+    if not args.curriculum:
+        return [(args.scenario, args.total_steps)]
+    out, end = [], 0
+    for scenario, steps in args.curriculum:
+        end += int(steps)
+        out.append((str(scenario), end))
+    return out
+
+
+def provenance(args: Args, config: EnvConfig) -> dict[str, Any]:
+    """What an exported weight file records about the run that made it."""
+    return {
+        "recipe": args.recipe or "",
+        "seed": args.seed,
+        "scenario": Path(args.scenario).stem,
+        "scenario_overrides": list(args.set),
+        "commit": git_commit(),
+        "algo": "mappo" if args.central_critic else "ippo",
+        "total_steps": args.total_steps,
+        "curriculum": [[str(a), int(b)] for a, b in args.curriculum],
+        "n_agents": config.auv.count,
+        "torch_threads": args.torch_threads,
+    }
+
+
 def train(args: Args) -> Path:
     """Train (or resume) the run described by ``args``; the run folder.
 
     Raises:
         SystemExit: The run folder has checkpoints but ``--resume`` was not given.
     """
+    import torch
+
+    torch.set_num_threads(args.torch_threads)
     run_dir = Path(args.out) / run_name(args)
     ckpt_dir = run_dir / "checkpoints"
     eval_path = run_dir / "eval.jsonl"
-    config = resolve_config(args)
-    env = AUVCaptureSB3VecEnv(num_worlds=args.n_envs, config=config)
+    config = resolve_config(args)  # evaluated on (and trained on, without a curriculum)
+    plan = phases(args)
     tb_dir = str(run_dir / "tb") if importlib.util.find_spec("tensorboard") is not None else None
     checkpoint = latest_checkpoint(run_dir)
     if checkpoint is not None and not args.resume:
         raise SystemExit(f"{run_dir} already has checkpoints: add --resume to continue it, or pick another --out")
     run_dir.mkdir(parents=True, exist_ok=True)
-    (run_dir / "args.json").write_text(json.dumps(asdict(args), indent=1), encoding="utf-8")
+    saved = {k: v for k, v in asdict(args).items() if k != "all_seeds"}
+    (run_dir / "args.json").write_text(json.dumps(saved, indent=1), encoding="utf-8")
+
+    def env_for(step: int) -> VecEnv:
+        scenario = next((sc for sc, end in plan if step < end), plan[-1][0])
+        return make_env(args, resolve_config(args, scenario) if args.curriculum else config)
 
     if checkpoint is not None:
+        steps_done = int(checkpoint.stem.split("_")[-1])
+        env = env_for(steps_done)
+        stats = ckpt_dir / f"vecnormalize_{steps_done:010d}.pkl"
+        if isinstance(env, VecNormalize) and stats.exists():
+            env = VecNormalize.load(str(stats), env.venv)
         model = ALGOS[args.algo].load(checkpoint, env=env, device=args.device, tensorboard_log=tb_dir)
         replay = ckpt_dir / "replay_buffer.pkl"
         if isinstance(model, OffPolicyAlgorithm) and replay.exists():
@@ -325,6 +583,8 @@ def train(args: Args) -> Path:
         print(f"resuming {run_dir.name} from {checkpoint.name} at {model.num_timesteps} steps", file=sys.stderr)
     else:
         eval_path.unlink(missing_ok=True)
+        (run_dir / "best.npz").unlink(missing_ok=True)
+        env = env_for(0)
         model = make_model(args, env, tb_dir)
         if args.init_from_demos:
             demos = load_demos(args.init_from_demos)
@@ -343,27 +603,53 @@ def train(args: Args) -> Path:
                 file=sys.stderr,
             )
 
-    remaining = args.total_steps - model.num_timesteps
+    meta = provenance(args, config)
     seeds = list(range(args.eval_seed_start, args.eval_seed_start + args.eval_seeds))
     checkpoints = Checkpoints(ckpt_dir, args.checkpoint_every)
-    callbacks: list[BaseCallback] = [
-        GhostMaskCallback(),
-        checkpoints,
-        PeriodicEval(eval_path, config, seeds, args.eval_every, run_name(args)),
-    ]
+    evaluator = PeriodicEval(eval_path, config, seeds, args.eval_every, run_name(args), meta)
+    callbacks: list[BaseCallback] = [GhostMaskCallback(), checkpoints, evaluator]
     if args.progress:
         callbacks.append(ProgressBar(args.total_steps, model.num_timesteps))
-    if remaining > 0:
+    first_call = checkpoint is None
+    trained = False
+    for k, (scenario, end) in enumerate(plan):
+        remaining = end - model.num_timesteps
+        if remaining <= 0:
+            continue
+        if args.curriculum and (trained or checkpoint is not None):
+            old = model.get_env()
+            new = env_for(model.num_timesteps)
+            new_norm, old_norm = find_wrapper(new, VecNormalize), find_wrapper(old, VecNormalize)
+            if new_norm is not None and old_norm is not None:  # the statistics go on across phases
+                new_norm.obs_rms, new_norm.ret_rms = old_norm.obs_rms, old_norm.ret_rms
+            # Scenarios with other observation bounds (currents, target speed) have the same layout.
+            for wrapper in (new, find_wrapper(new, TimedVecEnv)):
+                wrapper.observation_space = model.observation_space
+            model.set_env(new)
+            old.close()
+        if args.curriculum:
+            print(f"phase {k}: {scenario} up to {end} steps", file=sys.stderr)
         model.learn(
             remaining,
             callback=CallbackList(callbacks),
-            reset_num_timesteps=checkpoint is None,
+            reset_num_timesteps=first_call,
             tb_log_name="train",
         )
+        first_call = False
+        trained = True
+    if trained:
+        evaluator.final()
         checkpoints.save()
     model.save(run_dir / "model.zip")
-    env.close()
+    norm = find_wrapper(model.get_env(), VecNormalize)
+    if norm is not None:
+        norm.save(str(run_dir / "vecnormalize.pkl"))
     last = read_eval(eval_path)[-1] if read_eval(eval_path) else None
+    if isinstance(model, PPO):
+        weights = evaluator.exported()
+        weights.metadata["eval"] = last
+        save_weights(run_dir / "model.npz", weights)
+    model.get_env().close()
     if last is not None:
         print(
             f"{run_dir.name}: {model.num_timesteps} steps, eval success {100 * last['success_rate']:.0f}% "
@@ -372,9 +658,17 @@ def train(args: Args) -> Path:
     return run_dir
 
 
+def train_all(args: Args) -> list[Path]:
+    """Train every seed of ``args.recipe`` (``--all-seeds``) or just ``args``; the run folders."""
+    if not getattr(args, "all_seeds", False):
+        return [train(args)]
+    recipe = load_recipe(str(args.recipe))
+    return [train(replace(args, seed=seed)) for seed in recipe.seeds]
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point."""
-    train(parse_args(argv))
+    train_all(parse_args(argv))
     return 0
 
 

@@ -1,0 +1,74 @@
+"""Training recipes (baselines/recipes/*.yaml): validation, and a tiny-budget run of each."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "baselines"))
+
+from recipe import RecipeError, list_recipes, load_recipe, parse_recipe  # noqa: E402
+
+from auv_capture_env.scenarios import list_scenarios  # noqa: E402
+
+RECIPES = list_recipes()
+
+
+def test_required_recipes_exist():
+    for name in ("ippo_random_easy", "ippo_random_medium", "ippo_paper_static_current"):
+        assert name in RECIPES
+
+
+@pytest.mark.parametrize("name", RECIPES)
+def test_recipe_is_valid(name):
+    recipe = load_recipe(name)
+    assert recipe.scenario in list_scenarios()
+    assert len(recipe.seeds) >= 3 and recipe.total_steps > 0
+    for phase in recipe.curriculum:
+        assert phase.scenario in list_scenarios()
+
+
+def test_recipe_errors_name_the_key():
+    base = {"scenario": "random_easy"}
+    with pytest.raises(RecipeError, match="x: bad: unknown key"):
+        parse_recipe({**base, "bad": 1}, "r", "x")
+    with pytest.raises(RecipeError, match=r"ppo\.lr: unknown key"):
+        parse_recipe({**base, "ppo": {"lr": 1e-3}}, "r", "x")
+    with pytest.raises(RecipeError, match=r"ppo\.n_steps: expected int"):
+        parse_recipe({**base, "ppo": {"n_steps": "many"}}, "r", "x")
+    with pytest.raises(RecipeError, match="scenario: required"):
+        parse_recipe({"seeds": [0]}, "r", "x")
+    with pytest.raises(RecipeError, match="algo"):
+        parse_recipe({**base, "algo": "qmix"}, "r", "x")
+    with pytest.raises(RecipeError, match="curriculum: phase steps sum"):
+        parse_recipe({**base, "total_steps": 10, "curriculum": [{"scenario": "random_easy", "steps": 5}]}, "r", "x")
+    with pytest.raises(RecipeError, match=r"curriculum\[0\]: missing keys"):
+        parse_recipe({**base, "curriculum": [{"scenario": "random_easy"}]}, "r", "x")
+    assert parse_recipe({**base, "ppo": {"learning_rate": "3e-4"}}, "r", "x").ppo.learning_rate == 3e-4
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", RECIPES)
+def test_recipe_trains_for_a_tiny_budget(name, tmp_path):
+    pytest.importorskip("stable_baselines3")
+    from test_rl_scripts import run
+
+    from auv_capture_env import auv_capture_v1
+    from auv_capture_env.policies.pretrained import load_weights, spec_mismatches
+
+    run(
+        "baselines/train_sb3.py", "--recipe", name, "--total-steps", "512", "--n-envs", "2", "--n-steps", "32",
+        "--batch-size", "64", "--eval-every", "256", "--eval-seeds", "1", "--checkpoint-every", "256",
+        "--set", "max_steps=25", "--no-progress", "--out", str(tmp_path),
+    )  # fmt: skip
+    run_dir = tmp_path / f"{name}_seed{load_recipe(name).seeds[0]}"
+    args = json.loads((run_dir / "args.json").read_text())
+    assert args["recipe"] == name
+    weights = load_weights(run_dir / "model.npz")
+    assert weights.metadata["recipe"] == name and weights.metadata["timesteps"] >= 512
+    env = auv_capture_v1.parallel_env(scenario=load_recipe(name).scenario)
+    assert spec_mismatches(weights, env.config, env.observation_spec) == []
