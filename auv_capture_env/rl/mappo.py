@@ -140,7 +140,9 @@ class CentralCriticPolicy(ActorCriticPolicy):
 
     def _build_mlp_extractor(self) -> None:
         arch = self.net_arch if isinstance(self.net_arch, list) else list(self.net_arch.get("pi", [64, 64]))
-        self.mlp_extractor = SplitMlpExtractor(self.features_dim, self.actor_dim, list(arch), self.activation_fn)
+        self.mlp_extractor = SplitMlpExtractor(  # type: ignore[assignment]  # same interface as MlpExtractor
+            self.features_dim, self.actor_dim, list(arch), self.activation_fn
+        )
 
     def _get_constructor_parameters(self) -> dict[str, Any]:
         data = super()._get_constructor_parameters()
