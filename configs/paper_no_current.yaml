@@ -9,16 +9,21 @@
 # Chosen here (the paper publishes no layout): the obstacle groups below,
 # placed so that each AUV's straight line to its capture point is blocked and
 # its red-node chain has three nodes (Table 3: three or four), 18 static
-# obstacles, the two patrols beside the legs of AUV 1 and AUV 4, two more
-# moving obstacles, max speed 5, 200 steps. (v0.1 had obstacles 25 from the
-# starts, too close for a vehicle with turning radius R to swerve around.)
-description: "Paper VI-A: 4 AUVs, 18 static obstacles in groups, 4 moving obstacles (patrols at 7 and 14 per step), no current"
+# obstacles; starts 6 off the corner diagonals (so that Table 3's capture
+# point assignment is unique); the tracks of the two crossers (by the rule in
+# docs/lay_paper_crossings.py: aimed at the AUV's path at the contact
+# iteration, not tuned to any planner's outcome); two more moving obstacles;
+# max speed 5 (= E1), 200 steps. The layout before issue 13, with the patrols
+# beside the legs, is paper_no_current_beside.
+description: "Paper VI-A: 4 AUVs, 18 static obstacles in groups, obstacles at 14.14 and 7.07 per step crossing the paths of AUV 1 and AUV 4 (Table 2), no current"
 auv:
   count: 4
   max_speed: 5.0
   turn_radius: 10.0
   start_jitter: 2.0  # chosen: seeds move each start by up to 2 in x and y
-  starts: [[10, 10, 0.8224], [290, 290, -2.3192], [290, 10, 2.3932], [10, 290, -0.7484]]
+  # Off the corner diagonals by 6 so that Table 3's assignment (AUV 1 -> (140, 150), ...) holds
+  # whatever the jitter (on the diagonal the two nearest capture points tie).
+  starts: [[10, 16, 0.7635], [284, 290, -2.3343], [284, 10, 2.3343], [16, 290, -0.8073]]
 target: {position: [150, 150], motion: static}
 capture: {num_points: 4, radius: 10.0, occupy_distance: 3.0, assignment_cost: similarity}
 static_obstacles:
@@ -51,13 +56,20 @@ static_obstacles:
     - [30, 205, 7]
 moving_obstacles:
   obstacles:
-    # Patrols beside the second leg of AUV 1 (fast, Table 2: v_b ~ 14.1) and
-    # of AUV 4 (slow, Table 2: v_b ~ 7.1), 14 to the open side of the leg, so
-    # that they come at the AUV inside its sonar cone, as in Table 2. The
-    # orbit is off the AUVs' chains (v0.1 had it on AUV 2's); the straight
-    # one bounces between the side walls across the chains of AUV 1 and 3.
-    - {motion: patrol, position: [14.6, 54.0], end: [60.8, 131.2], speed: 14.14, radius: 5, phase: 0.5}
-    - {motion: patrol, position: [79.5, 285.4], end: [139.7, 212.0], speed: 7.07, radius: 5, phase: 0.5}
+    # Table 2's two crossers, laid out by rule (docs/lay_paper_crossings.py prints
+    # these entries): each crosses its AUV's red-node path, flown at E1 = 5 per
+    # iteration from the nominal start, at the contact iteration (20 for AUV 1,
+    # inside Table 2's 18-21; 15 for AUV 4, inside 13-16), at 135 degrees to the
+    # AUV's direction of approach, from ahead (inside the sonar cone while it closes in) and
+    # from the side away from the AUV's obstacle group, patrolling up to 100
+    # either side of the contact point.
+    # AUV 1: contact at iteration 20 at (60.0, 102.6), seen at bearing 34 deg
+    - {motion: patrol, position: [35.28, 199.51], end: [84.67, 5.70], speed: 14.14, radius: 5, phase: 0.9142, clockwise: true}
+    # AUV 4: contact at iteration 15 at (82.9, 259.1), seen at bearing -27 deg
+    - {motion: patrol, position: [95.62, 159.90], end: [78.25, 295.00], speed: 7.07, radius: 5, phase: 0.0445, clockwise: true}
+    # Two more, kept from the earlier layout (chosen): an orbit off the AUVs'
+    # chains and a straight one bouncing between the side walls across the
+    # chains of AUV 1 and AUV 3.
     - {motion: orbit, position: [150, 272], orbit_radius: 12, speed: 4.0, radius: 5}
     - {motion: linear, position: [150, 100], heading: 0.0, speed: 4.0, radius: 5}
 current: {kind: none}

@@ -14,12 +14,13 @@ from auv_capture_env.core.params import ConfigError, config_from_dict
 from auv_capture_env.scenarios import ScenarioError, list_scenarios, load_scenario, scenario_path
 
 PAPER = ("paper_no_current", "paper_static_current", "paper_dynamic_current", "paper_comparison")
-SUITES = ("random_easy", "random_medium", "random_hard")
+SUITES = ("random_easy", "random_medium", "random_hard", "random_crossing")
+BESIDE = ("paper_no_current_beside", "paper_static_current_beside", "paper_dynamic_current_beside")
 
 
 def test_every_named_scenario_is_shipped_with_a_description():
     names = list_scenarios()
-    for name in (*PAPER, *SUITES, "paper_default"):
+    for name in (*PAPER, *SUITES, *BESIDE, "paper_default"):
         assert name in names
         assert names[name], f"{name} has no description"
 

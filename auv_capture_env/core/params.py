@@ -27,6 +27,7 @@ __all__ = [
     "AUVParams",
     "CaptureParams",
     "ConfigError",
+    "CrossingParams",
     "CurrentParams",
     "EnvConfig",
     "GridObservationParams",
@@ -288,6 +289,52 @@ class MovingObstacleSpec:
 
 
 @dataclass(frozen=True)
+class CrossingParams:
+    """Generated moving obstacles aimed across the AUVs' straight legs (the crossing suite; all chosen).
+
+    With ``enabled``, obstacle ``k`` is aimed at AUV ``k mod N``: it patrols a
+    straight line through the point ``P`` its AUV would reach at top speed
+    along the straight line from its start to its capture point at the drawn
+    ``contact`` step, and passes ``P`` at that step. It closes in on the AUV
+    from a bearing drawn in ``bearing_range`` off the leg, on a random side
+    (0: head-on; the sonar's half-angle: from the edge of the cone), at a
+    speed drawn from ``moving_obstacles.speed_range``. A layout is kept only
+    if an AUV that waits can survive (see
+    :func:`auv_capture_env.core.crossing.init_crossing_obstacles`); static
+    obstacles keep ``static_obstacles.clearance`` from the straight legs.
+
+    Attributes:
+        enabled: Aim the generated moving obstacles (they must be ``patrol``).
+        contact_steps: Range of the step at which an obstacle reaches its AUV's leg.
+        bearing_range: Range of the bearing [rad] off the leg from which it closes in.
+        half_length: Longest reach of the patrol on either side of ``P``.
+        wait_lead: The waiting AUV of the solvability check stops this many steps
+            before the contact and resumes as many steps after it.
+        check_margin: Clearance beyond contact the waiting AUV must keep.
+    """
+
+    enabled: bool = False
+    contact_steps: tuple[float, float] = (8.0, 25.0)
+    bearing_range: tuple[float, float] = (0.0, 0.7)
+    half_length: float = 100.0
+    wait_lead: int = 3
+    check_margin: float = 1.0
+
+    def __post_init__(self) -> None:
+        lo, hi = self.contact_steps
+        _require(_finite(lo) and _finite(hi) and 1 <= lo <= hi, "contact_steps", "needs 1 <= low <= high")
+        lo, hi = self.bearing_range
+        _require(
+            _finite(lo) and _finite(hi) and 0 <= lo <= hi < math.pi / 2,
+            "bearing_range",
+            "needs 0 <= low <= high < pi/2",
+        )
+        _require(_finite(self.half_length) and self.half_length > 0, "half_length", "must be positive")
+        _require(self.wait_lead >= 1, "wait_lead", "must be >= 1")
+        _require(_finite(self.check_margin) and self.check_margin >= 0, "check_margin", "must be >= 0")
+
+
+@dataclass(frozen=True)
 class MovingObstacleParams:
     """Moving circular obstacles: placed by hand, or generated from the env's seed.
 
@@ -307,6 +354,8 @@ class MovingObstacleParams:
         turn_std: Heading noise of ``random_walk`` obstacles [rad/step].
         clearance: Minimum initial distance from any AUV start and capture
             point (chosen so that no AUV is hit before it can react).
+        crossing: Aim the generated obstacles across the AUVs' legs (chosen;
+            off by default; see :class:`CrossingParams`).
     """
 
     obstacles: tuple[MovingObstacleSpec, ...] | None = None
@@ -318,9 +367,16 @@ class MovingObstacleParams:
     patrol_length_range: tuple[float, float] = (40.0, 120.0)
     turn_std: float = 0.3
     clearance: float = 30.0
+    crossing: CrossingParams = field(default_factory=CrossingParams)
 
     def __post_init__(self) -> None:
         _require(0 <= self.count <= 128, "count", f"must be in 0..128, got {self.count}")
+        if self.crossing.enabled and self.obstacles is None:
+            _require(
+                all(f == "patrol" for f in self.forms),
+                "crossing.enabled",
+                "crossing obstacles patrol across the legs: set moving_obstacles.motion to patrol",
+            )
         if self.obstacles is not None:
             _require(len(self.obstacles) <= 128, "obstacles", "at most 128 moving obstacles")
         elif isinstance(self.motion, tuple):

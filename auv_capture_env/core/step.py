@@ -27,6 +27,7 @@ import numpy as np
 from auv_capture_env.core import capture as capture_mod
 from auv_capture_env.core import jit
 from auv_capture_env.core.collisions import boundary_contact, first_contact, first_contact_offsets
+from auv_capture_env.core.crossing import init_crossing_obstacles, leg_keepout_points
 from auv_capture_env.core.currents import current_velocity, init_current_field
 from auv_capture_env.core.kinematics import propose_motion, wrap_angle
 from auv_capture_env.core.layout import reachable, start_poses
@@ -127,10 +128,24 @@ class Simulator:
         px, py = capture_mod.capture_points(target.x, target.y, cfg.capture)
         keep_x = np.concatenate([starts[..., 0], px, target.x[:, None]], axis=1)
         keep_y = np.concatenate([starts[..., 1], py, target.y[:, None]], axis=1)
-        static = generate_static_obstacles(cfg.static_obstacles, cfg.workspace, keep_x, keep_y, rng)
+        crossing = cfg.moving_obstacles.crossing.enabled and cfg.moving_obstacles.obstacles is None
+        static_keep_x, static_keep_y = keep_x, keep_y
+        if crossing:
+            # The crossing suite aims obstacles at the straight legs: keep those clear of static ones.
+            cost0 = capture_mod.assignment_cost(
+                starts[..., 0], starts[..., 1], px, py, target.x, target.y, cfg.capture.assignment_cost
+            )
+            legs = (starts, px, py, capture_mod.assign_points(cost0, np.ones((b, n), dtype=bool)))
+            leg_x, leg_y = leg_keepout_points(cfg, *legs)
+            static_keep_x = np.concatenate([keep_x, leg_x], axis=1)
+            static_keep_y = np.concatenate([keep_y, leg_y], axis=1)
+        static = generate_static_obstacles(cfg.static_obstacles, cfg.workspace, static_keep_x, static_keep_y, rng)
         if cfg.static_obstacles.ensure_reachable and cfg.static_obstacles.circles is None:
-            self._redraw_unreachable(static, starts, px, py, keep_x, keep_y, rng)
-        moving = init_moving_obstacles(cfg.moving_obstacles, cfg.workspace, keep_x, keep_y, rng)
+            self._redraw_unreachable(static, starts, px, py, static_keep_x, static_keep_y, rng)
+        if crossing:
+            moving = init_crossing_obstacles(cfg, *legs, rng)
+        else:
+            moving = init_moving_obstacles(cfg.moving_obstacles, cfg.workspace, keep_x, keep_y, rng)
         zeros = np.zeros((b, n))
         auvs = AUVState(
             x=starts[..., 0].copy(),
