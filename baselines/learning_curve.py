@@ -20,6 +20,23 @@ Writes into ``--out``: ``demos.npz``, ``runs/`` (the two training runs),
 ``learning_curve.png`` (evaluation success rate and team return against
 environment samples, the scripted policies' levels on the same evaluation
 seeds as dashed lines), ``table.md`` and ``results.json``.
+
+Recipe curves (``--recipe``, repeatable): the curves of a recipe's runs over
+all of its seeds, one figure row per recipe::
+
+    python baselines/learning_curve.py --recipe ippo_random_easy --recipe ippo_random_medium \
+        --runs runs/recipes --out docs/learning_curves.png [--train]
+
+reads ``RUNS/{recipe}_seed{s}/eval.jsonl`` for every seed of the recipe
+(``--train`` first trains the seeds whose run is missing, with
+``train_sb3.py --recipe``), and draws success rate and team return against
+environment samples and against training wall-clock (``wall_s - eval_s``:
+the evaluations left out): every seed as a thin line, their mean and
+min-max band, and the scripted policies (``bnwn``, ``apf``, ``astar``,
+``greedy``) on the same evaluation seeds as dashed levels. It also prints,
+per recipe and seed, the training wall-clock at which the evaluation success
+first reached ``greedy``'s and ``bnwn``'s level, and writes it with the
+curves to ``OUT.json``.
 """
 
 from __future__ import annotations
@@ -32,7 +49,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from train_sb3 import Args, read_eval, resolve_config, train  # baselines/ is on sys.path when this script runs
+from train_sb3 import Args, parse_args, read_eval, resolve_config, train  # baselines/ is on sys.path here
 
 from auv_capture_env import auv_capture_v0
 from auv_capture_env.compare import episode_record, summarize, summary_markdown
@@ -82,9 +99,147 @@ def plot(curves: dict[str, list[dict[str, Any]]], levels: dict[str, dict[str, fl
     fig.savefig(path)
 
 
+LEVEL_POLICIES = ("bnwn", "apf", "astar", "greedy")
+
+
+def scripted_levels(scenario: str, seeds: list[int], overrides: list[str]) -> dict[str, dict[str, float]]:
+    """Success rate and team return of the scripted policies on ``seeds`` (the recipe's evaluation seeds)."""
+    config = resolve_config(Args(scenario=scenario, set=list(overrides)))
+    levels = {}
+    for name in LEVEL_POLICIES:
+        if not is_policy_name(name):
+            continue
+        records = evaluate_policy(name, config, seeds, scenario)
+        levels[name] = {
+            "success_rate": float(np.mean([r["success"] for r in records])),
+            "return_mean": float(np.mean([r["return"] for r in records])),
+        }
+    return levels
+
+
+def time_to_level(records: list[dict[str, Any]], level: float) -> float | None:
+    """Training wall-clock seconds (evaluations left out) of the first evaluation at or above ``level``."""
+    for r in records:
+        if r["success_rate"] >= level - 1e-9:
+            return float(r["wall_s"] - r.get("eval_s", 0.0))
+    return None
+
+
+def plot_recipes(
+    curves: dict[str, dict[int, list[dict[str, Any]]]],
+    levels: dict[str, dict[str, dict[str, float]]],
+    titles: dict[str, str],
+    path: Path,
+) -> None:
+    """One row per recipe: success and return against samples and against training wall-clock."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    rows = len(curves)
+    fig = Figure(figsize=(17, 3.9 * rows), dpi=100)
+    FigureCanvasAgg(fig)
+    level_colors = {"bnwn": "tab:red", "apf": "tab:green", "astar": "tab:purple", "greedy": "tab:gray"}
+    panels = (
+        ("success_rate", "samples"),
+        ("return_mean", "samples"),
+        ("success_rate", "wall"),
+        ("return_mean", "wall"),
+    )
+    for row, (recipe, runs) in enumerate(curves.items()):
+        for col, (key, axis) in enumerate(panels):
+            ax = fig.add_subplot(rows, 4, row * 4 + col + 1)
+            scale = 100.0 if key == "success_rate" else 1.0
+            n = min(len(r) for r in runs.values()) if runs else 0
+            xs_all, ys_all = [], []
+            for seed, records in sorted(runs.items()):
+                if axis == "samples":
+                    x = np.array([r["timesteps"] / 1e6 for r in records])
+                else:
+                    x = np.array([(r["wall_s"] - r.get("eval_s", 0.0)) / 60 for r in records])
+                y = np.array([scale * r[key] for r in records])
+                ax.plot(x, y, lw=0.8, alpha=0.55, color="tab:blue", ls=":")
+                ax.annotate(f"s{seed}", (x[-1], y[-1]), fontsize=6, color="tab:blue")
+                xs_all.append(x[:n])
+                ys_all.append(y[:n])
+            if n:
+                xm, ya = np.mean(xs_all, axis=0), np.array(ys_all)
+                ax.fill_between(xm, ya.min(axis=0), ya.max(axis=0), color="tab:blue", alpha=0.18, lw=0)
+                ax.plot(xm, ya.mean(axis=0), color="tab:blue", lw=2, label=f"mean of {len(runs)} seeds, min-max band")
+            for name, values in levels[recipe].items():
+                ax.axhline(scale * values[key], ls="--", lw=1, color=level_colors.get(name), label=name)
+            ax.set_xlabel(
+                "environment samples (millions of AUV-steps)" if axis == "samples" else "training wall-clock (min)"
+            )
+            ax.set_ylabel("evaluation success (%)" if key == "success_rate" else "evaluation team return")
+            if key == "success_rate":
+                ax.set_ylim(-3, 103)
+            ax.grid(alpha=0.3)
+            ax.set_title(titles[recipe] if col == 0 else "", fontsize=8, loc="left")
+            if col == 0:
+                ax.legend(fontsize=6, loc="lower right")
+    fig.tight_layout()
+    fig.savefig(path)
+
+
+def recipe_main(a: argparse.Namespace) -> int:
+    """``--recipe`` mode: the multi-seed curves of each recipe (training missing seeds with ``--train``)."""
+    from recipe import load_recipe
+
+    runs_dir = Path(a.runs)
+    out = Path(a.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    curves: dict[str, dict[int, list[dict[str, Any]]]] = {}
+    levels: dict[str, dict[str, dict[str, float]]] = {}
+    titles: dict[str, str] = {}
+    speed: dict[str, dict[int, dict[str, float | None]]] = {}
+    for name in a.recipe:
+        recipe = load_recipe(name)
+        curves[recipe.name] = {}
+        for seed in recipe.seeds:
+            eval_path = runs_dir / f"{recipe.name}_seed{seed}" / "eval.jsonl"
+            if not eval_path.exists() and a.train:
+                train(parse_args(["--recipe", name, "--seed", str(seed), "--out", str(runs_dir), "--no-progress"]))
+            if eval_path.exists():
+                curves[recipe.name][seed] = read_eval(eval_path)
+            else:
+                print(f"note: no run {eval_path.parent} (add --train to train it)", file=sys.stderr)
+        seeds = list(range(recipe.eval.seed_start, recipe.eval.seed_start + recipe.eval.seeds))
+        levels[recipe.name] = scripted_levels(recipe.scenario, seeds, list(recipe.set))
+        budget = max((r[-1]["timesteps"] for r in curves[recipe.name].values()), default=0)
+        titles[recipe.name] = (
+            f"{recipe.name}: {recipe.algo.upper()} on {recipe.scenario}, {recipe.n_envs} worlds, "
+            f"seeds {sorted(curves[recipe.name])}, {budget / 1e6:.1f}M samples; eval seeds {seeds[0]}-{seeds[-1]}"
+        )
+        speed[recipe.name] = {
+            seed: {
+                f"to_{lv}_s": time_to_level(records, levels[recipe.name][lv]["success_rate"])
+                for lv in ("greedy", "bnwn")
+                if lv in levels[recipe.name]
+            }
+            for seed, records in curves[recipe.name].items()
+        }
+        for seed, records in sorted(curves[recipe.name].items()):
+            best = max(records, key=lambda r: r["success_rate"])
+            print(
+                f"{recipe.name} seed {seed}: {records[-1]['timesteps']} steps, {records[-1]['wall_s'] / 60:.1f} min, "
+                f"final {100 * records[-1]['success_rate']:.0f}%, best {100 * best['success_rate']:.0f}% "
+                f"at {best['timesteps']}; to greedy/bnwn level (s): {speed[recipe.name][seed]}"
+            )
+        print(f"{recipe.name} levels on the eval seeds: {levels[recipe.name]}")
+    plot_recipes(curves, levels, titles, out)
+    out.with_suffix(".json").write_text(
+        json.dumps({"curves": curves, "levels": levels, "time_to_level": speed}, indent=1), encoding="utf-8"
+    )
+    print(f"wrote {out} and {out.with_suffix('.json')}", file=sys.stderr)
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point."""
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--recipe", action="append", default=[], help="recipe mode: curves of this recipe (repeatable)")
+    p.add_argument("--runs", default="runs/recipes", help="recipe mode: folder of the recipe runs")
+    p.add_argument("--train", action="store_true", help="recipe mode: train the seeds whose run is missing")
     p.add_argument("--scenario", default="random_easy", help="scenario (default %(default)s)")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="config override (repeatable)")
     p.add_argument("--total-steps", type=int, default=1_500_000, help="environment samples per PPO run")
@@ -100,6 +255,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--checkpoint-every", type=int, default=250_000)
     p.add_argument("--no-progress", dest="progress", action="store_false")
     a = p.parse_args(argv)
+    if a.recipe:
+        if a.out == "results/learning_curve":
+            a.out = "results/learning_curves.png"
+        return recipe_main(a)
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
     start = time.time()
