@@ -1,12 +1,12 @@
 """auv_capture_env: a benchmark for multi-AUV cooperative target capture.
 
->>> from auv_capture_env import auv_capture_v0
->>> env = auv_capture_v0.parallel_env()
+>>> from auv_capture_env import auv_capture_v1
+>>> env = auv_capture_v1.parallel_env()
 
 Importing this package never imports torch.
 """
 
-from auv_capture_env import auv_capture_v0
+from auv_capture_env import auv_capture_v1
 from auv_capture_env.core.params import ConfigError, EnvConfig, config_from_dict
 from auv_capture_env.env import AUVCaptureEnv, InvalidActionError, VectorLayout
 from auv_capture_env.policies import make_policy, policy_names
@@ -22,7 +22,7 @@ __all__ = [
     "InvalidActionError",
     "VectorLayout",
     "__version__",
-    "auv_capture_v0",
+    "auv_capture_v1",
     "config_from_dict",
     "make_policy",
     "policy_names",

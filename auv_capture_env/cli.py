@@ -43,7 +43,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from auv_capture_env import __version__, auv_capture_v0
+from auv_capture_env import __version__, auv_capture_v1
 from auv_capture_env.compare import (
     CompareError,
     compare_policies,
@@ -229,7 +229,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         json_out = open(args.json, "w", encoding="utf-8")  # noqa: SIM115 - closed in finally
     scenario = str(args.scenario or "default")
     policy = _make_policy(args.policy, config)
-    env = auv_capture_v0.parallel_env(render_mode="rgb_array" if args.render else None, config=config)
+    env = auv_capture_v1.parallel_env(render_mode="rgb_array" if args.render else None, config=config)
     results = []
     bar = _progress(args.episodes)
     try:
@@ -440,7 +440,7 @@ def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``auv-capture``."""
     parser = argparse.ArgumentParser(
         prog=PROG,
-        description="Multi-AUV cooperative target capture benchmark (auv_capture_v0).",
+        description="Multi-AUV cooperative target capture benchmark (auv_capture_v1).",
     )
     parser.add_argument("--version", action="version", version=f"{PROG} {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)

@@ -99,12 +99,12 @@ def episode_record(metrics: dict[str, Any], scenario: str, policy: str) -> dict[
 
 
 def _run_one(task: tuple[str, str, int]) -> dict[str, Any]:
-    from auv_capture_env import auv_capture_v0
+    from auv_capture_env import auv_capture_v1
     from auv_capture_env.policies import make_policy
     from auv_capture_env.rollout import run_episode
 
     scenario, policy, seed = task
-    env = auv_capture_v0.parallel_env(scenario=scenario)
+    env = auv_capture_v1.parallel_env(scenario=scenario)
     try:
         return episode_record(run_episode(env, make_policy(policy), seed=seed), scenario, policy)
     finally:
@@ -299,7 +299,7 @@ def write_figures(
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    from auv_capture_env import auv_capture_v0
+    from auv_capture_env import auv_capture_v1
     from auv_capture_env.policies import make_policy
     from auv_capture_env.render.video import save_trajectory_plot
     from auv_capture_env.rollout import run_episode
@@ -328,7 +328,7 @@ def write_figures(
     speed_fig = Figure(figsize=(10, 2.6 * len(policies)), dpi=100)
     FigureCanvasAgg(speed_fig)
     for k, policy in enumerate(policies):
-        env = auv_capture_v0.parallel_env(scenario=scenario)
+        env = auv_capture_v1.parallel_env(scenario=scenario)
         result = run_episode(env, make_policy(policy), seed=seed, keep_states=True)
         states = result["states"]
         path = folder / f"trajectories_{_file_stem(policy)}.png"

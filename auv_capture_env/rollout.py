@@ -37,7 +37,7 @@ def run_episode(
             reset and after every step (for trajectory plots).
 
     Returns:
-        The env's ``episode_metrics`` plus ``seed``, ``policy``, ``return``
+        The env's :attr:`~auv_capture_env.env.parallel_env.AUVCaptureEnv.episode_metrics` plus ``seed``, ``policy``, ``return``
         (sum of every agent's rewards), ``decision_time_ms_mean`` and
         ``decision_time_ms_max`` (wall-clock time of ``policy.act`` per step),
         ``cross_track_mean_per_auv`` and ``cross_track_max_per_auv`` (distance
@@ -55,7 +55,6 @@ def run_episode(
     total = 0.0
     frames: list[Any] = []
     states = [env.world_state.copy()] if keep_states else []
-    metrics: dict[str, Any] | None = None
     if render:
         frames.append(_frame(env, overlays))
     decision_s: list[float] = []
@@ -69,7 +68,7 @@ def run_episode(
         decision_s.append(time.perf_counter() - start)
         if planned is not None:
             _record_deviation(view, planned(), deviation)
-        observations, rewards, _, _, infos = env.step({a: actions[index[a]] for a in env.agents})
+        observations, rewards, _, _, _ = env.step({a: actions[index[a]] for a in env.agents})
         if observe is not None and env.agents:
             observe(observations)
         total += sum(rewards.values())
@@ -77,8 +76,7 @@ def run_episode(
             frames.append(_frame(env, overlays))
         if keep_states:
             states.append(env.world_state.copy())
-        for info in infos.values():
-            metrics = info.get("episode_metrics", metrics)
+    metrics = env.episode_metrics
     assert metrics is not None, "the env ended an episode without episode_metrics"
     out = dict(metrics, seed=seed, policy=policy.name, **{"return": total})
     # Wall-clock time of policy.act per step (for all AUVs of the world together).

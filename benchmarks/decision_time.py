@@ -23,14 +23,14 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from _machine import cpu_model
 
-from auv_capture_env import auv_capture_v0
+from auv_capture_env import auv_capture_v1
 from auv_capture_env.policies import make_policy
 from auv_capture_env.scenarios import load_scenario
 
 
 def time_policy(scenario: str, policy_name: str, episodes: int, seed: int) -> np.ndarray:
     """Milliseconds per live AUV of every ``act`` call over ``episodes`` episodes."""
-    env = auv_capture_v0.parallel_env(config=load_scenario(scenario))
+    env = auv_capture_v1.parallel_env(config=load_scenario(scenario))
     policy = make_policy(policy_name)
     samples: list[float] = []
     for k in range(episodes):

@@ -29,13 +29,13 @@ import numpy as np
 from _machine import cpu_model  # benchmarks/ is on sys.path when a script runs
 from step_rate import time_env
 
-from auv_capture_env import auv_capture_v0
+from auv_capture_env import auv_capture_v1
 from auv_capture_env.env.grid import GridBuilder
 
 
 def time_builder(calls: int, seed: int, grid: dict[str, Any]) -> float:
     """Microseconds per ``GridBuilder.grids`` call at B = 1 (the env's own builder and state)."""
-    env = auv_capture_v0.parallel_env(grid=grid)
+    env = auv_capture_v1.parallel_env(grid=grid)
     env.reset(seed=seed)
     builder, state, view = GridBuilder(env.config), env.world_state, env.team_view()
     u, v = view.current_u, view.current_v

@@ -49,9 +49,9 @@ def make_adapter(worlds: int) -> Any:
 def make_supersuit(worlds: int) -> Any:
     import supersuit as ss
 
-    from auv_capture_env import auv_capture_v0
+    from auv_capture_env import auv_capture_v1
 
-    venv = ss.pettingzoo_env_to_vec_env_v1(auv_capture_v0.parallel_env())
+    venv = ss.pettingzoo_env_to_vec_env_v1(auv_capture_v1.parallel_env())
     return ss.concat_vec_envs_v1(venv, worlds, num_cpus=0, base_class="stable_baselines3")
 
 

@@ -1,7 +1,7 @@
 """Soak test: many random-action steps on the default config, watching values and memory.
 
 Not part of CI (the default million steps take minutes). It steps
-``auv_capture_v0.parallel_env()`` with uniformly random actions from
+``auv_capture_v1.parallel_env()`` with uniformly random actions from
 ``np.random.default_rng(seed)``, resetting whenever an episode ends, and
 
 * raises on the first observation or reward that is NaN or infinite, naming
@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
-from auv_capture_env import auv_capture_v0
+from auv_capture_env import auv_capture_v1
 
 MIB = 1024 * 1024
 CHECKPOINTS = 10
@@ -67,7 +67,7 @@ def check_finite(step: int, episode: int, observations: dict[str, np.ndarray], r
 
 def soak(steps: int, seed: int, progress: Any = None) -> dict[str, Any]:
     """Run the soak and return its figures (RSS in bytes, wall time in seconds)."""
-    env = auv_capture_v0.parallel_env()
+    env = auv_capture_v1.parallel_env()
     space = env.action_space(env.possible_agents[0])
     if not isinstance(space, spaces.Box):
         raise TypeError(f"the soak drives Box actions; the default config has {space}")

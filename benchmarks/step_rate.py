@@ -1,4 +1,4 @@
-"""Steps per second of ``auv_capture_v0.parallel_env`` on the paper's default setting.
+"""Steps per second of ``auv_capture_v1.parallel_env`` on the paper's default setting.
 
 Default setting: 4 AUVs, 20 static and 4 moving obstacles, a uniform current
 (magnitude 2 at 30 degrees). Actions are random and drawn before timing, so
@@ -33,14 +33,14 @@ from typing import Any
 import numpy as np
 from _machine import cpu_model  # benchmarks/ is on sys.path when a script runs
 
-from auv_capture_env import auv_capture_v0
+from auv_capture_env import auv_capture_v1
 from auv_capture_env.core import jit
 from auv_capture_env.core.step import Simulator
 
 
 def time_env(steps: int, seed: int, **sections: Any) -> float:
     """Env-steps/s of ``parallel_env(**sections)`` under pre-drawn random actions, resets included."""
-    env = auv_capture_v0.parallel_env(**sections)
+    env = auv_capture_v1.parallel_env(**sections)
     env.reset(seed=seed)
     rng = np.random.default_rng(seed)
     actions = rng.uniform(-1, 1, size=(steps, env.config.auv.count, 2)).astype(np.float32)
@@ -55,7 +55,7 @@ def time_env(steps: int, seed: int, **sections: Any) -> float:
 
 
 def time_core(steps: int, seed: int) -> float:
-    env = auv_capture_v0.parallel_env()
+    env = auv_capture_v1.parallel_env()
     sim = Simulator(env.config)
     rng = np.random.default_rng(seed)
     state = sim.reset(rng, 1)
@@ -130,7 +130,7 @@ def main() -> None:
           "| ratio to MPE simple_tag |")  # fmt: skip
     print("|---|---|---|---|---|")
     rows = [
-        ("auv_capture_v0 parallel_env (B = 1)", "env"),
+        ("auv_capture_v1 parallel_env (B = 1)", "env"),
         ("parallel_env, numpy reference (AUV_CAPTURE_JIT=0)", "env_ref"),
         ("core Simulator.step alone (B = 1)", "core"),
         ("core Simulator.step alone, numpy reference", "core_ref"),

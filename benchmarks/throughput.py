@@ -1,4 +1,4 @@
-"""Throughput of auv_capture_v0 (parallel and vectorized) against PettingZoo MPE, VMAS and a numpy floor.
+"""Throughput of auv_capture_v1 (parallel and vectorized) against PettingZoo MPE, VMAS and a numpy floor.
 
 Measured in one run, on one machine, with pre-drawn random valid actions (so
 the figures are the environments' cost alone):
@@ -48,7 +48,7 @@ from typing import Any
 import numpy as np
 from _machine import cpu_model  # benchmarks/ is on sys.path when a script runs
 
-from auv_capture_env import auv_capture_v0
+from auv_capture_env import auv_capture_v1
 from auv_capture_env.vector import AUVCaptureVectorEnv
 
 ACTION_POOL = 16  # distinct pre-drawn action arrays per variant, used in turn
@@ -68,7 +68,7 @@ def _timed(step: Callable[[int], None], seconds: float, min_calls: int = 3) -> t
 
 def time_parallel_env(seconds: float, seed: int) -> tuple[float, float]:
     """(env-steps/s, reset ms) of ``parallel_env`` on the default setting, resets included."""
-    env = auv_capture_v0.parallel_env()
+    env = auv_capture_v1.parallel_env()
     start = time.perf_counter()
     for k in range(20):
         env.reset(seed=seed + k)
@@ -304,7 +304,7 @@ def run(batch_sizes: list[int], seconds: float, seed: int, repeats: int = 3) -> 
         "| variant | B | env-steps/s | agent-steps/s | vs MPE simple_tag | vs VMAS CPU (same B) "
         "| vs numpy floor (same B) | resets per step | state bytes / world | reset ms |",
         "|---|---|---|---|---|---|---|---|---|---|",
-        f"| auv_capture_v0 parallel_env | 1 | {_fmt(pe_rate)} | {_fmt(pe_rate * n)} | {_ratio(pe_rate, mpe_best)} "
+        f"| auv_capture_v1 parallel_env | 1 | {_fmt(pe_rate)} | {_fmt(pe_rate * n)} | {_ratio(pe_rate, mpe_best)} "
         f"| {_ratio(pe_rate, rows[0][3] if rows and rows[0][0] == 1 else None)} | | | | {pe_reset_ms:.2f} |",
     ]
     for b, vec, floor, vmas_rate, _ in rows:

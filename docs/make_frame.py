@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib import image
 
-from auv_capture_env import auv_capture_v0
+from auv_capture_env import auv_capture_v1
 from auv_capture_env.policies import make_policy
 
 
@@ -30,7 +30,7 @@ def main() -> None:
     parser.add_argument("--step", type=int, default=20, help="step to draw (default 20)")
     parser.add_argument("--out", default=str(Path(__file__).with_name("frame.png")), help="PNG to write")
     args = parser.parse_args()
-    env = auv_capture_v0.parallel_env(scenario=args.scenario, render_mode="rgb_array")
+    env = auv_capture_v1.parallel_env(scenario=args.scenario, render_mode="rgb_array")
     env.reset(seed=args.seed)
     policy = make_policy("bnwn")
     policy.reset(env.config, np.random.default_rng([args.seed, 1]))

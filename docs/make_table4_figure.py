@@ -21,7 +21,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from auv_capture_env import auv_capture_v0, make_policy, run_episode
+from auv_capture_env import auv_capture_v1, make_policy, run_episode
 
 # Table 3 of the paper: AUV 1's red nodes, ending at its capture point.
 TABLE3_AUV1 = np.array([[12.69, 35.82], [32.69, 55.82], [67.69, 101.82], [140.0, 150.0]])
@@ -39,7 +39,7 @@ def main() -> None:
     fig, ax = plt.subplots(figsize=(9.0, 6.0), dpi=120)
     chain = None
     for name in args.policies.split(","):
-        env = auv_capture_v0.parallel_env(scenario="paper_comparison")
+        env = auv_capture_v1.parallel_env(scenario="paper_comparison")
         policy = make_policy(name)
         result = run_episode(env, policy, seed=args.seed, keep_states=True)
         if name == "bnwn":

@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
-from auv_capture_env import auv_capture_v0
+from auv_capture_env import auv_capture_v1
 from auv_capture_env.core.state import WorldState
 from auv_capture_env.env.parallel_env import AUVCaptureEnv
 
@@ -55,7 +55,7 @@ def merge(*configs: Mapping[str, Any]) -> dict[str, Any]:
 
 def make_env(*configs: Mapping[str, Any], render_mode: str | None = None) -> AUVCaptureEnv:
     """A parallel env of the merged configs."""
-    return auv_capture_v0.parallel_env(render_mode=render_mode, **merge(*configs))
+    return auv_capture_v1.parallel_env(render_mode=render_mode, **merge(*configs))
 
 
 def sample_action(space: spaces.Space, rng: np.random.Generator) -> Any:

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from helpers import SMALL, make_env
 
-from auv_capture_env import auv_capture_v0, make_policy, policy_names, run_episode
+from auv_capture_env import auv_capture_v1, make_policy, policy_names, run_episode
 from auv_capture_env.core.views import TeamView
 from auv_capture_env.policies.apf import APFPolicy, apf_forces
 from auv_capture_env.render.frame import validate_overlays
@@ -142,7 +142,7 @@ def test_apf_uses_only_its_own_generator():
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_apf_captures_on_paper_comparison_without_collision(seed):
-    env = auv_capture_v0.parallel_env(scenario="paper_comparison")
+    env = auv_capture_v1.parallel_env(scenario="paper_comparison")
     m = run_episode(env, make_policy("apf"), seed=seed)
     assert m["success"] is True and m["collisions"] == 0, m
     # Table 4's straight line is about 204 long; the APF detour stays within 15 %.

@@ -10,7 +10,7 @@ import pytest
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from auv_capture_env import auv_capture_v0
+from auv_capture_env import auv_capture_v1
 from auv_capture_env.policies import make_policy, policy_names
 from auv_capture_env.policies.astar import AStarPolicy, astar, count_turns, occupancy_grid, path_corners
 from auv_capture_env.render.frame import validate_overlays
@@ -137,7 +137,7 @@ def test_registered_and_overlays() -> None:
     assert isinstance(policy, AStarPolicy) and policy.name == "astar"
     with pytest.raises(ValueError, match="connectivity"):
         AStarPolicy(connectivity=6)
-    env = auv_capture_v0.parallel_env(scenario="paper_comparison")
+    env = auv_capture_v1.parallel_env(scenario="paper_comparison")
     env.reset(seed=0)
     policy.reset(env.config, np.random.default_rng(0))
     actions = policy.act(env.team_view())
@@ -153,7 +153,7 @@ def test_registered_and_overlays() -> None:
 def test_unreachable_capture_point_falls_back_to_greedy() -> None:
     # A closed ring of obstacles around the start: no path on the static map.
     ring = tuple((30 + 16 * math.cos(a), 30 + 16 * math.sin(a), 4.0) for a in np.linspace(0, 2 * math.pi, 18)[:-1])
-    env = auv_capture_v0.parallel_env(
+    env = auv_capture_v1.parallel_env(
         auv={"count": 1, "starts": [(30.0, 30.0, 0.0)]},
         target={"position": (150.0, 150.0)},
         capture={"num_points": 1},
@@ -170,7 +170,7 @@ def test_unreachable_capture_point_falls_back_to_greedy() -> None:
 
 @pytest.mark.parametrize("seed", [0, 1])
 def test_paper_comparison_end_to_end(seed: int) -> None:
-    env = auv_capture_v0.parallel_env(scenario="paper_comparison")
+    env = auv_capture_v1.parallel_env(scenario="paper_comparison")
     policy = make_policy("astar")
     result = run_episode(env, policy, seed)
     assert result["success"]
@@ -182,7 +182,7 @@ def test_paper_comparison_end_to_end(seed: int) -> None:
 
 @pytest.mark.parametrize("seed", [0, 1])
 def test_paper_no_current_no_static_collisions(seed: int) -> None:
-    env = auv_capture_v0.parallel_env(scenario="paper_no_current")
+    env = auv_capture_v1.parallel_env(scenario="paper_no_current")
     policy = make_policy("astar")
     result = run_episode(env, policy, seed)
     assert result["collisions_by_kind"]["static_obstacle"] == 0

@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 from helpers import OPEN_WATER, make_env, merge, random_policy
 
-from auv_capture_env import InvalidActionError, auv_capture_v0
+from auv_capture_env import InvalidActionError, auv_capture_v1
 from auv_capture_env.core.params import ConfigError, EnvConfig, config_from_dict, config_to_dict
+from auv_capture_env.env.infos import COLLISION_KINDS
 from auv_capture_env.env.parallel_env import AUVCaptureEnv
 
 GOOD = np.array([0.5, 0.0], dtype=np.float32)
@@ -174,7 +175,7 @@ def _env_with_doomed_auv():
     )
 
 
-def test_action_for_a_terminated_agent_raises():
+def test_actions_for_a_departed_agent_are_ignored():
     env = _env_with_doomed_auv()
     env.reset(seed=0)
     stop = np.array([-1.0, 0.0], np.float32)
@@ -182,14 +183,20 @@ def test_action_for_a_terminated_agent_raises():
     actions["auv_0"] = np.array([1.0, 0.0], np.float32)
     _, _, term, _, infos = env.step(actions)
     assert term == {"auv_0": True, "auv_1": False, "auv_2": False, "auv_3": False}
-    assert infos["auv_0"]["collision_kind"] == "static_obstacle"
+    assert COLLISION_KINDS[infos["auv_0"]["collision_kind"]] == "static_obstacle"
     assert env.agents == ["auv_1", "auv_2", "auv_3"]
-    with pytest.raises(InvalidActionError, match=r"\['auv_0'\].*no longer active"):
-        env.step({a: stop for a in ["auv_0", "auv_1", "auv_2", "auv_3"]})
-    with pytest.raises(InvalidActionError, match=r"\['auv_0'\].*no longer active"):
-        env.step({a: stop for a in ["auv_0", "auv_1", "auv_2"]})
-    # The failed calls changed nothing: a valid step still works.
+    # As PettingZoo's converters do (and TorchRL and AgileRL rely on): the action for auv_0 is ignored.
+    wreck = env.world_state.copy()
+    obs, _, _, _, infos = env.step(
+        {a: np.array([1.0, 0.5], np.float32) if a == "auv_0" else stop for a in env.possible_agents}
+    )
+    assert set(obs) == set(infos) == {"auv_1", "auv_2", "auv_3"}
+    assert env.world_state.auvs.x[0, 0] == wreck.auvs.x[0, 0] and env.world_state.auvs.y[0, 0] == wreck.auvs.y[0, 0]
+    # A missing live agent is still an error, even beside an ignored departed one, and changes nothing.
     t_before = int(env.world_state.t[0])
+    with pytest.raises(InvalidActionError, match=r"missing actions for live agents \['auv_3'\]"):
+        env.step({a: stop for a in ["auv_0", "auv_1", "auv_2"]})
+    assert int(env.world_state.t[0]) == t_before
     env.step({a: stop for a in env.agents})
     assert int(env.world_state.t[0]) == t_before + 1
 
@@ -302,7 +309,7 @@ def test_never_a_nan_in_observations_or_rewards_during_random_rollouts():
             obs, rewards, _, _, infos = env.step(act(env, obs))
             assert all(math.isfinite(r) for r in rewards.values())
             for info in infos.values():
-                assert all(math.isfinite(v) for v in info["reward_parts"].values())
+                assert np.isfinite(info["reward_parts"]).all()
                 assert math.isfinite(info["distance_to_point"])
 
 
@@ -358,11 +365,11 @@ def test_config_errors_name_the_key(kwargs, key, pattern):
     # The env factory raises the same error and never yields an env.
     env = None
     with pytest.raises(ConfigError) as info2:
-        env = auv_capture_v0.parallel_env(**kwargs)
+        env = auv_capture_v1.parallel_env(**kwargs)
     assert env is None
     assert info2.value.key == key
     with pytest.raises(ConfigError):
-        auv_capture_v0.env(**kwargs)
+        auv_capture_v1.env(**kwargs)
     with pytest.raises(ConfigError):
         AUVCaptureEnv(config=kwargs)
 
@@ -404,13 +411,13 @@ def test_config_must_be_a_mapping():
 
 def test_keyword_sections_merge_over_a_config():
     base = config_from_dict({"auv": {"count": 6, "max_speed": 4.0}, "max_steps": 77})
-    env = auv_capture_v0.parallel_env(config=base, auv={"count": 5})
+    env = auv_capture_v1.parallel_env(config=base, auv={"count": 5})
     assert env.config.auv.count == 5 and env.config.auv.max_speed == 4.0 and env.config.max_steps == 77
     assert env.possible_agents == [f"auv_{i}" for i in range(5)]
-    env = auv_capture_v0.parallel_env(config={"auv": {"count": 6}}, auv={"max_speed": 3.0})
+    env = auv_capture_v1.parallel_env(config={"auv": {"count": 6}}, auv={"max_speed": 3.0})
     assert env.config.auv.count == 6 and env.config.auv.max_speed == 3.0
     with pytest.raises(ConfigError) as info:
-        auv_capture_v0.parallel_env(config=base, auv={"count": 99})
+        auv_capture_v1.parallel_env(config=base, auv={"count": 99})
     assert info.value.key == "auv.count"
 
 

@@ -25,7 +25,7 @@ def test_throughput_quick_writes_its_table(tmp_path):
     text = out.read_text(encoding="utf-8")
     assert text == proc.stdout
     assert text.startswith("machine: ")
-    for row in ("| auv_capture_v0 parallel_env | 1 |", "| AUVCaptureVectorEnv | 1 |", "| AUVCaptureVectorEnv | 8 |",
+    for row in ("| auv_capture_v1 parallel_env | 1 |", "| AUVCaptureVectorEnv | 1 |", "| AUVCaptureVectorEnv | 8 |",
                 "| numpy floor | 8 |", "PettingZoo MPE simple_tag", "VMAS simple_tag (CPU)"):  # fmt: skip
         assert row in text, row
     # Every measured rate is a positive number.

@@ -10,7 +10,7 @@ from gymnasium import spaces
 from helpers import make_env, merge, random_policy, rollout
 from pettingzoo.test import api_test, parallel_api_test, parallel_seed_test, render_test, seed_test
 
-from auv_capture_env import auv_capture_v0
+from auv_capture_env import auv_capture_v1
 from auv_capture_env.env.parallel_env import AUVCaptureEnv
 
 CONFIGS: dict[str, dict] = {
@@ -42,41 +42,41 @@ SHORT = {"max_steps": 40}
 @pytest.mark.parametrize("name", list(CONFIGS))
 def test_parallel_api(name):
     # parallel_api_test starts with reset(seed=0, options={"options": 1}): options must be accepted.
-    parallel_api_test(auv_capture_v0.parallel_env(**merge(CONFIGS[name], SHORT)), num_cycles=120)
+    parallel_api_test(auv_capture_v1.parallel_env(**merge(CONFIGS[name], SHORT)), num_cycles=120)
 
 
 @pytest.mark.parametrize("name", list(CONFIGS))
 def test_aec_api(name):
-    api_test(auv_capture_v0.env(**merge(CONFIGS[name], SHORT)), num_cycles=60)
+    api_test(auv_capture_v1.env(**merge(CONFIGS[name], SHORT)), num_cycles=60)
 
 
 @pytest.mark.parametrize("name", ["default", "discrete", "sensor_noise", "moving_random_walk", "target_evasive"])
 def test_parallel_seed_test(name):
     cfg = merge(CONFIGS[name], SHORT)
-    parallel_seed_test(lambda: auv_capture_v0.parallel_env(**cfg), num_cycles=50)
+    parallel_seed_test(lambda: auv_capture_v1.parallel_env(**cfg), num_cycles=50)
 
 
 @pytest.mark.parametrize("name", ["default", "velocity", "current_vortex"])
 def test_aec_seed_test(name):
     cfg = merge(CONFIGS[name], SHORT)
-    seed_test(lambda: auv_capture_v0.env(**cfg), num_cycles=50)
+    seed_test(lambda: auv_capture_v1.env(**cfg), num_cycles=50)
 
 
 def test_aec_factories_build_aec_envs():
     from pettingzoo import AECEnv
 
-    for factory in (auv_capture_v0.env, auv_capture_v0.raw_env):
+    for factory in (auv_capture_v1.env, auv_capture_v1.raw_env):
         env = factory(max_steps=10)
         assert isinstance(env, AECEnv)
         env.reset(seed=3)
         assert env.agents == ["auv_0", "auv_1", "auv_2", "auv_3"]
-    assert isinstance(auv_capture_v0.parallel_env(), AUVCaptureEnv)
+    assert isinstance(auv_capture_v1.parallel_env(), AUVCaptureEnv)
 
 
 # ------------------------------------------------------------------ rendering
 def test_render_test_of_pettingzoo():
     def factory(render_mode=None):
-        return auv_capture_v0.env(render_mode=render_mode, max_steps=20)
+        return auv_capture_v1.env(render_mode=render_mode, max_steps=20)
 
     render_test(factory)
 
@@ -106,7 +106,7 @@ def test_render_none_mode_returns_none():
 
 def test_render_rejects_unknown_mode():
     with pytest.raises(ValueError, match="render_mode"):
-        auv_capture_v0.parallel_env(render_mode="ansi")
+        auv_capture_v1.parallel_env(render_mode="ansi")
 
 
 def test_render_human_mode_shows_frames_without_returning_them(monkeypatch):
@@ -235,7 +235,7 @@ def test_observation_spec_covers_the_vector_exactly(name):
 
 def test_default_observation_size_follows_the_documented_table():
     # 2 + 2 + 1 + 2 + 2 + 3 + 4 + 3 (N - 1) + num_beams + 4 with N = 4, 9 beams: D = 38.
-    env = auv_capture_v0.parallel_env()
+    env = auv_capture_v1.parallel_env()
     assert env.observation_space("auv_0").shape == (38,)
 
 
@@ -325,8 +325,8 @@ def test_importing_the_package_imports_neither_torch_nor_matplotlib():
 
     root = Path(__file__).resolve().parents[1]
     code = (
-        "import sys, auv_capture_env; from auv_capture_env import auv_capture_v0; "
-        "auv_capture_v0.parallel_env().reset(seed=0); "
+        "import sys, auv_capture_env; from auv_capture_env import auv_capture_v1; "
+        "auv_capture_v1.parallel_env().reset(seed=0); "
         "bad = [m for m in ('torch', 'matplotlib') if m in sys.modules]; "
         "print(bad); sys.exit(1 if bad else 0)"
     )

@@ -19,6 +19,7 @@ from auv_capture_env.core.kinematics import propose_motion, wrap_angle
 from auv_capture_env.core.params import AUVParams, CaptureParams, WorkspaceParams, config_from_dict
 from auv_capture_env.core.state import COLLISION_BOUNDARY, COLLISION_MOVING, COLLISION_STATIC
 from auv_capture_env.core.step import Simulator
+from auv_capture_env.env.infos import COLLISION_KINDS as KIND
 
 B, N = 3, 4
 finite = {"allow_nan": False, "allow_infinity": False}
@@ -185,7 +186,7 @@ def test_no_tunnelling_through_a_static_obstacle(distance, offset, r, magnitude)
         if a.alive[0, 0]:
             assert d > reach - 1e-9, "a live AUV ended a step inside an obstacle"
         else:
-            kind = infos["auv_0"]["collision_kind"]
+            kind = KIND[infos["auv_0"]["collision_kind"]]
             assert term["auv_0"]
             np.testing.assert_allclose(d, reach, rtol=1e-9, atol=1e-9)
             break
@@ -202,7 +203,7 @@ def test_no_tunnelling_at_thirteen_units_per_step_through_a_thin_obstacle():
     x_before = env.world_state.auvs.x[0, 0]
     assert x_before == pytest.approx(53.0)
     _, _, term, _, infos = env.step({"auv_0": np.array([1.0, 0.0], np.float32)})  # would end at 66
-    assert term["auv_0"] and infos["auv_0"]["collision_kind"] == "static_obstacle"
+    assert term["auv_0"] and KIND[infos["auv_0"]["collision_kind"]] == "static_obstacle"
     assert env.world_state.auvs.x[0, 0] == pytest.approx(58.0 - 0.75)
 
 
@@ -302,7 +303,7 @@ def test_no_live_auv_ends_a_step_overlapping_a_fresh_wreck():
     )
     env.reset(seed=0)
     _, _, _, _, infos = env.step({a: np.array([1.0, 0.0], np.float32) for a in env.agents})
-    assert infos["auv_0"]["collision_kind"] == "static_obstacle"
+    assert KIND[infos["auv_0"]["collision_kind"]] == "static_obstacle"
     a = env.world_state.auvs
     gap = math.hypot(a.x[0, 0] - a.x[0, 1], a.y[0, 0] - a.y[0, 1])
     assert not a.alive[0, 1] or gap >= 2 * env.config.auv.body_radius - 1e-9
@@ -324,10 +325,10 @@ def test_energy_of_the_collision_step_counts_up_to_contact():
     env.reset(seed=0)
     env.step({"auv_0": np.array([1.0, 0.0], np.float32)})
     assert env.world_state.auvs.energy[0, 0] == pytest.approx(125.0)
-    _, _, term, _, infos = env.step({"auv_0": np.array([1.0, 0.0], np.float32)})
+    _, _, term, _, _ = env.step({"auv_0": np.array([1.0, 0.0], np.float32)})
     assert term["auv_0"]
-    assert infos["auv_0"]["agent_metrics"]["path_length"] == pytest.approx(6.5)
-    assert infos["auv_0"]["agent_metrics"]["energy"] == pytest.approx(125.0 + 125.0 * 0.3)
+    assert env.agent_metrics["auv_0"]["path_length"] == pytest.approx(6.5)
+    assert env.agent_metrics["auv_0"]["energy"] == pytest.approx(125.0 + 125.0 * 0.3)
 
 
 CROWDED = {
@@ -369,9 +370,9 @@ def test_no_overlap_and_contacts_at_the_touching_distance_in_a_crowd(seed, magni
         assert np.all(gap_moving[alive] >= -1e-9)
         for agent, info in infos.items():
             i = env.possible_agents.index(agent)
-            if info["collision_kind"] == "auv":
+            if KIND[info["collision_kind"]] == "auv":
                 assert abs(pair[i].min() - 2 * body) < 1e-6
-            elif info["collision_kind"] == "static_obstacle":
+            elif KIND[info["collision_kind"]] == "static_obstacle":
                 assert abs(gap_static[i].min()) < 1e-6
 
 
@@ -394,7 +395,7 @@ def test_no_live_auv_ever_outside_the_workspace(seed, angle, magnitude):
         # Wrecks rest on the wall at most.
         assert np.all((x >= body - 1e-9) & (x <= w - body + 1e-9) & (y >= body - 1e-9) & (y <= h - body + 1e-9))
         for agent, info in infos.items():
-            if info["collision_kind"] == "boundary":
+            if KIND[info["collision_kind"]] == "boundary":
                 i = env.possible_agents.index(agent)
                 on_wall = min(x[i] - body, w - body - x[i], y[i] - body, h - body - y[i])
                 assert abs(on_wall) < 1e-9
@@ -409,7 +410,7 @@ def test_driving_into_the_wall_is_a_boundary_collision():
     _, _, term, _, infos = env.step({"auv_0": np.array([1.0, 0.0], np.float32)})
     assert not term["auv_0"]
     _, _, term, _, infos = env.step({"auv_0": np.array([1.0, 0.0], np.float32)})
-    assert term["auv_0"] and infos["auv_0"]["collision_kind"] == "boundary"
+    assert term["auv_0"] and KIND[infos["auv_0"]["collision_kind"]] == "boundary"
     assert env.world_state.auvs.x[0, 0] == pytest.approx(300.0 - 0.5)
 
 

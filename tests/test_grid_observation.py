@@ -12,7 +12,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from pettingzoo.test import api_test, parallel_api_test, parallel_seed_test
 
-from auv_capture_env import auv_capture_v0
+from auv_capture_env import auv_capture_v1
 from auv_capture_env.core.currents import current_velocity
 from auv_capture_env.core.params import config_from_dict
 from auv_capture_env.core.step import Simulator
@@ -71,18 +71,18 @@ def marked(channel: np.ndarray) -> set[tuple[int, int]]:
 @pytest.mark.parametrize("name", list(API_CONFIGS))
 def test_parallel_api_with_grid(name):
     # parallel_api_test passes reset options ({"options": 1}); the env ignores them.
-    parallel_api_test(auv_capture_v0.parallel_env(**merge(GRID, API_CONFIGS[name], SHORT)), num_cycles=120)
+    parallel_api_test(auv_capture_v1.parallel_env(**merge(GRID, API_CONFIGS[name], SHORT)), num_cycles=120)
 
 
 @pytest.mark.parametrize("name", list(API_CONFIGS))
 def test_aec_api_with_grid(name):
-    api_test(auv_capture_v0.env(**merge(GRID, API_CONFIGS[name], SHORT)), num_cycles=60)
+    api_test(auv_capture_v1.env(**merge(GRID, API_CONFIGS[name], SHORT)), num_cycles=60)
 
 
 @pytest.mark.parametrize("name", ["heading_up", "six_auvs_noise_vortex"])
 def test_parallel_seed_test_with_grid(name):
     cfg = merge(GRID, API_CONFIGS[name], SHORT)
-    parallel_seed_test(lambda: auv_capture_v0.parallel_env(**cfg), num_cycles=50)
+    parallel_seed_test(lambda: auv_capture_v1.parallel_env(**cfg), num_cycles=50)
 
 
 # ------------------------------------------------------------------ spaces

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from auv_capture_env import auv_capture_v0, make_policy, run_episode
+from auv_capture_env import auv_capture_v1, make_policy, run_episode
 from auv_capture_env.core.params import config_from_dict
 from auv_capture_env.core.step import TURN_SENSITIVITY_DEG, Simulator
 from auv_capture_env.metrics import episode_metrics
@@ -88,7 +88,7 @@ def test_no_obstacles_gives_no_clearance_and_json_friendly_none():
 
 @pytest.mark.parametrize("policy", ["greedy", "apf"])
 def test_decision_time_is_reported(policy):
-    env = auv_capture_v0.parallel_env(**OPEN, max_steps=30)
+    env = auv_capture_v1.parallel_env(**OPEN, max_steps=30)
     result = run_episode(env, make_policy(policy), seed=0)
     assert 0 < result["decision_time_ms_mean"] <= result["decision_time_ms_max"]
 
@@ -103,7 +103,7 @@ def test_distance_to_polyline_on_a_hand_made_path():
 
 
 def test_cross_track_deviation_of_a_planner_and_none_without_a_plan():
-    env = auv_capture_v0.parallel_env(scenario="paper_comparison")
+    env = auv_capture_v1.parallel_env(scenario="paper_comparison")
     result = run_episode(env, make_policy("astar"), seed=0)
     mean, peak = result["cross_track_mean_per_auv"][0], result["cross_track_max_per_auv"][0]
     assert 0.0 <= mean <= peak < 15.0  # it follows its own path, within about a turning radius

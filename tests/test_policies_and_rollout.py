@@ -137,7 +137,7 @@ def test_run_episode_return_and_path_length_match_a_manual_rollout():
     np.testing.assert_allclose(m["path_length_per_auv"], path, rtol=1e-9)
     assert m["success"] and m["collisions"] == 0
     np.testing.assert_allclose(m["energy_per_auv"], energy, rtol=1e-9)
-    assert all(info["episode_metrics"]["steps"] == m["steps"] for info in last.values())
+    assert env2.episode_metrics["steps"] == m["steps"] and set(last) == set(env2.possible_agents)
 
 
 def test_run_episode_with_frames():

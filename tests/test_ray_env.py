@@ -15,7 +15,7 @@ pytest.importorskip("ray.rllib")
 
 from ray.rllib.env.wrappers.pettingzoo_env import ParallelPettingZooEnv
 
-from auv_capture_env import auv_capture_v0
+from auv_capture_env import auv_capture_v1
 from auv_capture_env.core.params import config_from_dict
 from auv_capture_env.rl.rllib_env import AUVCaptureRLlibEnv, resolve_env_config
 
@@ -31,7 +31,7 @@ def _random_actions(env: object, rng: np.random.Generator) -> dict[str, np.ndarr
 
 def _first_scrap(seed: int) -> tuple[int, list[dict[str, np.ndarray]]]:
     """The step at which the first AUV is scrapped with others left, and the random actions up to it."""
-    env = auv_capture_v0.parallel_env(**SECTIONS)
+    env = auv_capture_v1.parallel_env(**SECTIONS)
     env.reset(seed=seed)
     rng = np.random.default_rng(seed)
     actions = []
@@ -47,7 +47,7 @@ def test_scrapped_auv_leaves_and_the_rest_match_the_parallel_env() -> None:
     seed = 1
     t, _ = _first_scrap(seed)
     env = AUVCaptureRLlibEnv(config_from_dict(None, **SECTIONS))
-    par = auv_capture_v0.parallel_env(**SECTIONS)
+    par = auv_capture_v1.parallel_env(**SECTIONS)
     obs, _ = env.reset(seed=seed)
     par_obs, _ = par.reset(seed=seed)
     assert env.agents == env.possible_agents == ["auv_0", "auv_1", "auv_2", "auv_3"]
@@ -90,7 +90,7 @@ def test_an_auv_scrapped_on_the_last_step_ends_the_episode() -> None:
     assert env.agents == []
 
     # Why the adapter exists: RLlib's PettingZoo wrapper sets neither flag here, though the episode is over.
-    wrapper = ParallelPettingZooEnv(auv_capture_v0.parallel_env(config=config))
+    wrapper = ParallelPettingZooEnv(auv_capture_v1.parallel_env(config=config))
     wrapper.reset(seed=seed)
     for step_actions in actions:
         _, _, w_terms, w_truncs, _ = wrapper.step(step_actions)

@@ -19,7 +19,7 @@ import pytest
 ray = pytest.importorskip("ray")
 pytest.importorskip("ray.rllib")
 
-from auv_capture_env import auv_capture_v0, make_policy, run_episode  # noqa: E402
+from auv_capture_env import auv_capture_v1, make_policy, run_episode  # noqa: E402
 from auv_capture_env.cli import main as cli_main  # noqa: E402
 from auv_capture_env.compare import WALL_CLOCK_FIELDS, CompareError, compare_policies  # noqa: E402
 from auv_capture_env.rl.rllib_policy import evaluate_modules, load_modules  # noqa: E402
@@ -96,7 +96,7 @@ def test_policy_per_agent_checkpoint_drives_each_auv_with_its_module(
     args = [*TINY, "--num-env-runners", "0", "--policy-per-agent", "--iterations", "1", "--out", str(tmp_path)]
     final = train_rllib.train(train_rllib.parse_args(args))
     policy = make_policy(f"rllib:{final}")
-    env = auv_capture_v0.parallel_env(scenario="random_easy", max_steps=40)
+    env = auv_capture_v1.parallel_env(scenario="random_easy", max_steps=40)
     result = run_episode(env, policy, seed=5)
     assert policy._module_of == ["auv_0", "auv_1", "auv_2", "auv_3"]  # type: ignore[attr-defined]
     assert 1 <= result["steps"] <= 40

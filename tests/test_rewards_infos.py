@@ -9,6 +9,7 @@ import pytest
 from helpers import OPEN_WATER, make_env, merge, random_policy
 
 from auv_capture_env import make_policy
+from auv_capture_env.env.infos import COLLISION_KINDS, INFO_KEYS, REWARD_PARTS
 
 PARTS = {"progress", "occupy", "success", "collision", "energy", "time"}
 WEIGHTS = {"progress": 2.0, "occupy": 0.5, "success": 3.0, "collision": 7.0, "energy": 0.2, "time": 0.3}
@@ -18,6 +19,23 @@ AHEAD = np.array([1.0, 0.0], np.float32)
 
 def _weighted(parts: dict, weights: dict) -> float:
     return sum(weights[k] * parts[k] for k in PARTS)
+
+
+def parts_of(info: dict) -> dict:
+    return dict(zip(REWARD_PARTS, info["reward_parts"].tolist(), strict=True))
+
+
+def kind_of(info: dict) -> str:
+    return COLLISION_KINDS[info["collision_kind"]]
+
+
+def check_layout(info: dict) -> None:
+    # The same keys and types at every call: what TorchRL builds its info spec from.
+    assert tuple(info) == INFO_KEYS
+    assert info["reward_parts"].shape == (len(REWARD_PARTS),) and info["reward_parts"].dtype == np.float64
+    assert type(info["collided"]) is bool and type(info["occupied"]) is bool
+    assert type(info["collision_kind"]) is int and type(info["assigned_point"]) is int
+    assert type(info["distance_to_point"]) is float
 
 
 def _greedy(env):
@@ -68,7 +86,8 @@ def test_reward_is_the_weighted_sum_of_its_parts(cfg, policy, nonzero):
         s = env.world_state
         for agent, info in infos.items():
             i = env.possible_agents.index(agent)
-            parts = info["reward_parts"]
+            check_layout(info)
+            parts = parts_of(info)
             assert set(parts) == PARTS
             assert all(isinstance(v, float) for v in parts.values())
             assert rewards[agent] == pytest.approx(_weighted(parts, WEIGHTS), rel=1e-12, abs=1e-12)
@@ -79,7 +98,7 @@ def test_reward_is_the_weighted_sum_of_its_parts(cfg, policy, nonzero):
             assert parts["occupy"] == float(info["occupied"])
             assert parts["collision"] == (-1.0 if info["collided"] else 0.0)
             assert parts["success"] in (0.0, 1.0)
-            assert (info["collision_kind"] != "none") == info["collided"]
+            assert (kind_of(info) != "none") == info["collided"]
             if info["assigned_point"] == prev_point[agent] and prev_point[agent] >= 0:
                 expected = (prev_distance[agent] - info["distance_to_point"]) / vmax
                 assert parts["progress"] == pytest.approx(expected, rel=1e-9, abs=1e-12)
@@ -126,19 +145,20 @@ def test_a_collision_terminates_only_that_agent():
     assert trunc == {a: False for a in term}
     assert env.agents == ["auv_1", "auv_2", "auv_3"]
     i0 = infos["auv_0"]
-    assert i0["collided"] is True and i0["collision_kind"] == "static_obstacle"
-    assert i0["reward_parts"]["collision"] == -1.0
-    assert rewards["auv_0"] == pytest.approx(_weighted(i0["reward_parts"], WEIGHTS))
+    assert i0["collided"] is True and kind_of(i0) == "static_obstacle"
+    assert parts_of(i0)["collision"] == -1.0
+    assert rewards["auv_0"] == pytest.approx(_weighted(parts_of(i0), WEIGHTS))
     assert rewards["auv_0"] <= -WEIGHTS["collision"]
     assert i0["assigned_point"] == -1
-    m = i0["agent_metrics"]
+    assert set(env.agent_metrics) == {"auv_0"}
+    m = env.agent_metrics["auv_0"]
     assert m["collided"] is True and m["collision_kind"] == "static_obstacle"
     assert m["path_length"] == pytest.approx(1.5)  # from 100 to the contact at 103 - 1 - 0.5
-    assert "episode_metrics" not in i0  # the episode goes on
+    assert env.episode_metrics is None  # the episode goes on
     for a in ("auv_1", "auv_2", "auv_3"):
-        assert infos[a]["collided"] is False and infos[a]["collision_kind"] == "none"
-        assert infos[a]["reward_parts"]["collision"] == 0.0
-        assert "agent_metrics" not in infos[a] and "episode_metrics" not in infos[a]
+        assert infos[a]["collided"] is False and kind_of(infos[a]) == "none"
+        assert parts_of(infos[a])["collision"] == 0.0
+        check_layout(infos[a])
     # The others continue, and the wreck stays where it hit.
     wreck = (env.world_state.auvs.x[0, 0], env.world_state.auvs.y[0, 0])
     obs, rewards, term, trunc, infos = env.step({a: STOP for a in env.agents})
@@ -165,7 +185,7 @@ def test_a_scrapped_assigned_auv_hands_its_point_to_a_spare():
     took_over = [a for a in spares if new_points[a] >= 0]
     assert len(took_over) == 1
     # Its point changed in this step, so it earns no progress for it.
-    assert infos[took_over[0]]["reward_parts"]["progress"] == 0.0
+    assert parts_of(infos[took_over[0]])["progress"] == 0.0
 
 
 def test_fewer_live_auvs_than_points_ends_the_episode_for_everyone():
@@ -176,12 +196,11 @@ def test_fewer_live_auvs_than_points_ends_the_episode_for_everyone():
     _, _, term, trunc, infos = env.step(actions)
     assert all(term.values()) and not any(trunc.values())
     assert env.agents == []
-    for info in infos.values():
-        assert "agent_metrics" in info
-        em = info["episode_metrics"]
-        assert em["success"] is False and em["collisions"] == 1 and em["auvs_lost"] == 1
-        assert em["collisions_by_kind"]["static_obstacle"] == 1
-    assert infos["auv_1"]["agent_metrics"]["collided"] is False
+    assert set(env.agent_metrics) == set(infos) == set(env.possible_agents)
+    em = env.episode_metrics
+    assert em["success"] is False and em["collisions"] == 1 and em["auvs_lost"] == 1
+    assert em["collisions_by_kind"]["static_obstacle"] == 1
+    assert env.agent_metrics["auv_1"]["collided"] is False
 
 
 @pytest.mark.parametrize("mode", ["speed_turn", "discrete"])
@@ -201,24 +220,25 @@ def test_success_terminates_every_remaining_agent_with_episode_metrics(mode):
         _, rewards, term, trunc, infos = out
         if env.agents:
             assert not any(term.values()) and not any(trunc.values())
-            assert all(p["reward_parts"]["success"] == 0.0 for p in infos.values())
-            assert all("episode_metrics" not in p for p in infos.values())
+            assert all(parts_of(p)["success"] == 0.0 for p in infos.values())
+            assert env.episode_metrics is None
         last = (live, out)
     live, (_, rewards, term, trunc, infos) = last
     assert set(term) == set(live)
     assert all(term.values()) and not any(trunc.values())
     for a in live:
         info = infos[a]
-        assert info["reward_parts"]["success"] == 1.0
-        assert info["occupied"] is True and info["reward_parts"]["occupy"] == 1.0
-        assert info["agent_metrics"]["occupied"] is True
-        em = info["episode_metrics"]
-        assert em["success"] is True and em["capture_time"] == steps == em["steps"]
-        assert em["collisions"] == 0
-        assert rewards[a] == pytest.approx(_weighted(info["reward_parts"], WEIGHTS))
+        assert parts_of(info)["success"] == 1.0
+        assert info["occupied"] is True and parts_of(info)["occupy"] == 1.0
+        assert env.agent_metrics[a]["occupied"] is True
+        assert rewards[a] == pytest.approx(_weighted(parts_of(info), WEIGHTS))
         assert rewards[a] >= WEIGHTS["success"] - 1.0
-    # Success gives the whole team one shared metrics dict.
-    assert all(infos[a]["episode_metrics"] == infos[live[0]]["episode_metrics"] for a in live)
+    em = env.episode_metrics
+    assert em["success"] is True and em["capture_time"] == steps == em["steps"]
+    assert em["collisions"] == 0
+    # reset clears the metrics of the last episode.
+    env.reset(seed=1)
+    assert env.episode_metrics is None and env.agent_metrics == {}
 
 
 def test_truncation_at_max_steps_for_every_live_agent():
@@ -234,10 +254,10 @@ def test_truncation_at_max_steps_for_every_live_agent():
         assert obs["auv_0"][spec["status"]][3] == pytest.approx(1 - t / 5)
     assert set(trunc) == {"auv_0", "auv_1", "auv_2", "auv_3"}
     assert env.agents == []
-    for info in infos.values():
-        assert "agent_metrics" in info and info["agent_metrics"]["collided"] is False
-        em = info["episode_metrics"]
-        assert em["steps"] == 5 and em["success"] is False and em["capture_time"] is None
+    for a in infos:
+        assert env.agent_metrics[a]["collided"] is False
+    em = env.episode_metrics
+    assert em["steps"] == 5 and em["success"] is False and em["capture_time"] is None
     assert int(env.world_state.t[0]) == 5
 
 
@@ -248,12 +268,11 @@ def test_truncation_after_a_collision_covers_only_live_agents():
     actions["auv_0"] = AHEAD
     env.step(actions)
     env.step({a: STOP for a in env.agents})
-    _, _, term, trunc, infos = env.step({a: STOP for a in env.agents})
+    _, _, term, trunc, _ = env.step({a: STOP for a in env.agents})
     assert set(trunc) == {"auv_1", "auv_2", "auv_3"}
     assert all(trunc.values()) and not any(term.values())
-    for info in infos.values():
-        assert info["episode_metrics"]["collisions"] == 1
-        assert info["episode_metrics"]["steps"] == 3
+    assert env.episode_metrics["collisions"] == 1
+    assert env.episode_metrics["steps"] == 3
 
 
 def test_agents_collide_with_each_other_as_auv_collisions():
@@ -267,16 +286,19 @@ def test_agents_collide_with_each_other_as_auv_collisions():
     env.reset(seed=0)
     _, _, term, _, infos = env.step({a: AHEAD for a in env.agents})
     assert term == {"auv_0": True, "auv_1": True}
-    assert infos["auv_0"]["collision_kind"] == "auv" and infos["auv_1"]["collision_kind"] == "auv"
+    assert kind_of(infos["auv_0"]) == "auv" and kind_of(infos["auv_1"]) == "auv"
     a = env.world_state.auvs
     # 4 apart, closing at 10 per step: both stop where the bodies touch.
     assert a.x[0, 1] - a.x[0, 0] == pytest.approx(2 * env.config.auv.body_radius)
-    assert infos["auv_0"]["episode_metrics"]["collisions_by_kind"]["auv"] == 2
+    assert env.episode_metrics["collisions_by_kind"]["auv"] == 2
 
 
 def test_reset_infos_carry_the_assigned_point():
     env = make_env(merge(OPEN_WATER, {"auv": {"count": 6}}))
     _, infos = env.reset(seed=0)
+    for info in infos.values():
+        check_layout(info)
+        assert not info["reward_parts"].any() and not info["collided"] and info["collision_kind"] == 0
     points = [infos[a]["assigned_point"] for a in env.possible_agents]
     assert sorted(p for p in points if p >= 0) == [0, 1, 2, 3]
     assert points.count(-1) == 2

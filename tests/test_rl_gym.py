@@ -13,7 +13,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import auv_capture_env  # noqa: F401 - registers the ids
-from auv_capture_env import auv_capture_v0, make_policy
+from auv_capture_env import auv_capture_v1, make_policy
 from auv_capture_env.rl.gym_envs import CentralizedAUVCaptureEnv, SingleAUVCaptureEnv
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -51,7 +51,7 @@ def test_make_after_import_does_not_import_torch():
 
 def test_centralized_view_matches_the_parallel_env():
     view = CentralizedAUVCaptureEnv(**CROWDED)
-    par = auv_capture_v0.parallel_env(**CROWDED)
+    par = auv_capture_v1.parallel_env(**CROWDED)
     rng = np.random.default_rng(3)
     flat, info = view.reset(seed=11)
     obs, _ = par.reset(seed=11)
@@ -63,7 +63,7 @@ def test_centralized_view_matches_the_parallel_env():
         action = rng.uniform(-1, 1, size=2 * n).astype(np.float32)
         flat, reward, terminated, truncated, info = view.step(action)
         live = list(par.agents)
-        obs, rewards, _, truncs, infos = par.step(
+        obs, rewards, _, truncs, _ = par.step(
             {a: action[2 * i : 2 * i + 2] for i, a in enumerate(par.possible_agents) if a in live}
         )
         last.update(obs)
@@ -73,8 +73,7 @@ def test_centralized_view_matches_the_parallel_env():
         saw_scrapped |= bool(par.agents) and len(par.agents) < n
         if not par.agents:
             assert truncated == any(truncs.values()) and terminated != truncated
-            metrics = next(i["episode_metrics"] for i in infos.values() if "episode_metrics" in i)
-            assert info["episode_metrics"] == metrics
+            assert info["episode_metrics"] == par.episode_metrics
             break
         assert not terminated and not truncated
     assert saw_scrapped, "the episode should lose an AUV while its world goes on"
@@ -82,7 +81,7 @@ def test_centralized_view_matches_the_parallel_env():
 
 def test_single_view_drives_the_teammates_with_the_named_policy():
     view = SingleAUVCaptureEnv(agent=1, others="greedy", **helpers.OPEN_WATER)
-    par = auv_capture_v0.parallel_env(**helpers.OPEN_WATER)
+    par = auv_capture_v1.parallel_env(**helpers.OPEN_WATER)
     greedy = make_policy("greedy")
     obs1, _ = view.reset(seed=5)
     obs, _ = par.reset(seed=5)

@@ -7,7 +7,7 @@ import helpers
 import numpy as np
 import pytest
 
-from auv_capture_env import auv_capture_v0, make_policy, run_episode
+from auv_capture_env import auv_capture_v1, make_policy, run_episode
 from auv_capture_env.policies.base import is_policy_name, policy_prefixes, register_policy_prefix
 from auv_capture_env.rl.demos import Demos, collect_demos, load_demos, save_demos
 
@@ -25,7 +25,7 @@ def test_prefix_registry():
 
 
 def test_collect_demos_schema_and_round_trip(tmp_path):
-    demos = collect_demos("greedy", [3, 4], config=auv_capture_v0.parallel_env(**helpers.OPEN_WATER).config)
+    demos = collect_demos("greedy", [3, 4], config=auv_capture_v1.parallel_env(**helpers.OPEN_WATER).config)
     t = len(demos)
     assert demos.observations.shape == (t, 38) and demos.observations.dtype == np.float32
     assert demos.actions.shape == (t, 2) and np.abs(demos.actions).max() <= 1.0
@@ -33,7 +33,7 @@ def test_collect_demos_schema_and_round_trip(tmp_path):
         assert getattr(demos, key).shape == (t,)
     assert demos.seeds.tolist() == [3, 4] and demos.episode_success.all()
     # Each episode starts with the observations of reset(seed) and ends with one done per AUV.
-    env = auv_capture_v0.parallel_env(**helpers.OPEN_WATER)
+    env = auv_capture_v1.parallel_env(**helpers.OPEN_WATER)
     first, _ = env.reset(seed=4)
     rows = np.flatnonzero((demos.episode == 1) & (demos.step == 0))
     np.testing.assert_array_equal(demos.observations[rows], np.stack([first[f"auv_{i}"] for i in range(4)]))
@@ -74,7 +74,7 @@ def ppo_model():
 def test_behaviour_cloning_lowers_the_loss_on_the_demos(ppo_model):
     from auv_capture_env.rl.bc import bc_loss, behaviour_cloning
 
-    demos = collect_demos("greedy", [0, 1, 2], config=auv_capture_v0.parallel_env(**SMALL).config)
+    demos = collect_demos("greedy", [0, 1, 2], config=auv_capture_v1.parallel_env(**SMALL).config)
     before = bc_loss(ppo_model.policy, demos.observations, demos.actions)
     result = behaviour_cloning(ppo_model.policy, demos, epochs=15, batch_size=64, seed=0)
     assert result.nll_before == pytest.approx(before)
@@ -87,7 +87,7 @@ def test_behaviour_cloning_lowers_the_loss_on_the_demos(ppo_model):
         behaviour_cloning(
             ppo_model.policy,
             collect_demos(
-                "greedy", [0], config=auv_capture_v0.parallel_env(auv={"count": 3}, capture={"num_points": 3}).config
+                "greedy", [0], config=auv_capture_v1.parallel_env(auv={"count": 3}, capture={"num_points": 3}).config
             ),
         )
 
@@ -97,7 +97,7 @@ def test_sb3_policy_acts_on_the_env_observations(ppo_model, tmp_path):
     ppo_model.save(path)
     policy = make_policy(f"sb3:{path}")
     assert policy.name == f"sb3:{path}"
-    env = auv_capture_v0.parallel_env(**SMALL)
+    env = auv_capture_v1.parallel_env(**SMALL)
     # The actions are the model's predictions on the observations run_episode passes.
     seen = []
     original = policy.act
@@ -126,11 +126,11 @@ def test_sb3_policy_centralized_model_and_mismatch(tmp_path):
     model = PPO("MlpPolicy", gymnasium.make("AUVCapture-v0", **SMALL), seed=0, device="cpu")
     model.save(tmp_path / "central")
     policy = make_policy(f"sb3:{tmp_path / 'central'}")  # the .zip suffix may be left out
-    result = run_episode(auv_capture_v0.parallel_env(**SMALL), policy, seed=0)
+    result = run_episode(auv_capture_v1.parallel_env(**SMALL), policy, seed=0)
     assert result["steps"] >= 1
     with pytest.raises(ValueError, match="trained on another config"):
         SB3Policy(model).reset(
-            auv_capture_v0.parallel_env(auv={"count": 3}, capture={"num_points": 3}).config, np.random.default_rng(0)
+            auv_capture_v1.parallel_env(auv={"count": 3}, capture={"num_points": 3}).config, np.random.default_rng(0)
         )
     with pytest.raises(FileNotFoundError):
         make_policy(f"sb3:{tmp_path / 'missing.zip'}")

@@ -11,7 +11,7 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.vec_env import VecCheckNan
 
-from auv_capture_env import auv_capture_v0
+from auv_capture_env import auv_capture_v1
 from auv_capture_env.rl.buffers import GhostMaskCallback, MaskedRolloutBuffer
 from auv_capture_env.rl.vec_env import AUVCaptureSB3VecEnv
 from auv_capture_env.vector import AUVCaptureVectorEnv
@@ -151,7 +151,7 @@ def test_adapter_refuses_conflicting_arguments():
 def test_supersuit_route_works_without_mid_episode_removal():
     ss = pytest.importorskip("supersuit")
     venv = ss.concat_vec_envs_v1(
-        ss.pettingzoo_env_to_vec_env_v1(auv_capture_v0.parallel_env(max_steps=40)),
+        ss.pettingzoo_env_to_vec_env_v1(auv_capture_v1.parallel_env(max_steps=40)),
         2,
         num_cpus=0,
         base_class="stable_baselines3",
@@ -166,7 +166,7 @@ def test_supersuit_route_works_without_mid_episode_removal():
 def test_supersuit_route_fails_when_auvs_leave_mid_episode():
     # What the README says: SuperSuit's converter needs every agent present at every step.
     ss = pytest.importorskip("supersuit")
-    venv = ss.pettingzoo_env_to_vec_env_v1(auv_capture_v0.parallel_env(**CROWDED))
+    venv = ss.pettingzoo_env_to_vec_env_v1(auv_capture_v1.parallel_env(**CROWDED))
     venv.reset(seed=0)
     rng = np.random.default_rng(0)
     with pytest.raises(AssertionError, match=r"agent death|varying numbers"):

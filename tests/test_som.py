@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from helpers import OPEN_WATER, SMALL, make_env
 
-from auv_capture_env import auv_capture_v0, make_policy, policy_names, run_episode
+from auv_capture_env import auv_capture_v1, make_policy, policy_names, run_episode
 from auv_capture_env.policies.som import SOMPolicy, som_capture_points, som_competition
 
 
@@ -116,7 +116,7 @@ def test_equal_seeds_give_equal_episodes():
 
 
 def test_som_captures_in_open_water_and_its_step_is_not_speed_limited():
-    env = auv_capture_v0.parallel_env(**OPEN_WATER)
+    env = auv_capture_v1.parallel_env(**OPEN_WATER)
     policy = SOMPolicy()
     m = run_episode(env, policy, seed=0, keep_states=True)
     assert m["success"] is True and m["collisions"] == 0, m
@@ -130,13 +130,13 @@ def test_som_captures_in_open_water_and_its_step_is_not_speed_limited():
 
 def test_pure_som_drives_to_its_own_points_in_every_action_mode():
     for mode in ("speed_turn", "velocity", "discrete"):
-        env = auv_capture_v0.parallel_env(**OPEN_WATER, action_mode=mode)
+        env = auv_capture_v1.parallel_env(**OPEN_WATER, action_mode=mode)
         m = run_episode(env, SOMPolicy(follow_env=False), seed=0)
         assert m["success"] is True, (mode, m)
 
 
 def test_som_runs_to_the_end_on_paper_comparison():
-    env = auv_capture_v0.parallel_env(scenario="paper_comparison")
+    env = auv_capture_v1.parallel_env(scenario="paper_comparison")
     m = run_episode(env, make_policy("som"), seed=0)
     assert m["steps"] <= env.config.max_steps
     assert m["policy"] == "som"

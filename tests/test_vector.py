@@ -42,10 +42,10 @@ def random_actions(venv: AUVCaptureVectorEnv, rng: np.random.Generator, alive: n
 
 
 def _compare_infos(vinfo: dict, b: int, i: int, info: dict) -> None:
-    parts = {name: float(vinfo["reward_parts"][name][b, i]) for name in info["reward_parts"]}
-    assert parts == info["reward_parts"]
+    parts = [float(vinfo["reward_parts"][name][b, i]) for name in AUVCaptureVectorEnv.reward_part_names]
+    assert parts == info["reward_parts"].tolist()
     assert bool(vinfo["collided"][b, i]) == info["collided"]
-    assert AUVCaptureVectorEnv.collision_kinds[vinfo["collision_kind"][b, i]] == info["collision_kind"]
+    assert int(vinfo["collision_kind"][b, i]) == info["collision_kind"]
     assert bool(vinfo["occupied"][b, i]) == info["occupied"]
     assert int(vinfo["assigned_point"][b, i]) == info["assigned_point"]
     assert float(vinfo["distance_to_point"][b, i]) == info["distance_to_point"]
@@ -92,7 +92,7 @@ def run_against_parallel(cfg: dict, num_envs: int, seed: int, steps: int, action
                     np.testing.assert_array_equal(seen[b, i], last[b, a])
                     assert rewards[b, i] == 0 and not terms[b, i] and not truncs[b, i]
             if done:
-                metrics = next(info[a]["episode_metrics"] for a in o if "episode_metrics" in info[a])
+                metrics = envs[b].episode_metrics
                 assert deep_equal(vinfo["final_metrics"][b], metrics)
                 counts["episodes"] += 1
                 counts["successes"] += metrics["success"]
@@ -306,6 +306,7 @@ def test_gymnasium_vector_face():
     genv = AUVCaptureVectorEnv(3, **SHORT).as_gymnasium_vector()
     assert isinstance(genv, gymnasium.vector.VectorEnv) and isinstance(genv, AUVCaptureGymVectorEnv)
     assert genv.metadata["autoreset_mode"] == gymnasium.vector.AutoresetMode.SAME_STEP
+    assert genv.autoreset_mode == gymnasium.vector.AutoresetMode.SAME_STEP  # TorchRL's GymWrapper reads this
     assert genv.single_observation_space.shape == (4, genv.env.observation_spec.size)
     assert genv.single_action_space.shape == (4, 2)
     assert genv.observation_space == gymnasium.vector.utils.batch_space(genv.single_observation_space, 3)
@@ -319,10 +320,15 @@ def test_gymnasium_vector_face():
         assert reward.shape == (3,) and reward.dtype == np.float64
         np.testing.assert_allclose(reward, infos["agent_rewards"].sum(axis=1), rtol=1e-6)
         done = term | trunc
-        np.testing.assert_array_equal(done, infos["_final_obs"])
-        for b in np.flatnonzero(done):
-            assert infos["final_obs"][b].shape == obs.shape[1:]
-            assert infos["final_info"]["episode_metrics"][b]["steps"] > 0
+        # As Gymnasium's own vector envs: the final keys only in steps where a world ended.
+        assert ("final_obs" in infos) == bool(done.any()) == ("final_info" in infos)
+        if done.any():
+            np.testing.assert_array_equal(done, infos["_final_obs"])
+            metrics = infos["final_info"]["episode_metrics"]
+            np.testing.assert_array_equal(metrics["_steps"], done)
+            for b in np.flatnonzero(done):
+                assert infos["final_obs"][b].shape == obs.shape[1:]
+                assert metrics["steps"][b] > 0 and isinstance(metrics["success"][b], np.bool_)
         ended += int(done.sum())
     assert ended >= 3
     genv.close()

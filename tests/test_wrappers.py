@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from auv_capture_env import auv_capture_v0
+from auv_capture_env import auv_capture_v1
 from auv_capture_env.policies import make_policy
 from auv_capture_env.policies.simple import GreedyPolicy, RandomPolicy
 from auv_capture_env.policies.wrappers import VVSWrapper
@@ -24,7 +24,7 @@ def _open_water(current_angle: float) -> dict:
 
 def test_vvs_wrapper_holds_the_straight_line_in_a_cross_current():
     # Straight east to (140, 150) under a current from the south: with VVS the track stays on y = 150.
-    env = auv_capture_v0.parallel_env(**_open_water(np.pi / 2))
+    env = auv_capture_v1.parallel_env(**_open_water(np.pi / 2))
     env.reset(seed=0)
     policy = VVSWrapper(GreedyPolicy(compensate_current=False))
     policy.reset(env.config, np.random.default_rng(0))
@@ -45,7 +45,7 @@ def test_vvs_wrapper_holds_the_straight_line_in_a_cross_current():
 def test_vvs_variants_are_registered_and_forward_the_planner():
     policy = make_policy("astar+vvs")
     assert isinstance(policy, VVSWrapper) and policy.name == "astar+vvs"
-    env = auv_capture_v0.parallel_env(scenario="paper_comparison")
+    env = auv_capture_v1.parallel_env(scenario="paper_comparison")
     m = run_episode(env, policy, seed=0)
     assert m["success"]
     assert m["cross_track_mean_per_auv"][0] is not None  # planned_paths() reached through the wrapper

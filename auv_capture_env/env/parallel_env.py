@@ -1,4 +1,4 @@
-"""The ``auv_capture_v0`` PettingZoo parallel environment (one world of the batch-first core)."""
+"""The ``auv_capture_v1`` PettingZoo parallel environment (one world of the batch-first core)."""
 
 from __future__ import annotations
 
@@ -10,14 +10,16 @@ from gymnasium import spaces
 from gymnasium.utils import seeding
 from pettingzoo import ParallelEnv
 
-from auv_capture_env.core.params import EnvConfig, config_from_dict, config_to_dict
-from auv_capture_env.core.state import COLLISION_KINDS, WorldState
+from auv_capture_env.core.layout import check_layout
+from auv_capture_env.core.params import ConfigError, EnvConfig, config_from_dict, config_to_dict
+from auv_capture_env.core.state import WorldState
 from auv_capture_env.core.step import Simulator
 from auv_capture_env.core.views import TeamView, build_team_view
 from auv_capture_env.env.actions import ActionDecoder, InvalidActionError
 from auv_capture_env.env.grid import GridBuilder
+from auv_capture_env.env.infos import agent_infos
 from auv_capture_env.env.observations import ObservationBuilder
-from auv_capture_env.env.rewards import REWARD_PARTS, reward_parts, reward_weights, weighted_sum_rows
+from auv_capture_env.env.rewards import reward_parts, reward_weights, weighted_sum_rows
 from auv_capture_env.metrics import agent_metrics, episode_metrics
 
 __all__ = ["AUVCaptureEnv", "Observation", "check_reset_arguments", "resolve_config"]
@@ -46,10 +48,23 @@ def resolve_config(
 ) -> EnvConfig:
     """The env's config from the constructor arguments ``config=``, ``scenario=`` and keyword sections.
 
+    ``max_cycles`` (PettingZoo's name for the episode length) is accepted as an
+    alias of ``max_steps``. The layout check (no hand-placed obstacle on a
+    start or a capture point) runs whichever way the config was built.
+
     Raises:
         ValueError: Both ``scenario`` and ``config`` were given.
-        ConfigError: An unknown key, a wrong type or an out-of-range value.
+        ConfigError: An unknown key, a wrong type or an out-of-range value,
+            or ``max_cycles`` and ``max_steps`` with different values.
     """
+    if "max_cycles" in sections:
+        cycles = sections.pop("max_cycles")
+        if "max_steps" in sections and sections["max_steps"] != cycles:
+            raise ConfigError(
+                "max_cycles",
+                f"is an alias of max_steps; got both, with different values ({cycles!r} and {sections['max_steps']!r})",
+            )
+        sections["max_steps"] = cycles
     if scenario is not None:
         if config is not None:
             raise ValueError("give either scenario= or config=, not both")
@@ -57,7 +72,10 @@ def resolve_config(
 
         return load_scenario(scenario, **sections)
     if isinstance(config, EnvConfig):
-        return config_from_dict(config_to_dict(config), **sections) if sections else config
+        if sections:
+            return config_from_dict(config_to_dict(config), **sections)
+        check_layout(config)  # config_from_dict runs it; a dataclass built by hand has not been through it
+        return config
     return config_from_dict(config, **sections)
 
 
@@ -90,8 +108,10 @@ class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
 
     Box values outside ``[-1, 1]`` are clipped. NaN or inf, a wrong shape, a
     non-numeric dtype, a discrete value out of range, an action for an unknown
-    agent, for an agent that is no longer in ``agents``, or a missing action
-    for a live agent raise :class:`InvalidActionError` (a ``ValueError``).
+    agent, or a missing action for a live agent raise
+    :class:`InvalidActionError` (a ``ValueError``). Actions for agents that
+    have already left ``agents`` are ignored, as PettingZoo's own converters
+    do (TorchRL and AgileRL send an action for every agent every step).
 
     ## Observation Space
 
@@ -176,18 +196,31 @@ class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
 
     ## Infos
 
-    Every step, per agent: ``reward_parts`` (dict), ``collided`` (bool),
-    ``collision_kind`` (``none`` | ``static_obstacle`` | ``moving_obstacle``
-    | ``auv`` | ``boundary``), ``occupied`` (bool), ``assigned_point`` (int,
-    -1 for none), ``distance_to_point``. When an agent leaves:
-    ``agent_metrics`` (path length, energy, collision). When the episode ends:
-    ``episode_metrics`` for every agent still present (success, steps,
-    capture time, path length, energy, collisions, see
-    :func:`auv_capture_env.metrics.episode_metrics`).
+    Every agent's info has the same keys at ``reset`` and at every step, each
+    a bool, an int, a float or a fixed-shape float array, so that tensor
+    libraries (TorchRL, BenchMARL, AgileRL) can build a spec from the reset
+    infos (the layout is written in :mod:`auv_capture_env.env.infos`):
+    ``reward_parts`` (float64 array in
+    :data:`~auv_capture_env.env.infos.REWARD_PARTS` order, zeros at reset),
+    ``collided`` (bool), ``collision_kind`` (int code, names in
+    :data:`~auv_capture_env.env.infos.COLLISION_KINDS`: ``none``,
+    ``static_obstacle``, ``moving_obstacle``, ``auv``, ``boundary``),
+    ``occupied`` (bool), ``assigned_point`` (int, -1 for none),
+    ``distance_to_point`` (float).
+
+    Metrics are attributes, not infos: :attr:`agent_metrics` holds, per agent
+    that has left, its path length, energy, turns and collision (written in
+    the step it leaves); :attr:`episode_metrics` holds the episode's success,
+    steps, capture time, path lengths, energy and collisions once the episode
+    has ended (``None`` before; see
+    :func:`auv_capture_env.metrics.episode_metrics`). :meth:`reset` clears
+    both.
 
     ## Arguments
 
     ``parallel_env(render_mode=None, config=None, scenario=None, **sections)``:
+    ``max_cycles`` (PettingZoo's name) is accepted as an alias of
+    ``max_steps``;
     ``scenario`` is a shipped scenario name (see
     :func:`auv_capture_env.scenarios.list_scenarios`) or a path to a YAML
     file; ``config`` is an :class:`~auv_capture_env.core.params.EnvConfig` or
@@ -210,6 +243,13 @@ class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
 
     ## Version History
 
+    * v1: infos have fixed numeric keys from ``reset`` on (``reward_parts``
+      an array, ``collision_kind`` an int code); ``agent_metrics`` and
+      ``episode_metrics`` moved from the infos to attributes of the env;
+      actions for agents that already left are ignored instead of raising;
+      ``max_cycles`` is accepted as an alias of ``max_steps``. Observations,
+      rewards and trajectories are those of v0, bit for bit.
+      ``auv_capture_v0`` stays importable, deprecated, with v0's infos.
     * v0: initial release; the optional grid observation (``grid`` section,
       off by default) was added within v0 and leaves the default
       observations unchanged. The compiled kernels of
@@ -218,7 +258,7 @@ class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
     """
 
     metadata: ClassVar[dict[str, Any]] = {
-        "name": "auv_capture_v0",
+        "name": "auv_capture_v1",
         "render_modes": ["rgb_array", "human"],
         "render_fps": 10,
         "is_parallelizable": True,
@@ -268,6 +308,12 @@ class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
         self._sonar: np.ndarray | None = None
         self._offsets: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
         self._capture_time: int | None = None
+        #: Metrics of the episode (:func:`~auv_capture_env.metrics.episode_metrics`) once it has
+        #: ended, ``None`` before; cleared by :meth:`reset`.
+        self.episode_metrics: dict[str, Any] | None = None
+        #: Metrics of each agent that has left (:func:`~auv_capture_env.metrics.agent_metrics`),
+        #: written in the step it leaves; cleared by :meth:`reset`.
+        self.agent_metrics: dict[str, dict[str, Any]] = {}
         self._live_keys: set[str] = set()
         self._renderer: Any = None
         self._viewer: Any = None
@@ -306,8 +352,19 @@ class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
         self.agents = list(self.possible_agents)
         self._live_keys = set(self.agents)
         self._sense()
-        assigned = self._state.capture.assignment[0].tolist()
-        infos = {a: {"assigned_point": assigned[i]} for i, a in enumerate(self.agents)}
+        self.episode_metrics = None
+        self.agent_metrics = {}
+        cap, n = self._state.capture, len(self.possible_agents)
+        infos = agent_infos(
+            self.agents,
+            self._index,
+            None,
+            [False] * n,
+            [0] * n,
+            cap.auv_occupies[0].tolist(),
+            cap.assignment[0].tolist(),
+            cap.distance[0].tolist(),
+        )
         rows = self._obs[0]  # type: ignore[index]
         obs: dict[str, Observation] = {a: rows[i] for i, a in enumerate(self.agents)}
         if self._grid_builder is not None:
@@ -365,13 +422,10 @@ class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
             unknown = [a for a in actions if a not in self._index]
             if unknown:
                 raise InvalidActionError(f"actions for unknown agents {unknown}; agents are {self.possible_agents}")
-            gone = [a for a in actions if a not in live]
-            if gone:
-                raise InvalidActionError(
-                    f"actions for agents {gone} that are no longer active (terminated or truncated)"
-                )
             missing = [a for a in live if a not in actions]
-            raise InvalidActionError(f"missing actions for live agents {missing}")
+            if missing:
+                raise InvalidActionError(f"missing actions for live agents {missing}")
+            # What is left are actions for agents that already left: ignored, as PettingZoo's converters do.
         stacked = self._decoder.stack(live, [actions[a] for a in live])
         state, cfg = self._state, self.config
         n = cfg.auv.count
@@ -389,9 +443,8 @@ class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
             state, speed_fraction, turn_fraction, rng, current=self._true_current, offsets=self._offsets
         )
         self._sense()
-        parts = reward_parts(cfg, state, events, alive_before, assignment_before)[:, 0]  # (P, N) of world 0
-        part_rows = parts.T.tolist()
-        reward = weighted_sum_rows(self._reward_weights, part_rows)
+        parts = reward_parts(cfg, state, events, alive_before, assignment_before)[:, 0].T  # (N, P) of world 0
+        reward = weighted_sum_rows(self._reward_weights, parts.tolist())
 
         success = bool(events.success[0])
         failed = bool(events.failed[0])
@@ -405,7 +458,7 @@ class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
         assignment = state.capture.assignment[0].tolist()
         dist = events.distance_after[0].tolist()
 
-        obs, rewards, terms, truncs, infos = {}, {}, {}, {}, {}
+        obs, rewards, terms, truncs = {}, {}, {}, {}
         obs_rows = self._obs[0]  # type: ignore[index]
         for agent in live:
             i = self._index[agent]
@@ -414,22 +467,11 @@ class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
             term = collided[i] or ended
             terms[agent] = term
             truncs[agent] = truncated and not term
-            info: dict[str, Any] = {
-                "reward_parts": dict(zip(REWARD_PARTS, part_rows[i], strict=True)),
-                "collided": collided[i],
-                "collision_kind": COLLISION_KINDS[kinds[i]],
-                "occupied": occupies[i],
-                "assigned_point": assignment[i],
-                "distance_to_point": dist[i],
-            }
             if term or truncated:
-                info["agent_metrics"] = agent_metrics(state, 0, i)
-            infos[agent] = info
+                self.agent_metrics[agent] = agent_metrics(state, 0, i)
+        infos = agent_infos(live, self._index, parts, collided, kinds, occupies, assignment, dist)
         if ended or truncated:
-            metrics = episode_metrics(state, 0, success, self._capture_time)
-            for agent in live:
-                if not collided[self._index[agent]] or ended:
-                    infos[agent]["episode_metrics"] = metrics
+            self.episode_metrics = episode_metrics(state, 0, success, self._capture_time)
             self.agents = []
         elif any(collided):
             self.agents = [a for a in live if not collided[self._index[a]]]

@@ -52,7 +52,7 @@ class HumanViewer:
         frames_shown: Number of frames shown so far.
     """
 
-    def __init__(self, title: str = "auv_capture_v0", fps: float = 10.0) -> None:
+    def __init__(self, title: str = "auv_capture_v1", fps: float = 10.0) -> None:
         if isinstance(fps, bool) or not isinstance(fps, (int, float)) or not math.isfinite(fps) or fps <= 0:
             raise ValueError(f"fps must be a positive number, got {fps!r}")
         self.title = title

@@ -111,10 +111,10 @@ def collect_demos(
     Raises:
         ValueError: ``grid.enabled``, or no episode kept.
     """
-    from auv_capture_env import auv_capture_v0
+    from auv_capture_env import auv_capture_v1
     from auv_capture_env.policies.base import make_policy
 
-    env = auv_capture_v0.parallel_env(scenario=scenario, config=config)
+    env = auv_capture_v1.parallel_env(scenario=scenario, config=config)
     if env.config.grid.enabled:
         raise ValueError("demonstrations record the vector observation only; leave grid.enabled off")
     policy = make_policy(policy_name)
@@ -132,13 +132,12 @@ def collect_demos(
             observe = getattr(policy, "observe", None)
             if observe is not None:
                 observe(observations)
-            metrics: dict[str, Any] = {}
             total, t = 0.0, 0
             while env.agents:
                 planned = np.asarray(policy.act(env.team_view())[0])
                 acts = planned.astype(np.int64) if discrete else np.clip(planned, -1.0, 1.0).astype(np.float32)
                 live = list(env.agents)
-                next_obs, rewards, terms, truncs, infos = env.step({a: acts[index[a]] for a in live})
+                next_obs, rewards, terms, truncs, _ = env.step({a: acts[index[a]] for a in live})
                 for a in live:  # at the API edge
                     rows["obs"].append(observations[a])
                     rows["act"].append(acts[index[a]])
@@ -147,7 +146,6 @@ def collect_demos(
                     rows["trunc"].append(truncs[a] and not terms[a])
                     rows["agent"].append(index[a])
                     rows["step"].append(t)
-                    metrics = infos[a].get("episode_metrics", metrics)
                 total += sum(rewards.values())
                 observations = {**observations, **next_obs}
                 if observe is not None and env.agents:
@@ -155,6 +153,7 @@ def collect_demos(
                 t += 1
             if progress is not None:
                 progress(1)
+            metrics = env.episode_metrics or {}
             if successful_only and not metrics.get("success", False):
                 continue
             rows["ep"] = [len(kept_seeds)] * len(rows["obs"])

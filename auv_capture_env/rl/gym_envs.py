@@ -12,6 +12,13 @@ refused). Neither module imports torch::
 
     env = gymnasium.make("AUVCapture-v0", scenario="paper_no_current")
     env = gymnasium.make("AUVCaptureSingle-v0", others="apf", agent=0)
+    envs = gymnasium.make_vec("AUVCapture-v0", num_envs=64, vectorization_mode="vector_entry_point")
+
+``make_vec`` with ``vectorization_mode="vector_entry_point"`` steps the
+worlds together in the batched env
+(:func:`~auv_capture_env.vector.gym.make_gymnasium_vector`; it takes
+``autoreset_mode="next_step"`` for Gymnasium's observation wrappers);
+``"sync"`` and ``"async"`` vectorize the single env as usual.
 
 ``AUVCapture-v0`` (:class:`CentralizedAUVCaptureEnv`): one agent controls all
 ``N`` AUVs. The observation is the ``N`` agent vectors end to end
@@ -154,15 +161,14 @@ class CentralizedAUVCaptureEnv(_ParallelView):
             per_agent = np.asarray(action, dtype=np.float32).reshape(n, 2)
         live = self.parallel_env.agents
         index = {a: i for i, a in enumerate(self.agents)}
-        observations, rewards, _, truncs, infos = self.parallel_env.step({a: per_agent[index[a]] for a in live})
+        observations, rewards, _, truncs, _ = self.parallel_env.step({a: per_agent[index[a]] for a in live})
         self._store(observations)
         reward = float(sum(rewards.values()))
         info: dict[str, Any] = {"alive": self._alive()}
         ended = not self.parallel_env.agents
         truncated = ended and any(truncs.values())
-        for agent_info in infos.values():
-            if "episode_metrics" in agent_info:
-                info["episode_metrics"] = agent_info["episode_metrics"]
+        if ended:
+            info["episode_metrics"] = self.parallel_env.episode_metrics
         return self._obs.reshape(-1).copy(), reward, ended and not truncated, truncated, info
 
 
@@ -227,13 +233,12 @@ class SingleAUVCaptureEnv(_ParallelView):
         scripted = self.others.act(self.parallel_env.team_view())[0]
         index = {a: i for i, a in enumerate(self.agents)}
         actions = {a: (action if a == self.agent else scripted[index[a]]) for a in live}
-        observations, rewards, terms, truncs, infos = self.parallel_env.step(actions)
+        observations, rewards, terms, truncs, _ = self.parallel_env.step(actions)
         self._observe_others(observations)
         self._store(observations)
         info: dict[str, Any] = {"alive": self._alive()}
-        for agent_info in infos.values():
-            if "episode_metrics" in agent_info:
-                info["episode_metrics"] = agent_info["episode_metrics"]
+        if not self.parallel_env.agents:
+            info["episode_metrics"] = self.parallel_env.episode_metrics
         terminated = bool(terms[self.agent])
         truncated = bool(truncs[self.agent])
         if (terminated or truncated) and self.parallel_env.agents:
@@ -243,22 +248,25 @@ class SingleAUVCaptureEnv(_ParallelView):
 
     def _finish_others(self) -> dict[str, Any]:
         """Run the scripted teammates to the end of the PettingZoo episode; its metrics."""
-        metrics: dict[str, Any] = {}
         index = {a: i for i, a in enumerate(self.agents)}
         while self.parallel_env.agents:
             scripted = self.others.act(self.parallel_env.team_view())[0]
-            observations, _, _, _, infos = self.parallel_env.step(
-                {a: scripted[index[a]] for a in self.parallel_env.agents}
-            )
+            observations, _, _, _, _ = self.parallel_env.step({a: scripted[index[a]] for a in self.parallel_env.agents})
             self._observe_others(observations)
-            for agent_info in infos.values():
-                metrics = agent_info.get("episode_metrics", metrics)
+        metrics = self.parallel_env.episode_metrics
+        assert metrics is not None  # the loop ran the episode to its end
         return metrics
 
 
 def register_envs() -> None:
-    """Register ``AUVCapture-v0`` and ``AUVCaptureSingle-v0`` with Gymnasium (once; no torch)."""
+    """Register ``AUVCapture-v0`` (with its vector entry point) and ``AUVCaptureSingle-v0`` with Gymnasium (once; no torch)."""
     registry = gym.envs.registration.registry
-    for env_id, cls in ((CENTRALIZED_ID, "CentralizedAUVCaptureEnv"), (SINGLE_ID, "SingleAUVCaptureEnv")):
-        if env_id not in registry:
-            gym.register(id=env_id, entry_point=f"auv_capture_env.rl.gym_envs:{cls}")
+    if CENTRALIZED_ID not in registry:
+        gym.register(
+            id=CENTRALIZED_ID,
+            entry_point="auv_capture_env.rl.gym_envs:CentralizedAUVCaptureEnv",
+            # make_vec(..., vectorization_mode="vector_entry_point"): the batched env, same single spaces.
+            vector_entry_point="auv_capture_env.vector.gym:make_gymnasium_vector",
+        )
+    if SINGLE_ID not in registry:
+        gym.register(id=SINGLE_ID, entry_point="auv_capture_env.rl.gym_envs:SingleAUVCaptureEnv")

@@ -176,10 +176,10 @@ def evaluate_model(
     Returns:
         One :func:`~auv_capture_env.rollout.run_episode` result per seed.
     """
-    from auv_capture_env import auv_capture_v0
+    from auv_capture_env import auv_capture_v1
     from auv_capture_env.rollout import run_episode
 
-    env = auv_capture_v0.parallel_env(scenario=scenario, config=config)
+    env = auv_capture_v1.parallel_env(scenario=scenario, config=config)
     policy = SB3Policy(model, name=name)
     try:
         return [run_episode(env, policy, seed=int(s)) for s in seeds]

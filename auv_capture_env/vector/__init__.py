@@ -1,4 +1,4 @@
-"""Vectorized ``auv_capture_v0``: B worlds stepped in one call on the batch-first core (numpy only).
+"""Vectorized ``auv_capture_v1``: B worlds stepped in one call on the batch-first core (numpy only).
 
 * :class:`AUVCaptureVectorEnv`: arrays ``(B, N, ...)`` in and out, same-step
   autoreset, each world equal to a lone ``parallel_env``.

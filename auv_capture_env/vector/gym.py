@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -9,9 +10,10 @@ from gymnasium import spaces
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.vector.vector_env import AUVCaptureVectorEnv
 
-__all__ = ["AUVCaptureGymVectorEnv"]
+__all__ = ["AUVCaptureGymVectorEnv", "make_gymnasium_vector"]
 
 
 class AUVCaptureGymVectorEnv(VectorEnv):
@@ -19,41 +21,65 @@ class AUVCaptureGymVectorEnv(VectorEnv):
 
     Each sub-environment is one world with all its agents: its observation
     is ``(N, D)`` float32 and its action ``(N, 2)`` (``Box``) or ``(N,)``
-    (``MultiDiscrete``). Its reward is the team reward, the sum of the
-    agents' rewards (float64); ``terminations[b]`` is true when the world's
-    mission ended (success or failure), ``truncations[b]`` when it reached
-    ``max_steps``. Autoreset is ``AutoresetMode.SAME_STEP``: the ended
-    world's last observation is ``infos["final_obs"][b]`` (an object array,
-    ``None`` elsewhere, mask ``infos["_final_obs"]``) and its episode
-    metrics ``infos["final_info"]["episode_metrics"][b]``. All the per-agent
-    arrays of :class:`AUVCaptureVectorEnv`'s infos are passed through
-    (``agent_rewards`` adds the per-agent rewards).
+    (``MultiDiscrete``); with ``flatten=True`` they are laid end to end,
+    ``(N * D,)`` and ``(2 N,)``, the spaces of the single-agent
+    ``AUVCapture-v0`` (what ``gymnasium.make_vec("AUVCapture-v0", ...)``
+    builds). Its reward is the team reward, the sum of the agents' rewards
+    (float64); ``terminations[b]`` is true when the world's mission ended
+    (success or failure), ``truncations[b]`` when it reached ``max_steps``.
+
+    Autoreset follows the wrapped env's ``autoreset_mode``, exposed as
+    :attr:`autoreset_mode` (a Gymnasium ``AutoresetMode``, also in
+    ``metadata``), with Gymnasium's info conventions:
+
+    * ``SAME_STEP``: in a step where some world ended, ``infos["final_obs"]``
+      (an object array, ``None`` for the other worlds, mask
+      ``infos["_final_obs"]``) holds its last observation and
+      ``infos["final_info"]["episode_metrics"]`` its episode metrics, as
+      arrays over the worlds with a mask per key (Gymnasium's
+      ``VectorEnv._add_info`` layout). Steps where no world ended have no
+      such keys.
+    * ``NEXT_STEP``: the step that ends a world returns its last observation
+      and ``infos["episode_metrics"]`` (same layout, masked to the ended
+      worlds); the next step restarts it (its action ignored, reward 0).
+
+    All the per-agent arrays of :class:`AUVCaptureVectorEnv`'s infos are
+    passed through (``agent_rewards`` adds the per-agent rewards).
 
     Args:
         env: The vector env to expose.
+        flatten: Lay each world's agents end to end (the spaces of
+            ``AUVCapture-v0``).
     """
 
-    metadata: dict[str, Any] = {"autoreset_mode": AutoresetMode.SAME_STEP, "render_modes": []}  # noqa: RUF012
+    metadata: dict[str, Any] = {"render_modes": []}  # noqa: RUF012 - Gymnasium's convention
 
-    def __init__(self, env: AUVCaptureVectorEnv) -> None:
+    def __init__(self, env: AUVCaptureVectorEnv, flatten: bool = False) -> None:
         self.env = env
         self.num_envs = env.num_envs
+        self.flatten = flatten
+        self.autoreset_mode = AutoresetMode[env.autoreset_mode.upper()]
+        self.metadata = {**self.metadata, "autoreset_mode": self.autoreset_mode}
         n = env.num_agents
         obs_space = env.single_observation_space
         assert isinstance(obs_space, spaces.Box)
+        obs_shape = (n * obs_space.shape[0],) if flatten else (n, *obs_space.shape)
+        reps = (n,) if flatten else (n, 1)
         self.single_observation_space = spaces.Box(
-            np.broadcast_to(obs_space.low, (n, *obs_space.shape)),
-            np.broadcast_to(obs_space.high, (n, *obs_space.shape)),
+            np.tile(obs_space.low, reps).reshape(obs_shape),
+            np.tile(obs_space.high, reps).reshape(obs_shape),
             dtype=np.float32,
         )
         act = env.single_action_space
         if isinstance(act, spaces.Discrete):
-            self.single_action_space = spaces.MultiDiscrete(np.full(n, int(act.n)))
+            self.single_action_space: spaces.Space = spaces.MultiDiscrete(np.full(n, int(act.n)))
         else:
-            self.single_action_space = spaces.Box(-1.0, 1.0, shape=(n, 2), dtype=np.float32)
+            self.single_action_space = spaces.Box(-1.0, 1.0, shape=(2 * n,) if flatten else (n, 2), dtype=np.float32)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self.render_mode = None
+        self._obs_shape = (self.num_envs, *obs_shape)
+        self._action_shape = env.action_space.shape
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
@@ -62,26 +88,65 @@ class AUVCaptureGymVectorEnv(VectorEnv):
         if isinstance(seed, (list, tuple)):
             raise TypeError("seed must be an int or None: world b is seeded with seed + b")
         super().reset(seed=seed)
-        return self.env.reset(seed=seed, options=options)
+        obs, infos = self.env.reset(seed=seed, options=options)
+        return obs.reshape(self._obs_shape), infos
 
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
-        """Step every world; see the class docstring for the team reward and the final observation."""
+        """Step every world; see the class docstring for the team reward and the autoreset infos."""
+        if self.flatten:
+            actions = np.asarray(actions).reshape(self._action_shape)
         obs, rewards, _terms, _truncs, infos = self.env.step(actions)
         done = infos["episode_done"]
-        final_obs = np.full(self.num_envs, None, dtype=object)
-        final_metrics = np.full(self.num_envs, None, dtype=object)
-        for b in np.flatnonzero(done).tolist():
-            final_obs[b] = infos["final_observation"][b]
-            final_metrics[b] = infos["final_metrics"][b]
         infos = dict(infos)
         infos["agent_rewards"] = rewards
-        infos["final_obs"] = final_obs
-        infos["_final_obs"] = done.copy()
-        infos["final_info"] = {"episode_metrics": final_metrics, "_episode_metrics": done.copy()}
-        infos["_final_info"] = done.copy()
+        final_obs = infos["final_observation"].reshape(self._obs_shape)
+        for b in np.flatnonzero(done).tolist():  # the ended worlds only, at the API edge
+            metrics = {"episode_metrics": infos["final_metrics"][b]}
+            if self.autoreset_mode == AutoresetMode.SAME_STEP:
+                infos = self._add_info(infos, {"final_obs": final_obs[b], "final_info": metrics}, b)
+            else:
+                infos = self._add_info(infos, metrics, b)
         team = rewards.sum(axis=1, dtype=np.float64)
-        return obs, team, infos["episode_terminated"].copy(), infos["episode_truncated"].copy(), infos
+        return (
+            obs.reshape(self._obs_shape),
+            team,
+            infos["episode_terminated"].copy(),
+            infos["episode_truncated"].copy(),
+            infos,
+        )
 
     def close_extras(self, **kwargs: Any) -> None:  # noqa: ARG002 - the signature of VectorEnv.close_extras
         """Close the wrapped env."""
         self.env.close()
+
+
+def make_gymnasium_vector(
+    num_envs: int = 1,
+    render_mode: str | None = None,
+    config: EnvConfig | Mapping[str, Any] | None = None,
+    scenario: str | None = None,
+    autoreset_mode: str | AutoresetMode = AutoresetMode.SAME_STEP,
+    **sections: Any,
+) -> AUVCaptureGymVectorEnv:
+    """The vector entry point of ``AUVCapture-v0``: ``num_envs`` worlds in one batched env, flat spaces.
+
+    ``gymnasium.make_vec("AUVCapture-v0", num_envs=B, vectorization_mode="vector_entry_point", ...)``
+    calls this. Each sub-environment has the spaces of ``gymnasium.make("AUVCapture-v0")``.
+
+    Args:
+        num_envs: Number of worlds.
+        render_mode: Only ``None`` (the batched env does not render).
+        config: An :class:`~auv_capture_env.core.params.EnvConfig` or a mapping.
+        scenario: A shipped scenario name or a YAML path (not with ``config``).
+        autoreset_mode: ``"same_step"`` or ``"next_step"`` (a string or Gymnasium's enum).
+        **sections: Config sections merged on top, as in ``parallel_env``.
+
+    Raises:
+        ValueError: A render mode, or an unknown autoreset mode.
+    """
+    if render_mode is not None:
+        raise ValueError(
+            f"the batched env does not render; got render_mode={render_mode!r} (use vectorization_mode='sync')"
+        )
+    env = AUVCaptureVectorEnv(num_envs, config=config, scenario=scenario, autoreset_mode=autoreset_mode, **sections)
+    return AUVCaptureGymVectorEnv(env, flatten=True)

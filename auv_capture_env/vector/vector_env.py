@@ -1,4 +1,4 @@
-"""``AUVCaptureVectorEnv``: B worlds of ``auv_capture_v0`` stepped in one call on the batch-first core."""
+"""``AUVCaptureVectorEnv``: B worlds of ``auv_capture_v1`` stepped in one call on the batch-first core."""
 
 from __future__ import annotations
 
@@ -22,11 +22,14 @@ from auv_capture_env.metrics import episode_metrics_rows
 if TYPE_CHECKING:
     from auv_capture_env.vector.gym import AUVCaptureGymVectorEnv
 
-__all__ = ["AUVCaptureVectorEnv"]
+__all__ = ["AUTORESET_MODES", "AUVCaptureVectorEnv"]
+
+AUTORESET_MODES = ("same_step", "next_step")
+"""The autoreset modes the vector env offers (Gymnasium's names)."""
 
 
 class AUVCaptureVectorEnv:
-    """``num_envs`` worlds of ``auv_capture_v0``, stepped together; each behaves as its own ``parallel_env``.
+    """``num_envs`` worlds of ``auv_capture_v1``, stepped together; each behaves as its own ``parallel_env``.
 
     World ``b`` gives the same observations, rewards, terminations,
     truncations, reward parts and episode metrics as a lone
@@ -40,7 +43,7 @@ class AUVCaptureVectorEnv:
 
     ``AUVCaptureVectorEnv(num_envs, config=None, scenario=None, **sections)``:
     ``num_envs`` worlds (B >= 1); ``config``, ``scenario`` and keyword
-    sections as for ``auv_capture_v0.parallel_env``. The optional grid
+    sections as for ``auv_capture_v1.parallel_env``. The optional grid
     observation (``grid.enabled``) is not supported here.
 
     ## Spaces and shapes
@@ -77,7 +80,7 @@ class AUVCaptureVectorEnv:
 
     ## Autoreset
 
-    Same-step autoreset (Gymnasium's ``AutoresetMode.SAME_STEP``): a world's
+    ``autoreset_mode="same_step"`` (the default; Gymnasium's ``AutoresetMode.SAME_STEP``): a world's
     episode ends when all its agents are done, ``infos["episode_done"][b]``.
     In that same ``step`` the world restarts, and ``obs[b]`` is the first
     observation of its next episode; the last observation of the ended
@@ -87,6 +90,15 @@ class AUVCaptureVectorEnv:
     terminations, truncations and the other per-step infos of that world
     still describe the step that ended the episode. The other worlds are not
     touched.
+
+    ``autoreset_mode="next_step"`` (Gymnasium's ``AutoresetMode.NEXT_STEP``):
+    the step that ends a world's episode returns its last observation in
+    ``obs[b]`` (``final_observation`` holds the same); the world restarts in
+    the next ``step``, which ignores that world's actions and returns the
+    first observation of its next episode with rewards 0, no termination or
+    truncation and the infos of a reset (``infos["autoreset"][b]`` is true,
+    ``active`` all false). Every episode is the same in both modes: the same
+    seeds, observations, rewards and metrics.
 
     ## Infos
 
@@ -108,8 +120,9 @@ class AUVCaptureVectorEnv:
     | ``episode_terminated`` | (B,) bool | ended by success or failure |
     | ``episode_truncated`` | (B,) bool | ended by ``max_steps`` |
     | ``final_observation`` | (B, N, D) float32 | last observation of the ended episode (valid where ``episode_done``) |
-    | ``final_metrics`` | list of B | ``episode_metrics`` of the ended episode, or ``None`` |
+    | ``final_metrics`` | (B,) object | ``episode_metrics`` dict of the ended episode, ``None`` elsewhere |
     | ``final_episode_seed`` | (B,) int64 | seed of the ended episode (valid where ``episode_done``) |
+    | ``autoreset`` | (B,) bool | the world restarted in this step instead of stepping (``next_step`` mode only) |
 
     ## Seeding
 
@@ -134,10 +147,11 @@ class AUVCaptureVectorEnv:
         scenario: A shipped scenario name or a YAML file (not with ``config``).
         normal_buffer: Normal numbers drawn ahead per world (``0``: draw them
             call by call).
+        autoreset_mode: ``"same_step"`` or ``"next_step"`` (see Autoreset).
         **sections: Config sections merged over ``config`` or the scenario.
     """
 
-    metadata: ClassVar[dict[str, Any]] = {"name": "auv_capture_vector_v0", "autoreset_mode": "same_step"}
+    metadata: ClassVar[dict[str, Any]] = {"name": "auv_capture_vector_v1", "autoreset_modes": AUTORESET_MODES}
     #: Names of the ``infos["collision_kind"]`` codes.
     collision_kinds: ClassVar[tuple[str, ...]] = COLLISION_KINDS
     #: Names of the ``infos["reward_parts"]`` entries.
@@ -149,10 +163,17 @@ class AUVCaptureVectorEnv:
         config: EnvConfig | Mapping[str, Any] | None = None,
         scenario: str | None = None,
         normal_buffer: int = 1024,
+        autoreset_mode: str = "same_step",
         **sections: Any,
     ) -> None:
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
             raise ValueError(f"num_envs must be a positive int, got {num_envs!r}")
+        mode = getattr(autoreset_mode, "name", autoreset_mode)  # also Gymnasium's AutoresetMode enum
+        mode = mode.lower() if isinstance(mode, str) else mode
+        if mode not in AUTORESET_MODES:
+            raise ValueError(f"autoreset_mode must be one of {AUTORESET_MODES}, got {autoreset_mode!r}")
+        #: ``"same_step"`` or ``"next_step"`` (see Autoreset).
+        self.autoreset_mode: str = mode
         cfg = resolve_config(config, scenario, **sections)
         if cfg.grid.enabled:
             raise ValueError("the vector env does not support grid observations (grid.enabled); use parallel_env")
@@ -191,6 +212,8 @@ class AUVCaptureVectorEnv:
         self._obs = np.zeros((b, n, d), dtype=np.float32)
         self._true_current: tuple[np.ndarray, np.ndarray] | None = None
         self._world_index = np.arange(b, dtype=np.int64)
+        # next_step mode: worlds whose episode ended in the last step and restart in the next.
+        self._pending = np.zeros(b, dtype=bool)
 
     # ------------------------------------------------------------ reset
     def reset(
@@ -224,6 +247,7 @@ class AUVCaptureVectorEnv:
         cu, cv = self._obs_builder.measured_current(*self._true_current, self._rng)
         sonar = self._obs_builder.sonar(state, self._rng)
         self._obs = self._obs_builder.observations(state, sonar, cu, cv)
+        self._pending[:] = False
         infos = {
             "alive": state.auvs.alive.copy(),
             "episode_index": self._episode.copy(),
@@ -260,6 +284,9 @@ class AUVCaptureVectorEnv:
         cfg, sim, builder = self.config, self._sim, self._obs_builder
         auvs, cap = state.auvs, state.capture
         active = auvs.alive.copy()  # put_rows below writes into the state's alive array
+        pending = self._pending
+        if pending.any():  # next_step mode: these worlds ended last step; this step restarts them instead
+            active &= ~pending[:, None]  # their actions are ignored and their rewards are 0
         all_active = bool(np.logical_and.reduce(active, axis=None))
         full = self._decode_actions(actions, active, all_active)
         speed_fraction, turn_fraction = self._decoder.to_controls(full, auvs.heading)
@@ -278,15 +305,21 @@ class AUVCaptureVectorEnv:
         collided = events.collided
         ended = events.success | events.failed
         truncated = ~ended & (state.t >= cfg.max_steps)
+        if pending.any():
+            collided = collided & ~pending[:, None]
+            ended = ended & ~pending
+            truncated = truncated & ~pending
         done = ended | truncated
         terminations = active & (collided | ended[:, None])
         truncations = active & truncated[:, None] & ~terminations
-        final_metrics: list[dict[str, Any] | None] = [None] * self.num_envs
+        final_metrics = np.full(self.num_envs, None, dtype=object)
         infos: dict[str, Any] = {
             "active": active,
             "reward_parts": parts_as_dict(parts),
             "collided": collided,
-            "collision_kind": events.collision_kind,
+            "collision_kind": np.where(pending[:, None], 0, events.collision_kind).astype(np.int8)
+            if pending.any()
+            else events.collision_kind,
             # Copies: these arrays are the state's own, and restarted worlds are written into it below.
             "occupied": events.auv_occupies.copy(),
             "distance_to_point": events.distance_after.copy(),
@@ -305,7 +338,18 @@ class AUVCaptureVectorEnv:
             capture = [int(t) if s else None for t, s in zip(state.t[rows].tolist(), ok.tolist(), strict=True)]
             for b, metrics in zip(rows.tolist(), episode_metrics_rows(state, rows, ok, capture), strict=True):
                 final_metrics[b] = metrics
+        restart = done if self.autoreset_mode == "same_step" else pending
+        if np.logical_or.reduce(restart, axis=None):
+            rows = np.flatnonzero(restart)
             obs[rows] = self._restart(rows, true_u, true_v)
+        if self.autoreset_mode == "next_step":
+            infos["autoreset"] = pending.copy()
+            if pending.any():  # the restarted worlds report their reset, as parallel_env.reset does
+                cap = state.capture
+                infos["occupied"][pending] = cap.auv_occupies[pending]
+                infos["distance_to_point"][pending] = cap.distance[pending]
+                infos["assigned_point"][pending] = cap.assignment[pending]
+            self._pending = done.copy()
         self._true_current = (true_u, true_v)
         self._obs = obs.copy()  # the caller may write into what it gets
         infos["alive"] = state.auvs.alive.copy()
