@@ -10,6 +10,7 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -35,11 +36,16 @@ def bits_equal(a: np.ndarray, b: np.ndarray) -> bool:
     return a.shape == b.shape and a.dtype == b.dtype and a.tobytes() == b.tobytes()
 
 
-def python_output(code: str, jit_setting: str | None = None) -> str:
-    """What ``python -c code`` prints, with ``AUV_CAPTURE_JIT`` set to ``jit_setting`` (unset for None)."""
-    env = {k: v for k, v in os.environ.items() if k != "AUV_CAPTURE_JIT"}
+def python_output(code: str, jit_setting: str | None = None, **variables: str) -> str:
+    """What ``python -c code`` prints, with ``AUV_CAPTURE_JIT`` set to ``jit_setting`` (unset for None).
+
+    ``variables`` are set in the child's environment; the cache-folder ones not named are unset.
+    """
+    cache_keys = {"AUV_CAPTURE_JIT", "AUV_CAPTURE_CACHE_DIR", "NUMBA_CACHE_DIR", "XDG_CACHE_HOME"}
+    env = {k: v for k, v in os.environ.items() if k not in cache_keys}
     if jit_setting is not None:
         env["AUV_CAPTURE_JIT"] = jit_setting
+    env.update(variables)
     return subprocess.run(
         [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
     ).stdout.strip()
@@ -236,3 +242,39 @@ def test_kernels_compile_without_a_writable_cache():
         "print(jit.ENABLED)\n"
     )
     assert python_output(code) == "True"
+
+
+CACHE_PROBE = (
+    "import numpy as np\n"
+    "from auv_capture_env import auv_capture_v1\n"
+    "from auv_capture_env.core import jit\n"
+    "env = auv_capture_v1.parallel_env()\n"
+    "env.reset(seed=0)\n"
+    "env.step({a: np.zeros(2, np.float32) for a in env.agents})\n"
+    "print(jit.kernel_cache_dir(), jit.sonar_dense._cache._cache_path)\n"
+)
+
+
+def test_the_kernel_cache_lives_in_the_user_cache_folder_not_in_the_package(tmp_path):
+    # Cache files beside the package outlive `pip uninstall` and shadow a later editable install.
+    folder, path = python_output(CACHE_PROBE, XDG_CACHE_HOME=str(tmp_path)).split()
+    assert Path(folder) == tmp_path / "auv_capture_env" / "numba"
+    assert Path(path).is_relative_to(folder)
+    assert list(Path(folder).rglob("*.nbi")), "the kernels were not cached"
+    package = Path(jit.__file__).resolve().parents[1]
+    assert not Path(path).is_relative_to(package)
+
+
+def test_the_kernel_cache_folder_can_be_chosen(tmp_path):
+    folder, path = python_output(CACHE_PROBE, AUV_CAPTURE_CACHE_DIR=str(tmp_path / "kernels")).split()
+    assert Path(folder) == tmp_path / "kernels" and Path(path).is_relative_to(folder)
+
+
+def test_a_cache_folder_that_cannot_be_made_compiles_in_memory(tmp_path):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")  # a folder cannot be made inside a file, not even by root
+    code = CACHE_PROBE.replace(
+        "print(jit.kernel_cache_dir(), jit.sonar_dense._cache._cache_path)",
+        "print(jit.kernel_cache_dir(), jit.ENABLED, type(jit.sonar_dense._cache).__name__)",
+    )
+    assert python_output(code, AUV_CAPTURE_CACHE_DIR=str(blocker / "sub")) == "None True NullCache"

@@ -20,24 +20,62 @@ results are bit-identical to that code, which stays as the reference:
 rollouts. The kernels are used when numba can be imported and the
 environment variable ``AUV_CAPTURE_JIT`` is not ``0``; otherwise the numpy
 reference runs, with the same results, more slowly. :data:`ENABLED` says
-which, and is read at every call. Compiled code is cached on disk (numba's
-``cache=True``: beside this file, else in the user's cache directory, or
-where ``NUMBA_CACHE_DIR`` points), so only the first run on a machine pays
-the compilation (about two seconds); without any writable place the kernels
-are compiled in every process.
+which, and is read at every call.
+
+Compiled code is cached on disk, so only the first run on a machine pays
+the compilation (about two seconds). The cache lives outside the installed
+package (:func:`kernel_cache_dir`: ``AUV_CAPTURE_CACHE_DIR``, else
+``NUMBA_CACHE_DIR``, else the user's cache folder), never beside this file:
+files that pip did not install would outlive ``pip uninstall`` in
+``site-packages`` and shadow a later editable install as a namespace
+package. Without a writable cache folder the kernels are compiled in every
+process.
 """
 
 from __future__ import annotations
 
 import math
 import os
+import sys
 import warnings
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-__all__ = ["ENABLED", "compile_kernel", "gather_observations", "occupancy", "sonar_dense", "swept_dense"]
+__all__ = [
+    "ENABLED",
+    "compile_kernel",
+    "gather_observations",
+    "kernel_cache_dir",
+    "occupancy",
+    "sonar_dense",
+    "swept_dense",
+]
+
+
+def kernel_cache_dir() -> Path | None:
+    """The folder for the compiled kernels' cache, created if needed; ``None`` if none is writable.
+
+    In order: ``AUV_CAPTURE_CACHE_DIR``; numba's own ``NUMBA_CACHE_DIR``;
+    ``auv_capture_env/numba`` in the user's cache folder (``XDG_CACHE_HOME``
+    or ``~/.cache``; ``LOCALAPPDATA`` on Windows).
+    """
+    chosen = os.environ.get("AUV_CAPTURE_CACHE_DIR") or os.environ.get("NUMBA_CACHE_DIR")
+    if chosen:
+        folder = Path(chosen)
+    else:
+        if sys.platform == "win32":
+            base = os.environ.get("LOCALAPPDATA") or str(Path.home() / "AppData" / "Local")
+        else:
+            base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+        folder = Path(base) / "auv_capture_env" / "numba"
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except (OSError, RuntimeError):  # RuntimeError: Path.home() without a home directory
+        return None
+    return folder if os.access(folder, os.W_OK | os.X_OK) else None
 
 
 def _load_numba() -> Callable[..., Any] | None:
@@ -53,11 +91,23 @@ def _load_numba() -> Callable[..., Any] | None:
         )
         return None
 
+    from numba.core import config as numba_config
+
+    cache_dir = kernel_cache_dir()
+
     def compile_with_cache(function: Callable[..., Any]) -> Callable[..., Any]:
+        if cache_dir is None:  # nowhere to write: compile in every process rather than beside the package
+            return njit(cache=False, nogil=True, error_model="numpy")(function)
+        # numba picks the folder when the function is decorated; point it at ours only for this
+        # call, so that other numba code in the process keeps its own setting.
+        saved = numba_config.CACHE_DIR
+        numba_config.CACHE_DIR = str(cache_dir)
         try:
             return njit(cache=True, nogil=True, error_model="numpy")(function)
-        except RuntimeError:  # no writable cache directory (a read-only install, no home): compile every run
+        except RuntimeError:  # no cache locator accepted the folder: compile every run
             return njit(cache=False, nogil=True, error_model="numpy")(function)
+        finally:
+            numba_config.CACHE_DIR = saved
 
     return compile_with_cache
 
