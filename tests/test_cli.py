@@ -11,6 +11,9 @@ from pathlib import Path
 import pytest
 import yaml
 
+from auv_capture_env.core.params import config_from_dict, config_to_dict
+from auv_capture_env.scenarios import list_scenarios, load_scenario
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -170,6 +173,19 @@ def test_config_output_reads_back_as_a_config_file(tmp_path):
     again = cli("config", "--config", str(path))
     assert_ok(again)
     assert again.stdout == proc.stdout
+
+
+def test_config_of_a_scenario_with_hand_placed_moving_obstacles():
+    proc = cli("config", "--scenario", "paper_no_current")
+    assert_ok(proc)
+    assert yaml.safe_load(proc.stdout)["moving_obstacles"]["obstacles"][0]["motion"]
+
+
+@pytest.mark.parametrize("name", list_scenarios())
+def test_every_scenario_dumps_as_yaml_and_reads_back_as_the_same_config(name):
+    config = load_scenario(name)
+    text = yaml.safe_dump(config_to_dict(config), sort_keys=False)
+    assert config_from_dict(yaml.safe_load(text)) == config
 
 
 def test_version():

@@ -757,8 +757,10 @@ def config_to_dict(config: Any) -> dict[str, Any]:
     """Plain nested dict (lists for tuples) of a config, e.g. for YAML or logs."""
 
     def plain(value: Any) -> Any:
-        if isinstance(value, tuple):
+        if isinstance(value, (tuple, list)):
             return [plain(v) for v in value]
+        if dataclasses.is_dataclass(value) and not isinstance(value, type):
+            return config_to_dict(value)  # e.g. hand-placed moving obstacles inside a tuple
         return value
 
     out: dict[str, Any] = {}
