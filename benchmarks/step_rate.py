@@ -32,6 +32,7 @@ from typing import Any
 
 import numpy as np
 from _machine import cpu_model  # benchmarks/ is on sys.path when a script runs
+from _mpe import simple_tag
 
 from auv_capture_env import auv_capture_v1
 from auv_capture_env.core import jit
@@ -71,11 +72,10 @@ def time_core(steps: int, seed: int) -> float:
 
 def time_mpe(steps: int, seed: int) -> float | None:
     """PettingZoo MPE ``simple_tag`` (4 agents, 2 obstacles), if the ``mpe2`` package is installed."""
-    try:
-        from mpe2 import simple_tag_v3
-    except ImportError:
+    simple_tag_module = simple_tag()
+    if simple_tag_module is None:
         return None
-    env = simple_tag_v3.parallel_env(
+    env = simple_tag_module.parallel_env(
         num_good=1, num_adversaries=3, num_obstacles=2, max_cycles=10**9, continuous_actions=True
     )
     env.reset(seed=seed)
@@ -134,7 +134,7 @@ def main() -> None:
         ("parallel_env, numpy reference (AUV_CAPTURE_JIT=0)", "env_ref"),
         ("core Simulator.step alone (B = 1)", "core"),
         ("core Simulator.step alone, numpy reference", "core_ref"),
-        ("MPE simple_tag_v3 parallel_env", "mpe"),
+        ("MPE simple_tag parallel_env (mpe2)", "mpe"),
     ]
     for label, key in rows:
         if key in best:

@@ -47,6 +47,7 @@ from typing import Any
 
 import numpy as np
 from _machine import cpu_model  # benchmarks/ is on sys.path when a script runs
+from _mpe import simple_tag
 
 from auv_capture_env import auv_capture_v1
 from auv_capture_env.vector import AUVCaptureVectorEnv
@@ -191,13 +192,12 @@ def time_numpy_floor(batch: int, seconds: float, seed: int) -> float:
 
 def time_mpe(batch: int, seconds: float, seed: int) -> float | None:
     """env-steps/s of ``batch`` MPE ``simple_tag`` envs stepped in turn, or ``None`` without ``mpe2``."""
-    try:
-        from mpe2 import simple_tag_v3
-    except ImportError:
+    simple_tag_module = simple_tag()
+    if simple_tag_module is None:
         return None
     envs = []
     for b in range(batch):
-        env = simple_tag_v3.parallel_env(
+        env = simple_tag_module.parallel_env(
             num_good=1, num_adversaries=3, num_obstacles=2, max_cycles=10**9, continuous_actions=True
         )
         env.reset(seed=seed + b)
