@@ -58,15 +58,15 @@ moving_obstacles:
   obstacles:
     # Table 2's two crossers, laid out by rule (docs/lay_paper_crossings.py prints
     # these entries): each crosses its AUV's red-node path, flown at E1 = 5 per
-    # iteration from the nominal start, at the contact iteration (20 for AUV 1,
-    # inside Table 2's 18-21; 15 for AUV 4, inside 13-16), at 135 degrees to the
+    # iteration from the nominal start, at the contact iteration (the last of
+    # Table 2's rows: 21 for AUV 1, 16 for AUV 4), at 135 degrees to the
     # AUV's direction of approach, from ahead (inside the sonar cone while it closes in) and
     # from the side away from the AUV's obstacle group, patrolling up to 100
     # either side of the contact point.
-    # AUV 1: contact at iteration 20 at (60.0, 102.6), seen at bearing 34 deg
-    - {motion: patrol, position: [35.28, 199.51], end: [84.67, 5.70], speed: 14.14, radius: 5, phase: 0.9142, clockwise: true}
-    # AUV 4: contact at iteration 15 at (82.9, 259.1), seen at bearing -27 deg
-    - {motion: patrol, position: [95.62, 159.90], end: [78.25, 295.00], speed: 7.07, radius: 5, phase: 0.0445, clockwise: true}
+    # AUV 1: contact at iteration 21 at (62.5, 106.9), seen at bearing 34 deg
+    - {motion: patrol, position: [37.83, 203.81], end: [87.22, 10.00], speed: 14.14, radius: 5, phase: 0.9849, clockwise: true}
+    # AUV 4: contact at iteration 16 at (86.0, 255.2), seen at bearing -27 deg
+    - {motion: patrol, position: [107.35, 157.52], end: [77.37, 295.00], speed: 7.07, radius: 5, phase: 0.0934, clockwise: true}
     # Two more, kept from the earlier layout (chosen): an orbit off the AUVs'
     # chains and a straight one bouncing between the side walls across the
     # chains of AUV 1 and AUV 3.

@@ -7,8 +7,9 @@ tracks, so we lay them out by rule, not by outcome:
 
 * the AUV's path is its red-node chain, planned offline from its nominal start
   (no start jitter) around the static map, flown at E1 = 5 per iteration;
-* the contact point ``P`` is where that path is at the contact iteration (20
-  for AUV 1, 15 for AUV 4: inside the paper's windows);
+* the contact point ``P`` is where that path is at the contact iteration: the
+  last of Table 2's rows (21 for AUV 1, 16 for AUV 4), since the rows are the
+  iterations at which DJ has recognised the obstacle that is about to cross;
 * the obstacle crosses the path at ``P`` at that iteration, at 135 degrees to
   the AUV's direction of approach (from the path's point ``APPROACH``
   iterations earlier to ``P``; a red node may lie in between), so that it
@@ -36,13 +37,13 @@ from auv_capture_env.policies import make_policy
 from auv_capture_env.scenarios import load_scenario
 
 CROSSINGS = (  # (AUV index, speed, contact iteration, side: +1 left of the path, -1 right)
-    (0, 10.0 * math.sqrt(2.0), 20, +1),
-    (3, 5.0 * math.sqrt(2.0), 15, -1),
+    (0, 10.0 * math.sqrt(2.0), 21, +1),
+    (3, 5.0 * math.sqrt(2.0), 16, -1),
 )
 CROSSING_ANGLE = 0.75 * math.pi  # between the obstacle's velocity and the AUV's direction
 HALF_LENGTH = 100.0
 STEP = 5.0  # E1
-APPROACH = 4  # iterations over which the direction of approach is taken
+APPROACH = 8  # iterations over which the direction of approach is taken
 
 
 def nominal_paths(scenario: str) -> list[np.ndarray]:

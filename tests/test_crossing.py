@@ -65,13 +65,18 @@ def test_every_obstacle_meets_its_auv_on_the_straight_leg(name: str) -> None:
         times = np.arange(0.0, 40.0, 0.01)
         ox, oy = patrol_positions(mob.anchor_x, mob.anchor_y, mob.end_x, mob.end_y, mob.phase, mob.direction,
                                   mob.speed, times)  # fmt: skip
+        view = env.team_view()
         for k in range(mob.x.shape[1]):
             i = k % cfg.auv.count
             gx, gy = cap.x[0, cap.assignment[0, i]], cap.y[0, cap.assignment[0, i]]
             u = np.array([gx - auvs.x[0, i], gy - auvs.y[0, i]])
             u /= np.hypot(*u)
-            ax = auvs.x[0, i] + cfg.auv.max_speed * times * u[0]
-            ay = auvs.y[0, i] + cfg.auv.max_speed * times * u[1]
+            # ground speed along the leg of an AUV holding it with VVS at top speed
+            c = np.array([view.current_u[0, i], view.current_v[0, i]])
+            c_l, c_n = c @ u, c @ np.array([-u[1], u[0]])
+            g = np.sqrt(cfg.auv.max_speed**2 - c_n**2) + c_l
+            ax = auvs.x[0, i] + g * times * u[0]
+            ay = auvs.y[0, i] + g * times * u[1]
             # aimed: a straight AUV at top speed meets it (to the sampling resolution)
             assert np.hypot(ox[0, k] - ax, oy[0, k] - ay).min() < 0.2
 

@@ -28,7 +28,7 @@ _SUBSTEPS = 4  # the solvability check samples every quarter step (a fast obstac
 
 
 def crossing_velocity(
-    bearing: np.ndarray, speed: np.ndarray, auv_speed: float
+    bearing: np.ndarray, speed: np.ndarray, auv_speed: float | np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Obstacle velocity, in the leg's frame, that closes in on a moving AUV from ``bearing``.
 
@@ -160,12 +160,17 @@ def init_crossing_obstacles(
     point_y: np.ndarray,
     assignment: np.ndarray,
     rng: RandomSource,
+    current: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> MovingObstacleState:
     """Patrols aimed across the AUVs' straight legs, each layout checked solvable by a waiting AUV.
 
     Obstacle ``k`` is aimed at AUV ``i = k mod N`` (see
-    :class:`~auv_capture_env.core.params.CrossingParams`). The check: every
-    AUV swims its straight leg at top speed, except that it stops
+    :class:`~auv_capture_env.core.params.CrossingParams`). In a current, the
+    AUV is taken to hold its leg with VVS (eq. 28) at top speed against the
+    current it meets at its start: its ground speed along the leg is then
+    ``sqrt(v^2 - c_n^2) + c_l`` and its heading (the sonar's axis) is off the
+    leg by ``-asin(c_n / v)``; the bearing is drawn relative to that heading.
+    The check: every AUV swims its straight leg at that ground speed, except that it stops
     ``wait_lead`` steps before the earliest contact aimed at it and resumes
     ``wait_lead`` steps after the latest one; then it holds its capture
     point. Sampled every quarter step until the last AUV arrives (and, for the
@@ -180,6 +185,7 @@ def init_crossing_obstacles(
         point_y: ``(B, K)``.
         assignment: ``(B, N)`` capture point of each AUV (-1: none).
         rng: The env's generator.
+        current: ``(B, N)`` current ``(u, v)`` at each start (``None``: still water).
 
     Returns:
         ``(B, O)`` patrol obstacles.
@@ -193,6 +199,14 @@ def init_crossing_obstacles(
     vmax, body = config.auv.max_speed, config.auv.body_radius
     sx, sy, ux, uy, length = _legs(starts, point_x, point_y, assignment)
     aim = np.arange(o) % max(n, 1)
+    # Ground speed along the leg and heading offset of an AUV holding it with VVS at top speed.
+    cu, cv = (np.zeros((b, n)), np.zeros((b, n))) if current is None else current
+    c_l, c_n = cu * ux + cv * uy, -cu * uy + cv * ux
+    holds = np.abs(c_n) < vmax
+    ground = np.where(holds, np.sqrt(np.maximum(vmax * vmax - c_n * c_n, 0.0)) + c_l, 0.0)
+    holds &= ground > 0.2 * vmax
+    ground = np.where(holds, ground, vmax)
+    crab = np.where(holds, -np.arcsin(np.clip(c_n / vmax, -1.0, 1.0)), 0.0)
     # Rejection sampling: every round redraws the obstacles that fail a check (in the worlds that
     # still have one), keeping the others.
     cand = {k: np.zeros((b, o)) for k in ("t_c", "speed", "ax", "ay", "ex", "ey", "phase", "dir")}
@@ -208,9 +222,9 @@ def init_crossing_obstacles(
         speed = mp.speed_range[0] + u[:, 1] * (mp.speed_range[1] - mp.speed_range[0])
         bearing = cr.bearing_range[0] + u[:, 2] * (cr.bearing_range[1] - cr.bearing_range[0])
         bearing = np.where(u[:, 3] < 0.5, -bearing, bearing)
-        lsx, lsy, lux, luy, llen = (a[todo][:, aim] for a in (sx, sy, ux, uy, length))
-        dist = vmax * t_c
-        along, across, ok = crossing_velocity(bearing, speed, vmax)
+        lsx, lsy, lux, luy, llen, lg, lcrab = (a[todo][:, aim] for a in (sx, sy, ux, uy, length, ground, crab))
+        dist = lg * t_c
+        along, across, ok = crossing_velocity(bearing + lcrab, speed, lg)
         ok &= dist <= llen - 2.0 * config.capture.radius
         hx = (along * lux - across * luy) / np.maximum(speed, 1e-9)
         hy = (along * luy + across * lux) / np.maximum(speed, 1e-9)
@@ -220,7 +234,7 @@ def init_crossing_obstacles(
         new = redraw[todo]
         for key, val in zip(cand, (t_c, speed, *patrol), strict=True):
             cand[key][todo] = np.where(new, val, cand[key][todo])
-        legs_todo = (sx[todo], sy[todo], ux[todo], uy[todo], length[todo])
+        legs_todo = (sx[todo], sy[todo], ux[todo], uy[todo], length[todo], ground[todo])
         clear = _clear_of_waiting_auvs(
             config,
             legs_todo,
@@ -269,9 +283,9 @@ def _clear_of_waiting_auvs(
     contact: float,
 ) -> np.ndarray:
     """``(B, O)``: each obstacle keeps clear of every waiting AUV of :func:`init_crossing_obstacles`."""
-    sx, sy, ux, uy, length = legs  # (B, N)
+    sx, sy, ux, uy, length, vmax = legs  # (B, N); vmax: the ground speed along the leg
     n = sx.shape[1]
-    vmax, lead = config.auv.max_speed, config.moving_obstacles.crossing.wait_lead
+    lead = config.moving_obstacles.crossing.wait_lead
     mine = aim[None, None, :] == np.arange(n)[None, :, None]  # (1, N, O)
     first = np.where(mine, t_c[:, None, :], np.inf).min(axis=-1)  # (B, N)
     last = np.where(mine, t_c[:, None, :], -np.inf).max(axis=-1)
@@ -280,7 +294,9 @@ def _clear_of_waiting_auvs(
     horizon = float(np.max(np.where(np.isfinite(stop), stop, 0.0) + wait + length / vmax, initial=0.0)) + 1.0
     horizon = min(horizon, float(config.max_steps))
     times = np.arange(0.0, horizon + 1e-9, 1.0 / _SUBSTEPS)
-    moved = vmax * (np.minimum(times, stop[..., None]) + np.maximum(times - stop[..., None] - wait[..., None], 0.0))
+    moved = vmax[..., None] * (
+        np.minimum(times, stop[..., None]) + np.maximum(times - stop[..., None] - wait[..., None], 0.0)
+    )
     arc = np.minimum(moved, length[..., None])  # (B, N, T)
     auv_x, auv_y = sx[..., None] + arc * ux[..., None], sy[..., None] + arc * uy[..., None]
     ax, ay, ex, ey, phase, direction = patrol

@@ -143,9 +143,16 @@ class Simulator:
         if cfg.static_obstacles.ensure_reachable and cfg.static_obstacles.circles is None:
             self._redraw_unreachable(static, starts, px, py, static_keep_x, static_keep_y, rng)
         if crossing:
-            moving = init_crossing_obstacles(cfg, *legs, rng)
+            # Aimed with the current each AUV meets at its start (drawn first here, after the
+            # obstacles otherwise, so that the other scenarios keep their streams).
+            current_field = init_current_field(cfg.current, cfg.workspace, rng, b)
+            start_current = current_velocity(
+                cfg.current, cfg.workspace, current_field, starts[..., 0], starts[..., 1], np.zeros(b, dtype=np.int64)
+            )
+            moving = init_crossing_obstacles(cfg, *legs, rng, current=start_current)
         else:
             moving = init_moving_obstacles(cfg.moving_obstacles, cfg.workspace, keep_x, keep_y, rng)
+            current_field = init_current_field(cfg.current, cfg.workspace, rng, b)
         zeros = np.zeros((b, n))
         auvs = AUVState(
             x=starts[..., 0].copy(),
@@ -178,7 +185,7 @@ class Simulator:
             capture=CaptureState(
                 x=px, y=py, assignment=assignment, occupied=occupied, auv_occupies=auv_occupies, distance=distance
             ),
-            current_field=init_current_field(cfg.current, cfg.workspace, rng, b),
+            current_field=current_field,
         )
 
     # ------------------------------------------------------------------- step
