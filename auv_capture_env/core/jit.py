@@ -100,14 +100,14 @@ def _load_numba() -> Callable[..., Any] | None:
             return njit(cache=False, nogil=True, error_model="numpy")(function)
         # numba picks the folder when the function is decorated; point it at ours only for this
         # call, so that other numba code in the process keeps its own setting.
-        saved = numba_config.CACHE_DIR
-        numba_config.CACHE_DIR = str(cache_dir)
+        saved = getattr(numba_config, "CACHE_DIR", "")
+        setattr(numba_config, "CACHE_DIR", str(cache_dir))  # noqa: B010 - set at run time, unknown to the type stubs
         try:
             return njit(cache=True, nogil=True, error_model="numpy")(function)
         except RuntimeError:  # no cache locator accepted the folder: compile every run
             return njit(cache=False, nogil=True, error_model="numpy")(function)
         finally:
-            numba_config.CACHE_DIR = saved
+            setattr(numba_config, "CACHE_DIR", saved)  # noqa: B010
 
     return compile_with_cache
 

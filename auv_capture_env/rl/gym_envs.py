@@ -97,7 +97,7 @@ class _ParallelView(gym.Env):
     def _alive(self) -> np.ndarray:
         return self.parallel_env.world_state.auvs.alive[0].copy()
 
-    def render(self) -> np.ndarray | None:
+    def render(self) -> np.ndarray | None:  # type: ignore[override]  # Gymnasium's RenderFrame is a TypeVar
         """The wrapped env's frame (``rgb_array``), or ``None``."""
         return self.parallel_env.render()
 

@@ -65,17 +65,18 @@ class AUVCaptureRLlibEnv(MultiAgentEnv):
     def __init__(self, config: EnvConfig | Mapping[str, Any] | None = None) -> None:
         super().__init__()
         self.env = AUVCaptureEnv(config=resolve_env_config(config))
-        self.possible_agents = list(self.env.possible_agents)
-        self.agents = list(self.possible_agents)
-        self.observation_spaces = {a: self.env.observation_space(a) for a in self.possible_agents}
-        self.action_spaces = {a: self.env.action_space(a) for a in self.possible_agents}
+        agents = list(self.env.possible_agents)
+        self.possible_agents = agents  # type: ignore[assignment]  # RLlib: list[Hashable]
+        self.agents = list(agents)  # type: ignore[assignment]
+        self.observation_spaces = {a: self.env.observation_space(a) for a in agents}
+        self.action_spaces = {a: self.env.action_space(a) for a in agents}
 
     @property
     def config(self) -> EnvConfig:
         """The env's config."""
         return self.env.config
 
-    def reset(
+    def reset(  # type: ignore[override]  # RLlib types agent ids as Hashable; ours are str
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[dict[str, Any], dict[str, Any]]:
         """Start an episode (``seed=None`` continues the env's generator).
@@ -87,7 +88,7 @@ class AUVCaptureRLlibEnv(MultiAgentEnv):
         self.agents = list(self.env.agents)
         return obs, infos
 
-    def step(
+    def step(  # type: ignore[override]  # RLlib types agent ids as Hashable; ours are str
         self, action_dict: dict[str, Any]
     ) -> tuple[dict[str, Any], dict[str, float], dict[str, bool], dict[str, bool], dict[str, Any]]:
         """Step the live AUVs; ``__all__`` is set when the parallel env has no agents left.

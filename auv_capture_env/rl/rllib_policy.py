@@ -136,7 +136,7 @@ class RLlibPolicy(ObservingPolicy):
             batch = {"obs": torch.from_numpy(np.ascontiguousarray(obs.reshape(-1, obs.shape[-1])))}
             logits = module.forward_inference(batch)["action_dist_inputs"]
             dist = module.get_inference_action_dist_cls().from_logits(logits)
-            return dist.to_deterministic().sample().numpy()
+            return np.asarray(dist.to_deterministic().sample())
 
 
 def evaluate_modules(

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
+from enum import Enum
 from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
@@ -163,7 +164,7 @@ class AUVCaptureVectorEnv:
         config: EnvConfig | Mapping[str, Any] | None = None,
         scenario: str | None = None,
         normal_buffer: int = 1024,
-        autoreset_mode: str = "same_step",
+        autoreset_mode: str | Enum = "same_step",
         **sections: Any,
     ) -> None:
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
