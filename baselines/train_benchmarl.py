@@ -1,0 +1,195 @@
+"""Train MAPPO, IPPO or MASAC with BenchMARL on any scenario (the ``marl`` extra).
+
+The task is :class:`~auv_capture_env.rl.benchmarl_task.AUVCaptureTaskClass`:
+``auv_capture_v1`` through TorchRL's ``PettingZooWrapper``, one agent group
+``auv`` with parameter sharing (BenchMARL's default), the env's global state
+for the centralized critics (MAPPO, MASAC). BenchMARL counts frames as world
+steps (each moves every live AUV once).
+
+Usage::
+
+    python baselines/train_benchmarl.py --algorithm mappo --scenario paper_dynamic_current --max-frames 1000000 --seed 0
+    python baselines/train_benchmarl.py --algorithm masac --scenario random_easy --set auv.count=6 --done-on-all
+    python baselines/train_benchmarl.py --algorithm ippo --discrete --max-frames 60000 --out runs
+
+Everything lands in ``OUT/`` in BenchMARL's layout: one folder per
+experiment (``{algorithm}_auv_capture_mlp__{hash}_{date}``) with
+``config.pkl``, a JSON of the evaluations (``--eval-every``) and CSV scalars
+(``collection/auv_capture/success_rate``, ``collection/auv/info/*``, returns,
+losses, timers). Without ``--eval-every`` only the evaluation before
+training runs. Runs on the CPU unless ``--device`` says otherwise.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from benchmarl.algorithms import IppoConfig, MappoConfig, MasacConfig
+from benchmarl.experiment import Experiment, ExperimentConfig
+from benchmarl.models import MlpConfig
+
+from auv_capture_env.cli import parse_overrides
+from auv_capture_env.rl.benchmarl_task import auv_capture_task
+
+ALGORITHMS = {"mappo": MappoConfig, "ippo": IppoConfig, "masac": MasacConfig}
+ON_POLICY = ("mappo", "ippo")
+
+
+@dataclass
+class Args:
+    """Command-line arguments (see ``--help``)."""
+
+    algorithm: str = "mappo"
+    scenario: str = "random_easy"
+    set: list[str] = field(default_factory=list)
+    max_frames: int = 1_000_000
+    seed: int = 0
+    n_envs: int = 4
+    frames_per_batch: int = 6000
+    minibatch_size: int = 400
+    minibatch_iters: int = 10
+    optimizer_steps: int = 1000
+    train_batch_size: int = 128
+    memory_size: int = 1_000_000
+    lr: float = 5e-5
+    gamma: float = 0.99
+    hidden: str = "256,256"
+    discrete: bool = False
+    done_on_all: bool = False
+    eval_every: int = 0
+    eval_episodes: int = 10
+    device: str = "cpu"
+    out: str = "runs/benchmarl"
+    loggers: str = "csv"
+
+
+def parse_args(argv: list[str] | None = None) -> Args:
+    """Parse the command line into :class:`Args`."""
+    d = Args()
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawTextHelpFormatter)
+    p.add_argument("--algorithm", choices=sorted(ALGORITHMS), default=d.algorithm, help="default %(default)s")
+    p.add_argument("--scenario", default=d.scenario, help="shipped scenario name or YAML file (default %(default)s)")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="config override (repeatable)")
+    p.add_argument("--max-frames", type=int, default=d.max_frames, help="world steps in all (default %(default)s)")
+    p.add_argument("--seed", type=int, default=d.seed, help="seed of torch and the worlds (default %(default)s)")
+    p.add_argument("--n-envs", type=int, default=d.n_envs, help="worlds stepped in turn (default %(default)s)")
+    p.add_argument(
+        "--frames-per-batch", type=int, default=d.frames_per_batch, help="world steps per iteration (%(default)s)"
+    )
+    p.add_argument("--minibatch-size", type=int, default=d.minibatch_size, help="on-policy minibatch (%(default)s)")
+    p.add_argument("--minibatch-iters", type=int, default=d.minibatch_iters, help="on-policy epochs (%(default)s)")
+    p.add_argument(
+        "--optimizer-steps", type=int, default=d.optimizer_steps, help="off-policy updates per iteration (%(default)s)"
+    )
+    p.add_argument("--train-batch-size", type=int, default=d.train_batch_size, help="off-policy batch (%(default)s)")
+    p.add_argument("--memory-size", type=int, default=d.memory_size, help="off-policy replay size (%(default)s)")
+    p.add_argument("--lr", type=float, default=d.lr, help="Adam step size (default %(default)s)")
+    p.add_argument("--gamma", type=float, default=d.gamma, help="discount (default %(default)s)")
+    p.add_argument("--hidden", default=d.hidden, help="hidden layer sizes of every network (default %(default)s)")
+    p.add_argument("--discrete", action="store_true", help="discrete actions (action_mode=discrete)")
+    p.add_argument(
+        "--done-on-all",
+        action="store_true",
+        help="reset a world when all AUVs are done (TorchRL use_mask=True, done_on_any=False), not at the first one",
+    )
+    p.add_argument(
+        "--eval-every", type=int, default=d.eval_every, help="iterations between evaluations (0: only the first)"
+    )
+    p.add_argument("--eval-episodes", type=int, default=d.eval_episodes, help="episodes per evaluation")
+    p.add_argument("--device", default=d.device, help="torch device of sampling and training (default %(default)s)")
+    p.add_argument("--out", default=d.out, help="BenchMARL's save folder (default %(default)s)")
+    p.add_argument("--loggers", default=d.loggers, help="comma-separated BenchMARL loggers: csv, wandb, ... or ''")
+    args = Args(**vars(p.parse_args(argv)))
+    for name in ("max_frames", "n_envs", "frames_per_batch", "minibatch_size", "minibatch_iters", "optimizer_steps"):
+        if getattr(args, name) < 1:
+            p.error(f"--{name.replace('_', '-')} must be at least 1")
+    for name in ("train_batch_size", "memory_size", "eval_episodes"):
+        if getattr(args, name) < 1:
+            p.error(f"--{name.replace('_', '-')} must be at least 1")
+    for name in ("seed", "eval_every"):
+        if getattr(args, name) < 0:
+            p.error(f"--{name.replace('_', '-')} must be non-negative")
+    return args
+
+
+def experiment_config(args: Args) -> ExperimentConfig:
+    """BenchMARL's defaults with the budget, sizes and devices of ``args``."""
+    cfg = ExperimentConfig.get_from_yaml()
+    cfg.sampling_device = cfg.train_device = cfg.buffer_device = args.device
+    cfg.prefer_continuous_actions = not args.discrete
+    cfg.max_n_frames = args.max_frames
+    cfg.max_n_iters = None
+    cfg.gamma = args.gamma
+    cfg.lr = args.lr
+    cfg.on_policy_collected_frames_per_batch = cfg.off_policy_collected_frames_per_batch = args.frames_per_batch
+    cfg.on_policy_n_envs_per_worker = cfg.off_policy_n_envs_per_worker = args.n_envs
+    cfg.on_policy_minibatch_size = min(args.minibatch_size, args.frames_per_batch)
+    cfg.on_policy_n_minibatch_iters = args.minibatch_iters
+    cfg.off_policy_n_optimizer_steps = args.optimizer_steps
+    cfg.off_policy_train_batch_size = args.train_batch_size
+    cfg.off_policy_memory_size = args.memory_size
+    cfg.evaluation = True
+    # BenchMARL evaluates before the first update and then every evaluation_interval frames.
+    every = args.eval_every if args.eval_every > 0 else 10**9
+    cfg.evaluation_interval = every * args.frames_per_batch
+    cfg.evaluation_episodes = args.eval_episodes
+    cfg.render = False
+    cfg.loggers = [name for name in args.loggers.split(",") if name]
+    cfg.create_json = True
+    cfg.save_folder = args.out
+    cfg.checkpoint_at_end = True
+    return cfg
+
+
+def model_config(hidden: str) -> MlpConfig:
+    """An MLP with the given hidden sizes (``"256,256"``), BenchMARL's activation."""
+    model = MlpConfig.get_from_yaml()
+    model.num_cells = [int(h) for h in hidden.split(",")]
+    return model
+
+
+def build(args: Args) -> Experiment:
+    """The BenchMARL experiment for ``args`` (the save folder is created)."""
+    Path(args.out).mkdir(parents=True, exist_ok=True)
+    task = auv_capture_task(
+        args.scenario,
+        use_mask=args.done_on_all,
+        done_on_any=not args.done_on_all,
+        **parse_overrides(args.set),
+    )
+    return Experiment(
+        task=task,
+        algorithm_config=ALGORITHMS[args.algorithm].get_from_yaml(),
+        model_config=model_config(args.hidden),
+        critic_model_config=model_config(args.hidden),
+        seed=args.seed,
+        config=experiment_config(args),
+    )
+
+
+def train(args: Args) -> Experiment:
+    """Build and run the experiment; print one summary line."""
+    t0 = time.perf_counter()
+    experiment = build(args)
+    experiment.run()
+    wall = time.perf_counter() - t0
+    print(
+        f"{args.algorithm} {Path(args.scenario).stem} seed {args.seed}: {experiment.n_iters_performed} iterations, "
+        f"{experiment.total_frames} frames, {experiment.total_frames / wall:.0f} frames/s, "
+        f"mean return {experiment.mean_return:.3f}, folder {experiment.folder_name}"
+    )
+    return experiment
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point."""
+    train(parse_args(argv))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
