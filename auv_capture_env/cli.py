@@ -58,6 +58,7 @@ from auv_capture_env.policies import make_policy, policy_names
 from auv_capture_env.policies.base import is_policy_name, policy_prefixes
 from auv_capture_env.rollout import run_episode
 from auv_capture_env.scenarios import ScenarioError, list_scenarios, load_scenario
+from auv_capture_env.scenarios.yaml_io import YAMLInputError, parse_yaml
 
 __all__ = ["CLIError", "main", "parse_overrides"]
 
@@ -90,7 +91,7 @@ def parse_overrides(items: Sequence[str]) -> dict[str, Any]:
 
     Args:
         items: Strings such as ``"auv.count=6"``; the value is read with
-            ``yaml.safe_load`` (``"6"`` is an int, ``"[1, 2]"`` a list,
+            YAML as plain data (``"6"`` is an int, ``"[1, 2]"`` a list,
             ``"none"`` the string ``"none"``, ``"null"`` is ``None``).
 
     Returns:
@@ -116,9 +117,9 @@ def parse_overrides(items: Sequence[str]) -> dict[str, Any]:
         if any(not p for p in parts):
             raise CLIError(f"--set {item!r}: empty part in the dotted key {key!r}")
         try:
-            value = yaml.safe_load(text)
-        except yaml.YAMLError as exc:
-            raise CLIError(f"--set {item!r}: the value is not valid YAML: {_yaml_problem(exc)}") from None
+            value = parse_yaml(text)
+        except YAMLInputError as exc:
+            raise CLIError(f"--set {item!r}: {exc}") from None
         node = out
         for depth, part in enumerate(parts[:-1]):
             child = node.setdefault(part, {})
@@ -129,13 +130,6 @@ def parse_overrides(items: Sequence[str]) -> dict[str, Any]:
             raise CLIError(f"--set {item!r}: {key} is already set as a section by another --set")
         node[parts[-1]] = value
     return out
-
-
-def _yaml_problem(exc: yaml.YAMLError) -> str:
-    """A one-line description of a YAML error, with its position when known."""
-    problem = getattr(exc, "problem", None) or " ".join(str(exc).split())
-    mark = getattr(exc, "problem_mark", None)
-    return f"{problem} (line {mark.line + 1}, column {mark.column + 1})" if mark is not None else problem
 
 
 def resolve_config(args: argparse.Namespace) -> EnvConfig:

@@ -1,10 +1,12 @@
 """Scenario files: YAML mappings of the config sections, shipped in ``configs/``.
 
 A scenario file holds an optional ``description`` (one line) and any of the
-:class:`~auv_capture_env.core.params.EnvConfig` sections. Files are read with
-``yaml.safe_load`` only and validated in full: any problem raises
-:class:`ScenarioError` naming the file, the key and the reason, so a broken
-file never yields an env.
+:class:`~auv_capture_env.core.params.EnvConfig` sections. Files are read as
+plain data only (a ``yaml.SafeLoader`` that also refuses aliases, duplicate
+keys, files over 1 MB and non-UTF-8 text; see
+:mod:`auv_capture_env.scenarios.yaml_io`) and validated in full: any problem
+raises :class:`ScenarioError` naming the file, the key and the reason, so a
+broken file never yields an env.
 """
 
 from __future__ import annotations
@@ -13,9 +15,8 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from auv_capture_env.core.params import ConfigError, EnvConfig, config_from_dict
+from auv_capture_env.scenarios.yaml_io import YAMLInputError, read_yaml_file
 
 __all__ = ["ScenarioError", "list_scenarios", "load_scenario", "scenario_path"]
 
@@ -75,16 +76,11 @@ def scenario_path(name_or_path: str | Path) -> Path:
 
 def _read(path: Path) -> dict[str, Any]:
     try:
-        text = path.read_text(encoding="utf-8")
+        data = read_yaml_file(path)
     except OSError as exc:
         raise ScenarioError(str(path), "", f"cannot read: {exc.strerror}") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-        raise ScenarioError(str(path), "", f"invalid YAML{where}: {problem}") from None
+    except YAMLInputError as exc:
+        raise ScenarioError(str(path), "", str(exc)) from None
     if data is None:
         data = {}
     if not isinstance(data, dict):
