@@ -10,20 +10,23 @@
 # placed so that each AUV's straight line to its capture point is blocked and
 # its red-node chain has three nodes (Table 3: three or four), 18 static
 # obstacles; starts 6 off the corner diagonals (so that Table 3's capture
-# point assignment is unique); the tracks of the two crossers (by the rule in
+# point assignment is unique), facing their first legs; the tracks of the two crossers (by the rule in
 # docs/lay_paper_crossings.py: aimed at the AUV's path at the contact
 # iteration, not tuned to any planner's outcome); two more moving obstacles;
-# max speed 5 (= E1), 200 steps. The layout before issue 13, with the patrols
+# max speed 6.6 (see auv), 200 steps. The layout before issue 13, with the patrols
 # beside the legs, is paper_no_current_beside.
 description: "Paper VI-A: 4 AUVs, 18 static obstacles in groups, obstacles at 14.14 and 7.07 per step crossing the paths of AUV 1 and AUV 4 (Table 2), no current"
 auv:
   count: 4
-  max_speed: 5.0
+  # Table 2: at constant tau, lambda_hw falls by 0.5 per iteration, i.e. the AUV
+  # advances tau per iteration, 6.41 for AUV 4; E1 + psi1 v_e = 6.6 is the largest
+  # axial step a slow obstacle asks for. The AUV cruises at E1 = 5.
+  max_speed: 6.6
   turn_radius: 10.0
   start_jitter: 2.0  # chosen: seeds move each start by up to 2 in x and y
   # Off the corner diagonals by 6 so that Table 3's assignment (AUV 1 -> (140, 150), ...) holds
   # whatever the jitter (on the diagonal the two nearest capture points tie).
-  starts: [[10, 16, 0.7635], [284, 290, -2.3343], [284, 10, 2.3343], [16, 290, -0.8073]]
+  starts: [[10, 16, 1.0623], [284, 290, -1.9668], [284, 10, 2.7484], [16, 290, -0.3548]]  # facing the first leg
 target: {position: [150, 150], motion: static}
 capture: {num_points: 4, radius: 10.0, occupy_distance: 3.0, assignment_cost: similarity}
 static_obstacles:
@@ -58,14 +61,15 @@ moving_obstacles:
   obstacles:
     # Table 2's two crossers, laid out by rule (docs/lay_paper_crossings.py prints
     # these entries): each crosses its AUV's red-node path, flown at E1 = 5 per
-    # iteration from the nominal start, at the contact iteration (the last of
+    # iteration through the water (with VVS in this scenario's current) from
+    # the nominal start, at the contact iteration (the last of
     # Table 2's rows: 21 for AUV 1, 16 for AUV 4), at 135 degrees to the
     # AUV's direction of approach, from ahead (inside the sonar cone while it closes in) and
     # from the side away from the AUV's obstacle group, patrolling up to 100
     # either side of the contact point.
-    # AUV 1: contact at iteration 21 at (62.5, 106.9), seen at bearing 34 deg
+    # AUV 1: contact at iteration 21 at (62.5, 106.9), seen at bearing 34 deg off its heading
     - {motion: patrol, position: [37.83, 203.81], end: [87.22, 10.00], speed: 14.14, radius: 5, phase: 0.9849, clockwise: true}
-    # AUV 4: contact at iteration 16 at (86.0, 255.2), seen at bearing -27 deg
+    # AUV 4: contact at iteration 16 at (86.0, 255.2), seen at bearing -27 deg off its heading
     - {motion: patrol, position: [107.35, 157.52], end: [77.37, 295.00], speed: 7.07, radius: 5, phase: 0.0934, clockwise: true}
     # Two more, kept from the earlier layout (chosen): an orbit off the AUVs'
     # chains and a straight one bouncing between the side walls across the

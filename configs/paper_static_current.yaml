@@ -3,16 +3,20 @@
 # From the paper: a uniform current of magnitude 2 at 30 degrees from the x axis
 # (counter-clockwise positive), measured by each AUV at its own position.
 # Layout, starts and moving obstacles: as in paper_no_current (see its header
-# for what is taken from the paper and what is chosen).
+# for what is taken from the paper and what is chosen), except that the two
+# crossers are timed for this current (docs/lay_paper_crossings.py).
 description: "Paper VI-B: paper_no_current layout under a uniform current, magnitude 2 at 30 deg"
 auv:
   count: 4
-  max_speed: 5.0
+  # Table 2: at constant tau, lambda_hw falls by 0.5 per iteration, i.e. the AUV
+  # advances tau per iteration, 6.41 for AUV 4; E1 + psi1 v_e = 6.6 is the largest
+  # axial step a slow obstacle asks for. The AUV cruises at E1 = 5.
+  max_speed: 6.6
   turn_radius: 10.0
   start_jitter: 2.0  # chosen: seeds move each start by up to 2 in x and y
   # Off the corner diagonals by 6 so that Table 3's assignment (AUV 1 -> (140, 150), ...) holds
   # whatever the jitter (on the diagonal the two nearest capture points tie).
-  starts: [[10, 16, 0.7635], [284, 290, -2.3343], [284, 10, 2.3343], [16, 290, -0.8073]]
+  starts: [[10, 16, 1.0623], [284, 290, -1.9668], [284, 10, 2.7484], [16, 290, -0.3548]]  # facing the first leg
 target: {position: [150, 150], motion: static}
 capture: {num_points: 4, radius: 10.0, occupy_distance: 3.0, assignment_cost: similarity}
 static_obstacles:
@@ -47,15 +51,16 @@ moving_obstacles:
   obstacles:
     # Table 2's two crossers, laid out by rule (docs/lay_paper_crossings.py prints
     # these entries): each crosses its AUV's red-node path, flown at E1 = 5 per
-    # iteration from the nominal start, at the contact iteration (the last of
+    # iteration through the water (with VVS in this scenario's current) from
+    # the nominal start, at the contact iteration (the last of
     # Table 2's rows: 21 for AUV 1, 16 for AUV 4), at 135 degrees to the
     # AUV's direction of approach, from ahead (inside the sonar cone while it closes in) and
     # from the side away from the AUV's obstacle group, patrolling up to 100
     # either side of the contact point.
-    # AUV 1: contact at iteration 21 at (62.5, 106.9), seen at bearing 34 deg
-    - {motion: patrol, position: [37.83, 203.81], end: [87.22, 10.00], speed: 14.14, radius: 5, phase: 0.9849, clockwise: true}
-    # AUV 4: contact at iteration 16 at (86.0, 255.2), seen at bearing -27 deg
-    - {motion: patrol, position: [107.35, 157.52], end: [77.37, 295.00], speed: 7.07, radius: 5, phase: 0.0934, clockwise: true}
+    # AUV 1: contact at iteration 21 at (88.4, 127.9), seen at bearing 24 deg off its heading
+    - {motion: patrol, position: [85.92, 227.89], end: [90.79, 27.95], speed: 14.14, radius: 5, phase: 0.9849, clockwise: true}
+    # AUV 4: contact at iteration 16 at (93.0, 246.7), seen at bearing -5 deg off its heading
+    - {motion: patrol, position: [102.01, 147.14], end: [88.66, 295.00], speed: 7.07, radius: 5, phase: 0.0885, clockwise: true}
     # Two more, kept from the earlier layout (chosen): an orbit off the AUVs'
     # chains and a straight one bouncing between the side walls across the
     # chains of AUV 1 and AUV 3.

@@ -8,7 +8,7 @@
 # D_min = 3, S-angle pi/4, max speed 5 (= E1).
 # Chosen (not from the paper): one patrol per AUV, aimed by
 # moving_obstacles.crossing (contact at steps 8-25 at the point the AUV would
-# reach at top speed along its straight leg, bearing 0-0.7 rad off the leg,
+# reach at top speed along its straight leg, bearing 0-0.6 rad off the heading (0.6: the paper's fast crosser comes in at 34 deg; the cone's edge at 0.785 leaves room for heading wobble),
 # speed 3-15), 10 static obstacles kept 10 from the straight legs, a static
 # target anywhere in the central half, no current, 200 steps. Every layout
 # is checked solvable: an AUV that stops 3 steps before each contact and
@@ -21,7 +21,7 @@ moving_obstacles:
   motion: patrol
   speed_range: [3.0, 15.0]
   radius: 5.0
-  crossing: {enabled: true, contact_steps: [8.0, 25.0], bearing_range: [0.0, 0.7], half_length: 100.0, wait_lead: 3}
+  crossing: {enabled: true, contact_steps: [8.0, 25.0], bearing_range: [0.0, 0.6], half_length: 100.0, wait_lead: 3}
 current:
   kind: piecewise  # the series of paper_dynamic_current (chosen there)
   times: [0, 15, 30, 45, 60, 90]

@@ -315,7 +315,7 @@ class CrossingParams:
 
     enabled: bool = False
     contact_steps: tuple[float, float] = (8.0, 25.0)
-    bearing_range: tuple[float, float] = (0.0, 0.7)
+    bearing_range: tuple[float, float] = (0.0, 0.6)
     half_length: float = 100.0
     wait_lead: int = 3
     check_margin: float = 1.0

@@ -24,7 +24,32 @@ The box, for a track of ``L >= 2`` points ``p_1 .. p_L`` (``L < 2``: safe):
 
 Interpretations: ``F = 5`` (= E1), so ``sqrt(3 F^2) = sqrt(75) = D_max``
 (``distance_threshold``); we also require ``D_d1 <= D_d00`` (JD on the leg,
-not behind the AUV). Tracks are kept per obstacle identity (the env's
+not behind the AUV).
+
+**Which distance the last test compares** (``reading``). Read literally
+(``reading="literal"``), ``D_d2(d1)`` is the distance from JD of the track
+point nearest to it: the newest point of an obstacle closing on JD. Since
+``sqrt(3 F^2) = 8.66`` is less than one step of a fast obstacle, the box
+then fires only when the obstacle is already within a step of the crossing
+(in the re-laid ``paper_no_current``: one step before the contact of a
+14.14-per-step obstacle, the step at which the AUV can no longer get out of
+its way). Our default reading (``reading="arrival"``) asks the same question of
+the time the AUV gets to JD instead of now: the obstacle is dangerous if it
+will be within the threshold of JD while the AUV is, the AUV moving on at
+``s`` per step (within the threshold of JD from ``(D_d1 - sqrt(3 F^2)) / s``
+to ``(D_d1 + sqrt(3 F^2)) / s`` steps from now: ``Time_1`` unrounded, with
+the threshold as its tolerance) and the obstacle at ``V_OB`` (likewise from
+``D_d2(L)``). The box's own ingredients (JD, ``D_d1``, ``D_d2``,
+``V_OB``, the threshold) are kept; only the moment at which the distance is
+taken moves from "now" to "when the AUV arrives", so the verdict comes as
+soon as the track has two points inside the S-angle (and a waiting AUV is
+still warned until the obstacle has passed JD). The same reading drops the
+box's demand that the obstacle close on ST (``D_d6`` shrinking): an obstacle
+that crosses the leg from ahead, the only kind a forward-looking sonar sees
+in time, moves away from ST as soon as it is nearer to the AUV than ST is,
+so the literal test clears exactly those crossings (in the re-laid
+``paper_no_current`` it clears AUV 4's); the window test already asks that
+the obstacle reach JD while the AUV does. Tracks are kept per obstacle identity (the env's
 obstacle index stands in for data association, which the paper does not
 discuss) and dropped after ``max_gap`` unseen steps.
 """
@@ -94,6 +119,7 @@ def danger_judgment(
     step: np.ndarray | float,
     s_angle: float = np.pi / 4,
     distance_threshold: float = float(np.sqrt(75.0)),
+    reading: str = "arrival",
 ) -> tuple[np.ndarray, np.ndarray]:
     """DJ for every track of every AUV.
 
@@ -106,10 +132,18 @@ def danger_judgment(
         step: The AUV's step ``s`` per iteration (scalar or ``(B, N)``).
         s_angle: Sensor half-angle (paper: pi/4).
         distance_threshold: ``sqrt(3 F^2)``.
+        reading: ``"arrival"`` (ours: the obstacle's distance from JD when the AUV
+            gets there) or ``"literal"`` (the box: the nearest track point's); see
+            the module docstring.
 
     Returns:
         ``(dangerous, speed)``, both ``(B, N, O)``: the flag and the obstacle speed ``V_OB``.
+
+    Raises:
+        ValueError: An unknown ``reading``.
     """
+    if reading not in ("arrival", "literal"):
+        raise ValueError(f"DJ reading must be 'arrival' or 'literal', got {reading!r}")
     px, py = tracks.x, tracks.y
     valid = np.isfinite(px)
     count = valid.sum(axis=-1)
@@ -150,11 +184,24 @@ def danger_judgment(
     time_2 = np.floor(d2_min / np.maximum(v_ob, 1e-9))
     d_tance = d00 * np.tan(s_angle)
 
-    closing = (d2[..., -1] < d2[..., -2]) & (d6[..., -2] > d6[..., -1]) & (d7[..., -2] > d7[..., -1])
+    closing = (d2[..., -1] < d2[..., -2]) & (d7[..., -2] > d7[..., -1])
+    if reading == "literal":
+        closing &= d6[..., -2] > d6[..., -1]
     ahead = (d0 <= d00) & (d1 <= d00)
     candidate = enough & ~parallel & closing & ahead
     far_and_late = (d_tance < d7[..., -1]) & (np.abs(time_2 - time_1) > 2)
-    never_close = d2_min > distance_threshold
+    if reading == "literal":
+        never_close = d2_min > distance_threshold
+    else:
+        # Within the threshold of JD at the same time: the AUV (at s per step from now) during
+        # [(D_d1 - F') / s, (D_d1 + F') / s], the obstacle (at V_OB) during
+        # [(D_d2(L) - F') / V_OB, (D_d2(L) + F') / V_OB], with F' = sqrt(3 F^2).
+        s_now = np.maximum(step_len, 1e-9)[..., None]
+        v_now = np.maximum(v_ob, 1e-9)
+        with np.errstate(invalid="ignore"):
+            auv_in, auv_out = (d1 - distance_threshold) / s_now, (d1 + distance_threshold) / s_now
+            ob_in, ob_out = (d2[..., -1] - distance_threshold) / v_now, (d2[..., -1] + distance_threshold) / v_now
+            never_close = ~((auv_in <= ob_out) & (ob_in <= auv_out))
     dangerous = candidate & ~far_and_late & ~never_close
     return dangerous, v_ob
 

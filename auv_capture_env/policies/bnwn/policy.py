@@ -30,9 +30,26 @@ Choices where the paper is silent (all arguments):
   ``zeta R`` of each obstacle comes from the division against the line from
   the AUV to its capture point at planning time, reduced (never below the
   radius plus margin) so that the capture point stays outside it.
-* Moving obstacles are repulsive sources whether DJ flags them or not (DJ
-  only sets the grid's ``v_b``), with influence radius ``radius +
-  moving_margin``.
+* **The step is the chosen neuron** (eq. 11-12): the AUV swims
+  ``y (Z_n - R_o)`` in one iteration, so the grid's axial step ``tau`` and
+  lateral step ``kappa`` set how far and how fast it goes, within the env's
+  top speed and turn limit (``tau = 6.41`` for a slow obstacle is swum at
+  ``max_speed``). DJ's verdict sets ``v_b``: for a fast obstacle
+  (``v_b > v_e``) the forward neurons come closer (the AUV slows down) and
+  the lateral ones move out (it sidesteps); for a slow one the opposite.
+* **Waiting** (the centre neuron, holding station against the current) is
+  a candidate whenever DJ flags an obstacle (the paper's mechanism), and,
+  with ``hold_on_threat`` (ours), also whenever a source that moves over
+  ground is predicted within ``D_max`` of some neuron.
+* DJ is read from the algorithm box with the reading ``dj_reading``
+  (:mod:`~auv_capture_env.policies.bnwn.dj`): ``"arrival"`` (default) takes
+  the box's last distance test at the AUV's arrival at the crossing, which
+  flags a fast obstacle as soon as two sightings are in; ``"literal"`` takes
+  it now, which fires about a step before the contact.
+* Moving obstacles enter eq. 7 as sources: with ``repel_moving="all"``
+  (ours, default) every moving obstacle in view (or dead-reckoned),
+  with ``"dangerous"`` (the paper: "detected dynamic obstacles" judged by DJ)
+  only those DJ flags; influence radius ``radius + moving_margin``.
   With ``predict_moving`` they are extrapolated over ``lookahead`` steps
   (plus half a step) at the constant speed and turn rate of their last
   three sightings, and an obstacle that left the sonar cone is dead-reckoned
@@ -166,9 +183,15 @@ class BNWNPolicy:
         vvs_mode: ``"heading"`` (eq. 28: swim at the step's speed, heading corrected) or
             ``"exact"`` (land exactly on the waypoint when the top speed allows).
         use_dj: Feed DJ's obstacle speed into the grid (False: v_b = 0 always).
-        dj_rule: ``"paper"`` (the algorithm box, read literally: it fires only for an
-            obstacle about to cross the leg, rarely in practice) or ``"closest_approach"``
+        dj_rule: ``"paper"`` (the algorithm box, with ``dj_reading``) or ``"closest_approach"``
             (ours: predicted closest approach within 10 iterations below ``d_max``).
+        dj_reading: How the box's last test is read: ``"arrival"`` (ours, default: the
+            obstacle's distance from the crossing when the AUV gets there) or ``"literal"``
+            (the nearest track point's distance now; fires about a step before contact).
+        repel_moving: ``"all"`` (ours: every moving obstacle in view is an eq. 7 source) or
+            ``"dangerous"`` (the paper: only the obstacles DJ flags).
+        hold_on_threat: Also offer the centre neuron (wait) when a moving source is predicted
+            near some neuron, not only when DJ flags an obstacle (ours).
         predict_moving: Extrapolate moving obstacles (from their tracks) and teammates
             (from heading and speed) over ``lookahead`` steps when scoring neurons.
         lookahead: Steps of that extrapolation.
@@ -225,6 +248,9 @@ class BNWNPolicy:
         vvs_mode: str = "heading",
         use_dj: bool = True,
         dj_rule: str = "paper",
+        dj_reading: str = "arrival",
+        repel_moving: str = "all",
+        hold_on_threat: bool = True,
         predict_moving: bool = True,
         lookahead: int = 3,
         static_lookahead: int = 2,
@@ -279,6 +305,13 @@ class BNWNPolicy:
         if dj_rule not in ("paper", "closest_approach"):
             raise ValueError(f"dj_rule must be 'paper' or 'closest_approach', got {dj_rule!r}")
         self.dj_rule = dj_rule
+        if dj_reading not in ("arrival", "literal"):
+            raise ValueError(f"dj_reading must be 'arrival' or 'literal', got {dj_reading!r}")
+        self.dj_reading = dj_reading
+        if repel_moving not in ("all", "dangerous"):
+            raise ValueError(f"repel_moving must be 'all' or 'dangerous', got {repel_moving!r}")
+        self.repel_moving = repel_moving
+        self.hold_on_threat = hold_on_threat
         self.predict_moving = predict_moving
         self.lookahead = _at_least_one("lookahead", lookahead)
         self.static_lookahead = _at_least_one("static_lookahead", static_lookahead)
@@ -339,7 +372,7 @@ class BNWNPolicy:
         s_angle = cfg.sensors.half_angle if self.s_angle is None else self.s_angle
         if self.dj_rule == "paper":
             dangerous, v_ob = danger_judgment(
-                self._tracks, view.x, view.y, red_x, red_y, self.grid.e1, s_angle, self.grid.d_max
+                self._tracks, view.x, view.y, red_x, red_y, self.grid.e1, s_angle, self.grid.d_max, self.dj_reading
             )
         else:
             dangerous, v_ob = danger_closest_approach(
@@ -349,6 +382,7 @@ class BNWNPolicy:
             dangerous = np.zeros_like(dangerous)
         dangerous &= active[..., None]
         v_b = np.where(dangerous, v_ob, 0.0).max(axis=-1, initial=0.0)
+        self._dangerous = dangerous
 
         # Dynamic grid and candidate neurons.
         ell = ellipse(view.x, view.y, red_x, red_y, v_b, self.grid)
@@ -472,6 +506,10 @@ class BNWNPolicy:
         mobile_gap = np.where(np.isfinite(gap_moving) & mobile, gap_moving, np.inf)
         moving_gap = mobile_gap.min(axis=-1, initial=np.inf)
         threatened = (np.where(hold, np.inf, moving_gap) < self.grid.d_max).any(axis=-1, keepdims=True)
+        if not self.hold_on_threat:
+            threatened = np.zeros_like(threatened)
+        # DJ's danger offers the centre neuron (waiting) too: the paper's mechanism.
+        threatened = threatened | self._dangerous.any(axis=-1)[..., None]
         valid = cand.inside & cand.in_ws & ~pruned & (~hold | threatened)
         # Escape (ours): when every neuron is inside some influence disk, eq. 7 cannot rank them
         # (all carry the same capped repulsion), and when a moving obstacle or teammate is about
@@ -480,7 +518,9 @@ class BNWNPolicy:
         best_moving = np.where(valid, moving_gap, -np.inf).max(axis=-1, keepdims=True)
         fallback = ~valid.any(axis=-1, keepdims=True) | (best_moving < 0.5 * self.grid.d_max)
         clearance = np.where(np.isfinite(gap), gap, np.inf).min(axis=-1, initial=np.inf)
-        escape_ok = cand.inside & cand.in_ws & ~blocked
+        # Waiting stays reserved for moving threats here too: in a pocket of static influence
+        # disks the centre often has the most clearance, and holding there would never end.
+        escape_ok = cand.inside & cand.in_ws & ~blocked & (~hold | threatened)
         x_val = np.where(fallback, np.where(escape_ok, np.minimum(clearance, 1e6), -np.inf), x_val)
         valid = np.where(fallback, escape_ok, valid)
         chosen, any_valid = select_neuron(x_val, valid, cand.chi, cand.d_ij)
@@ -497,6 +537,7 @@ class BNWNPolicy:
         self._stall = np.zeros((b_size, n), dtype=np.int64)
         self._infeasible = np.zeros((b_size, n), bool)
         self._tracks = TrackBuffer(b_size, n, view.moving_x.shape[-1], self.track_length, max_gap=self.track_memory)
+        self._dangerous = np.zeros((b_size, n, view.moving_x.shape[-1]), dtype=bool)
 
     def _obstacles(self, view: TeamView, b: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The static map of world ``b``, then the wrecks, then the teammates holding their points.
@@ -749,6 +790,10 @@ class BNWNPolicy:
                     np.where(np.isfinite(view.moving_r), view.moving_r, np.nan), axis=(1, 2), initial=0.0
                 )
                 mr = np.where(lost, radius[:, None, None] + body, mr)
+        if self.repel_moving == "dangerous":
+            # The paper's sources: only the moving obstacles DJ judged dangerous.
+            mx = np.where(self._dangerous, mx, np.nan)
+            my = np.where(self._dangerous, my, np.nan)
         tx = np.broadcast_to(view.x[:, None, :], (b_size, n, n)).copy()
         ty = np.broadcast_to(view.y[:, None, :], (b_size, n, n)).copy()
         eye = np.broadcast_to(np.eye(n, dtype=bool)[None], tx.shape)

@@ -1,0 +1,140 @@
+"""Which part of BNWN avoids the moving obstacles: the paper's mechanism, our extras, or DJ.
+
+Runs ``bnwn`` variants on the same seeded episodes of the crossing scenarios
+and prints success, collision and DJ figures per scenario and variant:
+
+* ``paper``: the paper's mechanism only. DJ (algorithm box, ``arrival``
+  reading) sets ``v_b``, so the grid's ``tau`` / ``kappa`` set the step to the
+  chosen neuron; the centre neuron (waiting) is offered while DJ flags an
+  obstacle; only the obstacles DJ flags are eq. 7 sources, at their sighted
+  positions (``predict_moving=False, repel_moving="dangerous",
+  hold_on_threat=False``).
+* ``paper+predict``: plus our prediction of moving obstacles (``predict_moving``).
+* ``paper+repel_all``: plus every moving obstacle in view as a source (``repel_moving="all"``).
+* ``paper+hold_on_threat``: plus waiting whenever a moving source is predicted near (``hold_on_threat``).
+* ``all``: the default ``bnwn`` (every extra on).
+* ``all+dj_literal``: the default with DJ read literally (``dj_reading="literal"``).
+* ``all-dj`` and ``paper-dj``: ``use_dj=False``, DJ never fires (``v_b = 0``).
+
+    python benchmarks/bnwn_ablation.py --seeds 100 --out benchmarks/bnwn_ablation.md
+    python benchmarks/bnwn_ablation.py --quick   # smoke test
+
+A collision episode is one in which any AUV was lost; "DJ fired" is the
+share of episodes in which DJ flagged an obstacle for some AUV.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from _machine import cpu_model
+
+from auv_capture_env.env.parallel_env import AUVCaptureEnv
+from auv_capture_env.policies import make_policy
+from auv_capture_env.scenarios import load_scenario
+
+PAPER: dict[str, Any] = {"predict_moving": False, "repel_moving": "dangerous", "hold_on_threat": False}
+VARIANTS: dict[str, dict[str, Any]] = {
+    "paper": PAPER,
+    "paper+predict": {**PAPER, "predict_moving": True},
+    "paper+repel_all": {**PAPER, "repel_moving": "all"},
+    "paper+hold_on_threat": {**PAPER, "hold_on_threat": True},
+    "all": {},
+    "all+dj_literal": {"dj_reading": "literal"},
+    "all-dj": {"use_dj": False},
+    "paper-dj": {**PAPER, "use_dj": False},
+}
+SCENARIOS = (
+    "paper_no_current",
+    "paper_static_current",
+    "paper_dynamic_current",
+    "random_crossing",
+    "random_crossing_static_current",
+    "random_crossing_dynamic_current",
+)
+
+
+def run(scenario: str, kwargs: dict[str, Any], seeds: range, max_steps: int | None = None) -> dict[str, float]:
+    """Success, collision and DJ rates of one ``bnwn`` variant over ``seeds`` of ``scenario``."""
+    cfg = load_scenario(scenario) if max_steps is None else load_scenario(scenario, max_steps=max_steps)
+    env = AUVCaptureEnv(config=cfg)
+    policy = make_policy("bnwn", record=False, **kwargs)
+    success = collided = fired = 0
+    steps = 0
+    ms: list[float] = []
+    for seed in seeds:
+        env.reset(seed=seed)
+        policy.reset(env.config, np.random.default_rng([seed, 1]))
+        dj = False
+        while env.agents:
+            view = env.team_view()
+            start = time.perf_counter()
+            actions = policy.act(view)[0]
+            ms.append(1e3 * (time.perf_counter() - start) / max(int(view.alive[0].sum()), 1))
+            dj |= bool(policy.last is not None and policy.last.dangerous.any())
+            env.step({a: actions[i] for i, a in enumerate(env.possible_agents) if a in env.agents})
+            steps += 1
+        state = env.world_state
+        lost = int((~state.auvs.alive[0]).sum())
+        success += int(bool(state.capture.occupied[0].all()) and lost == 0)
+        collided += int(lost > 0)
+        fired += int(dj)
+    n = len(seeds)
+    return {
+        "success": 100.0 * success / n,
+        "collision": 100.0 * collided / n,
+        "dj_fired": 100.0 * fired / n,
+        "steps": steps / n,
+        "ms_median": float(np.median(ms)) if ms else float("nan"),
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the ablation and print (or write) the markdown table."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--scenarios", default=",".join(SCENARIOS))
+    parser.add_argument("--variants", default=",".join(VARIANTS), help="comma-separated names of VARIANTS")
+    parser.add_argument("--seeds", type=int, default=100)
+    parser.add_argument("--seed", type=int, default=0, help="first seed")
+    parser.add_argument("--quick", action="store_true", help="2 seeds, 30 steps, 2 variants (smoke test)")
+    parser.add_argument("--out", type=Path, default=None, help="also write the table here")
+    args = parser.parse_args(argv)
+    names = args.variants.split(",")
+    unknown = [v for v in names if v not in VARIANTS]
+    if unknown:
+        parser.error(f"unknown variants {unknown}; choose from {list(VARIANTS)}")
+    seeds = range(args.seed, args.seed + (2 if args.quick else args.seeds))
+    scenarios = args.scenarios.split(",")
+    if args.quick:
+        names, scenarios = names[:2], scenarios[:1]
+    lines = [
+        f"machine: {cpu_model()}; seeds {seeds.start}..{seeds.stop - 1} ({len(seeds)} per row)",
+        "",
+        "| scenario | variant | success | collision episodes | DJ fired | steps | median ms / AUV-step |",
+        "|---|---|---:|---:|---:|---:|---:|",
+    ]
+    print("\n".join(lines), flush=True)
+    for scenario in scenarios:
+        for name in names:
+            r = run(scenario, VARIANTS[name], seeds, max_steps=30 if args.quick else None)
+            line = (
+                f"| {scenario} | {name} | {r['success']:.0f}% | {r['collision']:.0f}% | {r['dj_fired']:.0f}% "
+                f"| {r['steps']:.1f} | {r['ms_median']:.3f} |"
+            )
+            lines.append(line)
+            print(line, flush=True)
+    if args.out is not None:
+        args.out.write_text("\n".join(lines) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
