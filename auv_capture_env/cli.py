@@ -53,7 +53,9 @@ from auv_capture_env.compare import (
     write_figures,
     write_outputs,
 )
+from auv_capture_env.core.obstacles import LayoutError
 from auv_capture_env.core.params import ConfigError, EnvConfig, config_from_dict, config_to_dict
+from auv_capture_env.env.actions import InvalidActionError
 from auv_capture_env.policies import make_policy, policy_names
 from auv_capture_env.policies.base import is_policy_name, policy_prefixes
 from auv_capture_env.rollout import run_episode
@@ -512,7 +514,8 @@ def main(argv: list[str] | None = None) -> int:
         argv: Arguments without the program name; ``None`` reads ``sys.argv``.
 
     Returns:
-        The exit status: 0 on success, 2 on a usage or configuration error.
+        The exit status: 0 on success, 2 on a usage or configuration error (also one
+        found at reset, such as obstacles that cannot be placed).
     """
     parser = build_parser()
     try:
@@ -521,7 +524,8 @@ def main(argv: list[str] | None = None) -> int:
         return exc.code if isinstance(exc.code, int) else 0
     try:
         return int(args.func(args))
-    except CLIError as exc:
+    except (CLIError, ConfigError, InvalidActionError, LayoutError) as exc:
+        # One line, never a traceback: a bad config, a policy's bad action or a layout that cannot be drawn.
         print(f"{PROG}: error: {exc}", file=sys.stderr)
         return 2
 

@@ -197,6 +197,11 @@ def test_version():
 # ---------------------------------------------------------------- errors
 
 
+def test_a_layout_that_cannot_be_drawn_is_one_line_not_a_traceback():
+    proc = cli("run", "--set", "static_obstacles.clearance=400", "--episodes", "1")
+    assert_usage_error(proc, "could not place 20 static obstacles")
+
+
 def test_config_out_of_range_names_the_key():
     assert_usage_error(cli("config", "--set", "auv.count=0"), "auv.count")
 

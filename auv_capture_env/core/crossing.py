@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from auv_capture_env.core.obstacles import LayoutError
 from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.random import RandomSource, rows_of
 from auv_capture_env.core.state import MovingObstacleState
@@ -191,7 +192,7 @@ def init_crossing_obstacles(
         ``(B, O)`` patrol obstacles.
 
     Raises:
-        RuntimeError: No solvable layout was found.
+        LayoutError: No solvable layout was found.
     """
     mp, cr = config.moving_obstacles, config.moving_obstacles.crossing
     b, n, o = starts.shape[0], starts.shape[1], mp.count
@@ -247,7 +248,7 @@ def init_crossing_obstacles(
         redraw[todo] = ~clear | (new & ~ok)
     if redraw.any() and o:
         todo = np.flatnonzero(redraw.any(axis=1))
-        raise RuntimeError(
+        raise LayoutError(
             f"could not aim {o} crossing obstacles solvably in {todo.size} world(s): widen "
             "moving_obstacles.crossing.contact_steps or bearing_range, or lower moving_obstacles.speed_range"
         )

@@ -30,10 +30,19 @@ from auv_capture_env.core.state import MovingObstacleState, StaticObstacleState
 
 __all__ = [
     "FORM_CODES",
+    "LayoutError",
     "MovingObstacleStepper",
     "generate_static_obstacles",
     "init_moving_obstacles",
 ]
+
+
+class LayoutError(RuntimeError):
+    """No layout of the requested obstacles could be drawn for a world (raised at reset).
+
+    The message says which parameters to relax.
+    """
+
 
 FORM_CODES = {"linear": 0, "orbit": 1, "patrol": 2, "random_walk": 3}
 _CANDIDATES = 64
@@ -84,7 +93,7 @@ def generate_static_obstacles(
         ``(B, M)`` obstacles.
 
     Raises:
-        RuntimeError: No layout with the requested clearance was found.
+        LayoutError: No layout with the requested clearance was found.
     """
     batch = keep_x.shape[0]
     if params.circles is not None:
@@ -115,7 +124,7 @@ def generate_static_obstacles(
         todo = todo[~enough]
     else:
         if todo.size:
-            raise RuntimeError(
+            raise LayoutError(
                 f"could not place {m} static obstacles with clearance {params.clearance}: "
                 "lower static_obstacles.count, radius_range or clearance"
             )
@@ -160,7 +169,7 @@ def init_moving_obstacles(
         missing[todo] &= ~valid
     if not missing.any():
         return state
-    raise RuntimeError(
+    raise LayoutError(
         f"could not place {count} moving obstacles with clearance {params.clearance}: "
         "lower moving_obstacles.clearance or radius"
     )
