@@ -35,6 +35,7 @@ import argparse
 import importlib.util
 import json
 import math
+import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -164,10 +165,21 @@ def _check_output_path(path: str, option: str, suffixes: tuple[str, ...]) -> str
         raise CLIError(f"{option} must end in {' or '.join(suffixes)}, got {path!r}")
     if suffix == ".mp4" and importlib.util.find_spec("imageio_ffmpeg") is None:
         raise CLIError("writing .mp4 needs imageio-ffmpeg: pip install imageio-ffmpeg (or write a .gif)")
-    parent = Path(path).parent
-    if not parent.is_dir():
-        raise CLIError(f"{option}: folder {parent} does not exist")
+    _check_writable_folder(Path(path).parent, option)
     return suffix
+
+
+def _check_writable_folder(folder: Path, option: str, create: bool = False) -> None:
+    """Refuse, before any episode runs, an output folder that does not exist (or cannot be made) or is read-only."""
+    if create:
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise CLIError(f"{option}: cannot create folder {folder}: {exc.strerror or exc}") from None
+    if not folder.is_dir():
+        raise CLIError(f"{option}: folder {folder} does not exist")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise CLIError(f"{option}: folder {folder} is not writable")
 
 
 def _format_cell(value: Any, fmt: str) -> str:
@@ -220,11 +232,11 @@ def cmd_run(args: argparse.Namespace) -> int:
         _check_output_path(args.plot, "--plot", (".png",))
     json_out = None
     if args.json not in (None, "-"):
-        if not Path(args.json).parent.is_dir():
-            raise CLIError(f"--json: folder {Path(args.json).parent} does not exist")
-        json_out = open(args.json, "w", encoding="utf-8")  # noqa: SIM115 - closed in finally
+        _check_writable_folder(Path(args.json).parent, "--json")
     scenario = str(args.scenario or "default")
     policy = _make_policy(args.policy, config)
+    if args.json not in (None, "-"):  # opened (and an old file truncated) only once the policy has loaded
+        json_out = open(args.json, "w", encoding="utf-8")  # noqa: SIM115 - closed in finally
     env = auv_capture_v1.parallel_env(render_mode="rgb_array" if args.render else None, config=config)
     results = []
     bar = _progress(args.episodes)
@@ -342,23 +354,43 @@ def cmd_compare(args: argparse.Namespace) -> int:
         if ":" in p:  # a PREFIX:ARGUMENT policy (sb3:model.zip): load it once here so a bad file is a usage error
             _make_policy(p, config)
     seeds = list(range(args.seed, args.seed + args.seeds))
+    journal = None
+    if args.out:  # checked before any episode; each record is appended to results.jsonl as it finishes
+        _check_writable_folder(Path(args.out), "--out", create=True)
+        journal_path = Path(args.out) / "results.jsonl"
+        journal = open(journal_path, "w", encoding="utf-8")  # noqa: SIM115 - closed in finally
     bar = _progress(len(policies) * len(seeds))
     failures: list[dict[str, Any]] = []
+
+    def finished(record: dict[str, Any]) -> None:
+        if journal is not None:
+            journal.write(json.dumps(record) + "\n")
+            journal.flush()
+        if bar is not None:
+            bar.update(1)
+
     try:
         records = compare_policies(
             scenario,
             policies,
             seeds,
             workers=args.workers,
-            progress=bar.update if bar is not None else None,
+            on_record=finished,
             backend=args.backend,
             address=args.address,
         )
     except CompareError as exc:  # some Ray tasks failed: report them, keep the others' results
         records, failures = exc.records, exc.failures
+    except KeyboardInterrupt:
+        if journal is not None:
+            journal.close()
+            print(f"auv-capture: interrupted; the finished episodes are in {journal_path}", file=sys.stderr)
+        return 130
     finally:
         if bar is not None:
             bar.close()
+        if journal is not None:
+            journal.close()
     for f in failures:
         print(f"auv-capture: episode failed: policy {f['policy']}, seed {f['seed']}: {f['error']}", file=sys.stderr)
     if not records:

@@ -13,6 +13,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import os
 import re
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
@@ -119,6 +120,7 @@ def compare_policies(
     progress: Callable[[int], None] | None = None,
     backend: str = "local",
     address: str | None = None,
+    on_record: Callable[[dict[str, Any]], None] | None = None,
 ) -> list[dict[str, Any]]:
     """Run every policy on every seed of ``scenario``.
 
@@ -128,6 +130,8 @@ def compare_policies(
         seeds: Episode seeds, the same for every policy.
         workers: Worker processes of the local backend (1 runs in this process).
         progress: Called with 1 after each finished episode.
+        on_record: Called with each finished episode's record as it arrives (in
+            the order they finish), e.g. to save it before the run is over.
         backend: ``"local"`` or ``"ray"``: every (policy, seed) episode is a
             Ray task, on the Ray this process already joined, or else on the
             one ``ray.init(address=address)`` finds or starts.
@@ -146,26 +150,31 @@ def compare_policies(
     if address is not None and backend != "ray":
         raise ValueError("address is for backend='ray'")
     tasks = [(scenario, p, int(s)) for p in policies for s in seeds]
+
+    def done(record: dict[str, Any] | None) -> None:
+        if record is not None and on_record is not None:
+            on_record(record)
+        if progress is not None:
+            progress(1)
+
     if backend == "ray":
-        return _compare_ray(tasks, address, progress)
+        return _compare_ray(tasks, address, done)
     if workers <= 1:
         out = []
         for task in tasks:
             out.append(_run_one(task))
-            if progress is not None:
-                progress(1)
+            done(out[-1])
         return out
     with ProcessPoolExecutor(max_workers=workers) as pool:
         out = []
         for record in pool.map(_run_one, tasks, chunksize=max(1, len(tasks) // (4 * workers))):
             out.append(record)
-            if progress is not None:
-                progress(1)
+            done(record)
         return out
 
 
 def _compare_ray(
-    tasks: list[tuple[str, str, int]], address: str | None, progress: Callable[[int], None] | None
+    tasks: list[tuple[str, str, int]], address: str | None, done: Callable[[dict[str, Any] | None], None]
 ) -> list[dict[str, Any]]:
     """The tasks as Ray tasks, one episode each (one CPU each); failures collected, not raised one by one."""
     import ray
@@ -190,8 +199,7 @@ def _compare_ray(
                 scenario, policy, seed = tasks[k]
                 error = " ".join(f"{type(cause).__name__}: {cause}".split())
                 failed[k] = {"scenario": scenario, "policy": policy, "seed": seed, "error": error}
-            if progress is not None:
-                progress(1)
+            done(results[k])
     finally:
         if started:
             ray.shutdown()
@@ -255,7 +263,10 @@ def write_outputs(records: Sequence[dict[str, Any]], rows: Sequence[dict[str, An
     folder = Path(out)
     folder.mkdir(parents=True, exist_ok=True)
     results = folder / "results.json"
-    results.write_text(json.dumps(list(records), indent=1), encoding="utf-8")
+    # Atomically: a failure while writing leaves the previous file, never half of one.
+    partial = folder / f".results.json.{os.getpid()}.tmp"
+    partial.write_text(json.dumps(list(records), indent=1), encoding="utf-8")
+    os.replace(partial, results)
     summary = folder / "summary.csv"
     with summary.open("w", newline="", encoding="utf-8") as f:
         writer = csv.DictWriter(f, fieldnames=list(rows[0]))

@@ -279,3 +279,46 @@ def test_run_bnwn_plot_writes_the_trajectory_and_grid_figures(tmp_path):
     )
     assert out.stat().st_size > 10_000
     assert (tmp_path / "bnwn_grid.png").stat().st_size > 10_000
+
+
+# ------------------------------------------------------------ no result lost
+
+
+def test_run_json_does_not_truncate_an_old_file_when_the_policy_fails(tmp_path):
+    old = tmp_path / "k.jsonl"
+    old.write_text('{"kept": true}\n', encoding="utf-8")
+    proc = cli("run", "--policy", f"sb3:{tmp_path / 'missing.zip'}", "--json", str(old))
+    assert proc.returncode == 2
+    assert old.read_text(encoding="utf-8") == '{"kept": true}\n'
+
+
+def test_output_folders_are_checked_before_any_episode(tmp_path):
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    assert_usage_error(cli("run", "--json", str(blocker / "k.jsonl")), "--json", "does not exist")
+    assert_usage_error(cli("compare", "--policies", "greedy", "--seeds", "1", "--out", str(blocker / "out")), "--out")
+
+
+def test_compare_journals_each_record_and_keeps_them_when_interrupted(tmp_path, monkeypatch, capsys):
+    import auv_capture_env.cli as cli_module
+
+    def interrupted(*args, on_record=None, **kwargs):  # two episodes finish, then Ctrl-C
+        for seed in (0, 1):
+            on_record({"policy": "greedy", "seed": seed, "success": True})
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(cli_module, "compare_policies", interrupted)
+    out = tmp_path / "out"
+    assert cli_module.main(["compare", "--policies", "greedy", "--seeds", "3", "--out", str(out)]) == 130
+    lines = (out / "results.jsonl").read_text(encoding="utf-8").splitlines()
+    assert [json.loads(line)["seed"] for line in lines] == [0, 1]
+    assert "results.jsonl" in capsys.readouterr().err
+
+
+def test_compare_out_writes_results_json_and_the_journal(tmp_path):
+    out = tmp_path / "out"
+    assert_ok(cli("compare", "--policies", "greedy", "--seeds", "2", "--out", str(out), "--no-figures"))
+    records = json.loads((out / "results.json").read_text(encoding="utf-8"))
+    journal = [json.loads(line) for line in (out / "results.jsonl").read_text(encoding="utf-8").splitlines()]
+    assert sorted(r["seed"] for r in journal) == sorted(r["seed"] for r in records) == [0, 1]
+    assert not list(out.glob(".results.json.*.tmp"))
