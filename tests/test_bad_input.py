@@ -12,6 +12,7 @@ from auv_capture_env import InvalidActionError, auv_capture_v1
 from auv_capture_env.core.params import ConfigError, EnvConfig, config_from_dict, config_to_dict
 from auv_capture_env.env.infos import COLLISION_KINDS
 from auv_capture_env.env.parallel_env import AUVCaptureEnv
+from auv_capture_env.vector import AUVCaptureVectorEnv
 
 GOOD = np.array([0.5, 0.0], dtype=np.float32)
 
@@ -241,6 +242,8 @@ def test_step_after_the_episode_ended_raises():
         (True, TypeError, r"seed must be an int or None, got bool True"),
         ([1], TypeError, r"seed must be an int or None"),
         (-1, ValueError, r"seed must be non-negative, got -1"),
+        (2**62, ValueError, r"seed must be at most 2\*\*62 - 1"),
+        (2**64 + 1, ValueError, r"seed must be at most 2\*\*62 - 1"),
     ],
 )
 def test_bad_seed_raises(seed, error, pattern):
@@ -248,6 +251,21 @@ def test_bad_seed_raises(seed, error, pattern):
     with pytest.raises(error, match=pattern):
         env.reset(seed=seed)
     assert env.agents == []  # nothing started
+    venv = AUVCaptureVectorEnv(2)
+    with pytest.raises(error, match=pattern):
+        venv.reset(seed=seed)
+
+
+def test_the_largest_seed_works_in_both_envs():
+    from auv_capture_env.env.parallel_env import MAX_SEED
+
+    make_env({}).reset(seed=MAX_SEED)
+    venv = AUVCaptureVectorEnv(2, max_steps=2)
+    _, infos = venv.reset(seed=MAX_SEED - 1)
+    assert infos["episode_seed"].tolist() == [MAX_SEED - 1, MAX_SEED]
+    for _ in range(2):
+        _, _, _, _, infos = venv.step(np.zeros((2, venv.num_agents, 2), np.float32))
+    assert infos["episode_seed"].tolist() == [MAX_SEED + 1, MAX_SEED + 2]  # int64 holds them
 
 
 def test_reset_options_are_accepted_and_ignored_but_must_be_a_mapping():

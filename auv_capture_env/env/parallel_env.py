@@ -22,23 +22,28 @@ from auv_capture_env.env.observations import ObservationBuilder
 from auv_capture_env.env.rewards import reward_parts, reward_weights, weighted_sum_rows
 from auv_capture_env.metrics import agent_metrics, episode_metrics
 
-__all__ = ["AUVCaptureEnv", "Observation", "check_reset_arguments", "resolve_config"]
+__all__ = ["MAX_SEED", "AUVCaptureEnv", "Observation", "check_reset_arguments", "resolve_config"]
+
+MAX_SEED = 2**62 - 1
+"""Largest ``reset`` seed, in both envs: the vector env's episode seeds ``seed + b + k * B`` stay int64."""
 
 # One agent's observation: the vector, or {"vector": ..., "grid": ...} when grid.enabled.
 Observation = np.ndarray | dict[str, np.ndarray]
 
 
 def check_reset_arguments(seed: Any, options: Any) -> None:
-    """Refuse a ``reset`` seed that is not a non-negative int (or None) and options that are not a mapping.
+    """Refuse a ``reset`` seed that is not an int in ``0..MAX_SEED`` (or None) and options that are not a mapping.
 
     Raises:
         TypeError: A seed of another type (``bool`` included), or options that are not a mapping.
-        ValueError: A negative seed.
+        ValueError: A negative seed, or one above :data:`MAX_SEED`.
     """
     if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer))):
-        raise TypeError(f"seed must be an int or None, got {type(seed).__name__} {seed!r}")
+        raise TypeError(f"seed must be an int or None, got {type(seed).__name__} {seed!r:.40}")
     if seed is not None and seed < 0:
         raise ValueError(f"seed must be non-negative, got {seed}")
+    if seed is not None and seed > MAX_SEED:
+        raise ValueError(f"seed must be at most 2**62 - 1 = {MAX_SEED}, got {seed}")
     if options is not None and not isinstance(options, Mapping):
         raise TypeError(f"options must be a dict or None, got {type(options).__name__}")
 
@@ -239,7 +244,8 @@ class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
     ``reset(seed=...)`` creates the env's single ``np.random.Generator``
     (Gymnasium's ``seeding.np_random``); everything random (layouts, moving
     obstacles, current parameters, noise) draws from it. ``reset()`` without a
-    seed continues the same generator.
+    seed continues the same generator. Seeds are ints in ``0 .. 2**62 - 1``
+    (:data:`MAX_SEED`, the same bound as the vector env's).
 
     ## Version History
 
