@@ -58,3 +58,14 @@ def test_yaml_errors_are_one_line():
     with pytest.raises(YAMLInputError) as caught:
         parse_yaml("auv: {count: [1, 2}\n")
     assert "\n" not in str(caught.value) and "line 1" in str(caught.value)
+
+
+def test_an_error_about_a_huge_nested_value_is_short_and_fast():
+    from auv_capture_env.core.params import ConfigError, config_from_dict
+
+    value: list = ["x"] * 9
+    for _ in range(12):  # 9**13 leaves if printed in full
+        value = [value] * 9
+    with pytest.raises(ConfigError, match=r"auv\.count: must be an integer, got \[\[\[\[\.\.\.\]") as caught:
+        config_from_dict({"auv": {"count": value}})
+    assert len(str(caught.value)) < 400

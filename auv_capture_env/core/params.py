@@ -17,6 +17,7 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import math
+import reprlib
 import types
 import typing
 from collections.abc import Mapping
@@ -641,6 +642,16 @@ def _type_name(hint: Any) -> str:
     return getattr(hint, "__name__", None) or str(hint).replace("typing.", "")
 
 
+_SHOWN = reprlib.Repr()
+_SHOWN.maxlevel, _SHOWN.maxlist, _SHOWN.maxtuple, _SHOWN.maxdict = 3, 6, 6, 6
+_SHOWN.maxstring, _SHOWN.maxother, _SHOWN.maxlong = 60, 60, 40
+
+
+def _shown(value: Any) -> str:
+    """A bounded ``repr`` for error messages: a deeply nested or huge value costs a few dozen characters."""
+    return _SHOWN.repr(value)
+
+
 def _coerce(value: Any, hint: Any, key: str) -> Any:
     """Check ``value`` against the type ``hint`` and convert lists to tuples."""
     origin = get_origin(hint)
@@ -662,28 +673,32 @@ def _coerce(value: Any, hint: Any, key: str) -> Any:
         raise ConfigError(key, " or ".join(e.reason for e in errors))
     if origin is Literal:
         choices = get_args(hint)
-        _require(value in choices, key, f"must be one of {list(choices)}, got {value!r}")
+        _require(value in choices, key, f"must be one of {list(choices)}, got {_shown(value)}")
         return value
     if origin is tuple:
-        _require(isinstance(value, (list, tuple)), key, f"must be a list, got {type(value).__name__} {value!r}")
+        _require(isinstance(value, (list, tuple)), key, f"must be a list, got {type(value).__name__} {_shown(value)}")
         args = get_args(hint)
         if len(args) == 2 and args[1] is Ellipsis:
             return tuple(_coerce(v, args[0], f"{key}[{i}]") for i, v in enumerate(value))
         _require(len(value) == len(args), key, f"must have {len(args)} entries, got {len(value)}")
         return tuple(_coerce(v, a, f"{key}[{i}]") for i, (v, a) in enumerate(zip(value, args, strict=True)))
     if hint is bool:
-        _require(isinstance(value, bool), key, f"must be true or false, got {value!r}")
+        _require(isinstance(value, bool), key, f"must be true or false, got {_shown(value)}")
         return value
     if hint is int:
-        _require(isinstance(value, int) and not isinstance(value, bool), key, f"must be an integer, got {value!r}")
+        _require(
+            isinstance(value, int) and not isinstance(value, bool), key, f"must be an integer, got {_shown(value)}"
+        )
         return int(value)
     if hint is float:
         _require(
-            isinstance(value, (int, float)) and not isinstance(value, bool), key, f"must be a number, got {value!r}"
+            isinstance(value, (int, float)) and not isinstance(value, bool),
+            key,
+            f"must be a number, got {_shown(value)}",
         )
         return float(value)
     if hint is str:
-        _require(isinstance(value, str), key, f"must be a string, got {value!r}")
+        _require(isinstance(value, str), key, f"must be a string, got {_shown(value)}")
         return value
     if isinstance(hint, type) and dataclasses.is_dataclass(hint):
         if isinstance(value, hint):
