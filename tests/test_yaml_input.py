@@ -66,6 +66,6 @@ def test_an_error_about_a_huge_nested_value_is_short_and_fast():
     value: list = ["x"] * 9
     for _ in range(12):  # 9**13 leaves if printed in full
         value = [value] * 9
-    with pytest.raises(ConfigError, match=r"auv\.count: must be an integer, got \[\[\[\[\.\.\.\]") as caught:
+    with pytest.raises(ConfigError, match=r"auv\.count: must be an integer, got \[\[\[\.\.\.\]") as caught:
         config_from_dict({"auv": {"count": value}})
     assert len(str(caught.value)) < 400
