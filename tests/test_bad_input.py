@@ -9,7 +9,15 @@ import pytest
 from helpers import OPEN_WATER, make_env, merge, random_policy
 
 from auv_capture_env import InvalidActionError, auv_capture_v1
-from auv_capture_env.core.params import ConfigError, EnvConfig, config_from_dict, config_to_dict
+from auv_capture_env.core.params import (
+    AUVParams,
+    CaptureParams,
+    ConfigError,
+    EnvConfig,
+    StaticObstacleParams,
+    config_from_dict,
+    config_to_dict,
+)
 from auv_capture_env.env.infos import COLLISION_KINDS
 from auv_capture_env.env.parallel_env import AUVCaptureEnv
 from auv_capture_env.vector import AUVCaptureVectorEnv
@@ -484,3 +492,29 @@ def test_an_impossible_obstacle_layout_fails_at_reset_with_a_clear_error():
     env = make_env({"moving_obstacles": {"radius": 200.0}})
     with pytest.raises(RuntimeError, match=r"could not place 4 moving obstacles"):
         env.reset(seed=0)
+
+
+@pytest.mark.parametrize(
+    ("build", "pattern"),
+    [
+        (lambda: AUVParams(count=4.5), r"count: must be an integer, got 4\.5"),
+        (lambda: AUVParams(count=True), r"count: must be an integer, got True"),
+        (lambda: EnvConfig(action_mode="joystick"), r"action_mode: must be one of"),
+        (lambda: EnvConfig(auv={"count": 6.5}), r"count: must be an integer"),
+        (lambda: StaticObstacleParams(circles=[[1, 2]]), r"circles\[0\]: must have 3 entries"),
+    ],
+)
+def test_a_config_built_directly_is_type_checked(build, pattern):
+    # The same checks as for a file, at construction, not at the first step.
+    with pytest.raises(ConfigError, match=pattern):
+        build()
+
+
+def test_a_config_built_directly_is_normalized_as_a_file_would_be():
+    section = StaticObstacleParams(circles=[[100, 100, 5]])
+    assert section.circles == ((100.0, 100.0, 5.0),) and hash(section)
+    assert type(AUVParams(max_speed=5).max_speed) is float
+    assert EnvConfig(auv={"count": 6}).auv == AUVParams(count=6)  # a section as a mapping, as in a file
+    assert EnvConfig(auv=AUVParams(count=6), capture=CaptureParams(num_points=4)) == config_from_dict(
+        {"auv": {"count": 6}, "capture": {"num_points": 4}}
+    )

@@ -15,6 +15,7 @@ Units: lengths in the paper's workspace units, speeds in units per step
 from __future__ import annotations
 
 import dataclasses
+import functools
 import itertools
 import math
 import reprlib
@@ -58,6 +59,30 @@ class ConfigError(ValueError):
         super().__init__(f"{key}: {reason}" if key else reason)
 
 
+def _check_types(section: Any) -> None:
+    """Check every field of a config dataclass against its type hint, however the dataclass was built.
+
+    :func:`config_from_dict` coerces plain data before building; a dataclass
+    built directly (``AUVParams(count=4.5)``) gets the same checks here, and
+    the same normalization (lists become tuples, ints become floats).
+
+    Raises:
+        ConfigError: A field of the wrong type, named as the file loader names it.
+    """
+    hints = _field_hints(type(section))
+    for f in dataclasses.fields(section):
+        if f.init:
+            value = getattr(section, f.name)
+            coerced = _coerce(value, hints[f.name], f.name)
+            if coerced is not value:
+                object.__setattr__(section, f.name, coerced)  # frozen: normalize in place, once, at construction
+
+
+@functools.cache
+def _field_hints(cls: type) -> dict[str, Any]:
+    return typing.get_type_hints(cls)
+
+
 def _require(condition: bool, key: str, reason: str) -> None:
     if not condition:
         raise ConfigError(key, reason)
@@ -82,6 +107,7 @@ class WorkspaceParams:
     height: float = 300.0
 
     def __post_init__(self) -> None:
+        _check_types(self)
         _require(_finite(self.width) and self.width > 0, "width", "must be a positive finite number")
         _require(_finite(self.height) and self.height > 0, "height", "must be a positive finite number")
 
@@ -116,6 +142,7 @@ class AUVParams:
     start_jitter: float = 0.0
 
     def __post_init__(self) -> None:
+        _check_types(self)
         _require(1 <= self.count <= 16, "count", f"must be in 1..16, got {self.count}")
         _require(_finite(self.max_speed) and self.max_speed > 0, "max_speed", "must be positive and finite")
         _require(_finite(self.turn_radius) and self.turn_radius > 0, "turn_radius", "must be positive and finite")
@@ -165,6 +192,7 @@ class TargetParams:
     radius: float = 1.0
 
     def __post_init__(self) -> None:
+        _check_types(self)
         if self.position is not None:
             _require(all(_finite(v) for v in self.position), "position", "must be finite")
         _require(_finite(self.speed) and self.speed >= 0, "speed", "must be >= 0")
@@ -201,6 +229,7 @@ class CaptureParams:
     reassign_every_step: bool = False
 
     def __post_init__(self) -> None:
+        _check_types(self)
         _require(1 <= self.num_points <= 16, "num_points", f"must be in 1..16, got {self.num_points}")
         _require(_finite(self.radius) and self.radius > 0, "radius", "must be positive")
         _require(_finite(self.angle_offset), "angle_offset", "must be finite")
@@ -231,6 +260,7 @@ class StaticObstacleParams:
     ensure_reachable: bool = False
 
     def __post_init__(self) -> None:
+        _check_types(self)
         _require(0 <= self.count <= 512, "count", f"must be in 0..512, got {self.count}")
         lo, hi = self.radius_range
         _require(_finite(lo) and _finite(hi) and 0 < lo <= hi, "radius_range", "needs 0 < low <= high")
@@ -276,6 +306,7 @@ class MovingObstacleSpec:
     radius: float = 5.0
 
     def __post_init__(self) -> None:
+        _check_types(self)
         _require(all(_finite(v) for v in self.position), "position", "must be finite")
         _require(_finite(self.speed) and self.speed >= 0, "speed", "must be >= 0")
         _require(_finite(self.heading), "heading", "must be finite")
@@ -322,6 +353,7 @@ class CrossingParams:
     check_margin: float = 1.0
 
     def __post_init__(self) -> None:
+        _check_types(self)
         lo, hi = self.contact_steps
         _require(_finite(lo) and _finite(hi) and 1 <= lo <= hi, "contact_steps", "needs 1 <= low <= high")
         lo, hi = self.bearing_range
@@ -371,6 +403,7 @@ class MovingObstacleParams:
     crossing: CrossingParams = field(default_factory=CrossingParams)
 
     def __post_init__(self) -> None:
+        _check_types(self)
         _require(0 <= self.count <= 128, "count", f"must be in 0..128, got {self.count}")
         if self.crossing.enabled and self.obstacles is None:
             _require(
@@ -455,6 +488,7 @@ class CurrentParams:
     gyre_period: float = 100.0
 
     def __post_init__(self) -> None:
+        _check_types(self)
         _require(_finite(self.magnitude) and self.magnitude >= 0, "magnitude", "must be >= 0")
         _require(_finite(self.angle), "angle", "must be finite")
         n = len(self.times)
@@ -499,6 +533,7 @@ class SensorParams:
     current_noise_std: float = 0.0
 
     def __post_init__(self) -> None:
+        _check_types(self)
         _require(_finite(self.sonar_range) and self.sonar_range > 0, "sonar_range", "must be positive")
         _require(_finite(self.half_angle) and 0 < self.half_angle <= math.pi, "half_angle", "must be in (0, pi]")
         _require(1 <= self.num_beams <= 256, "num_beams", "must be in 1..256")
@@ -525,6 +560,7 @@ class GridObservationParams:
     heading_up: bool = True
 
     def __post_init__(self) -> None:
+        _check_types(self)
         _require(3 <= self.size <= 129 and self.size % 2 == 1, "size", f"must be odd, in 3..129, got {self.size}")
         _require(_finite(self.cell_size) and self.cell_size > 0, "cell_size", "must be positive")
 
@@ -551,6 +587,7 @@ class RewardParams:
     time: float = 0.01
 
     def __post_init__(self) -> None:
+        _check_types(self)
         for f in dataclasses.fields(self):
             _require(_finite(getattr(self, f.name)), f.name, "must be finite")
 
@@ -602,6 +639,7 @@ class EnvConfig:
     speed_jump_threshold: float = 1.0
 
     def __post_init__(self) -> None:
+        _check_types(self)
         _require(1 <= self.max_steps <= 1_000_000, "max_steps", "must be in 1..1000000")
         _require(_finite(self.dt) and self.dt > 0, "dt", "must be positive")
         _require(
