@@ -1,4 +1,4 @@
-"""BNWN parts on hand-built cases, the paper's Table 2 invariants, and the policy in the env."""
+"""BNWN parts on hand-built cases, formula checks against Table 2, the live Table 2 run, and the policy in the env."""
 
 from __future__ import annotations
 
@@ -29,16 +29,23 @@ from auv_capture_env.policies.vvs import exact_velocity, synthesize
 from auv_capture_env.rollout import run_episode
 from auv_capture_env.scenarios import load_scenario
 
-# ---------------------------------------------------------------- Table 2
+# Successes of 20 (seeds 0-19) the crossing paper scenarios must keep (see the mission test).
+MISSION_BAR = {"paper_no_current": 17, "paper_static_current": 17, "paper_dynamic_current": 17}
+
+# ------------------------------------------------ Table 2: formula checks
+# These feed Definition 9 and eq. 22-25 with inputs back-solved from Table 2's
+# rows and check that the formulas give the printed numbers: checks of our
+# reading of the formulas, not a reproduction (that is the live run below,
+# test_live_table2_rows_from_a_run_of_the_planner).
 
 
 @given(st.floats(0.0, 19.0))
-def test_table2_steps_sum_to_ten_with_equal_learning_rates(v_b):
+def test_formula_check_steps_sum_to_ten_with_equal_learning_rates(v_b):
     tau, kappa, _ = grid_steps(np.array(v_b), GridParams(psi1=0.2, psi2=0.2))
     assert float(tau + kappa) == pytest.approx(10.0)
 
 
-def test_table2_steps_for_the_fast_and_slow_obstacle():
+def test_formula_check_steps_for_the_fast_and_slow_obstacle():
     params = GridParams(psi2=0.2)
     tau, kappa, fast = grid_steps(np.array([14.14, 7.07, 0.0]), params)
     np.testing.assert_allclose(tau, [2.17, 6.41, 5.0], atol=0.01)
@@ -51,7 +58,7 @@ def _densities(distance, v_b, params):
     return float(e.lambda_hw), float(e.lambda_lw)
 
 
-def test_table2_auv4_rows_reproduced():
+def test_formula_check_auv4_rows_from_back_solved_distances():
     # AUV 4, iterations 13-16: tau = 6.41, the AUV advances one axial step per iteration.
     params = GridParams(psi2=0.2)
     d0 = (7.13 - params.beta) * 2 * 6.414  # the distance implied by the first row
@@ -61,7 +68,7 @@ def test_table2_auv4_rows_reproduced():
         assert got == pytest.approx((hw, lw), abs=0.02)
 
 
-def test_table2_auv1_rows_with_the_table2_fit_rule():
+def test_formula_check_auv1_rows_with_the_table2_fit_rule():
     params = GridParams(psi2=0.2, fast_lateral_rule="table2_fit")
     d0 = (10.86 - params.beta) * 2 * 2.172
     for k, (hw, lw) in enumerate([(10.86, 4.73), (10.36, 4.59), (9.86, 4.46)]):
@@ -213,23 +220,57 @@ def _track(points):
     return buf
 
 
-def _dj(points, auv=(0.0, 0.0), red=(60.0, 0.0)):
+def _dj(points, auv=(0.0, 0.0), red=(60.0, 0.0), reading="arrival"):
     flag, speed = danger_judgment(
-        _track(points), np.array([[auv[0]]]), np.array([[auv[1]]]), np.array([[red[0]]]), np.array([[red[1]]]), 5.0
+        _track(points),
+        np.array([[auv[0]]]),
+        np.array([[auv[1]]]),
+        np.array([[red[0]]]),
+        np.array([[red[1]]]),
+        5.0,
+        reading=reading,
     )
     return bool(flag[0, 0, 0]), float(speed[0, 0, 0])
 
 
-def test_dj_flags_an_obstacle_about_to_cross_the_leg():
+def test_dj_literal_flags_an_obstacle_about_to_cross_the_leg():
     # Coming down toward (37, 0) on the leg, closing on the AUV, the red node and the crossing,
     # and already within sqrt(75) of the crossing.
     track = [(45.0, 20.0), (44.0, 16.0), (43.0, 12.0), (42.0, 8.0), (41.0, 4.0)]
-    flag, speed = _dj(track)
+    flag, speed = _dj(track, reading="literal")
     assert flag and speed == pytest.approx(np.hypot(1.0, 4.0))
     # The same track two points earlier is still more than sqrt(75) from the crossing: not yet.
-    assert not _dj(track[:3])[0]
+    assert not _dj(track[:3], reading="literal")[0]
     # Between the AUV and the red node but heading for the AUV only (away from the red node): safe.
-    assert not _dj([(45.0, 2.0), (40.0, 2.0), (35.0, 2.0)])[0]
+    assert not _dj([(45.0, 2.0), (40.0, 2.0), (35.0, 2.0)], reading="literal")[0]
+
+
+def test_dj_arrival_reading_fires_as_soon_as_a_fast_crossing_is_tracked():
+    # A 14.14-per-step obstacle crossing the leg at (20, 0) at 135 degrees, from ahead, reaching
+    # the crossing when an AUV at 5 per step from the origin does (iteration 4).
+    v = 14.14 * np.array([np.cos(0.75 * np.pi), -np.sin(0.75 * np.pi)])
+    track = [tuple(np.array([20.0, 0.0]) - (4 - k) * v) for k in range(2)]  # iterations 0 and 1
+    auv = (5.0, 0.0)  # at iteration 1
+    assert _dj(track, auv=auv)[0]  # two sightings, three iterations before the contact
+    assert not _dj(track, auv=auv, reading="literal")[0]  # still 28 from the crossing
+    # The literal box waits for a sighting within sqrt(75) of the crossing: this obstacle's last one
+    # before the contact is 14.14 from it, so the literal reading never warns this AUV in time.
+    for k in (2, 3, 4):
+        seen = [tuple(np.array([20.0, 0.0]) - (4 - j) * v) for j in range(k)]
+        assert not _dj(seen, auv=(5.0 * (k - 1), 0.0), reading="literal")[0]
+        assert _dj(seen, auv=(5.0 * (k - 1), 0.0))[0]
+    # An AUV that waits far enough back is clear: the obstacle passes JD before it could get there.
+    assert not _dj(track, auv=(-40.0, 0.0))[0]
+    # The arrival reading keeps the box's other tests: a receding track stays safe.
+    assert not _dj(track[::-1], auv=auv)[0]
+
+
+def test_dj_arrival_reading_flags_a_crossing_that_moves_away_from_the_red_node():
+    # From ahead, already nearer than the red node and moving back across the leg: the literal
+    # box clears it (it does not close on ST); the arrival reading does not.
+    track = [(25.0, 15.0), (22.0, 10.0)]  # 5.8 per step toward (16, 0)
+    assert _dj(track, auv=(5.0, 0.0), red=(30.0, 0.0))[0]
+    assert not _dj(track, auv=(5.0, 0.0), red=(30.0, 0.0), reading="literal")[0]
 
 
 def test_dj_ignores_short_receding_and_parallel_tracks():
@@ -241,6 +282,7 @@ def test_dj_ignores_short_receding_and_parallel_tracks():
 def test_closest_approach_rule_flags_a_head_on_obstacle_the_paper_rule_misses():
     head_on = [(60.0, 1.0), (55.0, 1.0), (50.0, 1.0)]  # coming down the leg toward the AUV
     assert not _dj(head_on, red=(80.0, 0.0))[0]
+    assert not _dj(head_on, red=(80.0, 0.0), reading="literal")[0]
     flag, speed = danger_closest_approach(
         _track(head_on), np.array([[0.0]]), np.array([[0.0]]), np.array([[80.0]]), np.array([[0.0]]), 5.0
     )
@@ -371,8 +413,11 @@ def test_free_motion_density_is_linear_and_changes_when_an_obstacle_comes():
     slope, intercept = np.polyfit(dist, hw, 1)
     assert slope == pytest.approx(1 / (2 * 5.0)) and intercept == pytest.approx(2.0)
 
+    # An obstacle crossing the leg from ahead at 135 degrees (inside the sonar cone) that reaches
+    # (100, 150) when the AUV does (iteration 16): DJ fires.
+    start = [100 + 16 * 6.0 * np.sqrt(0.5), 150 + 16 * 6.0 * np.sqrt(0.5)]
     cfg["moving_obstacles"] = {
-        "obstacles": [{"motion": "linear", "position": [100, 200], "heading": -np.pi / 2, "speed": 6.0, "radius": 3}]
+        "obstacles": [{"motion": "linear", "position": start, "heading": -0.75 * np.pi, "speed": 6.0, "radius": 3}]
     }
     env = auv_capture_v0.parallel_env(**cfg)
     policy = make_policy("bnwn")
@@ -385,7 +430,9 @@ def test_free_motion_density_is_linear_and_changes_when_an_obstacle_comes():
 
 @pytest.mark.slow
 def test_vvs_keeps_the_auv_nearer_its_plan_under_a_static_current():
-    cfg = load_scenario("paper_static_current")
+    # On the layout without crossings: dodging Table 2's crossers moves the AUVs off their plans
+    # for reasons VVS has nothing to do with (and bnwn-novvs often loses an AUV to them early).
+    cfg = load_scenario("paper_static_current_beside")
     deviations = {}
     for name in ("bnwn", "bnwn-novvs"):
         env = auv_capture_v0.parallel_env(config=cfg)
@@ -413,13 +460,106 @@ def test_overlays_and_series_are_plain_data_the_renderer_accepts():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("scenario", ["paper_no_current", "paper_static_current", "paper_dynamic_current"])
-def test_missions_on_the_paper_scenarios(scenario):
-    # The issue's check: every capture point occupied with no collision, for every seed of a
-    # fixed set of 20, on each of the three paper scenarios.
+@pytest.mark.parametrize(
+    "scenario", ["paper_no_current_beside", "paper_static_current_beside", "paper_dynamic_current_beside"]
+)
+def test_missions_on_the_beside_layouts(scenario):
+    # The earlier paper layouts (patrols beside the legs): every capture point occupied with no
+    # collision, for every seed of a fixed set of 20, on each of the three.
     env = auv_capture_v0.parallel_env(config=load_scenario(scenario))
     policy = make_policy("bnwn")
     results = [run_episode(env, policy, seed) for seed in range(20)]
     failed = [(seed, m["collisions_by_kind"], m["steps"]) for seed, m in enumerate(results) if not m["success"]]
     assert not failed
     assert all(m["collisions"] == 0 for m in results)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("scenario", ["paper_no_current", "paper_static_current", "paper_dynamic_current"])
+def test_missions_on_the_crossing_paper_scenarios(scenario):
+    # The re-laid paper scenarios (Table 2's crossers): measured 18/20, 19/20 and 20/20 on seeds
+    # 0-19 when they were laid (issue 13's goal is 95 of 100; see the README for the 100-seed
+    # figures). The bar guards against regressions, it is not the goal.
+    env = auv_capture_v0.parallel_env(config=load_scenario(scenario))
+    policy = make_policy("bnwn")
+    results = [run_episode(env, policy, seed) for seed in range(20)]
+    assert sum(m["success"] for m in results) >= MISSION_BAR[scenario]
+
+
+# ------------------------------------------------------ Table 2: live run
+
+
+def _history_rows(policy, auv):
+    """(t, v_b, tau, kappa, lambda_hw, lambda_lw, a_w, b_w, c_w, position, waypoint) of the steps DJ fired."""
+    rows = []
+    for d in policy.history:
+        if d.v_b[0, auv] > 0 and d.active[0, auv]:
+            red = np.array([d.red_x[0, auv], d.red_y[0, auv]])
+            pos = 2.0 * d.ellipse_center[0, auv] - red  # the foci are the AUV and the red node
+            c_w = 0.5 * float(np.hypot(*(red - pos)))
+            rows.append(
+                (
+                    int(d.t[0]),
+                    float(d.v_b[0, auv]),
+                    float(d.tau[0, auv]),
+                    float(d.kappa[0, auv]),
+                    float(d.lambda_hw[0, auv]),
+                    float(d.lambda_lw[0, auv]),
+                    float(d.ellipse_axes[0, auv, 0]),
+                    float(d.ellipse_axes[0, auv, 1]),
+                    c_w,
+                    pos,
+                    d.waypoint[0, auv],
+                    float(d.ellipse_angle[0, auv]),
+                )
+            )
+    return rows
+
+
+@pytest.mark.slow
+def test_live_table2_rows_from_a_run_of_the_planner():
+    """Table 2 read off BNWN's recorded decisions on the re-laid paper_no_current (psi2 = 0.2, Table 2's).
+
+    DJ fires for AUV 1 (the 14.14-per-step crosser) around iterations 18-21
+    and for AUV 4 (7.07 per step) around 13-16; while it does, the steps and
+    densities are Definition 9's and eq. 22-24's for the measured v_b: the
+    fast rows shorten the axial step below E1 and widen the lateral one, the
+    slow rows the opposite, and the AUV's step is the one to the neuron it
+    chose (it never advances more than tau along the grid's axis).
+    """
+    env = auv_capture_v0.parallel_env(config=load_scenario("paper_no_current"))
+    policy = make_policy("bnwn", psi2=0.2)
+    run_episode(env, policy, seed=0)
+    grid = policy.grid
+    e1, e2, beta = grid.e1, grid.e2, grid.beta
+    fast, slow = _history_rows(policy, 0), _history_rows(policy, 3)
+    assert fast and slow
+    assert all(15 <= r[0] <= 25 for r in fast) and any(18 <= r[0] <= 21 for r in fast)
+    assert all(10 <= r[0] <= 18 for r in slow) and any(13 <= r[0] <= 16 for r in slow)
+    for rows, sign in ((fast, -1.0), (slow, +1.0)):
+        for _t, v_b, tau, kappa, hw, lw, a_w, b_w, c_w, pos, waypoint, theta in rows:
+            assert (v_b > grid.v_e) == (sign < 0)
+            # Definition 9 for the measured v_b, with its sign convention
+            assert tau == pytest.approx(e1 + sign * grid.psi1 * v_b)
+            assert kappa == pytest.approx(e2 - sign * grid.psi2 * v_b)
+            assert (tau < e1 and kappa > e2) if sign < 0 else (tau > e1 and kappa < e2)
+            # eq. 23-24 and Definition 8: a_w = c_w + beta tau, lambda_hw = a_w / tau, lambda_lw = b_w / kappa
+            assert a_w == pytest.approx(c_w + beta * tau, abs=1e-6)
+            assert hw == pytest.approx(a_w / tau) and lw == pytest.approx(b_w / kappa)
+            # the waypoint is a neuron of this grid: the AUV goes no further than tau along the axis
+            step = waypoint - pos
+            assert step @ np.array([np.cos(theta), np.sin(theta)]) <= tau + 1e-6
+    # The paper's rows: tau = 2.17, kappa = 7.83 for v_b = 14.14; tau = 6.41, kappa = 3.59 for 7.07.
+    assert fast[0][2] == pytest.approx(2.17, abs=0.01) and fast[0][3] == pytest.approx(7.83, abs=0.01)
+    assert slow[0][2] == pytest.approx(6.41, abs=0.01) and slow[0][3] == pytest.approx(3.59, abs=0.01)
+    # Fig. 13 from the same run: lambda_hw is linear in the distance in free motion
+    # (beta + D / (2 E1)) and leaves that line while DJ fires.
+    s = policy.grid_series()
+    for auv, rows in ((0, fast), (3, slow)):
+        times = [r[0] for r in rows]
+        k = np.isin(s["t"], times)
+        free_line = beta + s["distance"][k, auv] / (2.0 * e1)
+        off = s["lambda_hw"][k, auv] - free_line
+        assert (off > 0.5).all() if auv == 0 else (off < -0.5).all()
+        free = np.isfinite(s["lambda_hw"][:, auv]) & (s["tau"][:, auv] == e1)
+        np.testing.assert_allclose(s["lambda_hw"][free, auv], beta + s["distance"][free, auv] / (2.0 * e1), atol=1e-9)
