@@ -131,3 +131,42 @@ def test_numpy_forward_equals_sb3_predict(tmp_path):
     expected, _ = model.predict(env.normalize_obs(obs), deterministic=True)
     np.testing.assert_allclose(weights.actions(obs), expected, rtol=1e-5, atol=1e-5)
     env.close()
+
+
+@pytest.mark.parametrize("name", pretrained_names())
+def test_shipped_file_is_listed_and_runs_from_the_cli(name, capsys):
+    from auv_capture_env.cli import main
+
+    assert main(["policies"]) == 0
+    assert f"pretrained:{name}" in capsys.readouterr().out
+    scenario = load_weights(PRETRAINED_DIR / f"{name}.npz").metadata["scenario"]
+    assert main(["run", "--policy", f"pretrained:{name}", "--scenario", scenario, "--seed", "5000"]) == 0
+
+
+def test_mappo_actor_exports_and_reads_only_the_own_observation(tmp_path):
+    pytest.importorskip("torch")
+    pytest.importorskip("stable_baselines3")
+    from stable_baselines3 import PPO
+
+    from auv_capture_env.rl.export import export_policy
+    from auv_capture_env.rl.mappo import CentralCriticPolicy, CentralStateVecEnv
+
+    env = CentralStateVecEnv(num_worlds=2, scenario="random_easy")
+    d, s = env.own_size, env.state_size
+    obs = env.reset()
+    assert obs.shape == (env.num_envs, d + s)
+    np.testing.assert_array_equal(obs[:4, d:], np.repeat(env.vector_env.state()[:1], 4, axis=0))
+    model = PPO(
+        CentralCriticPolicy, env, n_steps=16, batch_size=32, n_epochs=1, seed=0,
+        policy_kwargs={"net_arch": [16, 16], "actor_dim": d},
+    )  # fmt: skip
+    model.learn(128)
+    path = export_policy(model, tmp_path / "mappo.npz", env.config, metadata={"recipe": "test"})
+    weights = load_weights(path)
+    assert weights.obs_size == d
+    expected, _ = model.predict(obs, deterministic=True)
+    np.testing.assert_allclose(weights.actions(obs[:, :d]), expected, rtol=1e-5, atol=1e-5)
+    shuffled = obs.copy()
+    shuffled[:, d:] = 0.0  # the actor does not read the state
+    np.testing.assert_allclose(model.predict(shuffled, deterministic=True)[0], expected, rtol=1e-6, atol=1e-6)
+    env.close()
