@@ -8,6 +8,7 @@ depend on the machine, so compare policies measured in the same run
 
     python benchmarks/decision_time.py --episodes 5
     python benchmarks/decision_time.py --scenarios random_medium --policies bnwn,apf --quick
+    python benchmarks/decision_time.py --clock cpu   # CPU time of this process: robust on a busy machine
 """
 
 from __future__ import annotations
@@ -28,8 +29,13 @@ from auv_capture_env.policies import make_policy
 from auv_capture_env.scenarios import load_scenario
 
 
-def time_policy(scenario: str, policy_name: str, episodes: int, seed: int) -> np.ndarray:
-    """Milliseconds per live AUV of every ``act`` call over ``episodes`` episodes."""
+def time_policy(scenario: str, policy_name: str, episodes: int, seed: int, clock: str = "wall") -> np.ndarray:
+    """Milliseconds per live AUV of every ``act`` call over ``episodes`` episodes.
+
+    ``clock``: ``"wall"`` (``time.perf_counter``) or ``"cpu"`` (``time.process_time``, which does
+    not count the time the process waits for a core on a shared machine).
+    """
+    timer = time.perf_counter if clock == "wall" else time.process_time
     env = auv_capture_v1.parallel_env(config=load_scenario(scenario))
     policy = make_policy(policy_name)
     samples: list[float] = []
@@ -38,9 +44,9 @@ def time_policy(scenario: str, policy_name: str, episodes: int, seed: int) -> np
         policy.reset(env.config, np.random.default_rng([seed + k, 1]))
         while env.agents:
             view = env.team_view()
-            start = time.perf_counter()
+            start = timer()
             actions = policy.act(view)[0]
-            elapsed = time.perf_counter() - start
+            elapsed = timer() - start
             samples.append(1e3 * elapsed / max(int(view.alive[0].sum()), 1))
             env.step({a: actions[i] for i, a in enumerate(env.possible_agents) if a in env.agents})
     return np.array(samples)
@@ -53,16 +59,17 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--episodes", type=int, default=5, help="episodes per scenario and policy")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--quick", action="store_true", help="one short episode each (smoke test)")
+    parser.add_argument("--clock", choices=("wall", "cpu"), default="wall", help="wall-clock or process CPU time")
     args = parser.parse_args(argv)
     episodes = 1 if args.quick else args.episodes
     if episodes < 1:
         parser.error("--episodes must be >= 1")
-    print(f"machine: {cpu_model()}; {episodes} episode(s) per row from seed {args.seed}")
+    print(f"machine: {cpu_model()}; {episodes} episode(s) per row from seed {args.seed}; {args.clock} clock")
     print("| scenario | policy | steps | median ms / AUV / step | p95 ms | max ms |")
     print("|---|---|---:|---:|---:|---:|")
     for scenario in args.scenarios.split(","):
         for name in args.policies.split(","):
-            ms = time_policy(scenario, name, episodes, args.seed)
+            ms = time_policy(scenario, name, episodes, args.seed, args.clock)
             print(
                 f"| {scenario} | {name} | {ms.size} | {np.median(ms):.3f} | {np.percentile(ms, 95):.3f} | {ms.max():.3f} |"
             )
