@@ -1,7 +1,7 @@
 description: "IPPO (one PPO actor and critic shared by all AUVs) on random_medium"
 algo: ippo
 scenario: random_medium
-total_steps: 8000000
+total_steps: 6000000
 seeds: [0, 1, 2]
 n_envs: 64
 ppo:
