@@ -518,3 +518,33 @@ def test_a_config_built_directly_is_normalized_as_a_file_would_be():
     assert EnvConfig(auv=AUVParams(count=6), capture=CaptureParams(num_points=4)) == config_from_dict(
         {"auv": {"count": 6}, "capture": {"num_points": 4}}
     )
+
+
+@pytest.mark.parametrize(
+    ("sections", "key", "reason"),
+    [
+        ({"auv": {"body_radius": 200.0}}, "auv.body_radius", "does not fit"),
+        ({"capture": {"radius": 1000.0}}, "capture.radius", "outside"),
+        ({"target": {"position": [1.0, 1.0]}}, "capture.radius", "outside"),
+        ({"capture": {"occupy_distance": 1.0e6}}, "capture.occupy_distance", "half the spacing"),
+        ({"capture": {"num_points": 1, "occupy_distance": 1.0e6}}, "capture.occupy_distance", "without moving"),
+        ({"auv": {"start_jitter": 1.0e6}}, "auv.start_jitter", "quarter"),
+        (
+            {"moving_obstacles": {"obstacles": [{"motion": "linear", "position": [-50.0, 100.0]}]}},
+            "moving_obstacles.obstacles[0].position",
+            "outside",
+        ),
+        (
+            {"moving_obstacles": {"obstacles": [{"motion": "linear", "position": [160.0, 150.0], "speed": 0.0}]}},
+            "moving_obstacles.obstacles[0]",
+            "covers capture point",
+        ),
+        ({"static_obstacles": {"circles": [[150.0, 150.0, 4.0]]}}, "static_obstacles.circles[0]", "covers the target"),
+    ],
+)
+def test_a_world_that_cannot_be_meant_is_refused_however_it_is_built(sections, key, reason):
+    with pytest.raises(ConfigError, match=reason) as from_dict:
+        config_from_dict(sections)
+    assert from_dict.value.key == key
+    with pytest.raises(ConfigError, match=reason):  # the same check for a config handed over as a dataclass
+        AUVCaptureEnv(config=EnvConfig(**sections))  # sections given as mappings are coerced at construction

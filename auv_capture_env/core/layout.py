@@ -1,9 +1,10 @@
 """Geometry of a config before any episode: start poses, layout checks, reachability.
 
 * :func:`start_poses`: the AUVs' start poses, given or default.
-* :func:`check_layout`: hand-placed obstacles must not cover a start or a
-  capture point (a clear :class:`~auv_capture_env.core.params.ConfigError`
-  naming the obstacle otherwise).
+* :func:`check_layout`: the world must be usable: starts and capture points
+  inside the workspace, a sensible occupy distance, hand-placed obstacles off
+  the starts, the capture points and the target (a clear
+  :class:`~auv_capture_env.core.params.ConfigError` naming the key otherwise).
 * :func:`reachable`: whether each AUV can reach its capture point around the
   static obstacles (a flood fill of free space on an occupancy raster), used
   to reject unsolvable random layouts.
@@ -66,16 +67,26 @@ def capture_point_positions(config: EnvConfig) -> np.ndarray | None:
 
 
 def check_layout(config: EnvConfig) -> None:
-    """Reject hand-placed obstacles that cover a start or a capture point.
+    """Reject worlds that cannot be what their author meant, before any episode.
+
+    * every start (with its jitter) and every capture point lies inside the
+      workspace with room for the AUV's body;
+    * the occupy distance is below half the spacing of the capture points (no
+      AUV holds two at once) and below every start's distance to the points
+      (no mission is won without moving);
+    * hand-placed moving obstacles start and patrol inside the workspace;
+    * no hand-placed obstacle (a moving one where it starts) covers a start,
+      a capture point or the target.
 
     Raises:
-        ConfigError: Naming the obstacle (e.g. ``static_obstacles.circles[3]``)
-            and what it covers.
+        ConfigError: Naming the key (e.g. ``static_obstacles.circles[3]``)
+            and what is wrong.
     """
     starts = start_poses(config)
     # A jittered start may lie anywhere in a square of half-side start_jitter.
     body = config.auv.body_radius + math.sqrt(2) * config.auv.start_jitter
     points = capture_point_positions(config)
+    _check_inside(config, starts, points)
     checks: list[tuple[str, float, float, float]] = []
     if config.static_obstacles.circles is not None:
         checks += [
@@ -95,12 +106,68 @@ def check_layout(config: EnvConfig) -> None:
                 raise ConfigError(
                     key, f"circle at ({x:g}, {y:g}) radius {r:g} covers the start of auv_{k} ({sx:g}, {sy:g})"
                 )
-        if points is not None and key.startswith("static"):
+        if points is not None:
             for k, (px, py) in enumerate(points):
-                if math.hypot(px - x, py - y) < r + body:
+                if math.hypot(px - x, py - y) < r + config.auv.body_radius:
                     raise ConfigError(
                         key, f"circle at ({x:g}, {y:g}) radius {r:g} covers capture point {k} ({px:.4g}, {py:.4g})"
                     )
+        if config.target.position is not None:
+            tx, ty = config.target.position
+            if math.hypot(tx - x, ty - y) < r:
+                raise ConfigError(key, f"circle at ({x:g}, {y:g}) radius {r:g} covers the target ({tx:g}, {ty:g})")
+
+
+def _check_inside(config: EnvConfig, starts: np.ndarray, points: np.ndarray | None) -> None:
+    """Starts, capture points and hand-placed moving obstacles inside the workspace; a usable occupy distance."""
+    w, h = config.workspace.width, config.workspace.height
+    room = config.auv.body_radius
+    for k, (x, y, _) in enumerate(starts):
+        if not (room < x < w - room and room < y < h - room):
+            raise ConfigError(
+                "auv.body_radius" if config.auv.starts is None else f"auv.starts[{k}]",
+                f"the start of auv_{k} at ({x:g}, {y:g}) with body radius {room:g} does not fit in the "
+                f"{w:g} x {h:g} workspace",
+            )
+    # Jittered starts are clamped inside the walls; a jitter of a good part of the workspace would put
+    # every AUV on a wall (chosen bound: a quarter of the shorter side).
+    if config.auv.start_jitter > min(w, h) / 4:
+        raise ConfigError(
+            "auv.start_jitter", f"must be at most a quarter of the workspace's shorter side ({min(w, h) / 4:g})"
+        )
+    cap = config.capture
+    if points is not None:
+        body = config.auv.body_radius
+        for k, (px, py) in enumerate(points):
+            if not (body < px < w - body and body < py < h - body):
+                raise ConfigError(
+                    "capture.radius",
+                    f"capture point {k} at ({px:.4g}, {py:.4g}) lies outside the {w:g} x {h:g} workspace "
+                    "(a smaller capture.radius or a target further from the walls)",
+                )
+    if cap.num_points > 1:
+        half_spacing = cap.radius * math.sin(math.pi / cap.num_points)
+        if cap.occupy_distance >= half_spacing:
+            raise ConfigError(
+                "capture.occupy_distance",
+                f"must be below half the spacing of the capture points ({half_spacing:.4g}), got {cap.occupy_distance:g}",
+            )
+    if points is not None:
+        nearest = float(
+            np.hypot(starts[:, None, 0] - points[None, :, 0], starts[:, None, 1] - points[None, :, 1]).min()
+        )
+        if cap.occupy_distance >= nearest:
+            raise ConfigError(
+                "capture.occupy_distance",
+                f"must be below the distance from the nearest start to a capture point ({nearest:.4g}), "
+                f"got {cap.occupy_distance:g}: the mission would be won without moving",
+            )
+    for i, spec in enumerate(config.moving_obstacles.obstacles or ()):
+        for name, point in (("position", spec.position), ("end", spec.end)):
+            if point is not None and not (0 <= point[0] <= w and 0 <= point[1] <= h):
+                raise ConfigError(
+                    f"moving_obstacles.obstacles[{i}].{name}", f"({point[0]:g}, {point[1]:g}) is outside the workspace"
+                )
 
 
 def reachable(
