@@ -39,3 +39,17 @@ def test_throughput_rejects_bad_batch_sizes():
     proc = run_script(str(ROOT / "benchmarks" / "throughput.py"), "--batch-sizes", "0,4")
     assert proc.returncode == 2
     assert "--batch-sizes" in proc.stderr
+
+
+def test_bnwn_ablation_quick_writes_its_table(tmp_path):
+    out = tmp_path / "ablation.md"
+    proc = run_script(str(ROOT / "benchmarks" / "bnwn_ablation.py"), "--quick", "--out", str(out))
+    assert proc.returncode == 0, proc.stderr
+    text = out.read_text(encoding="utf-8")
+    assert text.startswith("machine: ")
+    assert "| paper_no_current | paper |" in text and "| paper_no_current | paper+predict |" in text
+
+
+def test_bnwn_ablation_rejects_unknown_variants():
+    proc = run_script(str(ROOT / "benchmarks" / "bnwn_ablation.py"), "--variants", "paper,nonsense")
+    assert proc.returncode == 2 and "nonsense" in proc.stderr
