@@ -72,11 +72,11 @@ def test_check_env_specs_and_rollout_across_resets(
     assert group["observation"].shape[:2] == (STEPS, n)
     assert torch.isfinite(group["reward"]).all()
     assert torch.isfinite(group["observation"]).all()
-    # The observations written by TorchRL stay inside the env's Box (check_env_specs only checks one rollout).
+    # Every observation TorchRL wrote (zeros for departed agents included) lies in the env's Box;
+    # check_env_specs checks only a short rollout.
     space = env._env.observation_space("auv_0")
-    if not isinstance(space.low, dict) and kwargs.get("action_mode") != "discrete":
-        low, high = torch.as_tensor(space.low), torch.as_tensor(space.high)
-        assert ((group["observation"] >= low) & (group["observation"] <= high)).all()
+    low, high = torch.as_tensor(space.low), torch.as_tensor(space.high)
+    assert ((group["observation"] >= low) & (group["observation"] <= high)).all()
     collisions = int(group["info", "collided"].sum())
     assert collisions >= 1
     if use_mask:
