@@ -509,7 +509,7 @@ class BNWNPolicy:
         if not self.hold_on_threat:
             threatened = np.zeros_like(threatened)
         # DJ's danger offers the centre neuron (waiting) too: the paper's mechanism.
-        threatened = threatened | self._dangerous.any(axis=-1)[..., None]
+        threatened = threatened | np.asarray(self._dangerous.any(axis=-1))[..., None]
         valid = cand.inside & cand.in_ws & ~pruned & (~hold | threatened)
         # Escape (ours): when every neuron is inside some influence disk, eq. 7 cannot rank them
         # (all carry the same capped repulsion), and when a moving obstacle or teammate is about
