@@ -59,6 +59,10 @@ class ConfigError(ValueError):
         super().__init__(f"{key}: {reason}" if key else reason)
 
 
+FLOAT32_MAX = 3.4028234663852886e38
+"""Largest finite float32: config numbers beyond it are refused (observations are float32)."""
+
+
 def _check_types(section: Any) -> None:
     """Check every field of a config dataclass against its type hint, however the dataclass was built.
 
@@ -734,7 +738,17 @@ def _coerce(value: Any, hint: Any, key: str) -> Any:
             key,
             f"must be a number, got {_shown(value)}",
         )
-        return float(value)
+        try:
+            number = float(value)
+        except OverflowError:  # an int beyond float64
+            raise ConfigError(key, f"must be at most {FLOAT32_MAX:.4g} in magnitude, got {_shown(value)}") from None
+        # Observations are float32: a value whose float32 image is infinite would make their bounds infinite.
+        _require(
+            not math.isfinite(number) or abs(number) <= FLOAT32_MAX,
+            key,
+            f"must be at most {FLOAT32_MAX:.4g} in magnitude (float32), got {number:g}",
+        )
+        return number
     if hint is str:
         _require(isinstance(value, str), key, f"must be a string, got {_shown(value)}")
         return value
