@@ -548,3 +548,14 @@ def test_a_world_that_cannot_be_meant_is_refused_however_it_is_built(sections, k
     assert from_dict.value.key == key
     with pytest.raises(ConfigError, match=reason):  # the same check for a config handed over as a dataclass
         AUVCaptureEnv(config=EnvConfig(**sections))  # sections given as mappings are coerced at construction
+
+
+def test_reachability_on_a_huge_workspace_uses_bounded_memory():
+    # The raster is coarsened to MAX_RASTER_SIDE cells a side (it was a MemoryError at 2-unit cells).
+    from auv_capture_env.core.layout import MAX_RASTER_SIDE
+
+    env = auv_capture_v1.parallel_env(
+        workspace={"width": 1.0e5, "height": 1.0e5}, static_obstacles={"count": 30, "ensure_reachable": True}
+    )
+    env.reset(seed=0)
+    assert MAX_RASTER_SIDE == 1024

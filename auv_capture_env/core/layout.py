@@ -19,7 +19,10 @@ from scipy import ndimage
 
 from auv_capture_env.core.params import ConfigError, EnvConfig
 
-__all__ = ["capture_point_positions", "check_layout", "reachable", "start_poses"]
+__all__ = ["MAX_RASTER_SIDE", "capture_point_positions", "check_layout", "reachable", "start_poses"]
+
+MAX_RASTER_SIDE = 1024
+"""Most cells along a side of the reachability raster (chosen: a few MB per world whatever the workspace)."""
 
 
 def start_poses(config: EnvConfig) -> np.ndarray:
@@ -198,12 +201,15 @@ def reachable(
         start_y: ``(B, N)`` start y.
         goal_x: ``(B, K)`` capture point x.
         goal_y: ``(B, K)`` capture point y.
-        cell: Raster resolution [units].
+        cell: Raster resolution [units]; coarsened so that no side has more than
+            :data:`MAX_RASTER_SIDE` cells.
 
     Returns:
         ``(B,)`` bool.
     """
     w, h = config.workspace.width, config.workspace.height
+    # Bounded memory: at most MAX_RASTER_SIDE cells a side, coarser cells for a large workspace.
+    cell = max(cell, max(w, h) / MAX_RASTER_SIDE)
     nx, ny = max(math.ceil(w / cell), 1), max(math.ceil(h / cell), 1)
     cx = (np.arange(nx) + 0.5) * (w / nx)
     cy = (np.arange(ny) + 0.5) * (h / ny)
@@ -219,7 +225,13 @@ def reachable(
     for b in range(obstacle_x.shape[0]):  # at reset only; scipy labels one raster per call
         dy2 = (cy[None, :] - obstacle_y[b][:, None]) ** 2  # (M, ny)
         dx2 = (cx[None, :] - obstacle_x[b][:, None]) ** 2  # (M, nx)
-        blocked = (dy2[:, :, None] + dx2[:, None, :] <= (inflate[b] ** 2)[:, None, None]).any(axis=0)
+        reach2 = (inflate[b] ** 2)[:, None, None]
+        # Raster rows in chunks of at most about 4M obstacle-cell pairs (one chunk at the default sizes).
+        rows = max(1, 4_000_000 // max(1, dy2.shape[0] * nx))
+        blocked = np.empty((ny, nx), dtype=bool)
+        for top in range(0, ny, rows):
+            part = slice(top, top + rows)
+            blocked[part] = (dy2[:, part, None] + dx2[:, None, :] <= reach2).any(axis=0)
         labels, _ = ndimage.label(~blocked, structure=structure)
         sy, sx = index(start_x[b], start_y[b])
         gy, gx = index(goal_x[b], goal_y[b])
