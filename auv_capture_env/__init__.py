@@ -7,6 +7,7 @@ Importing this package never imports torch.
 """
 
 from auv_capture_env import auv_capture_v1
+from auv_capture_env.core.obstacles import LayoutError
 from auv_capture_env.core.params import ConfigError, EnvConfig, config_from_dict
 from auv_capture_env.env import AUVCaptureEnv, InvalidActionError, VectorLayout
 from auv_capture_env.policies import make_policy, policy_names
@@ -20,6 +21,7 @@ __all__ = [
     "ConfigError",
     "EnvConfig",
     "InvalidActionError",
+    "LayoutError",
     "VectorLayout",
     "__version__",
     "auv_capture_v1",
