@@ -12,7 +12,8 @@
 # speed 3-15), 10 static obstacles kept 10 from the straight legs, a static
 # target anywhere in the central half, no current, 200 steps. Every layout
 # is checked solvable: an AUV that stops 3 steps before each contact and
-# resumes 3 steps after it survives. The same suite under the paper's
+# resumes 3 steps after it keeps 3 clear of every obstacle (check_margin 3:
+# room for a real AUV's lag behind that ideal schedule). The same suite under the paper's
 # currents: random_crossing_static_current, random_crossing_dynamic_current.
 description: "Random crossings under paper_dynamic_current's piecewise-linear current"
 static_obstacles: {count: 10, radius_range: [4.0, 10.0], clearance: 10.0, ensure_reachable: true}
@@ -21,7 +22,7 @@ moving_obstacles:
   motion: patrol
   speed_range: [3.0, 15.0]
   radius: 5.0
-  crossing: {enabled: true, contact_steps: [8.0, 25.0], bearing_range: [0.0, 0.6], half_length: 100.0, wait_lead: 3}
+  crossing: {enabled: true, contact_steps: [8.0, 25.0], bearing_range: [0.0, 0.6], half_length: 100.0, wait_lead: 3, check_margin: 3.0}
 current:
   kind: piecewise  # the series of paper_dynamic_current (chosen there)
   times: [0, 15, 30, 45, 60, 90]
