@@ -172,7 +172,7 @@ def init_crossing_obstacles(
     ``sqrt(v^2 - c_n^2) + c_l`` and its heading (the sonar's axis) is off the
     leg by ``-asin(c_n / v)``; the bearing is drawn relative to that heading.
     The check: every AUV swims its straight leg at that ground speed, except that it stops
-    ``wait_lead`` steps before the earliest contact aimed at it and resumes
+    ``wait_lead`` steps of top speed short of the earliest contact aimed at it and resumes
     ``wait_lead`` steps after the latest one; then it holds its capture
     point. Sampled every quarter step until the last AUV arrives (and, for the
     holding AUVs, against the whole patrol segment), no obstacle may come
@@ -290,7 +290,9 @@ def _clear_of_waiting_auvs(
     mine = aim[None, None, :] == np.arange(n)[None, :, None]  # (1, N, O)
     first = np.where(mine, t_c[:, None, :], np.inf).min(axis=-1)  # (B, N)
     last = np.where(mine, t_c[:, None, :], -np.inf).max(axis=-1)
-    stop = np.where(np.isfinite(first), np.maximum(first - lead, 0.0), np.inf)
+    # It stops wait_lead steps of top speed short of the contact point, whatever the current.
+    ahead = lead * config.auv.max_speed / np.maximum(vmax, 1e-9)
+    stop = np.where(np.isfinite(first), np.maximum(first - ahead, 0.0), np.inf)
     wait = np.where(np.isfinite(first), last + lead - stop, 0.0)
     horizon = float(np.max(np.where(np.isfinite(stop), stop, 0.0) + wait + length / vmax, initial=0.0)) + 1.0
     horizon = min(horizon, float(config.max_steps))
