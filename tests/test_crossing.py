@@ -127,3 +127,21 @@ def test_crossing_config_is_validated_with_dotted_keys() -> None:
     # off by default: the other suites draw as before
     assert not MovingObstacleParams().crossing.enabled
     assert WorkspaceParams().width == 300.0
+
+
+@pytest.mark.parametrize("name", CROSSING_SUITES)
+def test_vector_env_worlds_draw_the_layouts_of_lone_envs(name: str) -> None:
+    from auv_capture_env.vector import AUVCaptureVectorEnv
+
+    venv = AUVCaptureVectorEnv(4, scenario=name)
+    venv.reset(seed=20)
+    batch = venv.world_state
+    env = AUVCaptureEnv(scenario=name)
+    for b in range(4):
+        env.reset(seed=20 + b)
+        lone = env.world_state
+        for field in ("x", "y", "speed", "phase", "direction", "end_x", "end_y"):
+            np.testing.assert_array_equal(
+                getattr(batch.moving_obstacles, field)[b], getattr(lone.moving_obstacles, field)[0]
+            )
+        np.testing.assert_array_equal(batch.static_obstacles.x[b], lone.static_obstacles.x[0])
