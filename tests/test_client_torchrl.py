@@ -36,6 +36,8 @@ CASES = [
     pytest.param({"scenario": "paper_dynamic_current"}, False, None, id="dynamic_current-nomask"),
     pytest.param({"scenario": "paper_dynamic_current"}, True, None, id="dynamic_current-mask"),
     pytest.param({"auv": {"count": 6}}, True, False, id="6auv-mask-done_on_all"),
+    # BenchMARL's default: no mask, so a world resets at its first collision.
+    pytest.param({"auv": {"count": 6}}, False, None, id="6auv-nomask-done_on_any"),
     pytest.param({"action_mode": "discrete"}, True, None, id="discrete-mask"),
 ]
 
