@@ -336,6 +336,7 @@ class BNWNPolicy:
         self.chains: list[list[RedNodeChain | None]] = []
         self.history: list[Decision] = []
         self.last: Decision | None = None
+        self._obstacle_sources: tuple[tuple[int, int], tuple[np.ndarray, ...]] | None = None
 
     # ------------------------------------------------------------------ protocol
     def reset(self, config: EnvConfig, rng: np.random.Generator) -> None:  # noqa: ARG002 - deterministic
@@ -369,6 +370,7 @@ class BNWNPolicy:
         # DJ on the tracks of moving obstacles in view.
         assert self._tracks is not None
         self._tracks.update(view.t.astype(float), view.moving_x, view.moving_y)
+        self._obstacle_sources = None  # recomputed from the updated tracks
         s_angle = cfg.sensors.half_angle if self.s_angle is None else self.s_angle
         if self.dj_rule == "paper":
             dangerous, v_ob = danger_judgment(
@@ -538,6 +540,7 @@ class BNWNPolicy:
         self._infeasible = np.zeros((b_size, n), bool)
         self._tracks = TrackBuffer(b_size, n, view.moving_x.shape[-1], self.track_length, max_gap=self.track_memory)
         self._dangerous = np.zeros((b_size, n, view.moving_x.shape[-1]), dtype=bool)
+        self._obstacle_sources = None
 
     def _obstacles(self, view: TeamView, b: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The static map of world ``b``, then the wrecks, then the teammates holding their points.
@@ -734,27 +737,14 @@ class BNWNPolicy:
             centre = np.fmin(centre, np.hypot(fx[..., None] - sx[..., None, :], fy[..., None] - sy[..., None, :]))
         return centre - rho_static[..., None, :], phys_static
 
-    def _moving_gaps(
-        self,
-        view: TeamView,
-        reach_x: np.ndarray,
-        reach_y: np.ndarray,
-        intent: tuple[np.ndarray, np.ndarray] | None = None,
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Candidate-to-moving-source distances: ``(D_bj, to the surface, mobile)``, ``(B, N, K, O + N)``.
+    def _moving_obstacle_sources(self, view: TeamView) -> tuple[np.ndarray, ...]:
+        """The moving obstacles as eq. 7 sources: ``(x, y, radius + body, vx, vy, turn rate)``, each ``(B, N, O)``.
 
-        Sources: the moving obstacles in view (or dead-reckoned), the live
-        teammates and the wrecks. Moving sources are extrapolated at their
-        velocity (a moving obstacle's from its track, a teammate's from its
-        heading, speed and the current it measures, or its announced step
-        with ``intent``), and so is the AUV along its step, over
-        ``lookahead`` steps; the smallest gap counts. ``mobile`` marks the
-        sources that move over ground (only these make waiting worthwhile).
+        Positions as sighted (or dead-reckoned from the track when just out of
+        view), velocities and turn rates from the track with ``predict_moving``;
+        with ``repel_moving="dangerous"`` only the obstacles DJ flagged.
         """
-        cfg = view.config
-        b_size, n = view.x.shape
-        body = cfg.auv.body_radius
-        # Moving sources: obstacles in view, live teammates and wrecks.
+        body = view.config.auv.body_radius
         mx, my, mr = view.moving_x, view.moving_y, view.moving_r + body
         mvx = np.zeros_like(mx)
         mvy = np.zeros_like(my)
@@ -794,6 +784,35 @@ class BNWNPolicy:
             # The paper's sources: only the moving obstacles DJ judged dangerous.
             mx = np.where(self._dangerous, mx, np.nan)
             my = np.where(self._dangerous, my, np.nan)
+        return mx, my, mr, mvx, mvy, m_turn
+
+    def _moving_gaps(
+        self,
+        view: TeamView,
+        reach_x: np.ndarray,
+        reach_y: np.ndarray,
+        intent: tuple[np.ndarray, np.ndarray] | None = None,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Candidate-to-moving-source distances: ``(D_bj, to the surface, mobile)``, ``(B, N, K, O + N)``.
+
+        Sources: the moving obstacles in view (or dead-reckoned), the live
+        teammates and the wrecks. Moving sources are extrapolated at their
+        velocity (a moving obstacle's from its track, a teammate's from its
+        heading, speed and the current it measures, or its announced step
+        with ``intent``), and so is the AUV along its step, over
+        ``lookahead`` steps; the smallest gap counts. ``mobile`` marks the
+        sources that move over ground (only these make waiting worthwhile).
+        """
+        cfg = view.config
+        b_size, n = view.x.shape
+        body = cfg.auv.body_radius
+        # Moving sources: obstacles in view (their part is the same in both scoring passes of a
+        # step, so it is computed once), live teammates and wrecks.
+        key = (id(view), int(view.t[0]))
+        cached = self._obstacle_sources
+        if cached is None or cached[0] != key:
+            cached = self._obstacle_sources = (key, self._moving_obstacle_sources(view))
+        mx, my, mr, mvx, mvy, m_turn = cached[1]
         tx = np.broadcast_to(view.x[:, None, :], (b_size, n, n)).copy()
         ty = np.broadcast_to(view.y[:, None, :], (b_size, n, n)).copy()
         eye = np.broadcast_to(np.eye(n, dtype=bool)[None], tx.shape)
