@@ -329,24 +329,27 @@ class CrossingParams:
     """Generated moving obstacles aimed across the AUVs' straight legs (the crossing suite; all chosen).
 
     With ``enabled``, obstacle ``k`` is aimed at AUV ``k mod N``: it patrols a
-    straight line through the point ``P`` its AUV would reach at top speed
-    along the straight line from its start to its capture point at the drawn
-    ``contact`` step, and passes ``P`` at that step. It closes in on the AUV
-    from a bearing drawn in ``bearing_range`` off the leg, on a random side
-    (0: head-on; the sonar's half-angle: from the edge of the cone), at a
-    speed drawn from ``moving_obstacles.speed_range``. A layout is kept only
-    if an AUV that waits can survive (see
+    straight line through the point ``P`` its AUV would reach along the
+    straight line from its start to its capture point at the drawn
+    ``contact`` step (at top speed, holding the line with VVS against the
+    current met at the start), and passes ``P`` at that step. It closes in on
+    the AUV from a bearing drawn in ``bearing_range`` off the AUV's heading,
+    on a random side (0: head-on; the sonar's half-angle: from the edge of
+    the cone), at a speed drawn from ``moving_obstacles.speed_range``. A
+    layout is kept only if an AUV that waits can survive (see
     :func:`auv_capture_env.core.crossing.init_crossing_obstacles`); static
     obstacles keep ``static_obstacles.clearance`` from the straight legs.
+    Rejection skews the drawn speeds toward the slow end.
 
     Attributes:
-        enabled: Aim the generated moving obstacles (they must be ``patrol``).
-        contact_steps: Range of the step at which an obstacle reaches its AUV's leg.
-        bearing_range: Range of the bearing [rad] off the leg from which it closes in.
-        half_length: Longest reach of the patrol on either side of ``P``.
-        wait_lead: The waiting AUV of the solvability check stops this many steps
-            before the contact and resumes as many steps after it.
-        check_margin: Clearance beyond contact the waiting AUV must keep.
+        enabled: Aim the generated moving obstacles (they must be ``patrol``). Default off.
+        contact_steps: Range of the step at which an obstacle reaches its AUV's leg (chosen).
+        bearing_range: Range of the bearing [rad] off the heading from which it closes in
+            (chosen; 0.6 is about the paper's fast crosser's 34 degrees, inside pi/4).
+        half_length: Longest reach of the patrol on either side of ``P`` (chosen).
+        wait_lead: The waiting AUV of the solvability check stops this many steps of top
+            speed short of the contact point and resumes this many steps after the contact.
+        check_margin: Clearance beyond contact the waiting AUV must keep (chosen).
     """
 
     enabled: bool = False
