@@ -15,7 +15,6 @@ Units: lengths in the paper's workspace units, speeds in units per step
 from __future__ import annotations
 
 import dataclasses
-import functools
 import itertools
 import math
 import reprlib
@@ -82,9 +81,14 @@ def _check_types(section: Any) -> None:
                 object.__setattr__(section, f.name, coerced)  # frozen: normalize in place, once, at construction
 
 
-@functools.cache
+_HINTS: dict[type, dict[str, Any]] = {}
+
+
 def _field_hints(cls: type) -> dict[str, Any]:
-    return typing.get_type_hints(cls)
+    """The resolved type hints of a config dataclass (resolved once per class)."""
+    if cls not in _HINTS:
+        _HINTS[cls] = typing.get_type_hints(cls)
+    return _HINTS[cls]
 
 
 def _require(condition: bool, key: str, reason: str) -> None:
