@@ -225,34 +225,25 @@ def test_missing_numba_falls_back_to_numpy_with_a_warning():
     assert python_output(code) == "False True"
 
 
-def test_kernels_compile_without_a_writable_cache():
-    # No cache locator at all, as for a read-only install without a home directory: compile in memory.
-    caching = pytest.importorskip("numba.core.caching")
-    if not hasattr(getattr(caching, "CacheImpl", None), "_locator_classes"):
-        pytest.skip("this numba keeps its cache locators elsewhere")
-    code = (
-        "import numba.core.caching as caching\n"
-        "caching.CacheImpl._locator_classes = []\n"
-        "import numpy as np\n"
-        "from auv_capture_env import auv_capture_v1\n"
-        "from auv_capture_env.core import jit\n"
-        "env = auv_capture_v1.parallel_env()\n"
-        "env.reset(seed=0)\n"
-        "env.step({a: np.zeros(2, np.float32) for a in env.agents})\n"
-        "print(jit.ENABLED)\n"
-    )
-    assert python_output(code) == "True"
-
-
-CACHE_PROBE = (
+# One step of the env in a fresh process (compiles the kernels), then a print of what a test asks.
+ONE_STEP = (
     "import numpy as np\n"
     "from auv_capture_env import auv_capture_v1\n"
     "from auv_capture_env.core import jit\n"
     "env = auv_capture_v1.parallel_env()\n"
     "env.reset(seed=0)\n"
     "env.step({a: np.zeros(2, np.float32) for a in env.agents})\n"
-    "print(jit.kernel_cache_dir(), jit.sonar_dense._cache._cache_path)\n"
 )
+CACHE_PROBE = ONE_STEP + "print(jit.kernel_cache_dir(), jit.sonar_dense._cache._cache_path)\n"
+
+
+def test_kernels_compile_without_a_writable_cache():
+    # No cache locator at all, as for a read-only install without a home directory: compile in memory.
+    caching = pytest.importorskip("numba.core.caching")
+    if not hasattr(getattr(caching, "CacheImpl", None), "_locator_classes"):
+        pytest.skip("this numba keeps its cache locators elsewhere")
+    code = "import numba.core.caching as caching\ncaching.CacheImpl._locator_classes = []\n" + ONE_STEP
+    assert python_output(code + "print(jit.ENABLED)\n") == "True"
 
 
 def test_the_kernel_cache_lives_in_the_user_cache_folder_not_in_the_package(tmp_path):
@@ -273,8 +264,5 @@ def test_the_kernel_cache_folder_can_be_chosen(tmp_path):
 def test_a_cache_folder_that_cannot_be_made_compiles_in_memory(tmp_path):
     blocker = tmp_path / "a_file"
     blocker.write_text("")  # a folder cannot be made inside a file, not even by root
-    code = CACHE_PROBE.replace(
-        "print(jit.kernel_cache_dir(), jit.sonar_dense._cache._cache_path)",
-        "print(jit.kernel_cache_dir(), jit.ENABLED, type(jit.sonar_dense._cache).__name__)",
-    )
+    code = ONE_STEP + "print(jit.kernel_cache_dir(), jit.ENABLED, type(jit.sonar_dense._cache).__name__)\n"
     assert python_output(code, AUV_CAPTURE_CACHE_DIR=str(blocker / "sub")) == "None True NullCache"
