@@ -25,3 +25,14 @@ def test_every_subpackage_is_listed_in_pyproject():
     found.add("auv_capture_env.configs")  # the top-level configs/ folder, mapped by package-dir
     assert found - listed == set(), f"missing from [tool.setuptools] packages: {sorted(found - listed)}"
     assert listed - found == set(), f"listed but not in the tree: {sorted(listed - found)}"
+
+
+def test_the_public_api_is_exported_and_the_version_comes_from_the_metadata():
+    import auv_capture_env
+
+    for name in auv_capture_env.__all__:
+        assert getattr(auv_capture_env, name) is not None, name
+    expected = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["version"]
+    assert auv_capture_env.__version__ == expected
+    for name in ("AUVCaptureVectorEnv", "load_scenario", "list_scenarios", "Policy", "TeamView", "LayoutError"):
+        assert name in auv_capture_env.__all__
