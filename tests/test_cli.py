@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import contextlib
+import io
 import json
 import os
 import subprocess
@@ -11,6 +13,7 @@ from pathlib import Path
 import pytest
 import yaml
 
+from auv_capture_env.cli import main
 from auv_capture_env.core.params import config_from_dict, config_to_dict
 from auv_capture_env.scenarios import list_scenarios, load_scenario
 
@@ -27,8 +30,24 @@ def run(*args: str, cwd: Path = ROOT, timeout: float = 120) -> subprocess.Comple
     )
 
 
-def cli(*args: str, **kwargs) -> subprocess.CompletedProcess[str]:
-    return run("-m", "auv_capture_env.cli", *args, **kwargs)
+def cli(*args: str, cwd: Path = ROOT, separate: bool = False, **kwargs) -> subprocess.CompletedProcess[str]:
+    """``auv-capture *args``: in this process (fast), or in a fresh one with ``separate=True``.
+
+    In this process, what ``main`` prints to stdout and stderr is captured and
+    its exit status returned, as a subprocess would give them; an exception
+    that escapes ``main`` (a traceback on the command line) fails the test.
+    """
+    if separate:
+        return run("-m", "auv_capture_env.cli", *args, cwd=cwd, **kwargs)
+    out, err = io.StringIO(), io.StringIO()
+    before = os.getcwd()
+    try:
+        os.chdir(cwd)
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            code = main(list(args))
+    finally:
+        os.chdir(before)
+    return subprocess.CompletedProcess(["auv-capture", *args], code, out.getvalue(), err.getvalue())
 
 
 def assert_ok(proc: subprocess.CompletedProcess[str]) -> None:
@@ -189,7 +208,7 @@ def test_every_scenario_dumps_as_yaml_and_reads_back_as_the_same_config(name):
 
 
 def test_version():
-    proc = cli("--version")
+    proc = cli("--version", separate=True)  # also: python -m auv_capture_env.cli runs as a program
     assert_ok(proc)
     assert proc.stdout.startswith("auv-capture ")
 
@@ -198,7 +217,7 @@ def test_version():
 
 
 def test_a_layout_that_cannot_be_drawn_is_one_line_not_a_traceback():
-    proc = cli("run", "--set", "static_obstacles.clearance=400", "--episodes", "1")
+    proc = cli("run", "--set", "static_obstacles.clearance=400", "--episodes", "1", separate=True)
     assert_usage_error(proc, "could not place 20 static obstacles")
 
 
