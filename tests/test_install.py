@@ -19,6 +19,7 @@ import shutil
 import site
 import subprocess
 import sys
+from importlib import metadata
 from pathlib import Path
 
 import pytest
@@ -54,7 +55,13 @@ def _source_copy(target: Path) -> Path:
 
 
 def test_install_then_editable_install_keeps_the_cli_working_outside_the_repo(tmp_path):
-    pytest.importorskip("setuptools")  # the build runs without isolation, on this venv's setuptools
+    # Build without isolation on this venv's setuptools when it is new enough for pyproject's
+    # license field (77+), else let pip fetch a build environment.
+    try:
+        new_enough = int(metadata.version("setuptools").split(".")[0]) >= 77
+    except metadata.PackageNotFoundError:
+        new_enough = False
+    build = ["--no-build-isolation"] if new_enough else []
     src = _source_copy(tmp_path / "src")
     venv = tmp_path / "venv"
     # No pip of its own (nor the old setuptools ensurepip brings): this venv's pip drives it (--python).
@@ -77,7 +84,7 @@ def test_install_then_editable_install_keeps_the_cli_working_outside_the_repo(tm
     outside.mkdir()
     env = {k: v for k, v in os.environ.items() if k not in {"PYTHONPATH", "AUV_CAPTURE_CACHE_DIR", "NUMBA_CACHE_DIR"}}
     env["XDG_CACHE_HOME"] = str(tmp_path / "cache")
-    pip = [sys.executable, "-m", "pip", "--python", str(python), "install", "--no-deps", "--no-build-isolation", "-q"]
+    pip = [sys.executable, "-m", "pip", "--python", str(python), "install", "--no-deps", *build, "-q"]
     cli = str(venv / "bin" / "auv-capture")
 
     # 1. pip install . and run an episode (which compiles and caches the kernels).
