@@ -26,6 +26,7 @@ import hashlib
 import inspect
 import re
 import textwrap
+import types
 import typing
 from pathlib import Path
 from typing import Any, Literal, Union, get_args, get_origin
@@ -80,7 +81,7 @@ class MarkdownBlock(SphinxDirective):
         return list(document.children)
 
 
-def _markdown_docstring(app: Sphinx, what: str, name: str, obj: Any, options: Any, lines: list[str]) -> None:
+def _markdown_docstring(_app: Sphinx, _what: str, _name: str, _obj: Any, _options: Any, lines: list[str]) -> None:
     if not is_markdown(lines):
         return
     # The summary paragraph stays reST (autosummary reads it); the rest goes through MyST.
@@ -115,7 +116,7 @@ def type_text(hint: Any) -> str:
     origin = get_origin(hint)
     if origin is Literal:
         return "one of " + ", ".join(f"`{v}`" for v in get_args(hint))
-    if origin in (Union, getattr(__import__("types"), "UnionType", Union)):
+    if origin in (Union, types.UnionType):
         parts = [type_text(a) for a in get_args(hint) if a is not type(None)]
         text = " or ".join(parts)
         return text + " or null" if type(None) in get_args(hint) else text
@@ -125,7 +126,7 @@ def type_text(hint: Any) -> str:
             return f"list of ({type_text(args[0])})"
         return "[" + ", ".join(type_text(a) for a in args) + "]"
     if dataclasses.is_dataclass(hint):
-        return "section"
+        return "entries (table below)"
     return {bool: "bool", int: "int", float: "float", str: "str"}.get(hint, getattr(hint, "__name__", str(hint)))
 
 
@@ -196,7 +197,7 @@ def _default_text(f: dataclasses.Field[Any]) -> str:
     if isinstance(value, bool):
         return f"`{str(value).lower()}`"
     if isinstance(value, float):
-        return f"`{value:.6g}`"
+        return f"`{value:.6g}`" if value != int(value) else f"`{value:.1f}`"
     if isinstance(value, tuple):
         return "`" + repr(list(value)).replace("'", "") + "`"
     return f"`{value}`"
@@ -226,20 +227,20 @@ def config_tables() -> str:
                 nested.append((hint, key + ".", f"`{key}`"))
                 continue
             inner = [a for a in get_args(hint) if dataclasses.is_dataclass(a)]
-            if get_origin(hint) in (tuple, Union) or inner:
+            if get_origin(hint) in (tuple, Union, types.UnionType) or inner:
                 for a in get_args(hint):
                     for b in (a, *get_args(a)):
                         if isinstance(b, type) and dataclasses.is_dataclass(b):
                             nested.append((b, key + "[i].", f"`{key}[i]` (each entry)"))
             rows.append(
                 f"| `{key}` | {_cell(type_text(hint))} | {_cell(_default_text(f))} | "
-                f"{_cell('; '.join(rules.get(f.name, [])))} | {_cell(docs.get(f.name, ''))} |"
+                f"{_cell('; '.join(rules.get(f.name, [])))} | {_cell(rst_roles_to_myst(docs.get(f.name, '')))} |"
             )
         out.append(f"### {title}\n")
         summary = (inspect.getdoc(cls) or "").split("\n\n")[0].replace("\n", " ")
         out.append(rst_roles_to_myst(summary) + f" ({{py:class}}`~{cls.__module__}.{cls.__qualname__}`)\n")
         if rows:
-            out.append("| key | type | default | checked | meaning |\n|---|---|---|---|---|")
+            out.append("| key | type | default | range and rules | meaning |\n|---|---|---|---|---|")
             out.extend(rows)
             out.append("")
         for sub in nested:
@@ -276,6 +277,14 @@ def draw_scenario(name: str, path: Path, seed: int = 0) -> None:
     frame = env.render()
     env.close()
     image.imsave(path, frame)
+
+
+def scenario_table() -> str:
+    """One row per shipped scenario: its name and the file's ``description``."""
+    from auv_capture_env.scenarios import list_scenarios
+
+    rows = [f"| [`{name}`](#{name}) | {_cell(text)} |" for name, text in list_scenarios().items()]
+    return "| Scenario | What it is |\n|---|---|\n" + "\n".join(rows) + "\n"
 
 
 def scenarios_page(out: Path) -> str:
@@ -323,6 +332,7 @@ def generate(app: Sphinx) -> None:
     _write_if_changed(out / "env_docstring.md", env_docstring())
     _write_if_changed(out / "config_keys.md", config_tables())
     _write_if_changed(out / "scenarios.md", scenarios_page(out))
+    _write_if_changed(out / "scenario_table.md", scenario_table())
 
 
 def setup(app: Sphinx) -> dict[str, Any]:
