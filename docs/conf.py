@@ -20,7 +20,7 @@ import auv_capture_env  # noqa: E402
 
 project = "auv_capture_env"
 author = "auv_capture_env developers"
-copyright = "auv_capture_env developers, MIT license"  # noqa: A001
+copyright = "auv_capture_env developers, MIT license"
 release = auv_capture_env.__version__
 version = release
 
