@@ -2,19 +2,20 @@
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
 import pytest
 from gymnasium import spaces
 from helpers import deep_equal, make_env, merge, random_policy, rollout
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from pettingzoo.test import api_test, parallel_api_test, parallel_seed_test
 
 from auv_capture_env import auv_capture_v1
 from auv_capture_env.core.currents import current_velocity
-from auv_capture_env.core.params import config_from_dict
+from auv_capture_env.core.params import ConfigError, config_from_dict
 from auv_capture_env.core.step import Simulator
 from auv_capture_env.env.grid import GRID_CHANNELS, GridBuilder
 
@@ -405,7 +406,8 @@ def build_world(p):
     n = p["count"]
     starts = [[150.0 + rng.uniform(-p["spread"], p["spread"]), 150.0 + rng.uniform(-p["spread"], p["spread"]),
                rng.uniform(-3, 3)] for _ in range(n)]  # fmt: skip
-    cfg = config_from_dict(
+    build = functools.partial(
+        config_from_dict,
         auv={"count": n, "starts": [[float(v) for v in s] for s in starts], "body_radius": 1.0},
         capture={"num_points": min(p["points"], n)},
         static_obstacles={"count": p["static"], "radius_range": [1.0, p["radius_hi"]], "clearance": 0.0},
@@ -414,6 +416,11 @@ def build_world(p):
         sensors={"current_noise_std": p["noise"]},
         grid={"enabled": True, "size": p["size"], "cell_size": p["cell"], "heading_up": p["heading_up"]},
     )
+    try:
+        cfg = build()
+    except ConfigError as exc:  # a start drawn within the occupy distance of a capture point: no world to draw
+        assume(exc.key != "capture.occupy_distance")
+        raise
     sim, b = Simulator(cfg), 2
     state = sim.reset(rng, b)
     for _ in range(p["steps"]):
