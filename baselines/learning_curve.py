@@ -51,7 +51,7 @@ from typing import Any
 import numpy as np
 from train_sb3 import Args, parse_args, read_eval, resolve_config, train  # baselines/ is on sys.path here
 
-from auv_capture_env import auv_capture_v0
+from auv_capture_env import auv_capture_v1
 from auv_capture_env.compare import episode_record, summarize, summary_markdown
 from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.policies.base import is_policy_name, make_policy
@@ -61,7 +61,7 @@ from auv_capture_env.rollout import run_episode
 
 def evaluate_policy(name: str, config: EnvConfig, seeds: list[int], scenario: str) -> list[dict[str, Any]]:
     """Records of ``auv-capture compare`` for policy ``name`` on ``seeds`` of ``config``."""
-    env = auv_capture_v0.parallel_env(config=config)
+    env = auv_capture_v1.parallel_env(config=config)
     policy = make_policy(name)
     try:
         return [episode_record(run_episode(env, policy, seed=s), scenario, name) for s in seeds]

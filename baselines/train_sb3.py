@@ -74,7 +74,7 @@ from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper, VecNormalize
 from stable_baselines3.common.vec_env.base_vec_env import VecEnvStepReturn
 from torch import nn
 
-from auv_capture_env import auv_capture_v0
+from auv_capture_env import auv_capture_v1
 from auv_capture_env.cli import parse_overrides
 from auv_capture_env.core.params import EnvConfig, config_from_dict
 from auv_capture_env.policies.pretrained import PretrainedPolicy, save_weights
@@ -472,7 +472,7 @@ class PeriodicEval(BaseCallback):
         weights = None
         if isinstance(self.model, PPO):
             weights = self.exported()
-            env = auv_capture_v0.parallel_env(config=self.config)
+            env = auv_capture_v1.parallel_env(config=self.config)
             policy = PretrainedPolicy(weights, name=self.name)
             try:
                 results = [run_episode(env, policy, seed=int(s)) for s in self.seeds]

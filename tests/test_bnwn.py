@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from auv_capture_env import auv_capture_v0
+from auv_capture_env import auv_capture_v1
 from auv_capture_env.policies import make_policy
 from auv_capture_env.policies.bnwn import BNWNPolicy
 from auv_capture_env.policies.bnwn.dj import TrackBuffer, danger_closest_approach, danger_judgment
@@ -353,7 +353,7 @@ def test_bnwn_is_registered_and_rejects_bad_arguments():
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_paper_comparison_chain_is_table3_auv1_chain(seed):
     # The scenario's obstacles were placed so that this chain is Table 3's AUV-1 chain.
-    env = auv_capture_v0.parallel_env(scenario="paper_comparison")
+    env = auv_capture_v1.parallel_env(scenario="paper_comparison")
     env.reset(seed=seed)
     policy = make_policy("bnwn")
     policy.reset(env.config, np.random.default_rng(0))
@@ -366,7 +366,7 @@ def test_paper_comparison_chain_is_table3_auv1_chain(seed):
 
 @pytest.mark.slow
 def test_paper_comparison_path_is_near_straight_with_few_turns():
-    env = auv_capture_v0.parallel_env(config=load_scenario("paper_comparison"))
+    env = auv_capture_v1.parallel_env(config=load_scenario("paper_comparison"))
     policy = make_policy("bnwn")
     m = run_episode(env, policy, seed=0)
     assert m["success"]
@@ -379,7 +379,7 @@ def test_paper_comparison_path_is_near_straight_with_few_turns():
 @pytest.mark.slow
 @pytest.mark.parametrize("scenario", ["paper_no_current", "paper_static_current", "paper_dynamic_current"])
 def test_paper_chains_end_at_the_capture_points(scenario):
-    env = auv_capture_v0.parallel_env(config=load_scenario(scenario))
+    env = auv_capture_v1.parallel_env(config=load_scenario(scenario))
     env.reset(seed=0)
     policy = make_policy("bnwn")
     policy.reset(env.config, np.random.default_rng(0))
@@ -401,7 +401,7 @@ def test_free_motion_density_is_linear_and_changes_when_an_obstacle_comes():
         "moving_obstacles": {"obstacles": []},
         "current": {"kind": "none"},
     }
-    env = auv_capture_v0.parallel_env(**cfg)
+    env = auv_capture_v1.parallel_env(**cfg)
     policy = make_policy("bnwn")
     run_episode(env, policy, seed=0)
     s = policy.grid_series()
@@ -419,7 +419,7 @@ def test_free_motion_density_is_linear_and_changes_when_an_obstacle_comes():
     cfg["moving_obstacles"] = {
         "obstacles": [{"motion": "linear", "position": start, "heading": -0.75 * np.pi, "speed": 6.0, "radius": 3}]
     }
-    env = auv_capture_v0.parallel_env(**cfg)
+    env = auv_capture_v1.parallel_env(**cfg)
     policy = make_policy("bnwn")
     m = run_episode(env, policy, seed=0)
     s = policy.grid_series()
@@ -435,7 +435,7 @@ def test_vvs_keeps_the_auv_nearer_its_plan_under_a_static_current():
     cfg = load_scenario("paper_static_current_beside")
     deviations = {}
     for name in ("bnwn", "bnwn-novvs"):
-        env = auv_capture_v0.parallel_env(config=cfg)
+        env = auv_capture_v1.parallel_env(config=cfg)
         m = run_episode(env, make_policy(name), seed=1)
         deviations[name] = np.nanmean([v for v in m["cross_track_mean_per_auv"] if v is not None])
     assert deviations["bnwn-novvs"] > 1.5 * deviations["bnwn"]
@@ -444,7 +444,7 @@ def test_vvs_keeps_the_auv_nearer_its_plan_under_a_static_current():
 def test_overlays_and_series_are_plain_data_the_renderer_accepts():
     from auv_capture_env.render.frame import validate_overlays
 
-    env = auv_capture_v0.parallel_env(config=load_scenario("paper_no_current"))
+    env = auv_capture_v1.parallel_env(config=load_scenario("paper_no_current"))
     policy = make_policy("bnwn")
     env.reset(seed=3)
     policy.reset(env.config, np.random.default_rng(0))
@@ -466,7 +466,7 @@ def test_overlays_and_series_are_plain_data_the_renderer_accepts():
 def test_missions_on_the_beside_layouts(scenario):
     # The earlier paper layouts (patrols beside the legs): every capture point occupied with no
     # collision, for every seed of a fixed set of 20, on each of the three.
-    env = auv_capture_v0.parallel_env(config=load_scenario(scenario))
+    env = auv_capture_v1.parallel_env(config=load_scenario(scenario))
     policy = make_policy("bnwn")
     results = [run_episode(env, policy, seed) for seed in range(20)]
     failed = [(seed, m["collisions_by_kind"], m["steps"]) for seed, m in enumerate(results) if not m["success"]]
@@ -480,7 +480,7 @@ def test_missions_on_the_crossing_paper_scenarios(scenario):
     # The re-laid paper scenarios (Table 2's crossers): measured 18/20, 19/20 and 20/20 on seeds
     # 0-19 when they were laid (issue 13's goal is 95 of 100; see the README for the 100-seed
     # figures). The bar guards against regressions, it is not the goal.
-    env = auv_capture_v0.parallel_env(config=load_scenario(scenario))
+    env = auv_capture_v1.parallel_env(config=load_scenario(scenario))
     policy = make_policy("bnwn")
     results = [run_episode(env, policy, seed) for seed in range(20)]
     assert sum(m["success"] for m in results) >= MISSION_BAR[scenario]
@@ -527,7 +527,7 @@ def test_live_table2_rows_from_a_run_of_the_planner():
     slow rows the opposite, and the AUV's step is the one to the neuron it
     chose (it never advances more than tau along the grid's axis).
     """
-    env = auv_capture_v0.parallel_env(config=load_scenario("paper_no_current"))
+    env = auv_capture_v1.parallel_env(config=load_scenario("paper_no_current"))
     policy = make_policy("bnwn", psi2=0.2)
     run_episode(env, policy, seed=0)
     grid = policy.grid

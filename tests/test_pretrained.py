@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from auv_capture_env import auv_capture_v0, make_policy
+from auv_capture_env import auv_capture_v1, make_policy
 from auv_capture_env.policies.base import is_policy_name, policy_names
 from auv_capture_env.policies.pretrained import (
     PRETRAINED_DIR,
@@ -63,7 +63,7 @@ def test_round_trip_and_forward(tmp_path):
     np.testing.assert_allclose(back.actions(obs), expected, rtol=1e-5, atol=1e-6)
     with np.load(path, allow_pickle=False) as data:  # nothing in the file needs unpickling
         assert all(data[k].dtype != object for k in data.files)
-    env = auv_capture_v0.parallel_env(scenario="random_easy")
+    env = auv_capture_v1.parallel_env(scenario="random_easy")
     _run_steps(make_policy(f"npz:{path}"), env, seed=3, steps=5)
     assert is_policy_name(f"npz:{path}")
 
@@ -79,7 +79,7 @@ def test_spec_mismatch_is_a_clear_error(tmp_path):
         )
     with pytest.raises(ValueError, match="action_mode"):
         policy.reset(load_scenario("random_easy", action_mode="discrete"), np.random.default_rng(0))
-    env = auv_capture_v0.parallel_env(scenario="random_easy", sensors={"num_beams": 5})
+    env = auv_capture_v1.parallel_env(scenario="random_easy", sensors={"num_beams": 5})
     lines = spec_mismatches(load_weights(path), env.config, env.observation_spec)
     assert any("observation field 'sonar': size 9 in the file, 5 in the env" in line for line in lines)
 
@@ -104,7 +104,7 @@ def test_shipped_file_fits_its_env_and_runs(name):
     weights = load_weights(PRETRAINED_DIR / f"{name}.npz")
     for key in ("recipe", "seed", "commit", "timesteps", "scenario"):
         assert key in weights.metadata, key
-    env = auv_capture_v0.parallel_env(scenario=weights.metadata["scenario"])
+    env = auv_capture_v1.parallel_env(scenario=weights.metadata["scenario"])
     assert spec_mismatches(weights, env.config, env.observation_spec) == []
     _run_steps(make_policy(f"pretrained:{name}"), env, seed=5000, steps=10)
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from pettingzoo.test import parallel_api_test
 
-from auv_capture_env import auv_capture_v0
+from auv_capture_env import auv_capture_v1
 from auv_capture_env.core.layout import check_layout, reachable, start_poses
 from auv_capture_env.core.params import ConfigError, config_from_dict
 from auv_capture_env.scenarios import ScenarioError, list_scenarios, load_scenario, scenario_path
@@ -27,13 +27,13 @@ def test_every_named_scenario_is_shipped_with_a_description():
 
 @pytest.mark.parametrize("name", [*PAPER, *SUITES])
 def test_scenarios_pass_the_parallel_api_test(name):
-    env = auv_capture_v0.parallel_env(scenario=name, max_steps=40)
+    env = auv_capture_v1.parallel_env(scenario=name, max_steps=40)
     parallel_api_test(env, num_cycles=40)
 
 
 @pytest.mark.parametrize("name", [*PAPER, *SUITES])
 def test_scenarios_render(name):
-    env = auv_capture_v0.parallel_env(scenario=name, render_mode="rgb_array", max_steps=5)
+    env = auv_capture_v1.parallel_env(scenario=name, render_mode="rgb_array", max_steps=5)
     env.reset(seed=0)
     frame = env.render()
     assert frame.ndim == 3 and frame.shape[2] == 3 and frame.dtype == np.uint8
@@ -74,7 +74,7 @@ def test_paper_layouts_block_every_straight_line():
 
 
 def test_random_suites_draw_new_reachable_layouts_per_seed():
-    env = auv_capture_v0.parallel_env(scenario="random_hard")
+    env = auv_capture_v1.parallel_env(scenario="random_hard")
     layouts = []
     for seed in range(3):
         env.reset(seed=seed)
@@ -99,7 +99,7 @@ def test_reachable_detects_a_walled_in_target():
 
 
 def test_unsolvable_random_layouts_are_redrawn():
-    env = auv_capture_v0.parallel_env(
+    env = auv_capture_v1.parallel_env(
         static_obstacles={"count": 120, "radius_range": [8.0, 16.0], "clearance": 4.0, "ensure_reachable": True},
         moving_obstacles={"count": 0},
     )
@@ -112,7 +112,7 @@ def test_unsolvable_random_layouts_are_redrawn():
 def test_scenario_file_with_overrides(tmp_path):
     path = tmp_path / "mine.yaml"
     path.write_text("description: mine\nauv: {count: 5}\ncurrent: {kind: none}\n")
-    env = auv_capture_v0.parallel_env(scenario=str(path), max_steps=30, auv={"max_speed": 4.0})
+    env = auv_capture_v1.parallel_env(scenario=str(path), max_steps=30, auv={"max_speed": 4.0})
     assert env.config.auv.count == 5 and env.config.auv.max_speed == 4.0 and env.config.max_steps == 30
     assert scenario_path(str(path)) == path
 
@@ -140,7 +140,7 @@ def test_broken_scenario_files_name_file_key_and_reason(tmp_path, text, key, rea
     path = tmp_path / "broken.yaml"
     path.write_text(text)
     with pytest.raises(ScenarioError) as info:
-        auv_capture_v0.parallel_env(scenario=str(path))
+        auv_capture_v1.parallel_env(scenario=str(path))
     message = str(info.value)
     assert str(path) in message and key in message and reason in message
 
@@ -165,7 +165,7 @@ def test_unknown_scenario_and_missing_file():
 
 def test_scenario_and_config_together_are_refused():
     with pytest.raises(ValueError, match="not both"):
-        auv_capture_v0.parallel_env(scenario="paper_default", config={"max_steps": 5})
+        auv_capture_v1.parallel_env(scenario="paper_default", config={"max_steps": 5})
 
 
 def test_check_layout_accepts_the_shipped_scenarios():
@@ -175,4 +175,4 @@ def test_check_layout_accepts_the_shipped_scenarios():
 
 def test_layout_errors_for_keyword_configs_too():
     with pytest.raises(ConfigError, match="covers the start"):
-        auv_capture_v0.parallel_env(static_obstacles={"circles": [[290, 10, 5]]})
+        auv_capture_v1.parallel_env(static_obstacles={"circles": [[290, 10, 5]]})
