@@ -286,7 +286,9 @@ class AUVCaptureVectorEnv:
         auvs, cap = state.auvs, state.capture
         active = auvs.alive.copy()  # put_rows below writes into the state's alive array
         pending = self._pending
-        if pending.any():  # next_step mode: these worlds ended last step; this step restarts them instead
+        # next_step mode: the worlds that ended last step restart in this one instead of stepping.
+        restarting = bool(np.logical_or.reduce(pending, axis=None))
+        if restarting:
             active &= ~pending[:, None]  # their actions are ignored and their rewards are 0
         all_active = bool(np.logical_and.reduce(active, axis=None))
         full = self._decode_actions(actions, active, all_active)
@@ -306,7 +308,7 @@ class AUVCaptureVectorEnv:
         collided = events.collided
         ended = events.success | events.failed
         truncated = ~ended & (state.t >= cfg.max_steps)
-        if pending.any():
+        if restarting:
             collided = collided & ~pending[:, None]
             ended = ended & ~pending
             truncated = truncated & ~pending
@@ -319,7 +321,7 @@ class AUVCaptureVectorEnv:
             "reward_parts": parts_as_dict(parts),
             "collided": collided,
             "collision_kind": np.where(pending[:, None], 0, events.collision_kind).astype(np.int8)
-            if pending.any()
+            if restarting
             else events.collision_kind,
             # Copies: these arrays are the state's own, and restarted worlds are written into it below.
             "occupied": events.auv_occupies.copy(),
@@ -345,7 +347,7 @@ class AUVCaptureVectorEnv:
             obs[rows] = self._restart(rows, true_u, true_v)
         if self.autoreset_mode == "next_step":
             infos["autoreset"] = pending.copy()
-            if pending.any():  # the restarted worlds report their reset, as parallel_env.reset does
+            if restarting:  # the restarted worlds report their reset, as parallel_env.reset does
                 cap = state.capture
                 infos["occupied"][pending] = cap.auv_occupies[pending]
                 infos["distance_to_point"][pending] = cap.distance[pending]
