@@ -18,6 +18,7 @@ from typing import Any, ClassVar
 from pettingzoo import AECEnv
 from pettingzoo.utils.conversions import parallel_to_aec
 
+from auv_capture_env.env.actions import InvalidActionError
 from auv_capture_env.env.infos import COLLISION_KINDS, REWARD_PARTS
 from auv_capture_env.env.parallel_env import AUVCaptureEnv
 
@@ -47,8 +48,6 @@ class AUVCaptureEnvV0(AUVCaptureEnv):
         """Advance one step; infos as in v0 (see the module docstring)."""
         gone = [a for a in actions if a in self._index and a not in self.agents]
         if gone:  # v0 refused them; v1 ignores them
-            from auv_capture_env.env.actions import InvalidActionError
-
             raise InvalidActionError(f"actions for agents {gone} that are no longer active (terminated or truncated)")
         obs, rewards, terms, truncs, infos = super().step(actions)
         ended = not self.agents
