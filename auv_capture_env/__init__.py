@@ -9,8 +9,9 @@ Importing this package never imports torch.
 from importlib import metadata as _metadata
 
 from auv_capture_env import auv_capture_v1
+from auv_capture_env.core.config import config_from_dict
 from auv_capture_env.core.obstacles import LayoutError
-from auv_capture_env.core.params import ConfigError, EnvConfig, config_from_dict
+from auv_capture_env.core.params import ConfigError, EnvConfig
 from auv_capture_env.core.views import TeamView
 from auv_capture_env.env import AUVCaptureEnv, InvalidActionError, VectorLayout
 from auv_capture_env.policies import Policy, make_policy, policy_names

@@ -54,8 +54,9 @@ from auv_capture_env.compare import (
     write_figures,
     write_outputs,
 )
+from auv_capture_env.core.config import config_from_dict, config_to_dict
 from auv_capture_env.core.obstacles import LayoutError
-from auv_capture_env.core.params import ConfigError, EnvConfig, config_from_dict, config_to_dict
+from auv_capture_env.core.params import ConfigError, EnvConfig
 from auv_capture_env.env.actions import InvalidActionError
 from auv_capture_env.policies import make_policy, policy_names
 from auv_capture_env.policies.base import is_policy_name, policy_prefixes

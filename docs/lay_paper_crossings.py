@@ -32,9 +32,9 @@ import math
 
 import numpy as np
 
+from auv_capture_env.core.config import config_to_dict
 from auv_capture_env.core.crossing import patrol_through
 from auv_capture_env.core.currents import current_velocity, init_current_field
-from auv_capture_env.core.params import config_to_dict
 from auv_capture_env.env.parallel_env import AUVCaptureEnv
 from auv_capture_env.policies import make_policy
 from auv_capture_env.scenarios import load_scenario

@@ -9,14 +9,13 @@ import pytest
 from helpers import OPEN_WATER, make_env, merge, random_policy
 
 from auv_capture_env import InvalidActionError, auv_capture_v1
+from auv_capture_env.core.config import config_from_dict, config_to_dict
 from auv_capture_env.core.params import (
     AUVParams,
     CaptureParams,
     ConfigError,
     EnvConfig,
     StaticObstacleParams,
-    config_from_dict,
-    config_to_dict,
 )
 from auv_capture_env.env.infos import COLLISION_KINDS
 from auv_capture_env.env.parallel_env import AUVCaptureEnv

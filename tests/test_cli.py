@@ -14,7 +14,7 @@ import pytest
 import yaml
 
 from auv_capture_env.cli import main
-from auv_capture_env.core.params import config_from_dict, config_to_dict
+from auv_capture_env.core.config import config_from_dict, config_to_dict
 from auv_capture_env.scenarios import list_scenarios, load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]

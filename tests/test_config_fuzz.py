@@ -18,8 +18,9 @@ import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from auv_capture_env.core.config import config_from_dict
 from auv_capture_env.core.obstacles import LayoutError
-from auv_capture_env.core.params import ConfigError, EnvConfig, config_from_dict
+from auv_capture_env.core.params import ConfigError, EnvConfig
 from auv_capture_env.env.parallel_env import AUVCaptureEnv
 
 KEYS = {

@@ -14,9 +14,10 @@ from hypothesis import strategies as st
 
 from auv_capture_env.core import capture as capture_mod
 from auv_capture_env.core.collisions import boundary_contact, first_contact
+from auv_capture_env.core.config import config_from_dict
 from auv_capture_env.core.currents import current_velocity, init_current_field, max_current_speed
 from auv_capture_env.core.kinematics import propose_motion, wrap_angle
-from auv_capture_env.core.params import AUVParams, CaptureParams, WorkspaceParams, config_from_dict
+from auv_capture_env.core.params import AUVParams, CaptureParams, WorkspaceParams
 from auv_capture_env.core.state import COLLISION_BOUNDARY, COLLISION_MOVING, COLLISION_STATIC
 from auv_capture_env.core.step import Simulator
 from auv_capture_env.env.infos import COLLISION_KINDS as KIND

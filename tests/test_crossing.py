@@ -5,9 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from auv_capture_env.core.config import config_from_dict
 from auv_capture_env.core.crossing import crossing_velocity, patrol_positions, patrol_through
 from auv_capture_env.core.obstacles import MovingObstacleStepper
-from auv_capture_env.core.params import ConfigError, MovingObstacleParams, WorkspaceParams, config_from_dict
+from auv_capture_env.core.params import ConfigError, MovingObstacleParams, WorkspaceParams
 from auv_capture_env.env.parallel_env import AUVCaptureEnv
 from auv_capture_env.scenarios import load_scenario
 

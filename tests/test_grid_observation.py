@@ -14,8 +14,9 @@ from hypothesis import strategies as st
 from pettingzoo.test import api_test, parallel_api_test, parallel_seed_test
 
 from auv_capture_env import auv_capture_v1
+from auv_capture_env.core.config import config_from_dict
 from auv_capture_env.core.currents import current_velocity
-from auv_capture_env.core.params import ConfigError, config_from_dict
+from auv_capture_env.core.params import ConfigError
 from auv_capture_env.core.step import Simulator
 from auv_capture_env.env.grid import GRID_CHANNELS, GridBuilder
 

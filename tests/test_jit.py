@@ -20,7 +20,8 @@ from hypothesis import strategies as st
 
 from auv_capture_env.core import capture, jit
 from auv_capture_env.core.collisions import boundary_contact
-from auv_capture_env.core.params import SensorParams, WorkspaceParams, config_from_dict
+from auv_capture_env.core.config import config_from_dict
+from auv_capture_env.core.params import SensorParams, WorkspaceParams
 from auv_capture_env.core.sensors import beam_angles, circle_offsets, sonar_ranges
 from auv_capture_env.core.step import Simulator
 from auv_capture_env.vector import AUVCaptureVectorEnv

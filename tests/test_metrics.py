@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from auv_capture_env import auv_capture_v1, make_policy, run_episode
-from auv_capture_env.core.params import config_from_dict
+from auv_capture_env.core.config import config_from_dict
 from auv_capture_env.core.step import TURN_SENSITIVITY_DEG, Simulator
 from auv_capture_env.metrics import episode_metrics
 

@@ -16,7 +16,7 @@ pytest.importorskip("ray.rllib")
 from ray.rllib.env.wrappers.pettingzoo_env import ParallelPettingZooEnv
 
 from auv_capture_env import auv_capture_v1
-from auv_capture_env.core.params import config_from_dict
+from auv_capture_env.core.config import config_from_dict
 from auv_capture_env.rl.rllib_env import AUVCaptureRLlibEnv, resolve_env_config
 
 pytestmark = pytest.mark.ray

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from helpers import SMALL, make_env, merge
 
-from auv_capture_env.core.params import config_from_dict
+from auv_capture_env.core.config import config_from_dict
 from auv_capture_env.core.step import Simulator
 from auv_capture_env.render import (
     OVERLAY_KINDS,

@@ -9,8 +9,9 @@ import pytest
 from pettingzoo.test import parallel_api_test
 
 from auv_capture_env import auv_capture_v1
+from auv_capture_env.core.config import config_from_dict
 from auv_capture_env.core.layout import check_layout, reachable, start_poses
-from auv_capture_env.core.params import ConfigError, config_from_dict
+from auv_capture_env.core.params import ConfigError
 from auv_capture_env.scenarios import ScenarioError, list_scenarios, load_scenario, scenario_path
 
 PAPER = ("paper_no_current", "paper_static_current", "paper_dynamic_current", "paper_comparison")

@@ -61,7 +61,8 @@ def test_yaml_errors_are_one_line():
 
 
 def test_an_error_about_a_huge_nested_value_is_short_and_fast():
-    from auv_capture_env.core.params import ConfigError, config_from_dict
+    from auv_capture_env.core.config import config_from_dict
+    from auv_capture_env.core.params import ConfigError
 
     value: list = ["x"] * 9
     for _ in range(12):  # 9**13 leaves if printed in full

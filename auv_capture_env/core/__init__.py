@@ -5,7 +5,8 @@
 :class:`~auv_capture_env.core.state.WorldState` of ``(B, ...)`` arrays.
 """
 
-from auv_capture_env.core.params import ConfigError, EnvConfig, config_from_dict, config_to_dict
+from auv_capture_env.core.config import config_from_dict, config_to_dict
+from auv_capture_env.core.params import ConfigError, EnvConfig
 from auv_capture_env.core.state import WorldState
 from auv_capture_env.core.step import Simulator, StepEvents
 from auv_capture_env.core.views import TeamView

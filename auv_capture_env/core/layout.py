@@ -4,7 +4,7 @@
 * :func:`check_layout`: the world must be usable: starts and capture points
   inside the workspace, a sensible occupy distance, hand-placed obstacles off
   the starts, the capture points and the target (a clear
-  :class:`~auv_capture_env.core.params.ConfigError` naming the key otherwise).
+  :class:`~auv_capture_env.core.coerce.ConfigError` naming the key otherwise).
 * :func:`reachable`: whether each AUV can reach its capture point around the
   static obstacles (a flood fill of free space on an occupancy raster), used
   to reject unsolvable random layouts.
@@ -17,7 +17,8 @@ import math
 import numpy as np
 from scipy import ndimage
 
-from auv_capture_env.core.params import ConfigError, EnvConfig
+from auv_capture_env.core.coerce import ConfigError
+from auv_capture_env.core.params import EnvConfig
 
 __all__ = ["MAX_RASTER_SIDE", "capture_point_positions", "check_layout", "reachable", "start_poses"]
 

@@ -4,9 +4,12 @@ Every section is a frozen dataclass whose defaults follow the paper's Table 1
 where the paper gives a value (``R = 10``, ``D_min = 3``, the S-angle
 ``pi/4``); the rest are chosen defaults, documented at the field.
 
-Configs are built from plain mappings (keyword arguments, YAML) with
-:func:`config_from_dict`, which rejects unknown keys, wrong types and
-out-of-range values with a :class:`ConfigError` naming the dotted key.
+Each dataclass checks its fields when it is built, however it is built: the
+types by hint (:func:`~auv_capture_env.core.coerce.check_types`) and the
+ranges, raising a :class:`ConfigError` naming the dotted key. Configs are
+built from plain mappings (keyword arguments, YAML) with
+:func:`~auv_capture_env.core.config.config_from_dict`, which also rejects
+unknown keys and checks the layout.
 
 Units: lengths in the paper's workspace units, speeds in units per step
 (``dt = 1`` is one waypoint iteration of the paper), angles in radians.
@@ -17,12 +20,12 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import math
-import reprlib
-import types
-import typing
-from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, Literal, Union, get_args, get_origin
+from typing import Any, Literal
+
+from auv_capture_env.core.coerce import ConfigError
+from auv_capture_env.core.coerce import check_types as _check_types
+from auv_capture_env.core.coerce import require as _require
 
 __all__ = [
     "AUVParams",
@@ -39,61 +42,7 @@ __all__ = [
     "StaticObstacleParams",
     "TargetParams",
     "WorkspaceParams",
-    "config_from_dict",
-    "config_to_dict",
 ]
-
-
-class ConfigError(ValueError):
-    """A configuration value is unknown, of the wrong type or out of range.
-
-    Attributes:
-        key: Dotted path of the offending key, e.g. ``"auv.max_speed"``.
-        reason: What is wrong with it.
-    """
-
-    def __init__(self, key: str, reason: str) -> None:
-        self.key = key
-        self.reason = reason
-        super().__init__(f"{key}: {reason}" if key else reason)
-
-
-FLOAT32_MAX = 3.4028234663852886e38
-"""Largest finite float32: config numbers beyond it are refused (observations are float32)."""
-
-
-def _check_types(section: Any) -> None:
-    """Check every field of a config dataclass against its type hint, however the dataclass was built.
-
-    :func:`config_from_dict` coerces plain data before building; a dataclass
-    built directly (``AUVParams(count=4.5)``) gets the same checks here, and
-    the same normalization (lists become tuples, ints become floats).
-
-    Raises:
-        ConfigError: A field of the wrong type, named as the file loader names it.
-    """
-    hints = _field_hints(type(section))
-    for f in dataclasses.fields(section):
-        if f.init:
-            value = getattr(section, f.name)
-            coerced = _coerce(value, hints[f.name], f.name)
-            if coerced is not value:
-                object.__setattr__(section, f.name, coerced)  # frozen: normalize in place, once, at construction
-
-
-_HINTS: dict[type, dict[str, Any]] = {}
-
-
-def _field_hints(cls: type) -> dict[str, Any]:
-    """The resolved type hints of a config dataclass (resolved once per class)."""
-    if cls not in _HINTS:
-        _HINTS[cls] = typing.get_type_hints(cls)
-    return _HINTS[cls]
-
-
-def _require(condition: bool, key: str, reason: str) -> None:
-    if not condition:
-        raise ConfigError(key, reason)
 
 
 def _finite(value: float) -> bool:
@@ -682,163 +631,10 @@ class EnvConfig:
             _require(0 <= x <= w and 0 <= y <= h, "target.position", f"({x}, {y}) is outside the workspace")
 
 
-# --------------------------------------------------------------------------- #
-# Building configs from plain data                                              #
-# --------------------------------------------------------------------------- #
+def __getattr__(name: str) -> Any:
+    """The builders that lived here before they moved to :mod:`~auv_capture_env.core.config` (old imports)."""
+    if name in ("config_from_dict", "config_to_dict"):
+        from auv_capture_env.core import config  # not at the top: config imports this module
 
-
-def _type_name(hint: Any) -> str:
-    return getattr(hint, "__name__", None) or str(hint).replace("typing.", "")
-
-
-_SHOWN = reprlib.Repr()
-_SHOWN.maxlevel, _SHOWN.maxlist, _SHOWN.maxtuple, _SHOWN.maxdict = 2, 4, 4, 4
-_SHOWN.maxstring, _SHOWN.maxother, _SHOWN.maxlong = 60, 60, 40
-
-
-def _shown(value: Any) -> str:
-    """A bounded ``repr`` for error messages: a deeply nested or huge value costs a few dozen characters."""
-    return _SHOWN.repr(value)
-
-
-def _coerce(value: Any, hint: Any, key: str) -> Any:
-    """Check ``value`` against the type ``hint`` and convert lists to tuples."""
-    origin = get_origin(hint)
-    if origin in (Union, types.UnionType):
-        options = get_args(hint)
-        if value is None:
-            _require(type(None) in options, key, "must not be null")
-            return None
-        errors: list[ConfigError] = []
-        for option in options:
-            if option is type(None):
-                continue
-            try:
-                return _coerce(value, option, key)
-            except ConfigError as exc:
-                errors.append(exc)
-        if len(errors) == 1:  # one real type (an optional field): keep its precise key, e.g. "starts[0]"
-            raise errors[0]
-        raise ConfigError(key, " or ".join(e.reason for e in errors))
-    if origin is Literal:
-        choices = get_args(hint)
-        _require(value in choices, key, f"must be one of {list(choices)}, got {_shown(value)}")
-        return value
-    if origin is tuple:
-        _require(isinstance(value, (list, tuple)), key, f"must be a list, got {type(value).__name__} {_shown(value)}")
-        args = get_args(hint)
-        if len(args) == 2 and args[1] is Ellipsis:
-            return tuple(_coerce(v, args[0], f"{key}[{i}]") for i, v in enumerate(value))
-        _require(len(value) == len(args), key, f"must have {len(args)} entries, got {len(value)}")
-        return tuple(_coerce(v, a, f"{key}[{i}]") for i, (v, a) in enumerate(zip(value, args, strict=True)))
-    if hint is bool:
-        _require(isinstance(value, bool), key, f"must be true or false, got {_shown(value)}")
-        return value
-    if hint is int:
-        _require(
-            isinstance(value, int) and not isinstance(value, bool), key, f"must be an integer, got {_shown(value)}"
-        )
-        return int(value)
-    if hint is float:
-        _require(
-            isinstance(value, (int, float)) and not isinstance(value, bool),
-            key,
-            f"must be a number, got {_shown(value)}",
-        )
-        try:
-            number = float(value)
-        except OverflowError:  # an int beyond float64
-            raise ConfigError(key, f"must be at most {FLOAT32_MAX:.4g} in magnitude, got {_shown(value)}") from None
-        # Observations are float32: a value whose float32 image is infinite would make their bounds infinite.
-        _require(
-            not math.isfinite(number) or abs(number) <= FLOAT32_MAX,
-            key,
-            f"must be at most {FLOAT32_MAX:.4g} in magnitude (float32), got {number:g}",
-        )
-        return number
-    if hint is str:
-        _require(isinstance(value, str), key, f"must be a string, got {_shown(value)}")
-        return value
-    if isinstance(hint, type) and dataclasses.is_dataclass(hint):
-        if isinstance(value, hint):
-            return value
-        _require(isinstance(value, Mapping), key, f"must be a mapping of {_type_name(hint)} fields")
-        return _build(hint, value, key)
-    raise ConfigError(key, f"unsupported type {_type_name(hint)}")  # pragma: no cover - a bug in a hint
-
-
-def _build(cls: type, data: Mapping[str, Any], prefix: str) -> Any:
-    hints = typing.get_type_hints(cls)
-    names = [f.name for f in dataclasses.fields(cls) if f.init]
-    for name in data:
-        if name not in names:
-            raise ConfigError(f"{prefix}.{name}" if prefix else str(name), f"unknown key; valid keys: {names}")
-    kwargs = {}
-    for name, value in data.items():
-        key = f"{prefix}.{name}" if prefix else name
-        kwargs[name] = _coerce(value, hints[name], key)
-    try:
-        return cls(**kwargs)
-    except ConfigError as exc:
-        if prefix and not exc.key.startswith(prefix) and not exc.key.startswith(("auv.", "static_", "moving_")):
-            raise ConfigError(f"{prefix}.{exc.key}", exc.reason) from None
-        raise
-
-
-def config_from_dict(data: Mapping[str, Any] | None = None, **overrides: Any) -> EnvConfig:
-    """Build a validated :class:`EnvConfig` from plain data.
-
-    Sections are merged key by key: ``overrides`` win over ``data``, and a
-    section given as a mapping only replaces the keys it names.
-
-    Args:
-        data: Nested mapping, e.g. ``{"auv": {"count": 6}, "max_steps": 300}``.
-        **overrides: More top-level keys; sections may be mappings or
-            section dataclasses.
-
-    Returns:
-        The frozen config.
-
-    Raises:
-        ConfigError: An unknown key, a wrong type or an out-of-range value,
-            naming the dotted key.
-
-    Example:
-        >>> cfg = config_from_dict({"auv": {"count": 6}}, current={"kind": "none"})
-        >>> cfg.auv.count, cfg.current.kind
-        (6, 'none')
-    """
-    merged: dict[str, Any] = {}
-    for source in (data or {}), overrides:
-        if not isinstance(source, Mapping):
-            raise ConfigError("", f"config must be a mapping, got {type(source).__name__}")
-        for name, value in source.items():
-            previous = merged.get(name)
-            if dataclasses.is_dataclass(previous) and not isinstance(previous, type) and isinstance(value, Mapping):
-                previous = config_to_dict(previous)
-            if isinstance(previous, Mapping) and isinstance(value, Mapping):
-                merged[name] = {**previous, **value}
-            else:
-                merged[name] = value
-    config = _build(EnvConfig, merged, "")
-    from auv_capture_env.core.layout import check_layout  # imports this module
-
-    check_layout(config)
-    return config
-
-
-def config_to_dict(config: Any) -> dict[str, Any]:
-    """Plain nested dict (lists for tuples) of a config, e.g. for YAML or logs."""
-
-    def plain(value: Any) -> Any:
-        if isinstance(value, (tuple, list)):
-            return [plain(v) for v in value]
-        if dataclasses.is_dataclass(value) and not isinstance(value, type):
-            return config_to_dict(value)  # e.g. hand-placed moving obstacles inside a tuple
-        return value
-
-    out: dict[str, Any] = {}
-    for f in dataclasses.fields(config):
-        value = getattr(config, f.name)
-        out[f.name] = config_to_dict(value) if dataclasses.is_dataclass(value) else plain(value)
-    return out
+        return getattr(config, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

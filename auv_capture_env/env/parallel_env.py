@@ -10,8 +10,9 @@ from gymnasium import spaces
 from gymnasium.utils import seeding
 from pettingzoo import ParallelEnv
 
+from auv_capture_env.core.config import config_from_dict, config_to_dict
 from auv_capture_env.core.layout import check_layout
-from auv_capture_env.core.params import ConfigError, EnvConfig, config_from_dict, config_to_dict
+from auv_capture_env.core.params import ConfigError, EnvConfig
 from auv_capture_env.core.state import WorldState
 from auv_capture_env.core.step import Simulator
 from auv_capture_env.core.views import TeamView, build_team_view

@@ -39,7 +39,8 @@ from typing import Any
 import numpy as np
 import yaml
 
-from auv_capture_env.core.params import EnvConfig, config_from_dict, config_to_dict
+from auv_capture_env.core.config import config_from_dict, config_to_dict
+from auv_capture_env.core.params import EnvConfig
 
 __all__ = ["SCHEMA_VERSION", "Demos", "collect_demos", "load_demos", "save_demos"]
 

@@ -32,7 +32,8 @@ from typing import Any
 
 from ray.rllib.env.multi_agent_env import MultiAgentEnv
 
-from auv_capture_env.core.params import EnvConfig, config_from_dict
+from auv_capture_env.core.config import config_from_dict
+from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.env.parallel_env import AUVCaptureEnv
 
 __all__ = [

@@ -15,7 +15,8 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from auv_capture_env.core.params import ConfigError, EnvConfig, config_from_dict
+from auv_capture_env.core.config import config_from_dict
+from auv_capture_env.core.params import ConfigError, EnvConfig
 from auv_capture_env.scenarios.yaml_io import YAMLInputError, read_yaml_file
 
 __all__ = ["ScenarioError", "list_scenarios", "load_scenario", "scenario_path"]
@@ -95,7 +96,7 @@ def load_scenario(name_or_path: str | Path, **overrides: Any) -> EnvConfig:
         name_or_path: A name from :func:`list_scenarios` or a path to a
             ``.yaml`` file.
         **overrides: Config sections merged over the file's (as in
-            :func:`~auv_capture_env.core.params.config_from_dict`).
+            :func:`~auv_capture_env.core.config.config_from_dict`).
 
     Returns:
         The frozen config.
