@@ -18,7 +18,7 @@ from helpers import STOCHASTIC, deep_equal, make_env, merge, random_policy, roll
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from auv_capture_env.core import capture, jit
+from auv_capture_env.core import capture, contacts, jit
 from auv_capture_env.core.collisions import boundary_contact
 from auv_capture_env.core.config import config_from_dict
 from auv_capture_env.core.params import SensorParams, WorkspaceParams
@@ -151,9 +151,10 @@ def test_swept_kernel_matches_numpy(seed, n, obstacles):
         x0, y0, dx, dy, circle_x, circle_y, circle_dx, circle_dy, reach, sim._reach2, alive, m, clearance_got,
         300.0, 300.0, 1.0,
     )  # fmt: skip
-    want_min, (_, want_all) = sim._swept_contacts_dense(
-        alive, dx, dy, circle_offsets(x0, y0, circle_x, circle_y), circle_dx, circle_dy, reach, clearance_want
-    )
+    want_min, want_all = contacts.swept_contacts_dense(
+        alive, dx, dy, circle_offsets(x0, y0, circle_x, circle_y), circle_dx, circle_dy, reach, sim._reach2, m,
+        clearance_want,
+    )  # fmt: skip
     assert bits_equal(s_all.reshape(-1), want_all)
     assert bits_equal(s_min, want_min)
     assert bits_equal(clearance_got, clearance_want)

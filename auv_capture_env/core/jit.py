@@ -219,7 +219,7 @@ def _swept_dense(
     Same arithmetic as
     :func:`~auv_capture_env.core.collisions.first_contact_offsets` on every
     pair, followed by the clearance update of
-    :meth:`~auv_capture_env.core.step.Simulator._swept_contacts_dense`
+    :func:`~auv_capture_env.core.contacts.swept_contacts_dense`
     (``min_clearance`` is lowered in place to the surface gap of each live
     AUV to its nearest obstacle); dead AUVs get ``inf``. The walls are
     :func:`~auv_capture_env.core.collisions.boundary_contact`'s test.

@@ -1,4 +1,4 @@
-"""One step of B worlds: ``reset_world`` and ``step_world``.
+"""One step of B worlds: :class:`Simulator`, with :meth:`Simulator.reset` and :meth:`Simulator.step`.
 
 Order within a step (all worlds, all AUVs and obstacles at once):
 
@@ -8,7 +8,8 @@ Order within a step (all worlds, all AUVs and obstacles at once):
 4. Swept collision tests of each AUV's segment against static obstacles,
    moving obstacles (relative motion), other AUVs (relative motion; wrecks
    included) and the walls. The earliest contact scraps the AUV, which stays
-   at the contact point.
+   at the contact point (:mod:`~auv_capture_env.core.contacts`, or one
+   compiled pass, :func:`~auv_capture_env.core.jit.swept_dense`).
 5. Capture points follow the target; assignment is refreshed when asked or
    when an assigned AUV was scrapped; occupancy and mission success.
 6. Energy and distance records; time advances.
@@ -25,8 +26,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from auv_capture_env.core import capture as capture_mod
-from auv_capture_env.core import jit
-from auv_capture_env.core.collisions import boundary_contact, first_contact, first_contact_offsets
+from auv_capture_env.core import contacts, jit
+from auv_capture_env.core.collisions import boundary_contact
 from auv_capture_env.core.crossing import init_crossing_obstacles, leg_keepout_points
 from auv_capture_env.core.currents import current_velocity, init_current_field
 from auv_capture_env.core.kinematics import propose_motion, wrap_angle
@@ -40,10 +41,6 @@ from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.random import RandomSource, rows_of
 from auv_capture_env.core.sensors import circle_offsets
 from auv_capture_env.core.state import (
-    COLLISION_AUV,
-    COLLISION_BOUNDARY,
-    COLLISION_MOVING,
-    COLLISION_STATIC,
     AUVState,
     CaptureState,
     StaticObstacleState,
@@ -90,13 +87,9 @@ class Simulator:
         self.config = config
         self._moving_stepper = MovingObstacleStepper(config.moving_obstacles, config.workspace)
         n = config.auv.count
-        # Contact distance of AUV pairs. NaN on the diagonal makes every test of
-        # an AUV against itself false, so it never "touches" itself.
-        reach = np.full((n, n), 2 * config.auv.body_radius)
-        np.fill_diagonal(reach, np.nan)
-        self._pair_reach = reach
+        self._pair_reach = contacts.pair_reach(n, config.auv.body_radius)
         m, o = config.static_obstacles.num_obstacles, config.moving_obstacles.num_obstacles
-        self._column_kind = np.array([COLLISION_STATIC] * m + [COLLISION_MOVING] * o + [COLLISION_AUV] * n, np.int8)
+        self._column_kind = contacts.column_kinds(m, o, n)
         self._default_starts = default_starts(config)
         self._turn_thresholds = np.radians(np.asarray([config.turn_threshold_deg, *TURN_SENSITIVITY_DEG]))
         self._neg_turn_thresholds = -self._turn_thresholds
@@ -105,9 +98,7 @@ class Simulator:
         self._reach = np.zeros((1, 1, 0))
         self._reach2 = np.zeros((1, 1, 0))
         self._reach32 = np.zeros((1, 1, 0), dtype=np.float32)
-        # Float32 culling keeps every pair within this distance of touching; it is
-        # far above float32 rounding of workspace coordinates.
-        self._cull_margin = 1e-4 * (config.workspace.width + config.workspace.height) + 1e-6
+        self._cull_margin = contacts.cull_margin(config.workspace.width, config.workspace.height)
         self._zeros_m = np.zeros((0, 0))
         self._flat = np.zeros(0, dtype=np.int64)
         self._rows = np.zeros((0, 1), dtype=np.int64)
@@ -259,21 +250,25 @@ class Simulator:
             if x0.size * reach.shape[2] <= _DENSE_PAIRS:
                 if offsets is None:
                     offsets = circle_offsets(x0, y0, circle_x, circle_y)
-                s_circles, pairs = self._swept_contacts_dense(
-                    alive0, dx, dy, offsets, circle_dx, circle_dy, reach, auvs.min_clearance
-                )
+                s_circles, s_all = contacts.swept_contacts_dense(
+                    alive0, dx, dy, offsets, circle_dx, circle_dy, reach, self._reach2,
+                    self._num_obstacle_columns, auvs.min_clearance,
+                )  # fmt: skip
+                pairs = (self._flat_indices(s_all.size), s_all)
             else:
-                s_circles, pairs = self._swept_contacts(
-                    alive0, x0, y0, dx, dy, circle_x, circle_y, circle_dx, circle_dy, reach, auvs.min_clearance
-                )
+                s_circles, pairs = contacts.swept_contacts(
+                    alive0, x0, y0, dx, dy, circle_x, circle_y, circle_dx, circle_dy, reach, self._reach32,
+                    self._num_obstacle_columns, self._cull_margin, auvs.min_clearance,
+                )  # fmt: skip
             s_wall = boundary_contact(x0, y0, dx, dy, cfg.workspace.width, cfg.workspace.height, body)
         s_first = np.minimum(s_circles, s_wall)
         collided = alive0 & (s_first <= 1.0)
         any_collision = bool(np.logical_or.reduce(collided, axis=None))
         if any_collision:
-            collided, collision_kind, frac = self._resolve_contacts(
-                alive0, x0, y0, dx, dy, s_circles, s_wall, s_first, collided, pairs, reach.shape[2]
-            )
+            collided, collision_kind, frac = contacts.resolve_contacts(
+                alive0, x0, y0, dx, dy, s_circles, s_wall, s_first, collided, pairs, reach.shape[2],
+                self._column_kind, self._pair_reach,
+            )  # fmt: skip
             dx, dy = dx * frac, dy * frac
             # Propulsion energy up to the contact, then the wreck is at rest.
             auvs.energy += speed**3 * dt * frac
@@ -347,212 +342,11 @@ class Simulator:
             failed=failed,
         )
 
-    def _swept_contacts(
-        self,
-        alive0: np.ndarray,
-        x0: np.ndarray,
-        y0: np.ndarray,
-        dx: np.ndarray,
-        dy: np.ndarray,
-        circle_x: np.ndarray,
-        circle_y: np.ndarray,
-        circle_dx: np.ndarray,
-        circle_dy: np.ndarray,
-        reach: np.ndarray,
-        min_clearance: np.ndarray,
-    ) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray]]:
-        """Earliest contact ``(B, N)`` of each live AUV with any circle; updates ``min_clearance`` in place.
-
-        A float32 pass over every (AUV, circle) pair keeps the pairs close
-        enough to touch within the step (centre distance at most the contact
-        distance plus both displacements, plus a margin far above float32
-        rounding); the exact float64 swept test runs on those only. Pairs
-        left out cannot touch, so the result is that of testing all pairs.
-        The clearance metric is handled the same way: float32 gaps find the
-        AUVs whose record may drop and their nearest obstacles, whose exact
-        gaps are then computed.
-
-        Returns:
-            ``(s, (flat, s_kept))``: the earliest contact fraction per AUV
-            (``inf``: none) and the kept pairs (flat ``(B, N, C)`` indices) with
-            their contact fractions, for :meth:`_resolve_contacts`.
-        """
-        b, n = x0.shape
-        num_circles = circle_x.shape[1]
-        reach32 = self._reach32
-        fx = x0.astype(np.float32)[:, :, None] - circle_x.astype(np.float32)[:, None, :]  # (B, N, C)
-        fy = y0.astype(np.float32)[:, :, None] - circle_y.astype(np.float32)[:, None, :]
-        np.multiply(fx, fx, out=fx)
-        np.multiply(fy, fy, out=fy)
-        gap = np.sqrt(np.add(fx, fy, out=fx), out=fx)
-        np.subtract(gap, reach32, out=gap)  # surface gap, NaN for an AUV and itself
-        m_o = self._num_obstacle_columns
-        if m_o:
-            # Clearance: only AUVs whose float32 gap may beat their record need the exact one.
-            gmin = np.minimum.reduce(gap[:, :, :m_o], axis=2)
-            check = alive0 & (gmin - self._cull_margin <= min_clearance)
-            if check.any():
-                near = check[:, :, None] & (gap[:, :, :m_o] <= (gmin + 2 * self._cull_margin)[:, :, None])
-                k_auv, k_col = np.nonzero(near.reshape(b * n, m_o))
-                k_world = k_auv // n
-                exact = (
-                    np.hypot(
-                        x0.reshape(-1)[k_auv] - circle_x[k_world, k_col],
-                        y0.reshape(-1)[k_auv] - circle_y[k_world, k_col],
-                    )
-                    - reach.reshape(b * n, num_circles)[k_auv, k_col]
-                )
-                best = np.full(b * n, np.inf)
-                np.minimum.at(best, k_auv, exact)
-                np.minimum(min_clearance, best.reshape(b, n), out=min_clearance)
-        step = np.hypot(dx, dy)
-        step_c = np.hypot(circle_dx, circle_dy)
-        limit = (step + self._cull_margin).astype(np.float32)[:, :, None] + step_c.astype(np.float32)[:, None, :]
-        keep = gap <= limit
-        keep &= alive0[:, :, None]
-        flat = np.flatnonzero(keep)
-        auv, col = np.divmod(flat, num_circles)
-        world = auv // n
-        s_kept = first_contact(
-            x0.reshape(-1)[auv] - circle_x[world, col],
-            y0.reshape(-1)[auv] - circle_y[world, col],
-            dx.reshape(-1)[auv] - circle_dx[world, col],
-            dy.reshape(-1)[auv] - circle_dy[world, col],
-            reach.reshape(-1)[flat],
-        )
-        s = np.full(b * n, np.inf)
-        np.minimum.at(s, auv, s_kept)
-        return s.reshape(b, n), (flat, s_kept)
-
-    def _swept_contacts_dense(
-        self,
-        alive0: np.ndarray,
-        dx: np.ndarray,
-        dy: np.ndarray,
-        offsets: tuple[np.ndarray, np.ndarray, np.ndarray],
-        circle_dx: np.ndarray,
-        circle_dy: np.ndarray,
-        reach: np.ndarray,
-        min_clearance: np.ndarray,
-    ) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray]]:
-        """:meth:`_swept_contacts` testing every pair: cheaper than culling for a few worlds, same values.
-
-        ``offsets`` are the ``(circle - AUV, squared distance)`` of every pair
-        (:func:`~auv_capture_env.core.sensors.circle_offsets`).
-        """
-        gx, gy, d2 = offsets
-        s_all = first_contact_offsets(
-            gx, gy, dx[:, :, None] - circle_dx[:, None, :], dy[:, :, None] - circle_dy[:, None, :], d2 - self._reach2
-        )
-        m_o = self._num_obstacle_columns
-        if m_o:
-            gap = np.hypot(gx[:, :, :m_o], gy[:, :, :m_o]) - reach[:, :, :m_o]
-            np.minimum(min_clearance, np.where(alive0, np.minimum.reduce(gap, axis=2), np.inf), out=min_clearance)
-        s_all = np.where(alive0[:, :, None], s_all, np.inf)
-        return np.minimum.reduce(s_all, axis=2, initial=np.inf), (self._flat_indices(s_all.size), s_all.reshape(-1))
-
     def _flat_indices(self, size: int) -> np.ndarray:
         """``arange(size)``, kept between steps of the same batch size."""
         if self._flat.size != size:
             self._flat = np.arange(size)
         return self._flat
-
-    def _resolve_contacts(
-        self,
-        alive0: np.ndarray,
-        x0: np.ndarray,
-        y0: np.ndarray,
-        dx: np.ndarray,
-        dy: np.ndarray,
-        s_circles: np.ndarray,
-        s_wall: np.ndarray,
-        s_first: np.ndarray,
-        collided: np.ndarray,
-        pairs: tuple[np.ndarray, np.ndarray],
-        num_circles: int,
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Kinds and stopping fractions of this step's contacts, worked out in the worlds that have one."""
-        b, n = collided.shape
-        rows = np.flatnonzero(np.logical_or.reduce(collided, axis=1))
-        local = np.full(b, -1, dtype=np.int64)
-        local[rows] = np.arange(rows.size)
-        flat, s_kept = pairs
-        world = flat // (n * num_circles)
-        mine = local[world] >= 0
-        # The dense contact fractions of those worlds (pairs not kept cannot touch).
-        s_all = np.full((rows.size, n, num_circles), np.inf)
-        s_all.reshape(rows.size, -1)[local[world[mine]], flat[mine] % (n * num_circles)] = s_kept[mine]
-        sub_collided = collided[rows]
-        column = s_all.argmin(axis=2) if num_circles else np.zeros(sub_collided.shape, dtype=np.int64)
-        sub_wall = s_wall[rows]
-        kind = np.where(sub_wall < s_circles[rows], COLLISION_BOUNDARY, self._column_kind[column])
-        sub_frac = np.where(sub_collided, s_first[rows], 1.0)
-        if self.config.auv.count > 1:
-            sub_collided, kind, sub_frac = self._settle_pairs(
-                alive0[rows], x0[rows], y0[rows], dx[rows], dy[rows], s_all, sub_wall, sub_collided, kind, sub_frac
-            )
-        collided = collided.copy()
-        collided[rows] = sub_collided
-        collision_kind = np.zeros((b, n), dtype=np.int8)
-        collision_kind[rows] = np.where(sub_collided, kind, 0)
-        frac = np.ones((b, n))
-        frac[rows] = sub_frac
-        return collided, collision_kind, frac
-
-    def _settle_pairs(
-        self,
-        alive0: np.ndarray,
-        x0: np.ndarray,
-        y0: np.ndarray,
-        dx: np.ndarray,
-        dy: np.ndarray,
-        s_all: np.ndarray,
-        s_wall: np.ndarray,
-        collided: np.ndarray,
-        kind: np.ndarray,
-        frac: np.ndarray,
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Redo the AUV-AUV tests once some AUVs stop early in the step.
-
-        The first pass tests pairs along both full intended segments; an AUV
-        that hit something at fraction s stops there, so its teammates must be
-        tested against its shortened track instead (which also catches a
-        teammate running into the new wreck). Iterated until no contact
-        changes; runs only in steps with a collision.
-        """
-        n = self.config.auv.count
-        m_o = s_all.shape[2] - n
-        s_circle = np.minimum.reduce(s_all[:, :, :m_o], axis=2, initial=np.inf)
-        s_obstacles = np.minimum(s_circle, s_wall)
-        if m_o:
-            circle_kind = self._column_kind[s_all[:, :, :m_o].argmin(axis=2)]
-        else:
-            circle_kind = np.full(s_wall.shape, COLLISION_BOUNDARY, dtype=np.int8)
-        obstacle_kind = np.where(s_wall <= s_circle, COLLISION_BOUNDARY, circle_kind)
-        fx = x0[:, :, None] - x0[:, None, :]  # (B, N, N): i minus j
-        fy = y0[:, :, None] - y0[:, None, :]
-        rdx = dx[:, :, None] - dx[:, None, :]
-        rdy = dy[:, :, None] - dy[:, None, :]
-        reach = self._pair_reach
-        for _ in range(n + 1):
-            # Two phases per pair: both move until j stops at fraction s_j, then
-            # j is a wreck at rest while i goes on.
-            sj = frac[:, None, :]
-            s1 = first_contact(fx, fy, rdx, rdy, reach)
-            s1 = np.where(s1 <= sj, s1, np.inf)
-            rest = 1.0 - sj
-            s2 = first_contact(fx + sj * rdx, fy + sj * rdy, dx[:, :, None] * rest, dy[:, :, None] * rest, reach)
-            hit2 = np.isfinite(s2)
-            s2 = np.where(hit2, sj + np.where(hit2, s2, 0.0) * rest, np.inf)
-            s_pair = np.minimum.reduce(np.minimum(s1, s2), axis=2, initial=np.inf)
-            s_first = np.minimum(s_obstacles, s_pair)
-            new_collided = alive0 & (s_first <= 1.0)
-            new_kind = np.where(s_pair < s_obstacles, COLLISION_AUV, obstacle_kind)
-            new_frac = np.where(new_collided, s_first, 1.0)
-            if np.array_equal(new_collided, collided) and np.array_equal(new_frac, frac):
-                break
-            collided, kind, frac = new_collided, new_kind, new_frac
-        return collided, kind, frac
 
     def _redraw_unreachable(
         self,

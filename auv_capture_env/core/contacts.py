@@ -1,0 +1,320 @@
+"""Swept contact resolution of one step: which AUVs touch what, when within the step, and of what kind.
+
+Every AUV's segment of the step is tested against every circle of its world
+(static obstacles, moving obstacles in relative motion, the other AUVs in
+relative motion, wrecks included), columns in that order:
+
+* :func:`swept_contacts`: culled; a float32 pass keeps the pairs that can
+  touch within the step, the exact float64 test runs on those (large B);
+* :func:`swept_contacts_dense`: every pair, from the sonar's offsets (the
+  B = 1 env); the same values;
+* :func:`resolve_contacts`: in the worlds with a contact, the kind of each
+  AUV's first contact (wall, static, moving, AUV) and the fraction of its step
+  flown, with :func:`settle_pairs` redoing the AUV-AUV tests against the
+  shortened tracks of AUVs that stop early.
+
+Both contact passes also lower each live AUV's clearance record (its
+smallest surface gap to an obstacle) in place. The walls are
+:func:`~auv_capture_env.core.collisions.boundary_contact`'s test; the
+compiled one-pass kernel is :func:`auv_capture_env.core.jit.swept_dense`.
+The functions hold no state: the per-config and per-episode arrays (contact
+distances, column kinds) come in as arguments.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from auv_capture_env.core.collisions import first_contact, first_contact_offsets
+from auv_capture_env.core.state import COLLISION_AUV, COLLISION_BOUNDARY, COLLISION_MOVING, COLLISION_STATIC
+
+__all__ = [
+    "column_kinds",
+    "cull_margin",
+    "pair_reach",
+    "resolve_contacts",
+    "settle_pairs",
+    "swept_contacts",
+    "swept_contacts_dense",
+]
+
+
+def pair_reach(count: int, body_radius: float) -> np.ndarray:
+    """Contact distance ``(N, N)`` of AUV pairs, NaN on the diagonal.
+
+    NaN makes every test of an AUV against itself false, so it never
+    "touches" itself.
+    """
+    reach = np.full((count, count), 2 * body_radius)
+    np.fill_diagonal(reach, np.nan)
+    return reach
+
+
+def column_kinds(num_static: int, num_moving: int, num_auvs: int) -> np.ndarray:
+    """Collision kind code ``(C,)`` of each circle column: static obstacles, moving obstacles, AUVs."""
+    return np.array(
+        [COLLISION_STATIC] * num_static + [COLLISION_MOVING] * num_moving + [COLLISION_AUV] * num_auvs, np.int8
+    )
+
+
+def cull_margin(width: float, height: float) -> float:
+    """Slack of the float32 culling of :func:`swept_contacts` in a ``width`` x ``height`` workspace.
+
+    Float32 culling keeps every pair within this distance of touching; it is
+    far above float32 rounding of workspace coordinates.
+    """
+    return 1e-4 * (width + height) + 1e-6
+
+
+def swept_contacts(
+    alive0: np.ndarray,
+    x0: np.ndarray,
+    y0: np.ndarray,
+    dx: np.ndarray,
+    dy: np.ndarray,
+    circle_x: np.ndarray,
+    circle_y: np.ndarray,
+    circle_dx: np.ndarray,
+    circle_dy: np.ndarray,
+    reach: np.ndarray,
+    reach32: np.ndarray,
+    num_obstacle_columns: int,
+    margin: float,
+    min_clearance: np.ndarray,
+) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray]]:
+    """Earliest contact ``(B, N)`` of each live AUV with any circle; updates ``min_clearance`` in place.
+
+    A float32 pass over every (AUV, circle) pair keeps the pairs close
+    enough to touch within the step (centre distance at most the contact
+    distance plus both displacements, plus a margin far above float32
+    rounding); the exact float64 swept test runs on those only. Pairs
+    left out cannot touch, so the result is that of testing all pairs.
+    The clearance metric is handled the same way: float32 gaps find the
+    AUVs whose record may drop and their nearest obstacles, whose exact
+    gaps are then computed.
+
+    Args:
+        alive0: ``(B, N)`` AUVs alive at the start of the step.
+        x0: ``(B, N)`` AUV x at the start of the step.
+        y0: ``(B, N)`` AUV y at the start of the step.
+        dx: ``(B, N)`` intended x displacement of each AUV over the step.
+        dy: ``(B, N)`` the same in y.
+        circle_x: ``(B, C)`` circle centres x at the start of the step.
+        circle_y: ``(B, C)`` the same in y.
+        circle_dx: ``(B, C)`` circle displacements x over the step.
+        circle_dy: ``(B, C)`` the same in y.
+        reach: Contact distances ``(B, N, C)`` of every AUV to every circle.
+        reach32: The same in float32, for the culling pass.
+        num_obstacle_columns: Circles that are obstacles (the first
+            columns; the AUVs follow), for the clearance metric.
+        margin: Slack of the float32 culling (:func:`cull_margin`).
+        min_clearance: ``(B, N)`` clearance records, lowered in place.
+
+    Returns:
+        ``(s, (flat, s_kept))``: the earliest contact fraction per AUV
+        (``inf``: none) and the kept pairs (flat ``(B, N, C)`` indices) with
+        their contact fractions, for :func:`resolve_contacts`.
+    """
+    b, n = x0.shape
+    num_circles = circle_x.shape[1]
+    fx = x0.astype(np.float32)[:, :, None] - circle_x.astype(np.float32)[:, None, :]  # (B, N, C)
+    fy = y0.astype(np.float32)[:, :, None] - circle_y.astype(np.float32)[:, None, :]
+    np.multiply(fx, fx, out=fx)
+    np.multiply(fy, fy, out=fy)
+    gap = np.sqrt(np.add(fx, fy, out=fx), out=fx)
+    np.subtract(gap, reach32, out=gap)  # surface gap, NaN for an AUV and itself
+    m_o = num_obstacle_columns
+    if m_o:
+        # Clearance: only AUVs whose float32 gap may beat their record need the exact one.
+        gmin = np.minimum.reduce(gap[:, :, :m_o], axis=2)
+        check = alive0 & (gmin - margin <= min_clearance)
+        if check.any():
+            near = check[:, :, None] & (gap[:, :, :m_o] <= (gmin + 2 * margin)[:, :, None])
+            k_auv, k_col = np.nonzero(near.reshape(b * n, m_o))
+            k_world = k_auv // n
+            exact = (
+                np.hypot(
+                    x0.reshape(-1)[k_auv] - circle_x[k_world, k_col],
+                    y0.reshape(-1)[k_auv] - circle_y[k_world, k_col],
+                )
+                - reach.reshape(b * n, num_circles)[k_auv, k_col]
+            )
+            best = np.full(b * n, np.inf)
+            np.minimum.at(best, k_auv, exact)
+            np.minimum(min_clearance, best.reshape(b, n), out=min_clearance)
+    step = np.hypot(dx, dy)
+    step_c = np.hypot(circle_dx, circle_dy)
+    limit = (step + margin).astype(np.float32)[:, :, None] + step_c.astype(np.float32)[:, None, :]
+    keep = gap <= limit
+    keep &= alive0[:, :, None]
+    flat = np.flatnonzero(keep)
+    auv, col = np.divmod(flat, num_circles)
+    world = auv // n
+    s_kept = first_contact(
+        x0.reshape(-1)[auv] - circle_x[world, col],
+        y0.reshape(-1)[auv] - circle_y[world, col],
+        dx.reshape(-1)[auv] - circle_dx[world, col],
+        dy.reshape(-1)[auv] - circle_dy[world, col],
+        reach.reshape(-1)[flat],
+    )
+    s = np.full(b * n, np.inf)
+    np.minimum.at(s, auv, s_kept)
+    return s.reshape(b, n), (flat, s_kept)
+
+
+def swept_contacts_dense(
+    alive0: np.ndarray,
+    dx: np.ndarray,
+    dy: np.ndarray,
+    offsets: tuple[np.ndarray, np.ndarray, np.ndarray],
+    circle_dx: np.ndarray,
+    circle_dy: np.ndarray,
+    reach: np.ndarray,
+    reach2: np.ndarray,
+    num_obstacle_columns: int,
+    min_clearance: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`swept_contacts` testing every pair: cheaper than culling for a few worlds, same values.
+
+    ``offsets`` are the ``(circle - AUV, squared distance)`` of every pair
+    (:func:`~auv_capture_env.core.sensors.circle_offsets`); ``reach2`` is
+    ``reach`` squared.
+
+    Returns:
+        ``(s, s_all)``: the earliest contact fraction per AUV (``inf``:
+        none) and the contact fractions of every pair, flat (the kept
+        pairs of :func:`swept_contacts` are then all pairs).
+    """
+    gx, gy, d2 = offsets
+    s_all = first_contact_offsets(
+        gx, gy, dx[:, :, None] - circle_dx[:, None, :], dy[:, :, None] - circle_dy[:, None, :], d2 - reach2
+    )
+    m_o = num_obstacle_columns
+    if m_o:
+        gap = np.hypot(gx[:, :, :m_o], gy[:, :, :m_o]) - reach[:, :, :m_o]
+        np.minimum(min_clearance, np.where(alive0, np.minimum.reduce(gap, axis=2), np.inf), out=min_clearance)
+    s_all = np.where(alive0[:, :, None], s_all, np.inf)
+    return np.minimum.reduce(s_all, axis=2, initial=np.inf), s_all.reshape(-1)
+
+
+def resolve_contacts(
+    alive0: np.ndarray,
+    x0: np.ndarray,
+    y0: np.ndarray,
+    dx: np.ndarray,
+    dy: np.ndarray,
+    s_circles: np.ndarray,
+    s_wall: np.ndarray,
+    s_first: np.ndarray,
+    collided: np.ndarray,
+    pairs: tuple[np.ndarray, np.ndarray],
+    num_circles: int,
+    column_kind: np.ndarray,
+    pair_reach: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Kinds and stopping fractions of this step's contacts, worked out in the worlds that have one.
+
+    Args:
+        alive0: ``(B, N)`` AUVs alive at the start of the step.
+        x0: ``(B, N)`` AUV x at the start of the step.
+        y0: ``(B, N)`` AUV y at the start of the step.
+        dx: ``(B, N)`` intended x displacement of each AUV over the step.
+        dy: ``(B, N)`` the same in y.
+        s_circles: Earliest contact fractions ``(B, N)`` with a circle.
+        s_wall: Earliest contact fractions ``(B, N)`` with the walls.
+        s_first: The smaller of the two.
+        collided: ``(B, N)`` live AUVs with a contact within the step.
+        pairs: The kept pairs of :func:`swept_contacts` (flat indices,
+            contact fractions).
+        num_circles: Circles C per world.
+        column_kind: Collision kind code of each circle column ``(C,)``.
+        pair_reach: AUV-AUV contact distances ``(N, N)`` (:func:`pair_reach`).
+
+    Returns:
+        ``(collided, collision_kind, frac)``, each ``(B, N)``: who is
+        scrapped, by what, and the fraction of its step flown.
+    """
+    b, n = collided.shape
+    rows = np.flatnonzero(np.logical_or.reduce(collided, axis=1))
+    local = np.full(b, -1, dtype=np.int64)
+    local[rows] = np.arange(rows.size)
+    flat, s_kept = pairs
+    world = flat // (n * num_circles)
+    mine = local[world] >= 0
+    # The dense contact fractions of those worlds (pairs not kept cannot touch).
+    s_all = np.full((rows.size, n, num_circles), np.inf)
+    s_all.reshape(rows.size, -1)[local[world[mine]], flat[mine] % (n * num_circles)] = s_kept[mine]
+    sub_collided = collided[rows]
+    column = s_all.argmin(axis=2) if num_circles else np.zeros(sub_collided.shape, dtype=np.int64)
+    sub_wall = s_wall[rows]
+    kind = np.where(sub_wall < s_circles[rows], COLLISION_BOUNDARY, column_kind[column])
+    sub_frac = np.where(sub_collided, s_first[rows], 1.0)
+    if n > 1:
+        sub_collided, kind, sub_frac = settle_pairs(
+            alive0[rows], x0[rows], y0[rows], dx[rows], dy[rows], s_all, sub_wall, sub_collided, kind, sub_frac,
+            column_kind, pair_reach,
+        )  # fmt: skip
+    collided = collided.copy()
+    collided[rows] = sub_collided
+    collision_kind = np.zeros((b, n), dtype=np.int8)
+    collision_kind[rows] = np.where(sub_collided, kind, 0)
+    frac = np.ones((b, n))
+    frac[rows] = sub_frac
+    return collided, collision_kind, frac
+
+
+def settle_pairs(
+    alive0: np.ndarray,
+    x0: np.ndarray,
+    y0: np.ndarray,
+    dx: np.ndarray,
+    dy: np.ndarray,
+    s_all: np.ndarray,
+    s_wall: np.ndarray,
+    collided: np.ndarray,
+    kind: np.ndarray,
+    frac: np.ndarray,
+    column_kind: np.ndarray,
+    pair_reach: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Redo the AUV-AUV tests once some AUVs stop early in the step.
+
+    The first pass tests pairs along both full intended segments; an AUV
+    that hit something at fraction s stops there, so its teammates must be
+    tested against its shortened track instead (which also catches a
+    teammate running into the new wreck). Iterated until no contact
+    changes; runs only in steps with a collision.
+    """
+    n = pair_reach.shape[0]
+    m_o = s_all.shape[2] - n
+    s_circle = np.minimum.reduce(s_all[:, :, :m_o], axis=2, initial=np.inf)
+    s_obstacles = np.minimum(s_circle, s_wall)
+    if m_o:
+        circle_kind = column_kind[s_all[:, :, :m_o].argmin(axis=2)]
+    else:
+        circle_kind = np.full(s_wall.shape, COLLISION_BOUNDARY, dtype=np.int8)
+    obstacle_kind = np.where(s_wall <= s_circle, COLLISION_BOUNDARY, circle_kind)
+    fx = x0[:, :, None] - x0[:, None, :]  # (B, N, N): i minus j
+    fy = y0[:, :, None] - y0[:, None, :]
+    rdx = dx[:, :, None] - dx[:, None, :]
+    rdy = dy[:, :, None] - dy[:, None, :]
+    reach = pair_reach
+    for _ in range(n + 1):
+        # Two phases per pair: both move until j stops at fraction s_j, then
+        # j is a wreck at rest while i goes on.
+        sj = frac[:, None, :]
+        s1 = first_contact(fx, fy, rdx, rdy, reach)
+        s1 = np.where(s1 <= sj, s1, np.inf)
+        rest = 1.0 - sj
+        s2 = first_contact(fx + sj * rdx, fy + sj * rdy, dx[:, :, None] * rest, dy[:, :, None] * rest, reach)
+        hit2 = np.isfinite(s2)
+        s2 = np.where(hit2, sj + np.where(hit2, s2, 0.0) * rest, np.inf)
+        s_pair = np.minimum.reduce(np.minimum(s1, s2), axis=2, initial=np.inf)
+        s_first = np.minimum(s_obstacles, s_pair)
+        new_collided = alive0 & (s_first <= 1.0)
+        new_kind = np.where(s_pair < s_obstacles, COLLISION_AUV, obstacle_kind)
+        new_frac = np.where(new_collided, s_first, 1.0)
+        if np.array_equal(new_collided, collided) and np.array_equal(new_frac, frac):
+            break
+        collided, kind, frac = new_collided, new_kind, new_frac
+    return collided, kind, frac
