@@ -12,7 +12,7 @@ from helpers import SMALL, make_env
 from auv_capture_env import auv_capture_v1, make_policy, policy_names, run_episode
 from auv_capture_env.core.views import TeamView
 from auv_capture_env.policies.apf import APFPolicy, apf_forces
-from auv_capture_env.render.frame import validate_overlays
+from auv_capture_env.render.overlays import validate_overlays
 
 # One AUV at (50, 150) facing +x, its capture point (140, 150), and one obstacle
 # centred on the line between them: the symmetric on-axis local minimum.

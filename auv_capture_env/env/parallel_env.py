@@ -512,13 +512,13 @@ class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
     def set_render_overlays(self, overlays: list[dict[str, Any]] | None) -> None:
         """Extra drawings for the next frames: a policy's waypoints, sub-targets, ellipses...
 
-        The list holds plain-data dicts (see :mod:`auv_capture_env.render.frame`
+        The list holds plain-data dicts (see :mod:`auv_capture_env.render.overlays`
         for the kinds and fields); :func:`auv_capture_env.rollout.run_episode`
         passes a policy's ``overlays()`` here each step when the policy has one.
         ``None`` clears them.
         """
         if overlays is not None:
-            from auv_capture_env.render.frame import validate_overlays
+            from auv_capture_env.render.overlays import validate_overlays
 
             validate_overlays(overlays)
         self._overlays = overlays

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from auv_capture_env.render.frame import auv_colour
+from auv_capture_env.render.style import auv_colour
 
 __all__ = ["save_grid_series_plot"]
 

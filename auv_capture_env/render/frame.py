@@ -38,204 +38,29 @@ that are not drawn to keep a full trajectory.
 Overlays
 --------
 ``render(..., overlays=[...])`` draws extra plain data over the scene, in
-both the main view and the zoom inset; it is the hook for planners (paths,
-waypoints, uncertainty ellipses, notes). The renderer never imports a
-policy. Each overlay is a dict with a ``"kind"`` and the fields of its kind
-(coordinates in workspace units):
-
-=============  ================================================================
-kind           required fields
-=============  ================================================================
-``points``     ``"xy"``: array-like ``(P, 2)``
-``polyline``   ``"xy"``: array-like ``(P, 2)``, drawn as one connected line
-``ellipse``    ``"center"`` ``(2,)``, ``"width"``, ``"height"`` (full axes);
-               optional ``"angle_deg"`` (counter-clockwise, default 0)
-``circle``     ``"center"`` ``(2,)``, ``"radius"``
-``text``       ``"xy"`` ``(2,)``, ``"text"`` (str); optional ``"fontsize"``
-=============  ================================================================
-
-Optional fields of every kind: ``"color"`` (any matplotlib colour),
-``"agent"`` (int: use that AUV's colour when ``"color"`` is not given),
-``"label"`` (str: adds a legend entry, once per distinct label; ignored for
-text), ``"alpha"`` (0..1), ``"linestyle"`` (``"-"``, ``"--"``, ``":"`` ...),
-``"marker"`` (``points`` default ``"o"``, ``polyline`` default none),
-``"linewidth"``, and ``"fill"`` (bool, ellipse and circle; default False).
-An unknown kind, an unknown field or a malformed value raises
-:class:`ValueError` naming it. Example::
-
-    overlays = [
-        {"kind": "polyline", "xy": path, "agent": 0, "label": "planned path"},
-        {"kind": "points", "xy": waypoints, "agent": 0, "marker": "x"},
-        {"kind": "ellipse", "center": (150, 150), "width": 12, "height": 6, "angle_deg": 30},
-        {"kind": "text", "xy": (20, 280), "text": "replanning"},
-    ]
+both the main view and the zoom inset: the hook for planners. Their schema
+and validation are in :mod:`auv_capture_env.render.overlays` (no
+matplotlib); the colours and the layout in :mod:`auv_capture_env.render.style`;
+the remembered trajectories in :mod:`auv_capture_env.render.history`. This
+module does the drawing, importing matplotlib when a renderer is built.
 """
 
 from __future__ import annotations
 
 import math
-from collections import deque
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.state import WorldState
+from auv_capture_env.render import style
+from auv_capture_env.render.history import TrajectoryHistory
+from auv_capture_env.render.overlays import OVERLAY_KINDS, validate_overlays
+from auv_capture_env.render.style import auv_colour
 
 __all__ = ["OVERLAY_KINDS", "FrameRenderer", "auv_colour", "validate_overlays"]
-
-# No red (target), orange (moving obstacles), green (capture points) or grey (static obstacles).
-_AUV_COLOURS = (
-    "#1f77b4",
-    "#9467bd",
-    "#17becf",
-    "#8c564b",
-    "#e377c2",
-    "#bcbd22",
-    "#393b79",
-    "#7b4173",
-    "#3182bd",
-    "#637939",
-    "#843c39",
-    "#5254a3",
-    "#6baed6",
-    "#a55194",
-    "#8ca252",
-    "#ce6dbd",
-)
-_WATER = "#eaf3fb"
-_STATIC = "#5a5a5a"
-_MOVING = "#f0a020"
-_MOVING_EDGE = "#a86d00"
-_TARGET = "#c00000"
-_CAPTURE = "#2ca02c"
-_FIELD = "#a9c1da"
-_CURRENT_AT_AUV = "#0b2e59"
-_SCRAPPED = "#6e6e6e"
-
-_TRAIL_DOTS = 8  # moving obstacle trails: dots on the last this many positions
-
-# Current fields that do not change with time within an episode (drawn once into the background).
-_STEADY_CURRENTS = ("none", "uniform", "vortex")
-
-OVERLAY_KINDS = ("points", "polyline", "ellipse", "circle", "text")
-_REQUIRED = {
-    "points": ("xy",),
-    "polyline": ("xy",),
-    "ellipse": ("center", "width", "height"),
-    "circle": ("center", "radius"),
-    "text": ("xy", "text"),
-}
-_COMMON = ("kind", "color", "label", "alpha", "linestyle", "marker", "agent", "linewidth")
-_EXTRA = {"points": (), "polyline": (), "ellipse": ("angle_deg", "fill"), "circle": ("fill",), "text": ("fontsize",)}
-
-# Layout, in units of the frame height.
-_LEFT = 0.075
-_BOTTOM = 0.065
-_MAIN_HEIGHT = 0.85
-_GAP = 0.06
-_PANEL = 0.50
-_RIGHT = 0.02
-
-
-def auv_colour(index: int) -> str:
-    """Colour of AUV ``index`` in frames (and in overlays with ``"agent": index``)."""
-    return _AUV_COLOURS[int(index) % len(_AUV_COLOURS)]
-
-
-def _as_xy(value: Any, name: str, where: str, single: bool) -> np.ndarray:
-    try:
-        arr = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise ValueError(f"{where}: {name!r} must be numbers, got {value!r}") from None
-    if single:
-        if arr.shape != (2,):
-            raise ValueError(f"{where}: {name!r} must be one point (x, y), got shape {arr.shape}")
-    elif arr.ndim != 2 or arr.shape[1] != 2 or arr.shape[0] == 0:
-        raise ValueError(f"{where}: {name!r} must be an array of shape (P, 2) with P >= 1, got shape {arr.shape}")
-    if not np.isfinite(arr).all():
-        raise ValueError(f"{where}: {name!r} must be finite")
-    return arr
-
-
-def _as_length(value: Any, name: str, where: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise ValueError(f"{where}: {name!r} must be a number, got {value!r}")
-    if not math.isfinite(float(value)) or float(value) < 0:
-        raise ValueError(f"{where}: {name!r} must be finite and >= 0, got {value!r}")
-    return float(value)
-
-
-def validate_overlays(overlays: Sequence[Mapping[str, Any]] | None) -> list[dict[str, Any]]:
-    """Check overlays and return normalized copies (coordinates as float arrays).
-
-    Args:
-        overlays: Overlay dicts as described in the module docstring, or ``None``.
-
-    Returns:
-        One new dict per overlay.
-
-    Raises:
-        ValueError: An unknown kind or field, a missing field or a malformed value.
-    """
-    if overlays is None:
-        return []
-    if isinstance(overlays, Mapping):
-        raise ValueError("overlays must be a list of dicts, got a single dict")
-    out: list[dict[str, Any]] = []
-    for i, overlay in enumerate(overlays):
-        where = f"overlay {i}"
-        if not isinstance(overlay, Mapping):
-            raise ValueError(f"{where} must be a dict, got {type(overlay).__name__}")
-        kind = overlay.get("kind")
-        if kind not in _REQUIRED:
-            raise ValueError(f"{where}: unknown overlay kind {kind!r}; kinds are {list(OVERLAY_KINDS)}")
-        where = f"overlay {i} ({kind})"
-        allowed = (*_COMMON, *_REQUIRED[kind], *_EXTRA[kind])
-        unknown = [k for k in overlay if k not in allowed]
-        if unknown:
-            raise ValueError(f"{where}: unknown fields {unknown}; allowed fields are {list(allowed)}")
-        missing = [k for k in _REQUIRED[kind] if k not in overlay]
-        if missing:
-            raise ValueError(f"{where}: missing fields {missing}")
-        ov = dict(overlay)
-        if kind in ("points", "polyline"):
-            ov["xy"] = _as_xy(overlay["xy"], "xy", where, single=False)
-        elif kind == "text":
-            ov["xy"] = _as_xy(overlay["xy"], "xy", where, single=True)
-            if not isinstance(overlay["text"], str):
-                raise ValueError(f"{where}: 'text' must be a str, got {type(overlay['text']).__name__}")
-        else:
-            ov["center"] = _as_xy(overlay["center"], "center", where, single=True)
-            names = ("radius",) if kind == "circle" else ("width", "height")
-            for name in names:
-                ov[name] = _as_length(overlay[name], name, where)
-            if "angle_deg" in overlay:
-                angle = overlay["angle_deg"]
-                if isinstance(angle, bool) or not isinstance(angle, (int, float, np.integer, np.floating)):
-                    raise ValueError(f"{where}: 'angle_deg' must be a number, got {angle!r}")
-        agent = overlay.get("agent")
-        if agent is not None and (isinstance(agent, bool) or not isinstance(agent, (int, np.integer)) or agent < 0):
-            raise ValueError(f"{where}: 'agent' must be a non-negative int, got {agent!r}")
-        alpha = overlay.get("alpha")
-        if alpha is not None and not (isinstance(alpha, (int, float, np.floating)) and 0 <= float(alpha) <= 1):
-            raise ValueError(f"{where}: 'alpha' must be in [0, 1], got {alpha!r}")
-        label = overlay.get("label")
-        if label is not None and not isinstance(label, str):
-            raise ValueError(f"{where}: 'label' must be a str, got {type(label).__name__}")
-        out.append(ov)
-    return out
-
-
-@dataclass
-class _History:
-    """Positions remembered for one world since its episode began."""
-
-    t: int
-    auvs: list[np.ndarray] = field(default_factory=list)  # each (N, 2)
-    moving: deque[np.ndarray] = field(default_factory=deque)  # each (O, 2)
 
 
 class FrameRenderer:
@@ -292,17 +117,17 @@ class FrameRenderer:
         self.legend = legend
 
         w, h = config.workspace.width, config.workspace.height
-        self._main_w = float(np.clip(_MAIN_HEIGHT * w / h, 0.45, 1.8))  # in frame heights
-        panel = _PANEL if (inset or legend) else 0.0
+        self._main_w = float(np.clip(style.MAIN_HEIGHT * w / h, 0.45, 1.8))  # in frame heights
+        panel = style.PANEL if (inset or legend) else 0.0
         height = int(size_px) + int(size_px) % 2
-        width = round(height * (_LEFT + self._main_w + (_GAP + panel if panel else 0.0) + _RIGHT))
+        width = round(height * (style.LEFT + self._main_w + (style.GAP + panel if panel else 0.0) + style.RIGHT))
         width += width % 2
         self.shape = (height, width, 3)
         # A figure 6 inches tall at every size: fonts and line widths scale with the frame.
         dpi = height / 6.0
         self._fig = Figure(figsize=((width + 0.25) / dpi, (height + 0.25) / dpi), dpi=dpi)
         self._canvas = FigureCanvasAgg(self._fig)
-        self._history: dict[int, _History] = {}
+        self._history = TrajectoryHistory()
         self._axes: tuple[Any, Any] | None = None
         self._layout_key: tuple[Any, ...] | None = None
         self._layout_version = 0
@@ -319,38 +144,15 @@ class FrameRenderer:
         new episode (the trajectories restart); a state at the same ``t`` as
         the last one replaces it.
         """
-        t = int(state.t[world])
-        a, m = state.auvs, state.moving_obstacles
-        hist = self._history.get(world)
-        if (
-            hist is None
-            or t == 0
-            or t < hist.t
-            or (hist.auvs and hist.auvs[-1].shape[0] != a.x.shape[1])
-            or (hist.moving and hist.moving[-1].shape[0] != m.x.shape[1])
-        ):
-            hist = _History(t=t, moving=deque(maxlen=self.trail_length))
-            self._history[world] = hist
-        elif t == hist.t and hist.auvs:
-            hist.auvs.pop()
-            hist.moving.pop()
-        hist.t = t
-        hist.auvs.append(np.stack([a.x[world], a.y[world]], axis=-1).astype(np.float64))
-        hist.moving.append(np.stack([m.x[world], m.y[world]], axis=-1).astype(np.float64))
+        self._history.record(state, world, self.trail_length)
 
     def trajectory(self, world: int = 0) -> np.ndarray:
         """AUV positions remembered for world ``world``: ``(T, N, 2)`` (``T = 0`` before any state)."""
-        hist = self._history.get(world)
-        if hist is None or not hist.auvs:
-            return np.zeros((0, 0, 2))
-        return np.stack(hist.auvs)
+        return self._history.trajectory(world)
 
     def moving_trail(self, world: int = 0) -> np.ndarray:
         """Moving obstacle positions remembered for world ``world``: ``(T, O, 2)``, ``T <= trail_length``."""
-        hist = self._history.get(world)
-        if hist is None or not hist.moving:
-            return np.zeros((0, 0, 2))
-        return np.stack(list(hist.moving))
+        return self._history.moving_trail(world)
 
     def reset(self) -> None:
         """Forget every trajectory and trail."""
@@ -369,7 +171,7 @@ class FrameRenderer:
         Args:
             state: The state (any batch size).
             world: Index of the world to draw.
-            overlays: Extra plain data to draw (see the module docstring).
+            overlays: Extra plain data to draw (see :mod:`auv_capture_env.render.overlays`).
             title: An extra first line above the status title.
 
         Returns:
@@ -385,9 +187,8 @@ class FrameRenderer:
             raise IndexError(f"world {world} out of range for a batch of {state.t.shape[0]}")
         checked = validate_overlays(overlays)
         self.record(state, world)
-        hist = self._history[world]
-        trajectory = np.stack(hist.auvs)
-        trail = np.stack(list(hist.moving))
+        trajectory = self._history.trajectory(world)
+        trail = self._history.moving_trail(world)
 
         cfg = self.config
         n_static, n_moving = state.static_obstacles.x.shape[1], state.moving_obstacles.x.shape[1]
@@ -486,20 +287,20 @@ class FrameRenderer:
         fig.clear()
         height, width = self.shape[:2]
         fx = height / width  # one frame height as a fraction of the width
-        main_ax = fig.add_axes((_LEFT * fx, _BOTTOM, self._main_w * fx, _MAIN_HEIGHT))
+        main_ax = fig.add_axes((style.LEFT * fx, style.BOTTOM, self._main_w * fx, style.MAIN_HEIGHT))
         main_ax.set_xlim(0.0, self.config.workspace.width)
         main_ax.set_ylim(0.0, self.config.workspace.height)
         main_ax.set_aspect("equal", adjustable="box")
         main_ax.apply_aspect()
         top = main_ax.get_position()
         self._title_text = fig.text(top.x0, top.y1 + 0.012, "", ha="left", va="bottom", fontsize=8.5)
-        panel_x = (_LEFT + self._main_w + _GAP) * fx
-        legend_bottom = _BOTTOM + _MAIN_HEIGHT
+        panel_x = (style.LEFT + self._main_w + style.GAP) * fx
+        legend_bottom = style.BOTTOM + style.MAIN_HEIGHT
         if handles:
             leg = fig.legend(
                 handles=handles,
                 loc="upper left",
-                bbox_to_anchor=(panel_x, _BOTTOM + _MAIN_HEIGHT),
+                bbox_to_anchor=(panel_x, style.BOTTOM + style.MAIN_HEIGHT),
                 fontsize=6.5,
                 frameon=True,
                 framealpha=1.0,
@@ -511,7 +312,7 @@ class FrameRenderer:
             legend_bottom = leg.get_window_extent(self._canvas.get_renderer()).y0 / height
         inset_ax = None
         # Under the legend, as large as the panel allows (its title needs a little room above).
-        side = min(_PANEL - 0.02, legend_bottom - 0.055 - _BOTTOM)
+        side = min(style.PANEL - 0.02, legend_bottom - 0.055 - style.BOTTOM)
         if self.inset and side > 0.12:
             inset_ax = fig.add_axes((panel_x + 0.01 * fx, legend_bottom - 0.055 - side, side * fx, side))
             half = 3.0 * self.config.capture.radius
@@ -521,7 +322,7 @@ class FrameRenderer:
         for ax, main in ((main_ax, True), (inset_ax, False)):
             if ax is not None:
                 ax.set_aspect("equal", adjustable="box")
-                ax.set_facecolor(_WATER)
+                ax.set_facecolor(style.WATER)
                 ax.tick_params(labelsize=6.5 if main else 5.5, length=2, pad=1.5)
         self._axes = (main_ax, inset_ax)
         self._layout_key = key
@@ -581,7 +382,7 @@ class FrameRenderer:
             ax.set_xlim(x0, x1)
             ax.set_ylim(y0, y1)
         main = self._axes is not None and ax is self._axes[0]
-        steady = self.config.current.kind in _STEADY_CURRENTS
+        steady = self.config.current.kind in style.STEADY_CURRENTS
         if main and steady and self.config.current.kind != "none":
             self._draw_current_field(ax, state, world)
         if steady or not main:
@@ -596,13 +397,13 @@ class FrameRenderer:
         sx, sy, sr = s.x[world], s.y[world], s.radius[world]
         if sx.size:
             discs = [Circle((x, y), r) for x, y, r in zip(sx, sy, sr, strict=True)]
-            ax.add_collection(PatchCollection(discs, facecolor=_STATIC, edgecolor="none", zorder=2), autolim=False)
+            ax.add_collection(PatchCollection(discs, facecolor=style.STATIC, edgecolor="none", zorder=2), autolim=False)
             rings = [Circle((x, y), r + self.influence_margin) for x, y, r in zip(sx, sy, sr, strict=True)]
             ax.add_collection(
                 PatchCollection(
                     rings,
                     facecolor="none",
-                    edgecolor=_STATIC,
+                    edgecolor=style.STATIC,
                     alpha=0.35,
                     linewidth=0.6,
                     linestyle=(0, (3, 2)),
@@ -622,7 +423,7 @@ class FrameRenderer:
             gy.ravel(),
             u,
             v,
-            color=_FIELD,
+            color=style.FIELD,
             angles="xy",
             scale_units="xy",
             scale=self._current_scale(),
@@ -643,45 +444,55 @@ class FrameRenderer:
         view: tuple[float, float, float, float],
         main: bool,
     ) -> None:
-        """The parts that change every step (drawn over :meth:`_draw_static`)."""
-        from matplotlib.patches import Circle, FancyArrowPatch, Polygon, Wedge
-
+        """The parts that change every step (drawn over :meth:`_draw_static`), in drawing order."""
         cfg = self.config
-        x0, x1, y0, y1 = view
+        x0, x1 = view[:2]
         ax.apply_aspect()
         # Glyphs (darts, arrows) keep one size in pixels in every view: about 2.7 % of the frame height.
         glyph = 0.027 * self.shape[0] * (x1 - x0) / max(ax.bbox.width, 1.0)
         ms = 1.0 if main else 1.5  # marker scale
         scale = self._current_scale()
-        if main and cfg.current.kind not in _STEADY_CURRENTS:
+        if main and cfg.current.kind not in style.STEADY_CURRENTS:
             self._draw_current_field(ax, state, world)
             self._draw_static_obstacles(ax, state, world)
+        self._draw_moving_obstacles(ax, state, world, trail, glyph, ms, main)
+        target = self._draw_capture(ax, state, world, ms, main)
+        self._draw_auvs(ax, state, world, trajectory, view, target, glyph, ms, scale, main)
+        for ov in overlays:
+            self._draw_overlay(ax, ov, main)
 
-        # Moving obstacles: trail, disc, arrow along the motion.
+    def _draw_moving_obstacles(
+        self, ax: Any, state: WorldState, world: int, trail: np.ndarray, glyph: float, ms: float, main: bool
+    ) -> None:
+        """Moving obstacles: trail, disc, arrow along the motion."""
+        from matplotlib.patches import Circle, FancyArrowPatch
+
         m = state.moving_obstacles
         for j in range(m.x.shape[1]):
             if trail.shape[0] > 1:
                 # A long (full-episode) trail is a faint line; dots mark the last few steps only.
-                recent = trail[-_TRAIL_DOTS - 1 : -1, j]
+                recent = trail[-style.TRAIL_DOTS - 1 : -1, j]
                 ax.plot(
                     trail[:, j, 0],
                     trail[:, j, 1],
-                    color=_MOVING_EDGE,
+                    color=style.MOVING_EDGE,
                     lw=0.8 if main else 1.0,
                     zorder=2,
-                    alpha=0.6 if trail.shape[0] <= _TRAIL_DOTS + 1 else 0.35,
+                    alpha=0.6 if trail.shape[0] <= style.TRAIL_DOTS + 1 else 0.35,
                 )
                 ax.scatter(
                     recent[:, 0],
                     recent[:, 1],
                     s=(4 if main else 7),
-                    color=_MOVING_EDGE,
+                    color=style.MOVING_EDGE,
                     alpha=np.linspace(0.15, 0.7, recent.shape[0]),
                     zorder=2,
                     linewidths=0,
                 )
             x, y, r = float(m.x[world, j]), float(m.y[world, j]), float(m.radius[world, j])
-            ax.add_artist(Circle((x, y), r, facecolor=_MOVING, edgecolor=_MOVING_EDGE, lw=0.8, alpha=0.9, zorder=3))
+            ax.add_artist(
+                Circle((x, y), r, facecolor=style.MOVING, edgecolor=style.MOVING_EDGE, lw=0.8, alpha=0.9, zorder=3)
+            )
             vx, vy = float(m.vx[world, j]), float(m.vy[world, j])
             if math.hypot(vx, vy) < 1e-9:
                 vx, vy = math.cos(float(m.heading[world, j])), math.sin(float(m.heading[world, j]))
@@ -695,14 +506,18 @@ class FrameRenderer:
                     arrowstyle="-|>",
                     mutation_scale=7 * ms,
                     lw=1.0,
-                    color=_MOVING_EDGE,
+                    color=style.MOVING_EDGE,
                     zorder=4,
                     shrinkA=0,
                     shrinkB=0,
                 )
             )
 
-        # Target, capture circle and points.
+    def _draw_capture(self, ax: Any, state: WorldState, world: int, ms: float, main: bool) -> tuple[float, float]:
+        """Target, capture circle and points; the target's position."""
+        from matplotlib.patches import Circle
+
+        cfg = self.config
         cap = state.capture
         tx, ty = float(state.target.x[world]), float(state.target.y[world])
         ax.add_artist(Circle((tx, ty), cfg.capture.radius, fill=False, ls=":", lw=0.8, color="#444444", zorder=3))
@@ -714,7 +529,7 @@ class FrameRenderer:
                     Circle(
                         (px, py),
                         cfg.capture.occupy_distance,
-                        facecolor=_CAPTURE,
+                        facecolor=style.CAPTURE,
                         alpha=0.25 if occupied else 0.0,
                         zorder=3,
                     )
@@ -726,7 +541,7 @@ class FrameRenderer:
                         fill=False,
                         ls="--",
                         lw=0.6,
-                        color=_CAPTURE,
+                        color=style.CAPTURE,
                         alpha=0.7,
                         zorder=3,
                     )
@@ -738,15 +553,33 @@ class FrameRenderer:
                 marker="s",
                 ms=(4.5 if main else 6),
                 mew=1.1,
-                color=_CAPTURE if occupied else "white",
-                mec=_CAPTURE if main else "#1d6b1d",
+                color=style.CAPTURE if occupied else "white",
+                mec=style.CAPTURE if main else "#1d6b1d",
                 zorder=9,
                 ls="none",
                 alpha=0.95,
             )
-        ax.plot(tx, ty, marker="*", ms=12 * ms, color=_TARGET, mec="white", mew=0.6, zorder=6, ls="none")
+        ax.plot(tx, ty, marker="*", ms=12 * ms, color=style.TARGET, mec="white", mew=0.6, zorder=6, ls="none")
+        return tx, ty
 
-        # AUVs: sonar cone, trajectory, dart, current arrow, label.
+    def _draw_auvs(
+        self,
+        ax: Any,
+        state: WorldState,
+        world: int,
+        trajectory: np.ndarray,
+        view: tuple[float, float, float, float],
+        target: tuple[float, float],
+        glyph: float,
+        ms: float,
+        scale: float,
+        main: bool,
+    ) -> None:
+        """AUVs: sonar cone, trajectory, dart, current arrow, label."""
+        from matplotlib.patches import Polygon, Wedge
+
+        cfg = self.config
+        x0, x1, y0, y1 = view
         a = state.auvs
         n = a.x.shape[1]
         ax_, ay_ = a.x[world], a.y[world]
@@ -758,7 +591,7 @@ class FrameRenderer:
                 ay_[alive],
                 u,
                 v,
-                color=_CURRENT_AT_AUV,
+                color=style.CURRENT_AT_AUV,
                 angles="xy",
                 scale_units="xy",
                 scale=scale,
@@ -771,7 +604,7 @@ class FrameRenderer:
         size = glyph if main else 1.1 * glyph
         labelled: list[tuple[float, float, int, bool]] = []
         for i in range(n):
-            colour = auv_colour(i)
+            colour = style.auv_colour(i)
             x, y, psi = float(ax_[i]), float(ay_[i]), float(a.heading[world, i])
             is_alive = bool(alive[i])
             if main and is_alive:
@@ -825,7 +658,7 @@ class FrameRenderer:
                 Polygon(
                     dart,
                     closed=True,
-                    facecolor=colour if is_alive else _SCRAPPED,
+                    facecolor=colour if is_alive else style.SCRAPPED,
                     edgecolor="white",
                     lw=0.5,
                     zorder=8.5,
@@ -835,10 +668,7 @@ class FrameRenderer:
                 ax.plot(x, y, marker="x", ms=9 * ms, color="black", mew=1.8, zorder=9, ls="none")
             if x0 <= x <= x1 and y0 <= y <= y1:
                 labelled.append((x, y, i, is_alive))
-        self._label_auvs(ax, labelled, (tx, ty), main)
-
-        for ov in overlays:
-            self._draw_overlay(ax, ov, main)
+        self._label_auvs(ax, labelled, target, main)
 
     @staticmethod
     def _label_auvs(
@@ -893,7 +723,7 @@ class FrameRenderer:
                 ha=ha,
                 va=va,
                 fontsize=fontsize,
-                color=auv_colour(i) if is_alive else "black",
+                color=style.auv_colour(i) if is_alive else "black",
                 path_effects=halo,
                 zorder=10,
                 clip_on=True,
@@ -906,7 +736,7 @@ class FrameRenderer:
         kind = ov["kind"]
         colour = ov.get("color")
         if colour is None:
-            colour = auv_colour(ov["agent"]) if ov.get("agent") is not None else "black"
+            colour = style.auv_colour(ov["agent"]) if ov.get("agent") is not None else "black"
         alpha = ov.get("alpha")
         ls = ov.get("linestyle", "-")
         lw = ov.get("linewidth", 1.2)
@@ -975,29 +805,39 @@ class FrameRenderer:
         cfg = self.config
         sensors = cfg.sensors
         handles: list[Any] = [
-            Line2D([], [], color=auv_colour(0), marker=(3, 0, -90), ms=7, lw=1.1, label="AUV + trajectory"),
+            Line2D([], [], color=style.auv_colour(0), marker=(3, 0, -90), ms=7, lw=1.1, label="AUV + trajectory"),
             Patch(
-                facecolor=auv_colour(0),
+                facecolor=style.auv_colour(0),
                 alpha=0.2,
-                edgecolor=auv_colour(0),
+                edgecolor=style.auv_colour(0),
                 label=f"sonar cone ±{math.degrees(sensors.half_angle):.0f}°, {sensors.sonar_range:g}",
             ),
-            Line2D([], [], color="white", mec=auv_colour(0), mew=1.1, marker="o", ms=4, ls="none", label="AUV start"),
-            Line2D([], [], color=_SCRAPPED, marker="X", mec="black", ms=7, ls="none", label="scrapped AUV"),
-            Line2D([], [], color=_TARGET, marker="*", ms=10, ls="none", label="target"),
-            Line2D([], [], color=_CAPTURE, marker="s", ms=5, ls="none", label="capture point, occupied"),
             Line2D(
-                [], [], color="white", mec=_CAPTURE, mew=1.2, marker="s", ms=5, ls="none", label="capture point, free"
+                [], [], color="white", mec=style.auv_colour(0), mew=1.1, marker="o", ms=4, ls="none", label="AUV start"
+            ),
+            Line2D([], [], color=style.SCRAPPED, marker="X", mec="black", ms=7, ls="none", label="scrapped AUV"),
+            Line2D([], [], color=style.TARGET, marker="*", ms=10, ls="none", label="target"),
+            Line2D([], [], color=style.CAPTURE, marker="s", ms=5, ls="none", label="capture point, occupied"),
+            Line2D(
+                [],
+                [],
+                color="white",
+                mec=style.CAPTURE,
+                mew=1.2,
+                marker="s",
+                ms=5,
+                ls="none",
+                label="capture point, free",
             ),
             Line2D([], [], color="#444444", ls=":", lw=0.8, label=f"capture circle R = {cfg.capture.radius:g}"),
         ]
         if n_static:
             handles += [
-                Line2D([], [], color=_STATIC, marker="o", ms=7, ls="none", label="static obstacle"),
+                Line2D([], [], color=style.STATIC, marker="o", ms=7, ls="none", label="static obstacle"),
                 Line2D(
                     [],
                     [],
-                    color=_STATIC,
+                    color=style.STATIC,
                     alpha=0.5,
                     lw=0.6,
                     ls=(0, (3, 2)),
@@ -1007,14 +847,27 @@ class FrameRenderer:
         if n_moving:
             handles.append(
                 Line2D(
-                    [], [], color=_MOVING_EDGE, mfc=_MOVING, marker="o", ms=7, lw=0.9, label="moving obstacle + trail"
+                    [],
+                    [],
+                    color=style.MOVING_EDGE,
+                    mfc=style.MOVING,
+                    marker="o",
+                    ms=7,
+                    lw=0.9,
+                    label="moving obstacle + trail",
                 )
             )
         if cfg.current.kind != "none":
             handles += [
-                Line2D([], [], color=_FIELD, marker=r"$\rightarrow$", ms=10, ls="none", label="current field"),
+                Line2D([], [], color=style.FIELD, marker=r"$\rightarrow$", ms=10, ls="none", label="current field"),
                 Line2D(
-                    [], [], color=_CURRENT_AT_AUV, marker=r"$\rightarrow$", ms=10, ls="none", label="current at AUV"
+                    [],
+                    [],
+                    color=style.CURRENT_AT_AUV,
+                    marker=r"$\rightarrow$",
+                    ms=10,
+                    ls="none",
+                    label="current at AUV",
                 ),
             ]
         seen: set[str] = set()
@@ -1023,7 +876,7 @@ class FrameRenderer:
             if not label or ov["kind"] == "text" or label in seen:
                 continue
             seen.add(label)
-            colour = ov.get("color") or (auv_colour(ov["agent"]) if ov.get("agent") is not None else "black")
+            colour = ov.get("color") or (style.auv_colour(ov["agent"]) if ov.get("agent") is not None else "black")
             if ov["kind"] == "points":
                 handles.append(Line2D([], [], color=colour, marker=ov.get("marker", "o"), ms=4, ls="none", label=label))
             else:

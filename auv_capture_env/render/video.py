@@ -136,7 +136,7 @@ def save_trajectory_plot(
         config: The config the states come from.
         path: Output file ending in ``.png``; parent folders are created.
         world: World to draw.
-        overlays: Extra plain data to draw (see :mod:`auv_capture_env.render.frame`).
+        overlays: Extra plain data to draw (see :mod:`auv_capture_env.render.overlays`).
         title: An extra first title line, e.g. the policy and seed.
         size_px: Image height in pixels (used when no ``renderer`` is given).
         renderer: A :class:`~auv_capture_env.render.frame.FrameRenderer` to
