@@ -12,7 +12,8 @@ from scipy.sparse.csgraph import dijkstra
 
 from auv_capture_env import auv_capture_v1
 from auv_capture_env.policies import make_policy, policy_names
-from auv_capture_env.policies.astar import AStarPolicy, astar, count_turns, occupancy_grid, path_corners
+from auv_capture_env.policies.astar import AStarPolicy
+from auv_capture_env.policies.grid_astar import astar, count_turns, occupancy_grid, path_corners
 from auv_capture_env.render.overlays import validate_overlays
 from auv_capture_env.rollout import run_episode
 
