@@ -54,15 +54,16 @@ from auv_capture_env.compare import (
     write_figures,
     write_outputs,
 )
-from auv_capture_env.core.config import config_from_dict, config_to_dict
+from auv_capture_env.core.config import config_to_dict
 from auv_capture_env.core.obstacles import LayoutError
 from auv_capture_env.core.params import ConfigError, EnvConfig
 from auv_capture_env.env.actions import InvalidActionError
+from auv_capture_env.env.parallel_env import resolve_config
 from auv_capture_env.policies import make_policy, policy_names
 from auv_capture_env.policies.base import is_policy_name, policy_prefixes
 from auv_capture_env.rollout import run_episode
 from auv_capture_env.scenarios import ScenarioError, list_scenarios, load_scenario
-from auv_capture_env.scenarios.yaml_io import YAMLInputError, parse_yaml
+from auv_capture_env.scenarios.yaml_io import YAMLInputError, one_line, parse_yaml
 
 __all__ = ["CLIError", "main", "parse_overrides"]
 
@@ -136,8 +137,12 @@ def parse_overrides(items: Sequence[str]) -> dict[str, Any]:
     return out
 
 
-def resolve_config(args: argparse.Namespace) -> EnvConfig:
+def config_from_args(args: argparse.Namespace) -> EnvConfig:
     """The validated config from ``--config`` (a scenario name or YAML file) and ``--set``.
+
+    Resolved as the envs resolve theirs
+    (:func:`~auv_capture_env.env.parallel_env.resolve_config`: the scenario,
+    then the ``--set`` sections merged over it).
 
     Raises:
         CLIError: A bad scenario, file or ``--set`` item, or an invalid value
@@ -145,9 +150,7 @@ def resolve_config(args: argparse.Namespace) -> EnvConfig:
     """
     overrides = parse_overrides(args.set)
     try:
-        if args.scenario:
-            return load_scenario(args.scenario, **overrides)
-        return config_from_dict(None, **overrides)
+        return resolve_config(None, args.scenario or None, **overrides)
     except ScenarioError as exc:
         raise _scenario_error(exc) from None
     except ConfigError as exc:
@@ -226,7 +229,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     """``auv-capture run``: episodes of one policy, as a table or JSON records."""
     if not is_policy_name(args.policy):
         raise CLIError(f"unknown policy {args.policy!r}; available: {_available()}")
-    config = resolve_config(args)
+    config = config_from_args(args)
     if args.render:
         _check_output_path(args.render, "--render", (".gif", ".mp4"))
     if args.plot:
@@ -325,8 +328,7 @@ def _print_names(described: dict[str, str]) -> int:
 
 
 def _scenario_error(exc: ScenarioError) -> CLIError:
-    # One line: YAML parser messages span several.
-    return CLIError(f"scenario {' '.join(str(exc).split())}")
+    return CLIError(f"scenario {one_line(str(exc))}")
 
 
 def cmd_scenarios(args: argparse.Namespace) -> int:  # noqa: ARG001 - the subcommand takes no options
@@ -438,7 +440,7 @@ def _make_policy(name: str, config: EnvConfig) -> Any:
 
 def cmd_config(args: argparse.Namespace) -> int:
     """``auv-capture config``: the full resolved config as YAML."""
-    config = resolve_config(args)
+    config = config_from_args(args)
     sys.stdout.write(yaml.safe_dump(config_to_dict(config), sort_keys=False))
     return 0
 

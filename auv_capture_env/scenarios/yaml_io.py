@@ -22,7 +22,7 @@ from yaml.constructor import ConstructorError
 from yaml.events import AliasEvent
 from yaml.nodes import MappingNode, Node
 
-__all__ = ["MAX_YAML_BYTES", "YAMLInputError", "parse_yaml", "read_yaml_file"]
+__all__ = ["MAX_YAML_BYTES", "YAMLInputError", "one_line", "parse_yaml", "read_yaml_file"]
 
 MAX_YAML_BYTES = 1_000_000
 """Largest scenario file read (bytes)."""
@@ -60,9 +60,18 @@ class _StrictLoader(yaml.SafeLoader):
         return super().construct_mapping(node, deep=deep)  # type: ignore[arg-type]
 
 
+def one_line(text: str) -> str:
+    """``text`` with every run of whitespace, newlines included, made one space.
+
+    YAML parser messages span several lines; errors about user input are
+    reported on one (by this module and by the ``auv-capture`` command).
+    """
+    return " ".join(text.split())
+
+
 def _problem(exc: yaml.YAMLError) -> str:
     """A one-line description of a YAML error, with its position when known."""
-    problem = getattr(exc, "problem", None) or " ".join(str(exc).split())
+    problem = getattr(exc, "problem", None) or one_line(str(exc))
     mark = getattr(exc, "problem_mark", None)
     return f"{problem} (line {mark.line + 1}, column {mark.column + 1})" if mark is not None else problem
 
