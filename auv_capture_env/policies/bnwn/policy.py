@@ -194,6 +194,10 @@ class BNWNPolicy:
             near some neuron, not only when DJ flags an obstacle (ours).
         predict_moving: Extrapolate moving obstacles (from their tracks) and teammates
             (from heading and speed) over ``lookahead`` steps when scoring neurons.
+        swept_moving: Measure the distance to moving sources as the closest approach over each
+            step (ours; False: sampled at the step ends and half a step in).
+        wall_guard: Offer only neurons from which one of the AUV's turning circles still fits
+            inside the walls, once it is in such a pose (ours; False: any neuron inside).
         lookahead: Steps of that extrapolation.
         teammate_lookahead: Steps teammates are extrapolated (at most ``lookahead``).
         static_lookahead: Steps the AUV is carried on along a candidate step when measuring
@@ -252,6 +256,8 @@ class BNWNPolicy:
         repel_moving: str = "all",
         hold_on_threat: bool = True,
         predict_moving: bool = True,
+        swept_moving: bool = True,
+        wall_guard: bool = True,
         lookahead: int = 3,
         static_lookahead: int = 2,
         teammate_lookahead: int = 1,
@@ -313,6 +319,8 @@ class BNWNPolicy:
         self.repel_moving = repel_moving
         self.hold_on_threat = hold_on_threat
         self.predict_moving = predict_moving
+        self.swept_moving = swept_moving
+        self.wall_guard = wall_guard
         self.lookahead = _at_least_one("lookahead", lookahead)
         self.static_lookahead = _at_least_one("static_lookahead", static_lookahead)
         if not 1 <= teammate_lookahead <= lookahead:
@@ -370,6 +378,7 @@ class BNWNPolicy:
         # DJ on the tracks of moving obstacles in view.
         assert self._tracks is not None
         self._tracks.update(view.t.astype(float), view.moving_x, view.moving_y)
+        self._seen_radius = np.where(np.isfinite(view.moving_r), view.moving_r, self._seen_radius)
         self._obstacle_sources = None  # recomputed from the updated tracks
         s_angle = cfg.sensors.half_angle if self.s_angle is None else self.s_angle
         if self.dj_rule == "paper":
@@ -477,6 +486,15 @@ class BNWNPolicy:
         ws = cfg.workspace
         wall = cfg.auv.body_radius + 0.5
         in_ws = (reach_x >= wall) & (reach_x <= ws.width - wall) & (reach_y >= wall) & (reach_y <= ws.height - wall)
+        if self.wall_guard:
+            # Ours: a turn-limited AUV that faces a wall too closely can neither stop turning nor
+            # turn away, and waits there for ever. Keep it where one of its two turning circles
+            # still fits inside the walls, once it has got there (the starts near the corners
+            # need not be such poses).
+            big_r = cfg.auv.turn_radius
+            safe_now = _turn_circle_fits(view.x, view.y, view.heading, big_r, wall, ws.width, ws.height)
+            safe_next = _turn_circle_fits(reach_x, reach_y, reach_heading, big_r, wall, ws.width, ws.height)
+            in_ws &= safe_next | ~safe_now[..., None]
         gap_static, phys_static = self._static_gaps(view, reach_x, reach_y)
         d_ij = np.hypot(reach_x - red_x[..., None], reach_y - red_y[..., None])
         if self.kinematic_approach:
@@ -539,6 +557,8 @@ class BNWNPolicy:
         self._stall = np.zeros((b_size, n), dtype=np.int64)
         self._infeasible = np.zeros((b_size, n), bool)
         self._tracks = TrackBuffer(b_size, n, view.moving_x.shape[-1], self.track_length, max_gap=self.track_memory)
+        # The radius of every moving obstacle as last seen, for the ones dead-reckoned out of view.
+        self._seen_radius = np.full(view.moving_r.shape, np.nan)
         self._dangerous = np.zeros((b_size, n, view.moving_x.shape[-1]), dtype=bool)
         self._obstacle_sources = None
 
@@ -776,10 +796,7 @@ class BNWNPolicy:
                 my = np.where(lost, ey, my)
                 mvx = np.where(lost, evx, mvx)
                 mvy = np.where(lost, evy, mvy)
-                radius = np.nanmax(
-                    np.where(np.isfinite(view.moving_r), view.moving_r, np.nan), axis=(1, 2), initial=0.0
-                )
-                mr = np.where(lost, radius[:, None, None] + body, mr)
+                mr = np.where(lost, self._seen_radius + body, mr)
         if self.repel_moving == "dangerous":
             # The paper's sources: only the moving obstacles DJ judged dangerous.
             mx = np.where(self._dangerous, mx, np.nan)
@@ -850,29 +867,86 @@ class BNWNPolicy:
         step_y = reach_y - view.y[..., None]
         dt = cfg.dt
         horizon = self.lookahead if self.predict_moving else 1
-        # Half a step in first: two paths that cross mid-step meet there, not at the step's end.
-        half = np.hypot(
-            view.x[..., None, None] + 0.5 * step_x[..., None] - (qx + 0.5 * dt * qvx)[..., None, :],
-            view.y[..., None, None] + 0.5 * step_y[..., None] - (qy + 0.5 * dt * qvy)[..., None, :],
-        )
-        dist: np.ndarray = half
-        ox, oy = qx, qy
-        cos_w, sin_w = np.cos(q_turn * dt), np.sin(q_turn * dt)
-        vx, vy = qvx, qvy
-        for h in range(1, horizon + 1):
-            px = view.x[..., None, None] + h * step_x[..., None]
-            py = view.y[..., None, None] + h * step_y[..., None]
-            if h > 1:
-                vx, vy = vx * cos_w - vy * sin_w, vx * sin_w + vy * cos_w
-            ox, oy = ox + dt * vx, oy + dt * vy
-            d = np.hypot(px - ox[..., None, :], py - oy[..., None, :])
-            d = np.where(h <= q_horizon[..., None, :], d, np.nan)
-            dist = np.fmin(dist, d)
-            if h == 1:
-                phys_moving = np.fmin(d, half) - q_phys[..., None, :]
+        if self.swept_moving:
+            dist, phys_moving = self._swept_distances(
+                view, step_x, step_y, qx, qy, qvx, qvy, q_turn, q_horizon, horizon
+            )
+            phys_moving = phys_moving - q_phys[..., None, :]
+        else:
+            # Sampled at the step ends, plus half a step in first: two paths that cross mid-step
+            # meet there, not at the step's end.
+            half = np.hypot(
+                view.x[..., None, None] + 0.5 * step_x[..., None] - (qx + 0.5 * dt * qvx)[..., None, :],
+                view.y[..., None, None] + 0.5 * step_y[..., None] - (qy + 0.5 * dt * qvy)[..., None, :],
+            )
+            dist = half
+            ox, oy = qx, qy
+            cos_w, sin_w = np.cos(q_turn * dt), np.sin(q_turn * dt)
+            vx, vy = qvx, qvy
+            for h in range(1, horizon + 1):
+                px = view.x[..., None, None] + h * step_x[..., None]
+                py = view.y[..., None, None] + h * step_y[..., None]
+                if h > 1:
+                    vx, vy = vx * cos_w - vy * sin_w, vx * sin_w + vy * cos_w
+                ox, oy = ox + dt * vx, oy + dt * vy
+                d = np.hypot(px - ox[..., None, :], py - oy[..., None, :])
+                d = np.where(h <= q_horizon[..., None, :], d, np.nan)
+                dist = np.fmin(dist, d)
+                if h == 1:
+                    phys_moving = np.fmin(d, half) - q_phys[..., None, :]
         # A teammate holding its point does not move over ground.
         mobile = np.concatenate([np.ones(mx.shape, bool), np.hypot(tvx, tvy) > 0.5 * cfg.dt], axis=-1)[..., None, :]
         return dist - q_rho[..., None, :], phys_moving, mobile
+
+    @staticmethod
+    def _swept_distances(
+        view: TeamView,
+        step_x: np.ndarray,
+        step_y: np.ndarray,
+        qx: np.ndarray,
+        qy: np.ndarray,
+        qvx: np.ndarray,
+        qvy: np.ndarray,
+        q_turn: np.ndarray,
+        q_horizon: np.ndarray,
+        horizon: int,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Closest approach of the AUV (along its step) to every moving source, over the horizon.
+
+        Our addition (``swept_moving``): within each step both move in a
+        straight line, so the smallest distance over the step is the closest
+        point of approach of the relative motion clamped to the step. Sampled
+        at the step ends instead, a source at 12-15 per step (more than twice
+        its diameter) slips between two samples, and a candidate that crosses
+        its path mid-step scores as clear.
+
+        Returns:
+            ``(distance over the horizon, distance over the first step)``, each ``(B, N, K, S)``.
+        """
+        dt = view.config.dt
+        cos_w, sin_w = np.cos(q_turn * dt), np.sin(q_turn * dt)
+        ox, oy, vx, vy = qx, qy, qvx, qvy
+        # Relative position (AUV minus source) at the start of the interval.
+        rx = view.x[..., None, None] - qx[..., None, :]
+        ry = view.y[..., None, None] - qy[..., None, :]
+        zero = np.zeros((*step_x.shape, 1))
+        dist = first = np.full(np.broadcast_shapes(rx.shape, (*step_x.shape, 1)), np.inf)
+        for h in range(1, horizon + 1):
+            if h > 1:
+                vx, vy = vx * cos_w - vy * sin_w, vx * sin_w + vy * cos_w
+            ox, oy = ox + dt * vx, oy + dt * vy
+            nx = view.x[..., None, None] + h * step_x[..., None] + zero - ox[..., None, :]
+            ny = view.y[..., None, None] + h * step_y[..., None] + zero - oy[..., None, :]
+            ux, uy = nx - rx, ny - ry
+            with np.errstate(invalid="ignore", divide="ignore"):
+                s = np.clip(-(rx * ux + ry * uy) / np.maximum(ux * ux + uy * uy, 1e-12), 0.0, 1.0)
+            d = np.hypot(rx + s * ux, ry + s * uy)
+            d = np.where(h <= q_horizon[..., None, :], d, np.nan)
+            dist = np.fmin(dist, d)
+            if h == 1:
+                first = d
+            rx, ry = nx, ny
+        return dist, first
 
     def _velocity_for(
         self, cfg: EnvConfig, disp_x: np.ndarray, disp_y: np.ndarray, cu: np.ndarray, cv: np.ndarray
@@ -967,6 +1041,19 @@ class BNWNPolicy:
             ]
         )
         return series
+
+
+def _turn_circle_fits(
+    x: np.ndarray, y: np.ndarray, heading: np.ndarray, radius: float, wall: float, width: float, height: float
+) -> np.ndarray:
+    """Whether the left or the right turning circle of a pose lies at least ``wall`` inside the workspace."""
+    fits = np.zeros(np.shape(x), bool)
+    lo_x, hi_x, lo_y, hi_y = wall + radius, width - wall - radius, wall + radius, height - wall - radius
+    for side in (1.0, -1.0):
+        cx = x - side * radius * np.sin(heading)
+        cy = y + side * radius * np.cos(heading)
+        fits |= (cx >= lo_x) & (cx <= hi_x) & (cy >= lo_y) & (cy <= hi_y)
+    return fits
 
 
 def _at_least_one(name: str, value: int) -> int:
