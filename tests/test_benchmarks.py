@@ -53,3 +53,17 @@ def test_bnwn_ablation_quick_writes_its_table(tmp_path):
 def test_bnwn_ablation_rejects_unknown_variants():
     proc = run_script(str(ROOT / "benchmarks" / "bnwn_ablation.py"), "--variants", "paper,nonsense")
     assert proc.returncode == 2 and "nonsense" in proc.stderr
+
+
+def test_import_time_prints_its_figures():
+    proc = run_script(str(ROOT / "benchmarks" / "import_time.py"), "--runs", "1")
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.startswith("machine: ")
+    for key in ("import", "reset", "total", "process"):
+        line = next(line for line in proc.stdout.splitlines() if line.split()[:1] == [key])
+        assert float(line.split()[1]) > 0, line
+
+
+def test_import_time_rejects_zero_runs():
+    proc = run_script(str(ROOT / "benchmarks" / "import_time.py"), "--runs", "0")
+    assert proc.returncode == 2 and "--runs" in proc.stderr

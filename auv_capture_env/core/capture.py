@@ -9,7 +9,6 @@ AUVs than points, the spare AUVs get no point (assignment ``-1``).
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
 
 from auv_capture_env.core.params import CaptureParams
 
@@ -64,6 +63,8 @@ def assign_points(cost: np.ndarray, alive: np.ndarray) -> np.ndarray:
     Returns:
         ``(B, N)`` point index per AUV, ``-1`` for none.
     """
+    from scipy.optimize import linear_sum_assignment  # here: importing scipy.optimize takes about 0.5 s
+
     batch, n, _ = cost.shape
     out = np.full((batch, n), -1, dtype=np.int64)
     masked = np.where(alive[:, :, None], cost, _DEAD_COST)

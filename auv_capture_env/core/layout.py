@@ -15,7 +15,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import ndimage
 
 from auv_capture_env.core.coerce import ConfigError
 from auv_capture_env.core.params import EnvConfig
@@ -208,6 +207,8 @@ def reachable(
     Returns:
         ``(B,)`` bool.
     """
+    from scipy import ndimage  # here, not at the top: importing scipy.ndimage takes about 0.3 s
+
     w, h = config.workspace.width, config.workspace.height
     # Bounded memory: at most MAX_RASTER_SIDE cells a side, coarser cells for a large workspace.
     cell = max(cell, max(w, h) / MAX_RASTER_SIDE)

@@ -37,7 +37,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy import ndimage
 
 __all__ = ["AStarResult", "OccupancyGrid", "astar", "count_turns", "occupancy_grid", "path_corners"]
 
@@ -87,6 +86,8 @@ class OccupancyGrid:
         if self.blocked.all():
             return None
         if not self._nearest:
+            from scipy import ndimage  # here, not at the top: importing scipy.ndimage takes about 0.3 s
+
             _, idx = ndimage.distance_transform_edt(self.blocked, return_indices=True)
             self._nearest.append(idx)
         idx = self._nearest[0]
