@@ -563,3 +563,116 @@ def test_live_table2_rows_from_a_run_of_the_planner():
         assert (off > 0.5).all() if auv == 0 else (off < -0.5).all()
         free = np.isfinite(s["lambda_hw"][:, auv]) & (s["tau"][:, auv] == e1)
         np.testing.assert_allclose(s["lambda_hw"][free, auv], beta + s["distance"][free, auv] / (2.0 * e1), atol=1e-9)
+
+
+# ------------------------------------------------------ our geometry fixes (hand-built)
+
+
+def _one_auv_view(x, y, heading, moving_xy=None, moving_r=5.0, t=0, config=None):
+    """A one-world, one-AUV TeamView with one moving obstacle (seen at ``moving_xy`` or unseen)."""
+    from auv_capture_env.core.views import TeamView
+
+    cfg = config if config is not None else load_scenario("random_crossing")
+    nan = np.nan
+    mx, my = (nan, nan) if moving_xy is None else moving_xy
+    return TeamView(
+        config=cfg,
+        t=np.array([t]),
+        x=np.array([[x]]),
+        y=np.array([[y]]),
+        heading=np.array([[heading]]),
+        speed=np.array([[5.0]]),
+        alive=np.array([[True]]),
+        current_u=np.zeros((1, 1)),
+        current_v=np.zeros((1, 1)),
+        has_point=np.array([[True]]),
+        point_x=np.array([[x + 100.0]]),
+        point_y=np.array([[y]]),
+        target_x=np.array([x + 100.0]),
+        target_y=np.array([y + 10.0]),
+        static_x=np.zeros((1, 0)),
+        static_y=np.zeros((1, 0)),
+        static_r=np.zeros((1, 0)),
+        sonar=np.full((1, 1, cfg.sensors.num_beams), cfg.sensors.sonar_range),
+        moving_x=np.array([[[mx]]]),
+        moving_y=np.array([[[my]]]),
+        moving_r=np.array([[[nan if moving_xy is None else moving_r]]]),
+    )
+
+
+def test_swept_distance_catches_a_fast_source_crossing_mid_step():
+    # The AUV at the origin steps 5 along +x; a source at 14 per step crosses that step's
+    # middle, from (2.5, -7) to (2.5, 7). Sampled at the step ends it is 7.4 away; swept, 0.
+    view = _one_auv_view(0.0, 100.0, 0.0)
+    args = dict(
+        view=view,
+        step_x=np.array([[[5.0]]]),
+        step_y=np.array([[[0.0]]]),
+        qx=np.array([[[2.5]]]),
+        qy=np.array([[[100.0 - 7.0]]]),
+        qvx=np.array([[[0.0]]]),
+        qvy=np.array([[[14.0]]]),
+        q_turn=np.zeros((1, 1, 1)),
+        q_horizon=np.array([[[3]]]),
+    )
+    dist, first = BNWNPolicy._swept_distances(**args, horizon=3)
+    assert first[0, 0, 0, 0] == pytest.approx(0.0, abs=1e-9)
+    assert dist[0, 0, 0, 0] == pytest.approx(0.0, abs=1e-9)
+    # A source that stays 7 off the AUV's line: the closest approach is 7, whenever it comes.
+    args["qvy"] = np.array([[[0.0]]])
+    args["qvx"] = np.array([[[-3.0]]])
+    args["qx"] = np.array([[[20.0]]])
+    dist, _ = BNWNPolicy._swept_distances(**args, horizon=3)
+    assert dist[0, 0, 0, 0] == pytest.approx(7.0)
+
+
+@given(st.floats(-np.pi, np.pi), st.floats(0.0, 300.0), st.floats(0.0, 300.0))
+def test_turn_circle_fits_means_a_whole_circle_inside_the_walls(heading, x, y):
+    from auv_capture_env.policies.bnwn.policy import _turn_circle_fits
+
+    fits = bool(_turn_circle_fits(np.array(x), np.array(y), np.array(heading), 10.0, 1.5, 300.0, 300.0))
+    angles = np.linspace(0.0, 2.0 * np.pi, 64)
+    whole = False
+    for side in (1.0, -1.0):
+        cx, cy = x - side * 10.0 * np.sin(heading), y + side * 10.0 * np.cos(heading)
+        px, py = cx + 10.0 * np.cos(angles), cy + 10.0 * np.sin(angles)
+        whole |= bool(((px >= 1.5 - 1e-9) & (px <= 298.5 + 1e-9) & (py >= 1.5 - 1e-9) & (py <= 298.5 + 1e-9)).all())
+    if fits:  # a circle said to fit lies inside the walls at every sampled point
+        assert whole
+
+
+def test_an_obstacle_out_of_view_keeps_its_sighted_radius():
+    # Seen at t = 0 and 1 moving +x at 10 per step, radius 7; unseen at t = 2 with nothing
+    # else in view: dead-reckoned to x = 30 with radius 7 (it used to get radius 0).
+    policy = BNWNPolicy(record=False)
+    cfg = load_scenario("random_crossing")
+    for t, seen in ((0, (10.0, 120.0)), (1, (20.0, 120.0)), (2, None)):
+        view = _one_auv_view(0.0, 100.0, 0.0, moving_xy=seen, moving_r=7.0, t=t, config=cfg)
+        policy.act(view)
+    mx, my, mr, *_ = policy._moving_obstacle_sources(view)
+    body = cfg.auv.body_radius
+    assert mx[0, 0, 0] == pytest.approx(30.0) and my[0, 0, 0] == pytest.approx(120.0)
+    assert mr[0, 0, 0] == pytest.approx(7.0 + body)
+
+
+def test_wall_guard_keeps_the_auv_off_a_dead_end_at_the_wall():
+    # Heading straight at the right wall, 14 from it: without the guard the straight-on
+    # neuron is offered although no turning circle clears the wall from there; with it,
+    # every offered neuron leaves one inside.
+    from auv_capture_env.policies.bnwn.policy import _turn_circle_fits
+
+    cfg = load_scenario("random_crossing")
+    ws = cfg.workspace
+    wall = cfg.auv.body_radius + 0.5
+    for guard in (True, False):
+        policy = BNWNPolicy(record=True, wall_guard=guard)
+        view = _one_auv_view(ws.width - 14.0, 150.0, 0.0, config=cfg)
+        policy.act(view)
+        d = policy.last
+        assert d is not None
+        nx, ny = d.neurons[0, 0, :, 0], d.neurons[0, 0, :, 1]
+        reach_x, reach_y, reach_h = policy._reach(view, nx[None, None], ny[None, None])
+        ok = _turn_circle_fits(reach_x, reach_y, reach_h, cfg.auv.turn_radius, wall, ws.width, ws.height)[0, 0]
+        offered = d.valid[0, 0]
+        assert offered.any()
+        assert ok[offered].all() if guard else not ok[offered].all()
