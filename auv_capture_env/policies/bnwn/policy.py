@@ -198,6 +198,8 @@ class BNWNPolicy:
             step (ours; False: sampled at the step ends and half a step in).
         wall_guard: Offer only neurons from which one of the AUV's turning circles still fits
             inside the walls, once it is in such a pose (ours; False: any neuron inside).
+        reflect_walls: Predicted and dead-reckoned obstacles bounce off the walls instead of
+            going through them (ours; with ``swept_moving``).
         lookahead: Steps of that extrapolation.
         teammate_lookahead: Steps teammates are extrapolated (at most ``lookahead``).
         static_lookahead: Steps the AUV is carried on along a candidate step when measuring
@@ -258,6 +260,7 @@ class BNWNPolicy:
         predict_moving: bool = True,
         swept_moving: bool = True,
         wall_guard: bool = True,
+        reflect_walls: bool = True,
         lookahead: int = 3,
         static_lookahead: int = 2,
         teammate_lookahead: int = 1,
@@ -321,6 +324,7 @@ class BNWNPolicy:
         self.predict_moving = predict_moving
         self.swept_moving = swept_moving
         self.wall_guard = wall_guard
+        self.reflect_walls = reflect_walls
         self.lookahead = _at_least_one("lookahead", lookahead)
         self.static_lookahead = _at_least_one("static_lookahead", static_lookahead)
         if not 1 <= teammate_lookahead <= lookahead:
@@ -362,6 +366,7 @@ class BNWNPolicy:
         self.history = []
         self.last = None
         self._tracks: TrackBuffer | None = None
+        self._seen_radius: np.ndarray = np.zeros((0, 0, 0))
 
     def act(self, view: TeamView) -> np.ndarray:
         """Actions of every AUV (see the module docstring for the steps)."""
@@ -784,10 +789,15 @@ class BNWNPolicy:
             if lost.any():
                 ex, ey, evx, evy = tr.x[..., -1].copy(), tr.y[..., -1].copy(), mvx.copy(), mvy.copy()
                 cw, sw = np.cos(m_turn), np.sin(m_turn)
+                ws = view.config.workspace
+                r = np.where(np.isfinite(self._seen_radius), self._seen_radius, 0.0)
                 for k in range(1, tr.max_gap + 1):
                     step_k = lost & (age >= k)
                     ex = np.where(step_k, ex + evx, ex)
                     ey = np.where(step_k, ey + evy, ey)
+                    if self.reflect_walls:
+                        ex, evx = _reflect_at_walls(ex, evx, r, ws.width - r, step_k)
+                        ey, evy = _reflect_at_walls(ey, evy, r, ws.height - r, step_k)
                     evx, evy = (
                         np.where(step_k, evx * cw - evy * sw, evx),
                         np.where(step_k, evx * sw + evy * cw, evy),
@@ -868,8 +878,14 @@ class BNWNPolicy:
         dt = cfg.dt
         horizon = self.lookahead if self.predict_moving else 1
         if self.swept_moving:
+            walls = None
+            if self.reflect_walls:
+                ws = cfg.workspace
+                q_r = q_phys - body  # the obstacles' radii (teammates are not reflected)
+                is_obstacle = np.concatenate([np.ones(mx.shape, bool), np.zeros(tx.shape, bool)], axis=-1)
+                walls = (q_r, ws.width - q_r, q_r, ws.height - q_r, is_obstacle)
             dist, phys_moving = self._swept_distances(
-                view, step_x, step_y, qx, qy, qvx, qvy, q_turn, q_horizon, horizon
+                view, step_x, step_y, qx, qy, qvx, qvy, q_turn, q_horizon, horizon, walls
             )
             phys_moving = phys_moving - q_phys[..., None, :]
         else:
@@ -910,6 +926,7 @@ class BNWNPolicy:
         q_turn: np.ndarray,
         q_horizon: np.ndarray,
         horizon: int,
+        walls: tuple[np.ndarray, ...] | None = None,
     ) -> tuple[np.ndarray, np.ndarray]:
         """Closest approach of the AUV (along its step) to every moving source, over the horizon.
 
@@ -919,6 +936,10 @@ class BNWNPolicy:
         at the step ends instead, a source at 12-15 per step (more than twice
         its diameter) slips between two samples, and a candidate that crosses
         its path mid-step scores as clear.
+
+        With ``walls = (lo_x, hi_x, lo_y, hi_y, mask)`` (each ``(B, N, S)``), the
+        masked sources are mirrored at those bounds as they would bounce off
+        the walls (``reflect_walls``).
 
         Returns:
             ``(distance over the horizon, distance over the first step)``, each ``(B, N, K, S)``.
@@ -935,6 +956,9 @@ class BNWNPolicy:
             if h > 1:
                 vx, vy = vx * cos_w - vy * sin_w, vx * sin_w + vy * cos_w
             ox, oy = ox + dt * vx, oy + dt * vy
+            if walls is not None:
+                ox, vx = _reflect_at_walls(ox, vx, walls[0], walls[1], walls[4])
+                oy, vy = _reflect_at_walls(oy, vy, walls[2], walls[3], walls[4])
             nx = view.x[..., None, None] + h * step_x[..., None] + zero - ox[..., None, :]
             ny = view.y[..., None, None] + h * step_y[..., None] + zero - oy[..., None, :]
             ux, uy = nx - rx, ny - ry
@@ -1041,6 +1065,16 @@ class BNWNPolicy:
             ]
         )
         return series
+
+
+def _reflect_at_walls(
+    x: np.ndarray, v: np.ndarray, lo: np.ndarray | float, hi: np.ndarray | float, mask: np.ndarray | bool
+) -> tuple[np.ndarray, np.ndarray]:
+    """Mirror predicted positions that crossed a wall back inside, and reverse that velocity component."""
+    out = np.asarray(mask) & ((x < lo) | (x > hi))
+    if not out.any():
+        return x, v
+    return np.where(out, np.where(x < lo, 2.0 * lo - x, 2.0 * hi - x), x), np.where(out, -v, v)
 
 
 def _turn_circle_fits(
