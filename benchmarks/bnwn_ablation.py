@@ -8,16 +8,19 @@ and prints success, collision and DJ figures per scenario and variant:
   chosen neuron; the centre neuron (waiting) is offered while DJ flags an
   obstacle; only the obstacles DJ flags are eq. 7 sources, at their sighted
   positions (``predict_moving=False, repel_moving="dangerous",
-  hold_on_threat=False, swept_moving=False, wall_guard=False``).
+  hold_on_threat=False, swept_moving=False, wall_guard=False,
+  reflect_walls=False``).
 * ``paper+predict``: plus our prediction of moving obstacles (``predict_moving``).
 * ``paper+repel_all``: plus every moving obstacle in view as a source (``repel_moving="all"``).
 * ``paper+hold_on_threat``: plus waiting whenever a moving source is predicted near (``hold_on_threat``).
 * ``paper+geometry``: the paper's sources (only what DJ flags) with our
-  prediction, swept distances and wall guard; ``paper+geometry-dj`` the same
+  prediction, swept distances, wall guard and wall reflection; ``paper+geometry-dj`` the same
   without DJ (so without moving sources: DJ is what picks them).
 * ``all``: the default ``bnwn`` (every extra on).
-* ``all-swept`` / ``all-wall_guard``: the default without the swept distance to
-  moving sources (``swept_moving``) or without the wall guard (``wall_guard``).
+* ``all-swept`` / ``all-wall_guard`` / ``all-reflect``: the default without the
+  swept distance to moving sources (``swept_moving``), without the wall guard
+  (``wall_guard``) or with predicted obstacles passing through the walls
+  (``reflect_walls=False``).
 * ``all+dj_literal``: the default with DJ read literally (``dj_reading="literal"``).
 * ``all-dj`` and ``paper-dj``: ``use_dj=False``, DJ never fires (``v_b = 0``).
 
@@ -52,17 +55,20 @@ PAPER: dict[str, Any] = {
     "hold_on_threat": False,
     "swept_moving": False,
     "wall_guard": False,
+    "reflect_walls": False,
 }
+GEOMETRY: dict[str, Any] = {"predict_moving": True, "swept_moving": True, "wall_guard": True, "reflect_walls": True}
 VARIANTS: dict[str, dict[str, Any]] = {
     "paper": PAPER,
     "paper+predict": {**PAPER, "predict_moving": True},
     "paper+repel_all": {**PAPER, "repel_moving": "all"},
     "paper+hold_on_threat": {**PAPER, "hold_on_threat": True},
-    "paper+geometry": {**PAPER, "predict_moving": True, "swept_moving": True, "wall_guard": True},
-    "paper+geometry-dj": {**PAPER, "predict_moving": True, "swept_moving": True, "wall_guard": True, "use_dj": False},
+    "paper+geometry": {**PAPER, **GEOMETRY},
+    "paper+geometry-dj": {**PAPER, **GEOMETRY, "use_dj": False},
     "all": {},
     "all-swept": {"swept_moving": False},
     "all-wall_guard": {"wall_guard": False},
+    "all-reflect": {"reflect_walls": False},
     "all+dj_literal": {"dj_reading": "literal"},
     "all-dj": {"use_dj": False},
     "paper-dj": {**PAPER, "use_dj": False},
