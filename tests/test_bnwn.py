@@ -603,9 +603,12 @@ def _one_auv_view(x, y, heading, moving_xy=None, moving_r=5.0, t=0, config=None)
 def test_swept_distance_catches_a_fast_source_crossing_mid_step():
     # The AUV at the origin steps 5 along +x; a source at 14 per step crosses that step's
     # middle, from (2.5, -7) to (2.5, 7). Sampled at the step ends it is 7.4 away; swept, 0.
-    view = _one_auv_view(0.0, 100.0, 0.0)
+    from auv_capture_env.policies.bnwn.motion import swept_distances
+
     args = dict(
-        view=view,
+        ax=np.array([[0.0]]),
+        ay=np.array([[100.0]]),
+        dt=1.0,
         step_x=np.array([[[5.0]]]),
         step_y=np.array([[[0.0]]]),
         qx=np.array([[[2.5]]]),
@@ -615,22 +618,22 @@ def test_swept_distance_catches_a_fast_source_crossing_mid_step():
         q_turn=np.zeros((1, 1, 1)),
         q_horizon=np.array([[[3]]]),
     )
-    dist, first = BNWNPolicy._swept_distances(**args, horizon=3)
+    dist, first = swept_distances(**args, horizon=3)
     assert first[0, 0, 0, 0] == pytest.approx(0.0, abs=1e-9)
     assert dist[0, 0, 0, 0] == pytest.approx(0.0, abs=1e-9)
     # A source that stays 7 off the AUV's line: the closest approach is 7, whenever it comes.
     args["qvy"] = np.array([[[0.0]]])
     args["qvx"] = np.array([[[-3.0]]])
     args["qx"] = np.array([[[20.0]]])
-    dist, _ = BNWNPolicy._swept_distances(**args, horizon=3)
+    dist, _ = swept_distances(**args, horizon=3)
     assert dist[0, 0, 0, 0] == pytest.approx(7.0)
 
 
 @given(st.floats(-np.pi, np.pi), st.floats(0.0, 300.0), st.floats(0.0, 300.0))
 def test_turn_circle_fits_means_a_whole_circle_inside_the_walls(heading, x, y):
-    from auv_capture_env.policies.bnwn.policy import _turn_circle_fits
+    from auv_capture_env.policies.bnwn.motion import turn_circle_fits
 
-    fits = bool(_turn_circle_fits(np.array(x), np.array(y), np.array(heading), 10.0, 1.5, 300.0, 300.0))
+    fits = bool(turn_circle_fits(np.array(x), np.array(y), np.array(heading), 10.0, 1.5, 300.0, 300.0))
     angles = np.linspace(0.0, 2.0 * np.pi, 64)
     whole = False
     for side in (1.0, -1.0):
@@ -659,7 +662,7 @@ def test_wall_guard_keeps_the_auv_off_a_dead_end_at_the_wall():
     # Heading straight at the right wall, 14 from it: without the guard the straight-on
     # neuron is offered although no turning circle clears the wall from there; with it,
     # every offered neuron leaves one inside.
-    from auv_capture_env.policies.bnwn.policy import _turn_circle_fits
+    from auv_capture_env.policies.bnwn.motion import turn_circle_fits
 
     cfg = load_scenario("random_crossing")
     ws = cfg.workspace
@@ -672,7 +675,7 @@ def test_wall_guard_keeps_the_auv_off_a_dead_end_at_the_wall():
         assert d is not None
         nx, ny = d.neurons[0, 0, :, 0], d.neurons[0, 0, :, 1]
         reach_x, reach_y, reach_h = policy._reach(view, nx[None, None], ny[None, None])
-        ok = _turn_circle_fits(reach_x, reach_y, reach_h, cfg.auv.turn_radius, wall, ws.width, ws.height)[0, 0]
+        ok = turn_circle_fits(reach_x, reach_y, reach_h, cfg.auv.turn_radius, wall, ws.width, ws.height)[0, 0]
         offered = d.valid[0, 0]
         assert offered.any()
         assert ok[offered].all() if guard else not ok[offered].all()

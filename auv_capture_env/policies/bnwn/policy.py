@@ -89,6 +89,7 @@ import numpy as np
 from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.views import TeamView
 from auv_capture_env.policies.base import register_policy
+from auv_capture_env.policies.bnwn.decision import Decision, ellipse_overlays, grid_series
 from auv_capture_env.policies.bnwn.dj import TrackBuffer, danger_closest_approach, danger_judgment
 from auv_capture_env.policies.bnwn.domains import divide_obstacles
 from auv_capture_env.policies.bnwn.dynamic_grid import (
@@ -99,42 +100,12 @@ from auv_capture_env.policies.bnwn.dynamic_grid import (
     pheromone_from_gaps,
     select_neuron,
 )
+from auv_capture_env.policies.bnwn.motion import reflect_at_walls, swept_distances, turn_circle_fits
 from auv_capture_env.policies.bnwn.subtargets import RedNodeChain, SubtargetParams, plan_red_nodes
 from auv_capture_env.policies.controller import velocity_to_action
 from auv_capture_env.policies.vvs import VVSResult, exact_velocity, synthesize
 
 __all__ = ["BNWNPolicy", "Decision"]
-
-
-@dataclass(frozen=True)
-class Decision:
-    """What BNWN thought at one step, every array ``(B, N, ...)`` (one row per AUV)."""
-
-    t: np.ndarray  # (B,) step
-    red_x: np.ndarray  # (B, N) current red node
-    red_y: np.ndarray  # (B, N)
-    red_index: np.ndarray  # (B, N) index of the red node in the chain (-1: no chain)
-    v_b: np.ndarray  # (B, N) speed of the dangerous obstacle fed to the grid (0: none)
-    dangerous: np.ndarray  # (B, N, O) DJ flag of each tracked moving obstacle
-    tau: np.ndarray  # (B, N) axial step
-    kappa: np.ndarray  # (B, N) lateral step
-    lambda_hw: np.ndarray  # (B, N) axial density a_w / tau
-    lambda_lw: np.ndarray  # (B, N) lateral density b_w / kappa
-    ellipse_center: np.ndarray  # (B, N, 2)
-    ellipse_axes: np.ndarray  # (B, N, 2) semi-axes (a_w, b_w)
-    ellipse_angle: np.ndarray  # (B, N) theta_w [rad]
-    neurons: np.ndarray  # (B, N, K, 2) candidate neurons
-    valid: np.ndarray  # (B, N, K) candidates that could be chosen
-    pheromone: np.ndarray  # (B, N, K) X of each candidate
-    chosen: np.ndarray  # (B, N) index of Z_n among the candidates
-    waypoint: np.ndarray  # (B, N, 2) the step's target R_o + y (Z_n - R_o)
-    vvs_feasible: np.ndarray  # (B, N) the current lets the AUV hold the planned direction
-    replanned: np.ndarray  # (B, N) the chain was (re)planned this step
-    active: np.ndarray  # (B, N) alive with a capture point
-
-    def world(self, b: int) -> dict[str, np.ndarray]:
-        """The arrays of world ``b`` as a dict (plain data)."""
-        return {k: (v[b] if k != "t" else v[b : b + 1]) for k, v in self.__dict__.items()}
 
 
 @dataclass(frozen=True)
@@ -497,8 +468,8 @@ class BNWNPolicy:
             # still fits inside the walls, once it has got there (the starts near the corners
             # need not be such poses).
             big_r = cfg.auv.turn_radius
-            safe_now = _turn_circle_fits(view.x, view.y, view.heading, big_r, wall, ws.width, ws.height)
-            safe_next = _turn_circle_fits(reach_x, reach_y, reach_heading, big_r, wall, ws.width, ws.height)
+            safe_now = turn_circle_fits(view.x, view.y, view.heading, big_r, wall, ws.width, ws.height)
+            safe_next = turn_circle_fits(reach_x, reach_y, reach_heading, big_r, wall, ws.width, ws.height)
             in_ws &= safe_next | ~safe_now[..., None]
         gap_static, phys_static = self._static_gaps(view, reach_x, reach_y)
         d_ij = np.hypot(reach_x - red_x[..., None], reach_y - red_y[..., None])
@@ -796,8 +767,8 @@ class BNWNPolicy:
                     ex = np.where(step_k, ex + evx, ex)
                     ey = np.where(step_k, ey + evy, ey)
                     if self.reflect_walls:
-                        ex, evx = _reflect_at_walls(ex, evx, r, ws.width - r, step_k)
-                        ey, evy = _reflect_at_walls(ey, evy, r, ws.height - r, step_k)
+                        ex, evx = reflect_at_walls(ex, evx, r, ws.width - r, step_k)
+                        ey, evy = reflect_at_walls(ey, evy, r, ws.height - r, step_k)
                     evx, evy = (
                         np.where(step_k, evx * cw - evy * sw, evx),
                         np.where(step_k, evx * sw + evy * cw, evy),
@@ -884,8 +855,8 @@ class BNWNPolicy:
                 q_r = q_phys - body  # the obstacles' radii (teammates are not reflected)
                 is_obstacle = np.concatenate([np.ones(mx.shape, bool), np.zeros(tx.shape, bool)], axis=-1)
                 walls = (q_r, ws.width - q_r, q_r, ws.height - q_r, is_obstacle)
-            dist, phys_moving = self._swept_distances(
-                view, step_x, step_y, qx, qy, qvx, qvy, q_turn, q_horizon, horizon, walls
+            dist, phys_moving = swept_distances(
+                view.x, view.y, dt, step_x, step_y, qx, qy, qvx, qvy, q_turn, q_horizon, horizon, walls
             )
             phys_moving = phys_moving - q_phys[..., None, :]
         else:
@@ -913,64 +884,6 @@ class BNWNPolicy:
         # A teammate holding its point does not move over ground.
         mobile = np.concatenate([np.ones(mx.shape, bool), np.hypot(tvx, tvy) > 0.5 * cfg.dt], axis=-1)[..., None, :]
         return dist - q_rho[..., None, :], phys_moving, mobile
-
-    @staticmethod
-    def _swept_distances(
-        view: TeamView,
-        step_x: np.ndarray,
-        step_y: np.ndarray,
-        qx: np.ndarray,
-        qy: np.ndarray,
-        qvx: np.ndarray,
-        qvy: np.ndarray,
-        q_turn: np.ndarray,
-        q_horizon: np.ndarray,
-        horizon: int,
-        walls: tuple[np.ndarray, ...] | None = None,
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """Closest approach of the AUV (along its step) to every moving source, over the horizon.
-
-        Our addition (``swept_moving``): within each step both move in a
-        straight line, so the smallest distance over the step is the closest
-        point of approach of the relative motion clamped to the step. Sampled
-        at the step ends instead, a source at 12-15 per step (more than twice
-        its diameter) slips between two samples, and a candidate that crosses
-        its path mid-step scores as clear.
-
-        With ``walls = (lo_x, hi_x, lo_y, hi_y, mask)`` (each ``(B, N, S)``), the
-        masked sources are mirrored at those bounds as they would bounce off
-        the walls (``reflect_walls``).
-
-        Returns:
-            ``(distance over the horizon, distance over the first step)``, each ``(B, N, K, S)``.
-        """
-        dt = view.config.dt
-        cos_w, sin_w = np.cos(q_turn * dt), np.sin(q_turn * dt)
-        ox, oy, vx, vy = qx, qy, qvx, qvy
-        # Relative position (AUV minus source) at the start of the interval.
-        rx = view.x[..., None, None] - qx[..., None, :]
-        ry = view.y[..., None, None] - qy[..., None, :]
-        zero = np.zeros((*step_x.shape, 1))
-        dist = first = np.full(np.broadcast_shapes(rx.shape, (*step_x.shape, 1)), np.inf)
-        for h in range(1, horizon + 1):
-            if h > 1:
-                vx, vy = vx * cos_w - vy * sin_w, vx * sin_w + vy * cos_w
-            ox, oy = ox + dt * vx, oy + dt * vy
-            if walls is not None:
-                ox, vx = _reflect_at_walls(ox, vx, walls[0], walls[1], walls[4])
-                oy, vy = _reflect_at_walls(oy, vy, walls[2], walls[3], walls[4])
-            nx = view.x[..., None, None] + h * step_x[..., None] + zero - ox[..., None, :]
-            ny = view.y[..., None, None] + h * step_y[..., None] + zero - oy[..., None, :]
-            ux, uy = nx - rx, ny - ry
-            with np.errstate(invalid="ignore", divide="ignore"):
-                s = np.clip(-(rx * ux + ry * uy) / np.maximum(ux * ux + uy * uy, 1e-12), 0.0, 1.0)
-            d = np.hypot(rx + s * ux, ry + s * uy)
-            d = np.where(h <= q_horizon[..., None, :], d, np.nan)
-            dist = np.fmin(dist, d)
-            if h == 1:
-                first = d
-            rx, ry = nx, ny
-        return dist, first
 
     def _velocity_for(
         self, cfg: EnvConfig, disp_x: np.ndarray, disp_y: np.ndarray, cu: np.ndarray, cv: np.ndarray
@@ -1033,7 +946,7 @@ class BNWNPolicy:
         if d is None:
             return out
         for k in np.flatnonzero(d.active[0]):
-            out.extend(_ellipse_overlays(d, 0, int(k), candidates=True))
+            out.extend(ellipse_overlays(d, 0, int(k), candidates=True))
         return out
 
     def figure_overlays(self, every: int = 6) -> list[dict[str, Any]]:
@@ -1048,93 +961,18 @@ class BNWNPolicy:
             for i in np.flatnonzero(d.active[0]):
                 arrived = d.ellipse_axes[0, i, 0] - self.grid.beta * d.tau[0, i] < self.d_min  # c_w < D_min
                 if (k % every == 0 or d.v_b[0, i] > 0) and not arrived:
-                    out.extend(_ellipse_overlays(d, 0, int(i), candidates=False))
+                    out.extend(ellipse_overlays(d, 0, int(i), candidates=False))
         return out
 
     def grid_series(self) -> dict[str, np.ndarray]:
         """World 0's grid quantities over the episode, each ``(T, N)`` (NaN where inactive): Fig. 13's data."""
-        keys = ("tau", "kappa", "lambda_hw", "lambda_lw", "v_b")
-        if not self.history:
-            return {k: np.zeros((0, 0)) for k in ("t", *keys)}
-        series = {k: np.stack([np.where(d.active[0], getattr(d, k)[0], np.nan) for d in self.history]) for k in keys}
-        series["t"] = np.array([int(d.t[0]) for d in self.history])
-        series["distance"] = np.stack(
-            [
-                np.where(d.active[0], 2.0 * d.ellipse_axes[0, :, 0] - 2.0 * self.grid.beta * d.tau[0], np.nan)
-                for d in self.history
-            ]
-        )
-        return series
-
-
-def _reflect_at_walls(
-    x: np.ndarray, v: np.ndarray, lo: np.ndarray | float, hi: np.ndarray | float, mask: np.ndarray | bool
-) -> tuple[np.ndarray, np.ndarray]:
-    """Mirror predicted positions that crossed a wall back inside, and reverse that velocity component."""
-    out = np.asarray(mask) & ((x < lo) | (x > hi))
-    if not out.any():
-        return x, v
-    return np.where(out, np.where(x < lo, 2.0 * lo - x, 2.0 * hi - x), x), np.where(out, -v, v)
-
-
-def _turn_circle_fits(
-    x: np.ndarray, y: np.ndarray, heading: np.ndarray, radius: float, wall: float, width: float, height: float
-) -> np.ndarray:
-    """Whether the left or the right turning circle of a pose lies at least ``wall`` inside the workspace."""
-    fits = np.zeros(np.shape(x), bool)
-    lo_x, hi_x, lo_y, hi_y = wall + radius, width - wall - radius, wall + radius, height - wall - radius
-    for side in (1.0, -1.0):
-        cx = x - side * radius * np.sin(heading)
-        cy = y + side * radius * np.cos(heading)
-        fits |= (cx >= lo_x) & (cx <= hi_x) & (cy >= lo_y) & (cy <= hi_y)
-    return fits
+        return grid_series(self.history, self.grid.beta)
 
 
 def _at_least_one(name: str, value: int) -> int:
     if value < 1:
         raise ValueError(f"{name} must be >= 1, got {value}")
     return value
-
-
-def _ellipse_overlays(d: Decision, b: int, i: int, candidates: bool) -> list[dict[str, Any]]:
-    danger = bool(d.v_b[b, i] > 0)
-    colour = "black" if danger else "green"
-    out: list[dict[str, Any]] = [
-        {
-            "kind": "ellipse",
-            "center": d.ellipse_center[b, i],
-            "width": 2.0 * float(d.ellipse_axes[b, i, 0]),
-            "height": 2.0 * float(d.ellipse_axes[b, i, 1]),
-            "angle_deg": float(np.degrees(d.ellipse_angle[b, i])),
-            "color": colour,
-            "alpha": 0.7,
-            "linewidth": 0.8,
-            "label": "boundary (DJ: dangerous)" if danger else "boundary (free motion)",
-        }
-    ]
-    if candidates:
-        pts = d.neurons[b, i][d.valid[b, i]]
-        if len(pts):
-            out.append(
-                {
-                    "kind": "points",
-                    "xy": pts,
-                    "color": "grey",
-                    "marker": ".",
-                    "alpha": 0.8,
-                    "label": "candidate neurons",
-                }
-            )
-        out.append(
-            {
-                "kind": "points",
-                "xy": d.neurons[b, i, d.chosen[b, i]][None, :],
-                "color": colour,
-                "marker": "x",
-                "label": "chosen neuron",
-            }
-        )
-    return out
 
 
 register_policy(
