@@ -211,8 +211,6 @@ def test_nan_error_names_the_slot_and_matches_parallel_env():
 def test_misuse_errors():
     with pytest.raises(ValueError):
         AUVCaptureVectorEnv(0)
-    with pytest.raises(ValueError):
-        AUVCaptureVectorEnv(2, grid={"enabled": True})
     venv = AUVCaptureVectorEnv(2)
     with pytest.raises(RuntimeError):
         venv.step(np.zeros((2, 4, 2)))
@@ -220,6 +218,42 @@ def test_misuse_errors():
         venv.reset(seed=1.5)  # type: ignore[arg-type]
     with pytest.raises(ValueError):
         venv.reset(seed=-1)
+
+
+def test_grid_observations_equal_the_parallel_envs_through_restarts():
+    # One transition under both faces: the vector env has the grid observation too, world b
+    # equal to a parallel env seeded seed + b (then its next episode's seed), step by step.
+    cfg = merge(SHORT, {"grid": {"enabled": True}, "max_steps": 12})
+    venv = AUVCaptureVectorEnv(3, **cfg)
+    assert isinstance(venv.single_observation_space, spaces.Dict)
+    envs = [make_env(cfg) for _ in range(3)]
+    obs, vinfo = venv.reset(seed=5)
+    assert venv.observation_space.contains(obs)
+    for b, env in enumerate(envs):
+        o, _ = env.reset(seed=5 + b)
+        for i, a in enumerate(env.possible_agents):
+            np.testing.assert_array_equal(obs["grid"][b, i], o[a]["grid"])
+            np.testing.assert_array_equal(obs["vector"][b, i], o[a]["vector"])
+    rng = np.random.default_rng(0)
+    restarts = 0
+    for _ in range(30):
+        actions = random_actions(venv, rng, vinfo["alive"])
+        obs, _, _, _, vinfo = venv.step(actions)
+        for b, env in enumerate(envs):
+            o, *_ = env.step({a: actions[b, env.possible_agents.index(a)] for a in env.agents})
+            if vinfo["episode_done"][b]:
+                final = vinfo["final_observation"]
+                for i, a in enumerate(env.possible_agents):
+                    if a in o:
+                        np.testing.assert_array_equal(final["grid"][b, i], o[a]["grid"])
+                o, _ = env.reset(seed=int(vinfo["episode_seed"][b]))
+                restarts += 1
+            for i, a in enumerate(env.possible_agents):
+                if a in o:
+                    np.testing.assert_array_equal(obs["grid"][b, i], o[a]["grid"], err_msg=f"world {b} {a}")
+    assert restarts >= 3
+    with pytest.raises(ValueError, match="vector observation only"):
+        AUVCaptureGymVectorEnv(venv)
 
 
 def test_scenario_and_config_arguments():

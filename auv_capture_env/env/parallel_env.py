@@ -14,14 +14,11 @@ from auv_capture_env.core.config import config_from_dict, config_to_dict
 from auv_capture_env.core.layout import check_layout
 from auv_capture_env.core.params import ConfigError, EnvConfig
 from auv_capture_env.core.state import WorldState
-from auv_capture_env.core.step import Simulator
 from auv_capture_env.core.views import TeamView, build_team_view
-from auv_capture_env.env.actions import ActionDecoder, InvalidActionError
-from auv_capture_env.env.grid import GridBuilder
+from auv_capture_env.env.actions import InvalidActionError
 from auv_capture_env.env.infos import agent_infos
-from auv_capture_env.env.observations import ObservationBuilder
-from auv_capture_env.env.rewards import reward_parts, reward_weights, weighted_sum_rows
-from auv_capture_env.metrics import agent_metrics, episode_metrics
+from auv_capture_env.env.transition import Batch, Transition
+from auv_capture_env.metrics import agent_metrics
 
 __all__ = ["MAX_SEED", "AUVCaptureEnv", "Observation", "check_reset_arguments", "resolve_config"]
 
@@ -287,21 +284,18 @@ class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
         self.possible_agents = [f"auv_{i}" for i in range(n)]
         self.agents: list[str] = []
         self._index = {a: i for i, a in enumerate(self.possible_agents)}
-        self._sim = Simulator(config)
-        self._obs_builder = ObservationBuilder(config)
-        self._decoder = ActionDecoder(config)
-        self._reward_weights = reward_weights(config).tolist()
+        self._transition = transition = Transition(config)
+        self._obs_builder = transition.observations
+        self._decoder = transition.decoder
         self.observation_spec = self._obs_builder.layout
         self.state_spec = self._obs_builder.state_layout
         obs_space: spaces.Space = spaces.Box(self.observation_spec.low, self.observation_spec.high, dtype=np.float32)
-        self._grid_builder: GridBuilder | None = None
-        self._grid: np.ndarray | None = None
+        grids = transition.grids
         #: Names of the grid channels (empty when ``grid.enabled`` is false).
         self.grid_channels: tuple[str, ...] = ()
-        if config.grid.enabled:
-            self._grid_builder = GridBuilder(config)
-            self.grid_channels = self._grid_builder.channels
-            grid_space = spaces.Box(self._grid_builder.low, self._grid_builder.high, dtype=np.float32)
+        if grids is not None:
+            self.grid_channels = grids.channels
+            grid_space = spaces.Box(grids.low, grids.high, dtype=np.float32)
             obs_space = spaces.Dict({"vector": obs_space, "grid": grid_space})
         # One space object per agent, built once: PettingZoo checks identity across calls.
         self.observation_spaces = {a: obs_space for a in self.possible_agents}
@@ -309,12 +303,7 @@ class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
         self.state_space = spaces.Box(self.state_spec.low, self.state_spec.high, dtype=np.float32)
         self.np_random: np.random.Generator | None = None
         self.np_random_seed: int | None = None
-        self._state: WorldState | None = None
-        self._obs: np.ndarray | None = None
-        self._current: tuple[np.ndarray, np.ndarray] | None = None
-        self._sonar: np.ndarray | None = None
-        self._offsets: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
-        self._capture_time: int | None = None
+        self._batch: Batch | None = None
         #: Metrics of the episode (:func:`~auv_capture_env.metrics.episode_metrics`) once it has
         #: ended, ``None`` before; cleared by :meth:`reset`.
         self.episode_metrics: dict[str, Any] | None = None
@@ -353,15 +342,13 @@ class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
         check_reset_arguments(seed, options)
         if seed is not None or self.np_random is None:
             self.np_random, self.np_random_seed = seeding.np_random(None if seed is None else int(seed))
-        rng = self.np_random
-        self._state = self._sim.reset(rng, 1)
-        self._capture_time = None
+        assert self.np_random is not None
+        batch = self._batch = self._transition.reset(self.np_random, 1)
         self.agents = list(self.possible_agents)
         self._live_keys = set(self.agents)
-        self._sense()
         self.episode_metrics = None
         self.agent_metrics = {}
-        cap, n = self._state.capture, len(self.possible_agents)
+        cap, n = batch.world.capture, len(self.possible_agents)
         infos = agent_infos(
             self.agents,
             self._index,
@@ -372,33 +359,15 @@ class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
             cap.assignment[0].tolist(),
             cap.distance[0].tolist(),
         )
-        rows = self._obs[0]  # type: ignore[index]
+        rows = batch.obs[0]
         obs: dict[str, Observation] = {a: rows[i] for i, a in enumerate(self.agents)}
-        if self._grid_builder is not None:
-            obs = self._with_grids(obs)
+        if batch.grid is not None:
+            obs = self._with_grids(obs, batch.grid)
         return obs, infos
 
-    def _sense(self) -> None:
-        state, rng = self._state, self.np_random
-        assert state is not None and rng is not None
-        a = state.auvs
-        true_u, true_v = self._sim.current_at(state, a.x, a.y)
-        self._true_current = (true_u, true_v)
-        self._current = self._obs_builder.measured_current(true_u, true_v, rng)
-        # cos/sin of the headings and the AUV-circle offsets are computed once here
-        # for the sonar, the observations and (offsets) the next step's collision test.
-        trig = (np.cos(a.heading), np.sin(a.heading))
-        offsets: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
-        self._sonar = self._obs_builder.sonar(state, rng, heading_trig=trig, offsets_out=offsets)
-        self._offsets = offsets[0] if offsets else None
-        self._obs = self._obs_builder.observations(state, self._sonar, *self._current, heading_trig=trig)
-        if self._grid_builder is not None:
-            self._grid = self._grid_builder.grids(state, *self._current)
-
-    def _with_grids(self, vectors: Mapping[str, Any]) -> dict[str, Observation]:
+    def _with_grids(self, vectors: Mapping[str, Any], grid: np.ndarray) -> dict[str, Observation]:
         """Per-agent ``{"vector": ..., "grid": ...}`` from the agents' vectors (grid enabled)."""
-        grid, index = self._grid, self._index
-        assert grid is not None  # set by _sense() when the grid is enabled
+        index = self._index
         return {a: {"vector": v, "grid": grid[0, index[a]]} for a, v in vectors.items()}
 
     # --------------------------------------------------------------- step
@@ -418,7 +387,8 @@ class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
             RuntimeError: Before :meth:`reset`, or after the episode ended.
             InvalidActionError: A malformed, missing or misaddressed action.
         """
-        if self._state is None:
+        batch = self._batch
+        if batch is None:
             raise RuntimeError("step() called before reset()")
         if not self.agents:
             raise RuntimeError("step() called after the episode ended; call reset() first")
@@ -434,80 +404,72 @@ class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
                 raise InvalidActionError(f"missing actions for live agents {missing}")
             # What is left are actions for agents that already left: ignored, as PettingZoo's converters do.
         stacked = self._decoder.stack(live, [actions[a] for a in live])
-        state, cfg = self._state, self.config
-        n = cfg.auv.count
+        n = self.config.auv.count
         if len(live) == n:
             full = stacked[None]
         else:
             full = np.zeros((1, n, *stacked.shape[1:]), dtype=stacked.dtype)
             full[0, [self._index[a] for a in live]] = stacked
-        speed_fraction, turn_fraction = self._decoder.to_controls(full, state.auvs.heading)
-        alive_before = state.auvs.alive  # the core rebinds alive, never writes into it
-        assignment_before = state.capture.assignment.copy()
         rng = self.np_random
         assert rng is not None  # set by reset()
-        events = self._sim.step(
-            state, speed_fraction, turn_fraction, rng, current=self._true_current, offsets=self._offsets
-        )
-        self._sense()
-        parts = reward_parts(cfg, state, events, alive_before, assignment_before)[:, 0].T  # (N, P) of world 0
-        reward = weighted_sum_rows(self._reward_weights, parts.tolist())
+        transition = self._transition
+        out = transition.step(batch, full, transition.active_slots(batch), rng)
 
-        success = bool(events.success[0])
-        failed = bool(events.failed[0])
-        if success and self._capture_time is None:
-            self._capture_time = int(state.t[0])
-        ended = success or failed
-        truncated = not ended and int(state.t[0]) >= cfg.max_steps
-        collided = events.collided[0].tolist()
-        kinds = events.collision_kind[0].tolist()
-        occupies = events.auv_occupies[0].tolist()
-        assignment = state.capture.assignment[0].tolist()
-        dist = events.distance_after[0].tolist()
-
+        # World 0's arrays as per-agent dicts, for the agents live at the step's start.
+        state = batch.world
+        reward = out.rewards[0].tolist()
+        term_rows, trunc_rows = out.terminations[0].tolist(), out.truncations[0].tolist()
         obs, rewards, terms, truncs = {}, {}, {}, {}
-        obs_rows = self._obs[0]  # type: ignore[index]
+        obs_rows = out.obs[0]
         for agent in live:
             i = self._index[agent]
             obs[agent] = obs_rows[i]
             rewards[agent] = reward[i]
-            term = collided[i] or ended
-            terms[agent] = term
-            truncs[agent] = truncated and not term
-            if term or truncated:
+            terms[agent] = term = term_rows[i]
+            truncs[agent] = trunc = trunc_rows[i]
+            if term or trunc:
                 self.agent_metrics[agent] = agent_metrics(state, 0, i)
-        infos = agent_infos(live, self._index, parts, collided, kinds, occupies, assignment, dist)
-        if ended or truncated:
-            self.episode_metrics = episode_metrics(state, 0, success, self._capture_time)
+        infos = agent_infos(
+            live,
+            self._index,
+            out.parts[:, 0].T,
+            out.collided[0].tolist(),
+            out.collision_kind[0].tolist(),
+            out.occupied[0].tolist(),
+            out.assigned_point[0].tolist(),
+            out.distance_to_point[0].tolist(),
+        )
+        if out.done[0]:
+            self.episode_metrics = out.final_metrics[0]
             self.agents = []
-        elif any(collided):
-            self.agents = [a for a in live if not collided[self._index[a]]]
+        elif any(terms.values()):  # scrapped AUVs leave
+            self.agents = [a for a in live if not terms[a]]
         self._live_keys = set(self.agents)
-        if self._grid_builder is not None:
-            obs = self._with_grids(obs)
+        if out.grid is not None:
+            obs = self._with_grids(obs, out.grid)
         return obs, rewards, terms, truncs, infos
 
     # ---------------------------------------------------------- extras
     def state(self) -> np.ndarray:
         """Global state vector (layout :attr:`state_spec`)."""
-        if self._state is None:
+        if self._batch is None:
             raise RuntimeError("state() called before reset()")
-        return self._obs_builder.global_state(self._state, *self._true_current)[0]
+        return self._obs_builder.global_state(self._batch.world, *self._batch.true_current)[0]
 
     def team_view(self) -> TeamView:
         """What every AUV may know now (B = 1), for scripted policies."""
-        if self._state is None:
+        batch = self._batch
+        if batch is None:
             raise RuntimeError("team_view() called before reset()")
-        assert self._current is not None and self._sonar is not None  # set with the state
-        current_u, current_v = self._current
-        return build_team_view(self.config, self._state, current_u, current_v, self._sonar)
+        current_u, current_v = batch.current
+        return build_team_view(self.config, batch.world, current_u, current_v, batch.sonar)
 
     @property
     def world_state(self) -> WorldState:
         """The core's state (B = 1); read it, do not modify it."""
-        if self._state is None:
+        if self._batch is None:
             raise RuntimeError("world_state read before reset()")
-        return self._state
+        return self._batch.world
 
     def set_render_overlays(self, overlays: list[dict[str, Any]] | None) -> None:
         """Extra drawings for the next frames: a policy's waypoints, sub-targets, ellipses...
@@ -533,13 +495,13 @@ class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
         """
         if self.render_mode is None:
             return None
-        if self._state is None:
+        if self._batch is None:
             raise RuntimeError("render() called before reset()")
         from auv_capture_env.render.frame import FrameRenderer
 
         if self._renderer is None:
             self._renderer = FrameRenderer(self.config)
-        frame = self._renderer.render(self._state, world=0, overlays=self._overlays)
+        frame = self._renderer.render(self._batch.world, world=0, overlays=self._overlays)
         if self.render_mode == "human":
             if self._viewer is None:
                 from auv_capture_env.render.human import HumanViewer

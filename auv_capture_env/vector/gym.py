@@ -62,7 +62,8 @@ class AUVCaptureGymVectorEnv(VectorEnv):
         self.metadata = {**self.metadata, "autoreset_mode": self.autoreset_mode}
         n = env.num_agents
         obs_space = env.single_observation_space
-        assert isinstance(obs_space, spaces.Box)
+        if not isinstance(obs_space, spaces.Box):
+            raise ValueError("AUVCaptureGymVectorEnv supports the vector observation only; leave grid.enabled off")
         obs_shape = (n * obs_space.shape[0],) if flatten else (n, *obs_space.shape)
         reps = (n,) if flatten else (n, 1)
         self.single_observation_space = spaces.Box(

@@ -13,12 +13,10 @@ from gymnasium.utils import seeding
 from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.random import BatchedGenerator
 from auv_capture_env.core.state import COLLISION_KINDS, WorldState
-from auv_capture_env.core.step import Simulator
-from auv_capture_env.env.actions import ActionDecoder, InvalidActionError
-from auv_capture_env.env.observations import ObservationBuilder
+from auv_capture_env.env.actions import InvalidActionError
 from auv_capture_env.env.parallel_env import check_reset_arguments, resolve_config
-from auv_capture_env.env.rewards import REWARD_PARTS, parts_as_dict, reward_parts, reward_weights, weighted_sum
-from auv_capture_env.metrics import episode_metrics_rows
+from auv_capture_env.env.rewards import REWARD_PARTS, parts_as_dict
+from auv_capture_env.env.transition import Batch, Transition
 
 if TYPE_CHECKING:
     from auv_capture_env.vector.gym import AUVCaptureGymVectorEnv
@@ -44,8 +42,11 @@ class AUVCaptureVectorEnv:
 
     ``AUVCaptureVectorEnv(num_envs, config=None, scenario=None, **sections)``:
     ``num_envs`` worlds (B >= 1); ``config``, ``scenario`` and keyword
-    sections as for ``auv_capture_v1.parallel_env``. The optional grid
-    observation (``grid.enabled``) is not supported here.
+    sections as for ``auv_capture_v1.parallel_env``. With the grid
+    observation (``grid.enabled``) the observations are a dict
+    ``{"vector": (B, N, D), "grid": (B, N, C, k, k)}``, equal world by world
+    to the parallel env's (the Gymnasium and SB3 adapters take the vector
+    observation only, and say so).
 
     ## Spaces and shapes
 
@@ -176,42 +177,48 @@ class AUVCaptureVectorEnv:
         #: ``"same_step"`` or ``"next_step"`` (see Autoreset).
         self.autoreset_mode: str = mode
         cfg = resolve_config(config, scenario, **sections)
-        if cfg.grid.enabled:
-            raise ValueError("the vector env does not support grid observations (grid.enabled); use parallel_env")
         self.config: EnvConfig = cfg
         self.num_envs = int(num_envs)
         self.num_agents = cfg.auv.count
         self.possible_agents = [f"auv_{i}" for i in range(self.num_agents)]
         self._normal_buffer = int(normal_buffer)
-        self._sim = Simulator(cfg)
-        self._obs_builder = ObservationBuilder(cfg)
-        # A second builder for the worlds restarted in a step, so that its
-        # per-episode caches (sized for those few worlds) do not evict the batch's.
-        self._reset_builder = ObservationBuilder(cfg)
-        self._decoder = ActionDecoder(cfg)
-        self._weights = reward_weights(cfg)
+        self._transition = transition = Transition(cfg)
+        self._obs_builder = transition.observations
+        self._decoder = transition.decoder
         self.observation_spec = self._obs_builder.layout
         self.state_spec = self._obs_builder.state_layout
         b, n, d = self.num_envs, self.num_agents, self.observation_spec.size
         low, high = self.observation_spec.low, self.observation_spec.high
-        self.single_observation_space = spaces.Box(low, high, dtype=np.float32)
+        vector_space = spaces.Box(low, high, dtype=np.float32)
+        self.single_observation_space: spaces.Space = vector_space
         self.single_action_space = self._decoder.space
-        self.observation_space = spaces.Box(
+        self.observation_space: spaces.Space = spaces.Box(
             np.broadcast_to(low, (b, n, d)), np.broadcast_to(high, (b, n, d)), dtype=np.float32
         )
+        grids = transition.grids
+        #: Names of the grid channels (empty when ``grid.enabled`` is false).
+        self.grid_channels: tuple[str, ...] = ()
+        if grids is not None:
+            self.grid_channels = grids.channels
+            self.single_observation_space = spaces.Dict(
+                {"vector": vector_space, "grid": spaces.Box(grids.low, grids.high, dtype=np.float32)}
+            )
+            shape = (b, n, *grids.low.shape)
+            grid_space = spaces.Box(
+                np.broadcast_to(grids.low, shape), np.broadcast_to(grids.high, shape), dtype=np.float32
+            )
+            self.observation_space = spaces.Dict({"vector": self.observation_space, "grid": grid_space})
         if self._decoder.mode == "discrete":
             self._num_discrete = int(self._decoder.space.n)  # type: ignore[attr-defined]
             self.action_space: spaces.Space = spaces.MultiDiscrete(np.full((b, n), self._num_discrete))
         else:
             self._num_discrete = 0
             self.action_space = spaces.Box(-1.0, 1.0, shape=(b, n, 2), dtype=np.float32)
-        self._state: WorldState | None = None
+        self._batch: Batch | None = None
         self._rng: BatchedGenerator | None = None
         self._base_seed: int | None = None
         self._episode = np.zeros(b, dtype=np.int64)
         self._seeds = np.zeros(b, dtype=np.int64)
-        self._obs = np.zeros((b, n, d), dtype=np.float32)
-        self._true_current: tuple[np.ndarray, np.ndarray] | None = None
         self._world_index = np.arange(b, dtype=np.int64)
         # next_step mode: worlds whose episode ended in the last step and restart in the next.
         self._pending = np.zeros(b, dtype=bool)
@@ -243,19 +250,22 @@ class AUVCaptureVectorEnv:
             self._episode += 1
         self._seeds = self._base_seed + self._world_index + self._episode * self.num_envs
         self._rng = BatchedGenerator(self._generators(self._seeds), buffer_size=self._normal_buffer)
-        state = self._state = self._sim.reset(self._rng, self.num_envs)
-        self._true_current = self._sim.current_at(state, state.auvs.x, state.auvs.y)
-        cu, cv = self._obs_builder.measured_current(*self._true_current, self._rng)
-        sonar = self._obs_builder.sonar(state, self._rng)
-        self._obs = self._obs_builder.observations(state, sonar, cu, cv)
+        batch = self._batch = self._transition.reset(self._rng, self.num_envs)
         self._pending[:] = False
         infos = {
-            "alive": state.auvs.alive.copy(),
+            "alive": batch.world.auvs.alive.copy(),
             "episode_index": self._episode.copy(),
             "episode_seed": self._seeds.copy(),
-            "assigned_point": state.capture.assignment.copy(),
+            "assigned_point": batch.world.capture.assignment.copy(),
         }
-        return self._obs.copy(), infos
+        return self._observation(batch.obs, batch.grid), infos
+
+    @staticmethod
+    def _observation(vectors: np.ndarray, grid: np.ndarray | None) -> Any:
+        """A copy of the observations: the vectors, or ``{"vector": ..., "grid": ...}`` with the grid."""
+        if grid is None:
+            return vectors.copy()
+        return {"vector": vectors.copy(), "grid": grid.copy()}
 
     @staticmethod
     def _generators(seeds: np.ndarray) -> list[np.random.Generator]:
@@ -279,107 +289,63 @@ class AUVCaptureVectorEnv:
             InvalidActionError: Wrong shape or dtype, or a non-finite or out
                 of range value in a live slot.
         """
-        state, rng, current = self._state, self._rng, self._true_current
-        if state is None or rng is None or current is None:
+        batch, rng = self._batch, self._rng
+        if batch is None or rng is None:
             raise RuntimeError("step() called before reset()")
-        cfg, sim, builder = self.config, self._sim, self._obs_builder
-        auvs, cap = state.auvs, state.capture
-        active = auvs.alive.copy()  # put_rows below writes into the state's alive array
+        transition = self._transition
         pending = self._pending
         # next_step mode: the worlds that ended last step restart in this one instead of stepping.
         restarting = bool(np.logical_or.reduce(pending, axis=None))
-        if restarting:
-            active &= ~pending[:, None]  # their actions are ignored and their rewards are 0
-        all_active = bool(np.logical_and.reduce(active, axis=None))
-        full = self._decode_actions(actions, active, all_active)
-        speed_fraction, turn_fraction = self._decoder.to_controls(full, auvs.heading)
-        assignment_before = cap.assignment.copy()
-        events = sim.step(state, speed_fraction, turn_fraction, rng, current=current)
-        auvs = state.auvs
-        true_u, true_v = sim.current_at(state, auvs.x, auvs.y)
-        cu, cv = builder.measured_current(true_u, true_v, rng)
-        sonar = builder.sonar(state, rng)
-        final_obs = builder.observations(state, sonar, cu, cv)
-        if not all_active:  # rows of AUVs scrapped before this step stay as they were
-            np.copyto(final_obs, self._obs, where=~active[:, :, None])
-        parts = reward_parts(cfg, state, events, active, assignment_before)
-        rewards = weighted_sum(self._weights, parts).astype(np.float32)
-
-        collided = events.collided
-        ended = events.success | events.failed
-        truncated = ~ended & (state.t >= cfg.max_steps)
-        if restarting:
-            collided = collided & ~pending[:, None]
-            ended = ended & ~pending
-            truncated = truncated & ~pending
-        done = ended | truncated
-        terminations = active & (collided | ended[:, None])
-        truncations = active & truncated[:, None] & ~terminations
-        final_metrics = np.full(self.num_envs, None, dtype=object)
+        frozen = pending if restarting else None
+        active = transition.active_slots(batch, frozen)  # their actions are ignored and their rewards are 0
+        full = self._decode_actions(actions, active, bool(np.logical_and.reduce(active, axis=None)))
+        out = transition.step(batch, full, active, rng, frozen)
+        done = out.done
         infos: dict[str, Any] = {
             "active": active,
-            "reward_parts": parts_as_dict(parts),
-            "collided": collided,
-            "collision_kind": np.where(pending[:, None], 0, events.collision_kind).astype(np.int8)
-            if restarting
-            else events.collision_kind,
-            # Copies: these arrays are the state's own, and restarted worlds are written into it below.
-            "occupied": events.auv_occupies.copy(),
-            "distance_to_point": events.distance_after.copy(),
-            "assigned_point": state.capture.assignment.copy(),
+            "reward_parts": parts_as_dict(out.parts),
+            "collided": out.collided,
+            "collision_kind": out.collision_kind,
+            "occupied": out.occupied,
+            "distance_to_point": out.distance_to_point,
+            "assigned_point": out.assigned_point,
             "episode_done": done,
-            "episode_terminated": ended,
-            "episode_truncated": truncated,
-            "final_observation": final_obs,
-            "final_metrics": final_metrics,
+            "episode_terminated": out.terminated,
+            "episode_truncated": out.truncated,
+            "final_observation": out.obs if out.grid is None else {"vector": out.obs, "grid": out.grid},
+            "final_metrics": out.final_metrics,
             "final_episode_seed": self._seeds.copy(),
         }
-        obs = final_obs.copy()
-        if np.logical_or.reduce(done, axis=None):
-            rows = np.flatnonzero(done)
-            ok = events.success[rows]
-            capture = [int(t) if s else None for t, s in zip(state.t[rows].tolist(), ok.tolist(), strict=True)]
-            for b, metrics in zip(rows.tolist(), episode_metrics_rows(state, rows, ok, capture), strict=True):
-                final_metrics[b] = metrics
         restart = done if self.autoreset_mode == "same_step" else pending
         if np.logical_or.reduce(restart, axis=None):
-            rows = np.flatnonzero(restart)
-            obs[rows] = self._restart(rows, true_u, true_v)
+            self._restart(np.flatnonzero(restart))  # new arrays in batch.obs and batch.grid
+        else:  # the batch keeps its own copy: the caller may write into final_observation
+            batch.obs = batch.obs.copy()
+            if batch.grid is not None:
+                batch.grid = batch.grid.copy()
         if self.autoreset_mode == "next_step":
             infos["autoreset"] = pending.copy()
             if restarting:  # the restarted worlds report their reset, as parallel_env.reset does
-                cap = state.capture
+                cap = batch.world.capture
                 infos["occupied"][pending] = cap.auv_occupies[pending]
                 infos["distance_to_point"][pending] = cap.distance[pending]
                 infos["assigned_point"][pending] = cap.assignment[pending]
             self._pending = done.copy()
-        self._true_current = (true_u, true_v)
-        self._obs = obs.copy()  # the caller may write into what it gets
-        infos["alive"] = state.auvs.alive.copy()
+        infos["alive"] = batch.world.auvs.alive.copy()
         infos["episode_index"] = self._episode.copy()
         infos["episode_seed"] = self._seeds.copy()
-        return obs, rewards, terminations, truncations, infos
+        rewards = out.rewards.astype(np.float32)
+        return self._observation(batch.obs, batch.grid), rewards, out.terminations, out.truncations, infos
 
-    def _restart(self, rows: np.ndarray, true_u: np.ndarray, true_v: np.ndarray) -> np.ndarray:
-        """Start the next episode of worlds ``rows`` in place; returns their first observations."""
-        state, rng = self._state, self._rng
-        assert state is not None and rng is not None
+    def _restart(self, rows: np.ndarray) -> None:
+        """Start the next episode of worlds ``rows`` in place (seeds ``+ B``, fresh generators)."""
+        batch, rng = self._batch, self._rng
+        assert batch is not None and rng is not None
         self._episode[rows] += 1
         self._seeds[rows] = self._base_seed + rows + self._episode[rows] * self.num_envs
         rng.set_generators(rows, self._generators(self._seeds[rows]))
-        sub_rng = rng.take(rows)
-        worlds = self._sim.reset(sub_rng, len(rows))
-        tu, tv = self._sim.current_at(worlds, worlds.auvs.x, worlds.auvs.y)
-        builder = self._reset_builder
-        cu, cv = builder.measured_current(tu, tv, sub_rng)
-        sonar = builder.sonar(worlds, sub_rng)
-        first = builder.observations(worlds, sonar, cu, cv)
+        self._transition.restart(batch, rows, rng.take(rows))
         rng.refill_rows(rows)
-        self._sim.put_worlds(state, rows, worlds)
-        self._obs_builder.refresh_rows(state, rows, worlds)
-        true_u[rows] = tu
-        true_v[rows] = tv
-        return first
 
     def _decode_actions(self, actions: Any, active: np.ndarray, all_active: bool) -> np.ndarray:
         """Validated actions ``(B, N, 2)`` float64 clipped to ``[-1, 1]``, or ``(B, N)`` int64; dead slots zeroed."""
@@ -427,16 +393,16 @@ class AUVCaptureVectorEnv:
     # ---------------------------------------------------------- extras
     def state(self) -> np.ndarray:
         """Global state vectors ``(B, S)`` float32 (layout :attr:`state_spec`), for centralized critics."""
-        if self._state is None or self._true_current is None:
+        if self._batch is None:
             raise RuntimeError("state() called before reset()")
-        return self._obs_builder.global_state(self._state, *self._true_current)
+        return self._obs_builder.global_state(self._batch.world, *self._batch.true_current)
 
     @property
     def world_state(self) -> WorldState:
         """The core's state of the B worlds; read it, do not modify it."""
-        if self._state is None:
+        if self._batch is None:
             raise RuntimeError("world_state read before reset()")
-        return self._state
+        return self._batch.world
 
     def state_nbytes(self) -> int:
         """Bytes of the arrays of the world state (all B worlds)."""

@@ -1,0 +1,282 @@
+"""One batch transition for every env face: the episode rules of ``auv_capture_v1``, written once.
+
+:class:`Transition` takes the state of ``B`` worlds (a :class:`Batch`) and a
+batch of decoded actions and returns, for all ``B`` worlds, the observations,
+rewards, reward parts, terminations, truncations and info arrays of the step
+(a :class:`StepResult`), after the model of Gymnasium's functional env
+(``gymnasium.experimental.functional.FuncEnv``) and Jumanji's
+``step(state, action) -> (state, timestep)``. The faces are thin adapters
+over it:
+
+* :class:`~auv_capture_env.env.parallel_env.AUVCaptureEnv` (B = 1): checks the
+  per-agent action dict, and turns the arrays of world 0 into the per-agent
+  dicts of PettingZoo;
+* :class:`~auv_capture_env.vector.vector_env.AUVCaptureVectorEnv` (B worlds):
+  checks the action array, restarts the worlds whose episode ended
+  (:meth:`Transition.restart`) and returns the arrays.
+
+The rules that live here and nowhere else:
+
+* the order of the random draws of a reset (:meth:`Transition.reset`: the
+  core's reset, then the measured current, then the sonar) and of a step
+  (:meth:`Transition.step`: the core's step, then the measured current, then
+  the sonar);
+* the reward: the named parts of :func:`~auv_capture_env.env.rewards.reward_parts`
+  and their weighted sum;
+* the episode end: success (all points occupied) or failure (fewer AUVs than
+  points) terminates every live AUV; a collision terminates the AUV; the
+  world is truncated at ``max_steps`` unless it terminated; AUVs that were
+  not live at the step's start get neither;
+* the episode metrics of the worlds that ended
+  (:func:`~auv_capture_env.metrics.episode_metrics_rows`, capture time = the
+  step of success);
+* the observation (and grid) rows of AUVs scrapped before the step stay as
+  they were.
+
+The :class:`Batch` is updated in place (the core's state is mutable); nothing
+else is kept between calls.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from auv_capture_env.core.params import EnvConfig
+from auv_capture_env.core.random import RandomSource
+from auv_capture_env.core.state import WorldState
+from auv_capture_env.core.step import Simulator
+from auv_capture_env.env.actions import ActionDecoder
+from auv_capture_env.env.grid import GridBuilder
+from auv_capture_env.env.observations import ObservationBuilder
+from auv_capture_env.env.rewards import reward_parts, reward_weights, weighted_sum
+from auv_capture_env.metrics import episode_metrics_rows
+
+__all__ = ["Batch", "StepResult", "Transition"]
+
+
+@dataclass
+class Batch:
+    """What a face carries from one call to the next for its ``B`` worlds.
+
+    Attributes:
+        world: The core's state.
+        true_current: True current ``(u, v)``, each ``(B, N)``, at the AUVs.
+        current: The current as the AUVs measure it (noise included).
+        sonar: Sonar ranges ``(B, N, beams)``.
+        obs: Observation vectors ``(B, N, D)`` float32.
+        grid: Grid observations ``(B, N, C, k, k)`` float32, or ``None`` when ``grid.enabled`` is off.
+        offsets: The sonar's circle offsets of this state when it computed them
+            (few pairs, no compiled step), handed to the next step's collision test; else ``None``.
+    """
+
+    world: WorldState
+    true_current: tuple[np.ndarray, np.ndarray]
+    current: tuple[np.ndarray, np.ndarray]
+    sonar: np.ndarray
+    obs: np.ndarray
+    grid: np.ndarray | None
+    offsets: tuple[np.ndarray, np.ndarray, np.ndarray] | None
+
+
+@dataclass
+class StepResult:
+    """One step of ``B`` worlds, as arrays (``B`` first).
+
+    Attributes:
+        obs: Observations ``(B, N, D)`` float32 after the step (rows of AUVs out before it frozen).
+        grid: Grid observations ``(B, N, C, k, k)`` or ``None``.
+        rewards: ``(B, N)`` float64, the weighted sum of ``parts`` (0 for slots not active).
+        parts: ``(P, B, N)`` float64 reward parts in :data:`~auv_capture_env.env.rewards.REWARD_PARTS` order.
+        active: ``(B, N)`` slots live at the step's start (the agents the step describes).
+        terminations: ``(B, N)`` active slots that terminated.
+        truncations: ``(B, N)`` active slots that were truncated.
+        collided: ``(B, N)`` scrapped in this step.
+        collision_kind: ``(B, N)`` int8 code of this step's collision.
+        occupied: ``(B, N)`` holds its assigned point (a copy).
+        distance_to_point: ``(B, N)`` distance to the assigned point (a copy).
+        assigned_point: ``(B, N)`` assigned point after the step, -1 for none (a copy).
+        success: ``(B,)`` every point occupied.
+        terminated: ``(B,)`` the episode ended by success or failure.
+        truncated: ``(B,)`` the episode ended by ``max_steps``.
+        done: ``(B,)`` ``terminated | truncated``.
+        final_metrics: ``(B,)`` object: the episode metrics dict of each world that ended, ``None`` elsewhere.
+    """
+
+    obs: np.ndarray
+    grid: np.ndarray | None
+    rewards: np.ndarray
+    parts: np.ndarray
+    active: np.ndarray
+    terminations: np.ndarray
+    truncations: np.ndarray
+    collided: np.ndarray
+    collision_kind: np.ndarray
+    occupied: np.ndarray
+    distance_to_point: np.ndarray
+    assigned_point: np.ndarray
+    success: np.ndarray
+    terminated: np.ndarray
+    truncated: np.ndarray
+    done: np.ndarray
+    final_metrics: np.ndarray
+
+
+class Transition:
+    """The reset and the step of ``B`` worlds of one config (see the module docstring).
+
+    Args:
+        config: The env's config; ``grid.enabled`` adds the grid observation.
+    """
+
+    def __init__(self, config: EnvConfig) -> None:
+        self.config = config
+        self.sim = Simulator(config)
+        self.decoder = ActionDecoder(config)
+        self.observations = ObservationBuilder(config)
+        # A second builder for the worlds restarted in a step, so that its
+        # per-episode caches (sized for those few worlds) do not evict the batch's.
+        self._restart_observations: ObservationBuilder | None = None
+        self.grids: GridBuilder | None = GridBuilder(config) if config.grid.enabled else None
+        self._weights = reward_weights(config)
+        self._max_steps = config.max_steps
+
+    # ------------------------------------------------------------ reset
+    def reset(self, rng: RandomSource, num_worlds: int) -> Batch:
+        """Start an episode in ``num_worlds`` worlds drawn from ``rng``; returns their batch."""
+        return self._start(rng, num_worlds, self.observations)
+
+    def _start(self, rng: RandomSource, num_worlds: int, builder: ObservationBuilder) -> Batch:
+        world = self.sim.reset(rng, num_worlds)
+        return self._sense(world, rng, builder)
+
+    def _sense(self, world: WorldState, rng: RandomSource, builder: ObservationBuilder) -> Batch:
+        """Current, sonar, observations (and grids) of ``world``, drawing their noise from ``rng`` in that order."""
+        a = world.auvs
+        true_current = self.sim.current_at(world, a.x, a.y)
+        current = builder.measured_current(*true_current, rng)
+        # cos/sin of the headings and the AUV-circle offsets are computed once here
+        # for the sonar, the observations and (offsets) the next step's collision test.
+        trig = (np.cos(a.heading), np.sin(a.heading))
+        offsets: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+        sonar = builder.sonar(world, rng, heading_trig=trig, offsets_out=offsets)
+        obs = builder.observations(world, sonar, *current, heading_trig=trig)
+        grid = None if self.grids is None else self.grids.grids(world, *current)
+        return Batch(world, true_current, current, sonar, obs, grid, offsets[0] if offsets else None)
+
+    def restart(self, batch: Batch, rows: np.ndarray, rng: RandomSource) -> None:
+        """Start the next episode of worlds ``rows`` of ``batch`` in place, drawing from ``rng`` (their rows).
+
+        ``batch.obs`` (and ``batch.grid``) become new arrays holding the first
+        observations of those worlds, so arrays a previous :meth:`step`
+        returned are left as they were.
+        """
+        if self._restart_observations is None:
+            self._restart_observations = ObservationBuilder(self.config)
+        first = self._start(rng, len(rows), self._restart_observations)
+        self.sim.put_worlds(batch.world, rows, first.world)
+        self.observations.refresh_rows(batch.world, rows, first.world)
+        for whole, part in ((batch.true_current, first.true_current), (batch.current, first.current)):
+            whole[0][rows], whole[1][rows] = part
+        batch.sonar[rows] = first.sonar
+        obs = batch.obs.copy()
+        obs[rows] = first.obs
+        batch.obs = obs
+        if batch.grid is not None:
+            assert first.grid is not None
+            grid = batch.grid.copy()
+            grid[rows] = first.grid
+            batch.grid = grid
+        batch.offsets = None  # those of the other worlds' rows would still hold, but not of these
+
+    # ------------------------------------------------------------- step
+    @staticmethod
+    def active_slots(batch: Batch, frozen: np.ndarray | None = None) -> np.ndarray:
+        """``(B, N)`` slots the next step acts on: live AUVs of the worlds not ``frozen`` (a new array)."""
+        active = batch.world.auvs.alive.copy()
+        if frozen is not None:
+            active &= ~frozen[:, None]
+        return active
+
+    def step(
+        self,
+        batch: Batch,
+        actions: np.ndarray,
+        active: np.ndarray,
+        rng: RandomSource,
+        frozen: np.ndarray | None = None,
+    ) -> StepResult:
+        """Advance the ``B`` worlds of ``batch`` by one step (in place) and describe the step.
+
+        Args:
+            batch: The worlds, as :meth:`reset` (or the previous step) left them.
+            actions: Decoded actions ``(B, N, 2)`` float64 in ``[-1, 1]`` or
+                ``(B, N)`` int64 (``discrete``), zero in the slots not ``active``.
+            active: :meth:`active_slots` of ``batch`` (and ``frozen``).
+            rng: The worlds' random source.
+            frozen: ``(B,)`` worlds that do not take this step (they restart
+                instead): every event of theirs is dropped, and their slots
+                must be out of ``active``. ``None``: none.
+
+        Returns:
+            The step's :class:`StepResult`.
+        """
+        cfg, sim = self.config, self.sim
+        state = batch.world
+        all_active = bool(np.logical_and.reduce(active, axis=None))
+        speed_fraction, turn_fraction = self.decoder.to_controls(actions, state.auvs.heading)
+        assignment_before = state.capture.assignment.copy()
+        previous_obs, previous_grid = batch.obs, batch.grid
+        events = sim.step(state, speed_fraction, turn_fraction, rng, current=batch.true_current, offsets=batch.offsets)
+        sensed = self._sense(state, rng, self.observations)
+        batch.true_current, batch.current, batch.sonar = sensed.true_current, sensed.current, sensed.sonar
+        batch.offsets = sensed.offsets
+        obs, grid = sensed.obs, sensed.grid
+        if not all_active:  # rows of AUVs scrapped before this step stay as they were
+            np.copyto(obs, previous_obs, where=~active[:, :, None])
+            if grid is not None and previous_grid is not None:
+                np.copyto(grid, previous_grid, where=~active[:, :, None, None, None])
+        batch.obs, batch.grid = obs, grid
+        parts = reward_parts(cfg, state, events, active, assignment_before)
+        rewards = weighted_sum(self._weights, parts)
+
+        collided, kinds, success = events.collided, events.collision_kind, events.success
+        terminated = success | events.failed
+        truncated = ~terminated & (state.t >= self._max_steps)
+        if frozen is not None and bool(np.logical_or.reduce(frozen, axis=None)):
+            collided = collided & ~frozen[:, None]
+            kinds = np.where(frozen[:, None], 0, kinds).astype(np.int8)
+            success = success & ~frozen
+            terminated = terminated & ~frozen
+            truncated = truncated & ~frozen
+        done = terminated | truncated
+        terminations = active & (collided | terminated[:, None])
+        truncations = active & truncated[:, None] & ~terminations
+        final_metrics = np.full(len(done), None, dtype=object)
+        if np.logical_or.reduce(done, axis=None):
+            rows = np.flatnonzero(done)
+            ok = success[rows]
+            capture = [int(t) if s else None for t, s in zip(state.t[rows].tolist(), ok.tolist(), strict=True)]
+            for b, metrics in zip(rows.tolist(), episode_metrics_rows(state, rows, ok, capture), strict=True):
+                final_metrics[b] = metrics
+        return StepResult(
+            obs=obs,
+            grid=grid,
+            rewards=rewards,
+            parts=parts,
+            active=active,
+            terminations=terminations,
+            truncations=truncations,
+            collided=collided,
+            collision_kind=kinds,
+            # Copies: these arrays are the state's own, and restarted worlds are written into it.
+            occupied=events.auv_occupies.copy(),
+            distance_to_point=events.distance_after.copy(),
+            assigned_point=state.capture.assignment.copy(),
+            success=success,
+            terminated=terminated,
+            truncated=truncated,
+            done=done,
+            final_metrics=final_metrics,
+        )
