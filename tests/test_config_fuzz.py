@@ -26,7 +26,7 @@ from auv_capture_env.env.parallel_env import AUVCaptureEnv
 KEYS = {
     "workspace": ["width", "height"],
     "auv": ["count", "max_speed", "turn_radius", "body_radius", "max_speed_change", "start_jitter"],
-    "target": ["position", "motion", "speed", "heading", "turn_std", "flee_radius", "radius"],
+    "target": ["position", "motion", "speed", "heading", "turn_std", "flee_radius", "radius", "evasion"],
     "capture": ["num_points", "radius", "angle_offset", "occupy_distance", "assignment_cost"],
     "static_obstacles": ["count", "radius_range", "clearance", "circles"],
     "moving_obstacles": ["count", "motion", "speed_range", "radius", "clearance"],
@@ -59,6 +59,7 @@ CHOICES = {
     "motion": ["static", "linear", "random_walk", "evasive", "orbit", "patrol", "mixed"],
     "kind": ["none", "uniform", "vortex", "time_varying", "gyre"],
     "assignment_cost": ["distance", "similarity"],
+    "evasion": ["weighted", "nearest", "centroid", "gap", "smart"],
     "action_mode": ["speed_turn", "velocity", "discrete"],
 }
 FACTORS = [1.0, 1.0, 1.0, 0.5, 2.0, 0.1, 10.0, 0.0, -1.0, 1e6]

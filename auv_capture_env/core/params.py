@@ -51,6 +51,7 @@ def _finite(value: float) -> bool:
 
 MotionForm = Literal["linear", "orbit", "patrol", "random_walk"]
 TargetMotion = Literal["static", "constant_velocity", "random_walk", "evasive"]
+TargetEvasion = Literal["weighted", "nearest", "centroid", "gap"]
 CurrentKind = Literal["none", "uniform", "piecewise", "vortex", "double_gyre"]
 AssignmentCost = Literal["euclidean", "similarity"]
 ActionMode = Literal["speed_turn", "velocity", "discrete"]
@@ -137,6 +138,16 @@ class TargetParams:
             step [rad].
         flee_radius: The evasive target flees when the nearest live AUV is
             closer than this; otherwise it stays put.
+        evasion: How the evasive target picks its flight direction (chosen;
+            the paper's target is static; rules in
+            :mod:`auv_capture_env.core.target`): ``weighted`` (default, the
+            rule since v0: away from the inverse-square-weighted sum of the
+            AUVs within ``flee_radius``), ``nearest`` (straight away from the
+            nearest live AUV), ``centroid`` (away from the centroid of the
+            live AUVs within ``flee_radius``), ``gap`` (the smarter evader:
+            toward the middle of the largest angular gap between the bearings
+            of all live AUVs). The last three also steer clear of walls and
+            static obstacles ahead.
         radius: Body radius used to keep the target out of obstacles.
     """
 
@@ -147,6 +158,7 @@ class TargetParams:
     turn_std: float = 0.3
     flee_radius: float = 60.0
     radius: float = 1.0
+    evasion: TargetEvasion = "weighted"
 
     def __post_init__(self) -> None:
         _check_types(self)

@@ -9,6 +9,32 @@ random_walk        heading perturbed by ``turn_std`` each step, reflected
 evasive            flees the live AUVs within ``flee_radius`` at up to ``speed``
 =================  ============================================================
 
+The evasive target moves only while some live AUV is within ``flee_radius``
+(otherwise it stays put) and then moves ``speed * dt`` per step in a direction
+set by ``target.evasion`` (our rules; the paper's target is static):
+
+=========  ====================================================================
+evasion    flight direction
+=========  ====================================================================
+weighted   away from the sum of ``(target - auv) / |target - auv|^2`` over the
+           AUVs within ``flee_radius``, plus a wall repulsion growing linearly
+           inside ``flee_radius`` of a wall (the rule since v0, the default)
+nearest    straight away from the nearest live AUV
+centroid   away from the centroid of the live AUVs within ``flee_radius``
+           (away from the nearest one if the centroid is on the target)
+gap        toward the bisector of the largest angular gap between the
+           bearings, seen from the target, of every live AUV (with one AUV:
+           straight away from it); the smarter evader, which runs for the
+           escape direction the pursuers have left open
+=========  ====================================================================
+
+For ``nearest``, ``centroid`` and ``gap`` that unit direction ``u`` is then
+steered (:func:`flee_direction`): each wall within ``flee_radius / 2`` adds
+its inward normal weighted by ``1 - distance / (flee_radius / 2)``, and each
+static obstacle whose surface is within ``flee_radius / 4`` and that ``u``
+heads toward takes off the part of ``u`` pointing at its centre, weighted
+the same way, so that the target slides along it instead of ramming it.
+
 Every model keeps the target inside the workspace and out of the static
 obstacles (inflated by the target's radius): a move that would end inside one
 is pushed back onto its boundary and the heading is mirrored about the
@@ -24,7 +50,7 @@ from auv_capture_env.core.params import TargetParams, WorkspaceParams
 from auv_capture_env.core.random import RandomSource
 from auv_capture_env.core.state import StaticObstacleState, TargetState
 
-__all__ = ["advance_target", "init_target"]
+__all__ = ["advance_target", "flee_direction", "init_target"]
 
 
 def init_target(params: TargetParams, workspace: WorkspaceParams, rng: RandomSource, batch_size: int) -> TargetState:
@@ -106,6 +132,12 @@ def advance_target(
     step = np.full_like(x0, params.speed * dt)
     if params.motion == "random_walk":
         heading = heading + rng.normal(0.0, params.turn_std, size=heading.shape)
+    elif params.motion == "evasive" and params.evasion != "weighted":
+        fx, fy, threatened = flee_direction(
+            params.evasion, x0, y0, auv_x, auv_y, auv_alive, params.flee_radius, workspace, obstacles, params.radius
+        )
+        heading = np.where(threatened, np.arctan2(fy, fx), heading)
+        step = np.where(threatened, step, 0.0)
     elif params.motion == "evasive":
         dx = x0[:, None] - auv_x
         dy = y0[:, None] - auv_y
@@ -138,3 +170,87 @@ def advance_target(
     target.heading[...] = (heading + np.pi) % (2 * np.pi) - np.pi
     target.vx[...] = (target.x - x0) / dt
     target.vy[...] = (target.y - y0) / dt
+
+
+def flee_direction(
+    evasion: str,
+    x: np.ndarray,
+    y: np.ndarray,
+    auv_x: np.ndarray,
+    auv_y: np.ndarray,
+    auv_alive: np.ndarray,
+    flee_radius: float,
+    workspace: WorkspaceParams,
+    obstacles: StaticObstacleState,
+    radius: float = 0.0,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Flight direction of an evasive target under the ``nearest``, ``centroid`` or ``gap`` rule.
+
+    The rules are in the module docstring (``weighted`` is computed in
+    :func:`advance_target` itself and is not handled here).
+
+    Args:
+        evasion: ``nearest``, ``centroid`` or ``gap``.
+        x: ``(B,)`` target x.
+        y: ``(B,)`` target y.
+        auv_x: ``(B, N)`` AUV x.
+        auv_y: ``(B, N)`` AUV y.
+        auv_alive: ``(B, N)`` live AUVs (the wrecks are not pursuers).
+        flee_radius: The target flees while some live AUV is closer than this.
+        workspace: Workspace size (walls).
+        obstacles: Static obstacles ``(B, M)`` to steer clear of.
+        radius: The target's body radius (obstacle surfaces are measured from it).
+
+    Returns:
+        ``(fx, fy, threatened)``, each ``(B,)``: the direction (not normalised
+        after steering; only its angle matters) and whether any live AUV is
+        within ``flee_radius`` (the target moves only then).
+    """
+    if evasion not in ("nearest", "centroid", "gap"):
+        raise ValueError(f"evasion must be 'nearest', 'centroid' or 'gap' here, got {evasion!r}")
+    dx = x[:, None] - auv_x  # from each AUV to the target
+    dy = y[:, None] - auv_y
+    d2 = dx * dx + dy * dy
+    near = auv_alive & (d2 < flee_radius**2)
+    threatened = near.any(axis=1)
+    rows = np.arange(x.shape[0])
+    nearest = np.argmin(np.where(auv_alive, d2, np.inf), axis=1)
+    ux, uy = dx[rows, nearest], dy[rows, nearest]
+    if evasion == "centroid":
+        count = np.maximum(near.sum(axis=1), 1)
+        cx = np.where(near, auv_x, 0.0).sum(axis=1) / count
+        cy = np.where(near, auv_y, 0.0).sum(axis=1) / count
+        away_x, away_y = x - cx, y - cy
+        usable = np.hypot(away_x, away_y) > 1e-9
+        ux, uy = np.where(usable, away_x, ux), np.where(usable, away_y, uy)
+    elif evasion == "gap":
+        bearing = np.where(auv_alive, np.arctan2(-dy, -dx), np.inf)  # of each AUV, seen from the target
+        ordered = np.sort(bearing, axis=1)
+        count = auv_alive.sum(axis=1)
+        n = ordered.shape[1]
+        j = np.arange(n)[None, :]
+        following = np.where(j + 1 < count[:, None], np.minimum(j + 1, n - 1), 0)
+        nxt = np.take_along_axis(ordered, following, axis=1)
+        nxt = np.where(j + 1 < count[:, None], nxt, nxt + 2 * np.pi)
+        gap = np.where(j < count[:, None], nxt - np.where(np.isfinite(ordered), ordered, 0.0), -np.inf)
+        best = np.argmax(gap, axis=1)
+        has_any = count > 0
+        mid = np.where(has_any, ordered[rows, best], 0.0) + 0.5 * np.where(has_any, gap[rows, best], 0.0)
+        ux = np.where(has_any, np.cos(mid), ux)
+        uy = np.where(has_any, np.sin(mid), uy)
+    norm = np.maximum(np.hypot(ux, uy), 1e-12)
+    ux, uy = ux / norm, uy / norm
+    # Walls: inward normals, weighted linearly inside half the flee radius.
+    margin = 0.5 * flee_radius
+    fx = ux + np.clip(1.0 - x / margin, 0.0, 1.0) - np.clip(1.0 - (workspace.width - x) / margin, 0.0, 1.0)
+    fy = uy + np.clip(1.0 - y / margin, 0.0, 1.0) - np.clip(1.0 - (workspace.height - y) / margin, 0.0, 1.0)
+    if obstacles.x.shape[1]:
+        ox, oy = obstacles.x - x[:, None], obstacles.y - y[:, None]  # toward each centre
+        dist = np.maximum(np.hypot(ox, oy), 1e-9)
+        nx, ny = ox / dist, oy / dist
+        surface = dist - obstacles.radius - radius
+        weight = np.clip(1.0 - surface / (0.25 * flee_radius), 0.0, 1.0)
+        toward = np.maximum(ux[:, None] * nx + uy[:, None] * ny, 0.0)
+        fx = fx - (weight * toward * nx).sum(axis=1)
+        fy = fy - (weight * toward * ny).sum(axis=1)
+    return fx, fy, threatened
