@@ -34,7 +34,7 @@ __all__ = [
     "write_outputs",
 ]
 
-# Per-episode quantities summarized in the table: (record key, column header, reduce per-AUV lists by).
+# Per-episode quantities summarized in the table: (record key, column header, reduce lists by: sum or mean).
 _SUMMARY: tuple[tuple[str, str, str], ...] = (
     ("path_length_total", "path length (sum over AUVs)", "sum"),
     ("turns", "turns (sum over AUVs)", "sum"),
@@ -42,6 +42,8 @@ _SUMMARY: tuple[tuple[str, str, str], ...] = (
     ("collisions", "collisions", "sum"),
     ("speed_jumps", "speed jumps", "sum"),
     ("capture_time", "capture time (successes)", "value"),
+    ("point_held_steps", "steps a point was held (mean over points)", "mean"),
+    ("target_path_length", "target path", "value"),
     ("steps", "steps", "value"),
     ("decision_time_ms", "decision ms/step", "value"),
 )
@@ -85,6 +87,9 @@ def episode_record(metrics: dict[str, Any], scenario: str, policy: str) -> dict[
         "collisions": metrics["collisions"],
         "collisions_by_kind": metrics["collisions_by_kind"],
         "auvs_lost": metrics["auvs_lost"],
+        "point_held_steps": metrics["point_held_steps"],
+        "point_first_held": metrics["point_first_held"],
+        "target_path_length": metrics["target_path_length"],
         "path_length": metrics["path_length_per_auv"],
         "turns": metrics["turns_per_auv"],
         "energy": metrics["energy_per_auv"],
@@ -232,10 +237,13 @@ def summarize(records: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
         for key, _, how in _SUMMARY:
             values = []
             for r in mine:
-                v = r[key]
-                if v is None:
+                v = r.get(key)  # records written before a column was added lack it
+                if v is None or (isinstance(v, list) and not v):
                     continue
-                values.append(float(sum(v)) if how == "sum" and isinstance(v, list) else float(v))
+                if isinstance(v, list):
+                    values.append(float(sum(v)) if how == "sum" else float(sum(v)) / len(v))
+                else:
+                    values.append(float(v))
             row[key], row[f"{key}_ci95"] = _mean_ci(values)
         rows.append(row)
     return rows

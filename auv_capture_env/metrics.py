@@ -83,7 +83,12 @@ def episode_metrics(state: WorldState, world: int, success: bool, capture_time: 
         the sensitivity of the turn metric), ``speed_jumps_per_auv``,
         ``min_clearance_per_auv`` (smallest surface gap to a static or moving
         obstacle at any step's start; ``None`` without obstacles), ``energy`` and ``energy_per_auv``,
-        ``collisions`` (count) and ``collisions_by_kind``, ``auvs_lost``.
+        ``collisions`` (count) and ``collisions_by_kind``, ``auvs_lost``;
+        for a moving target: ``point_held_steps`` (per capture point, the
+        number of steps at whose end it was occupied), ``point_first_held``
+        (per point, the first step at whose end it was occupied, ``None`` if
+        never; ``capture_time`` is the first step at which all were held at
+        once) and ``target_path_length`` (0 for a static target).
     """
     return episode_metrics_rows(state, np.array([world]), np.array([success]), [capture_time])[0]
 
@@ -116,6 +121,9 @@ def episode_metrics_rows(
         "energy_per_auv": energy.tolist(),
         "collisions": np.count_nonzero(codes, axis=1).tolist(),
         "auvs_lost": (~a.alive[worlds]).sum(axis=1).tolist(),
+        "point_held_steps": state.capture.held_steps[worlds].tolist(),
+        "point_first_held": state.capture.first_held[worlds].tolist(),
+        "target_path_length": state.target.distance[worlds].tolist(),
     }
     out = []
     for r, (ok, t_capture) in enumerate(zip(np.asarray(success).tolist(), capture_time, strict=True)):
@@ -137,6 +145,9 @@ def episode_metrics_rows(
                 "collisions": columns["collisions"][r],
                 "collisions_by_kind": {name: counts[r] for name, counts in by_kind},
                 "auvs_lost": columns["auvs_lost"][r],
+                "point_held_steps": columns["point_held_steps"][r],
+                "point_first_held": [None if v < 0 else v for v in columns["point_first_held"][r]],
+                "target_path_length": columns["target_path_length"][r],
             }
         )
     return out

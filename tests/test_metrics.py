@@ -109,3 +109,30 @@ def test_cross_track_deviation_of_a_planner_and_none_without_a_plan():
     assert 0.0 <= mean <= peak < 15.0  # it follows its own path, within about a turning radius
     greedy = run_episode(env, make_policy("greedy"), seed=0)
     assert greedy["cross_track_mean_per_auv"] == [None]
+
+
+# ---------------------------------------------------------------- moving targets (issue 18)
+def test_the_target_path_and_the_time_each_point_was_held():
+    # One AUV parked 5 east of the only capture point (angle 0, radius 10) of a target that moves
+    # east at 0.5 per step: the point passes under the AUV.
+    cfg = config_from_dict(
+        auv={"count": 1, "starts": [[165.0, 150.0, 0.0]]},
+        capture={"num_points": 1, "occupy_distance": 3.0},
+        target={"position": [150.0, 150.0], "motion": "constant_velocity", "heading": 0.0, "speed": 0.5},
+        **OPEN,
+    )
+    state = _drive(cfg, [(0.0, 0.0)] * 30)
+    m = episode_metrics(state, 0, False, None)
+    assert m["target_path_length"] == pytest.approx(15.0)
+    # Point 0 at x = 160 + 0.5 t; the AUV at 165 holds it while |165 - 160 - 0.5 t| <= 3: t = 4 .. 16.
+    assert m["point_first_held"] == [4]
+    assert m["point_held_steps"] == [13]
+
+
+def test_a_static_target_has_no_path_and_a_never_held_point_is_none():
+    cfg = config_from_dict(
+        auv={"count": 2, "starts": [[50.0, 50.0, 0.0], [250.0, 50.0, 0.0]]}, capture={"num_points": 2}, **OPEN
+    )
+    m = episode_metrics(_drive(cfg, [(0.5, 0.0)] * 5), 0, False, None)
+    assert m["target_path_length"] == 0.0
+    assert m["point_held_steps"] == [0, 0] and m["point_first_held"] == [None, None]

@@ -105,6 +105,7 @@ class TargetState(_ArrayState):
     heading: np.ndarray  # (B,) direction of motion [rad]
     vx: np.ndarray  # (B,) velocity of the last step
     vy: np.ndarray  # (B,)
+    distance: np.ndarray  # (B,) ground distance travelled (its path length)
 
 
 @dataclass
@@ -150,6 +151,8 @@ class CaptureState(_ArrayState):
     occupied: np.ndarray  # (B, K) bool
     auv_occupies: np.ndarray  # (B, N) bool, AUV holds its assigned point
     distance: np.ndarray  # (B, N) distance of each AUV to its assigned point, 0 for none
+    held_steps: np.ndarray  # (B, K) int64 steps at whose end each point was occupied
+    first_held: np.ndarray  # (B, K) int64 first step at whose end each point was occupied, -1 never
 
 
 @dataclass

@@ -174,7 +174,14 @@ class Simulator:
             static_obstacles=static,
             moving_obstacles=moving,
             capture=CaptureState(
-                x=px, y=py, assignment=assignment, occupied=occupied, auv_occupies=auv_occupies, distance=distance
+                x=px,
+                y=py,
+                assignment=assignment,
+                occupied=occupied,
+                auv_occupies=auv_occupies,
+                distance=distance,
+                held_steps=np.zeros(occupied.shape, dtype=np.int64),
+                first_held=np.where(occupied, 0, -1).astype(np.int64),
             ),
             current_field=current_field,
         )
@@ -331,6 +338,8 @@ class Simulator:
         cap.auv_occupies = auv_occupies
         cap.distance = distance_after
         state.t += 1
+        cap.held_steps += point_occupied
+        cap.first_held = np.where((cap.first_held < 0) & point_occupied, state.t[:, None], cap.first_held)
         return StepEvents(
             collided=collided,
             collision_kind=collision_kind,

@@ -66,7 +66,9 @@ def init_target(params: TargetParams, workspace: WorkspaceParams, rng: RandomSou
         if params.heading is None
         else np.full(batch_size, float(params.heading))
     )
-    return TargetState(x=x, y=y, heading=heading, vx=np.zeros(batch_size), vy=np.zeros(batch_size))
+    return TargetState(
+        x=x, y=y, heading=heading, vx=np.zeros(batch_size), vy=np.zeros(batch_size), distance=np.zeros(batch_size)
+    )
 
 
 def _push_out_of_obstacles(
@@ -170,6 +172,7 @@ def advance_target(
     target.heading[...] = (heading + np.pi) % (2 * np.pi) - np.pi
     target.vx[...] = (target.x - x0) / dt
     target.vy[...] = (target.y - y0) / dt
+    target.distance += np.hypot(target.x - x0, target.y - y0)
 
 
 def flee_direction(
