@@ -77,10 +77,25 @@ Choices where the paper is silent (all arguments):
   cannot stop on a point.
 * With ``use_vvs=False`` the AUV swims along the step ignoring the current
   (the paper's "without VVS" runs of Fig. 14-15).
+* **A moving target** (ours; the paper's target is static), with
+  ``intercept``: the chain is planned to where the AUV's capture point will
+  be when the AUV can get there, predicted at constant velocity from the
+  target's track (:mod:`~auv_capture_env.policies.bnwn.intercept`, which says
+  what is assumed known), and the landing aims at where the point will be
+  after this step. While that prediction stays within ``repair_distance`` of
+  the goal the chain was planned to, only the chain's last node (the goal)
+  follows it; the chain is re-planned beyond that, or when the AUV gets
+  another point, and stall detection runs on as before. With ``encircle``
+  the goals are pushed out onto a ring around the predicted target that
+  tightens at the pace of the team's farthest AUV (see
+  :func:`~auv_capture_env.policies.bnwn.intercept.encircle_points`). With a
+  static target the prediction is the capture point itself and nothing
+  changes.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Any
 
@@ -98,6 +113,13 @@ from auv_capture_env.policies.bnwn.dynamic_grid import (
     neuron_lattice,
     pheromone_from_gaps,
     select_neuron,
+)
+from auv_capture_env.policies.bnwn.intercept import (
+    TargetTrack,
+    encircle_points,
+    intercept_time,
+    predict_points,
+    segment_clear,
 )
 from auv_capture_env.policies.bnwn.subtargets import RedNodeChain, SubtargetParams, plan_red_nodes
 from auv_capture_env.policies.controller import velocity_to_action
@@ -218,6 +240,19 @@ class BNWNPolicy:
         track_length: Sightings kept per moving obstacle for DJ.
         track_memory: Steps an obstacle out of view is still dead-reckoned from its track
             (at constant speed and turn rate) before its track is dropped.
+        intercept: Plan toward where the capture point will be when the AUV can get there
+            (constant-velocity prediction from the target's track; ours, see the module
+            docstring); no effect on a static target.
+        intercept_window: Steps of target track the velocity estimate averages (1: the last
+            two sightings).
+        intercept_horizon: Longest prediction [steps].
+        intercept_speed: Fraction of ``max_speed`` the AUV is assumed to close at (its
+            chain is not straight and it turns).
+        repair_distance: With ``intercept``, re-plan the chain only once the predicted point
+            is this far from the goal it was planned to; closer, the last node is moved.
+        encircle: Approach a ring around the predicted target together and tighten it
+            (ours, for an evasive target; applies whenever a point is assigned).
+        encircle_tighten: How far inside the team's farthest AUV the ring is drawn.
         record: Keep every step's :class:`Decision` of world 0 in :attr:`history`.
     """
 
@@ -272,6 +307,13 @@ class BNWNPolicy:
         turn_weight: float = 0.5,
         track_length: int = 10,
         track_memory: int = 8,
+        intercept: bool = True,
+        intercept_window: int = 1,
+        intercept_horizon: float = 40.0,
+        intercept_speed: float = 0.9,
+        repair_distance: float = 10.0,
+        encircle: bool = False,
+        encircle_tighten: float = 15.0,
         record: bool = True,
     ) -> None:
         if vvs_mode not in ("heading", "exact"):
@@ -339,6 +381,21 @@ class BNWNPolicy:
         self.turn_weight = turn_weight
         self.track_length = track_length
         self.track_memory = _at_least_one("track_memory", track_memory)
+        self.intercept = intercept
+        self.intercept_window = _at_least_one("intercept_window", intercept_window)
+        if not intercept_horizon >= 0:
+            raise ValueError(f"intercept_horizon must be >= 0, got {intercept_horizon}")
+        self.intercept_horizon = float(intercept_horizon)
+        if not 0 < intercept_speed <= 1:
+            raise ValueError(f"intercept_speed must be in (0, 1], got {intercept_speed}")
+        self.intercept_speed = float(intercept_speed)
+        if not repair_distance >= 0:
+            raise ValueError(f"repair_distance must be >= 0, got {repair_distance}")
+        self.repair_distance = float(repair_distance)
+        self.encircle = encircle
+        if not encircle_tighten > 0:
+            raise ValueError(f"encircle_tighten must be positive, got {encircle_tighten}")
+        self.encircle_tighten = float(encircle_tighten)
         self.record = record
         self._config: EnvConfig | None = None
         self.chains: list[list[RedNodeChain | None]] = []
@@ -372,6 +429,7 @@ class BNWNPolicy:
         if not self.chains:
             self._start(view)
         active = view.alive & view.has_point
+        view = self._aim(view, active)
         replanned = self._plan(view, active)
         red_x, red_y, red_index, last_leg = self._advance(view, active)
 
@@ -416,6 +474,12 @@ class BNWNPolicy:
         turnable = need_turn <= need_speed * cfg.dt / cfg.auv.turn_radius + 0.05
         holding = dist_goal <= cfg.capture.occupy_distance
         landing = last_leg & ((land.feasible & turnable & (dist_goal <= cfg.auv.max_speed * cfg.dt)) | holding)
+        if self._moving_aim:
+            # A moving point (intercept): land on it only along a move that misses the static obstacles.
+            body = cfg.auv.body_radius
+            landing &= segment_clear(
+                view.x, view.y, view.point_x, view.point_y, view.static_x, view.static_y, view.static_r + body
+            )
         scored = self._score(view, cand, hold, None)
         if self.share_intent and n > 1:
             # Intention sharing (ours): teammates tell each other where they are about to go; an
@@ -561,6 +625,10 @@ class BNWNPolicy:
         self._seen_radius = np.full(view.moving_r.shape, np.nan)
         self._dangerous = np.zeros((b_size, n, view.moving_x.shape[-1]), dtype=bool)
         self._obstacle_sources = None
+        self._target_track = TargetTrack(b_size, self.intercept_window)
+        self._plan_goal = np.full((b_size, n, 2), np.nan)
+        self._goal_now = np.full((b_size, n, 2), np.nan)
+        self._offset = np.full((b_size, n, 2), np.nan)
 
     def _obstacles(self, view: TeamView, b: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The static map of world ``b``, then the wrecks, then the teammates holding their points.
@@ -584,15 +652,79 @@ class BNWNPolicy:
             ),
         )
 
+    def _aim(self, view: TeamView, active: np.ndarray) -> TeamView:
+        """Where to plan to and where to land, for a moving target (``intercept``, ``encircle``).
+
+        Sets :attr:`_plan_goal` ``(B, N, 2)``, the goal the chains go to (the
+        capture point, or its prediction at the intercept time, or with
+        ``encircle`` the ring around that), and returns the view whose capture
+        points are where they will be after this step (the landing aim). With
+        a static target (and no ``encircle``) both are the capture point and
+        the view is returned as it is.
+        """
+        cfg = view.config
+        goal_x, goal_y = view.point_x, view.point_y
+        lead_x, lead_y = view.point_x, view.point_y
+        if self.intercept or self.encircle:
+            self._target_track.update(view.t.astype(float), view.target_x, view.target_y)
+            vx, vy, _ = self._target_track.velocity()
+            if self.intercept and (np.any(vx != 0.0) or np.any(vy != 0.0)):
+                ws, tr, pr = cfg.workspace, cfg.target.radius, cfg.auv.body_radius + 1.0
+                t_box = (tr, tr, ws.width - tr, ws.height - tr)
+                p_box = (pr, pr, ws.width - pr, ws.height - pr)
+                speed = self.intercept_speed * cfg.auv.max_speed
+                tau = intercept_time(
+                    view.point_x - view.x,
+                    view.point_y - view.y,
+                    vx[:, None],
+                    vy[:, None],
+                    speed,
+                    self.intercept_horizon,
+                )
+                args = (view.point_x, view.point_y, view.target_x, view.target_y, vx, vy)
+                goal_x, goal_y = predict_points(*args, tau, t_box, p_box)
+                lead_x, lead_y = predict_points(*args, np.full(tau.shape, cfg.dt), t_box, p_box)
+            if self.encircle:
+                # The target's predicted position for each AUV: its predicted point less the point's offset.
+                cx = goal_x - (view.point_x - view.target_x[:, None])
+                cy = goal_y - (view.point_y - view.target_y[:, None])
+                goal_x, goal_y = encircle_points(
+                    goal_x, goal_y, cx, cy, view.x, view.y, active, cfg.capture.radius, self.encircle_tighten
+                )
+        self._plan_goal = np.stack([goal_x, goal_y], axis=-1)
+        self._moving_aim = lead_x is not view.point_x
+        if not self._moving_aim:
+            return view
+        return dataclasses.replace(view, point_x=lead_x, point_y=lead_y)
+
     def _plan(self, view: TeamView, active: np.ndarray) -> np.ndarray:
-        """(Re)plan the chains that need it; returns the ``(B, N)`` mask of AUVs re-planned."""
-        goal = np.stack([view.point_x, view.point_y], axis=-1)
-        moved_goal = ~np.all(np.isclose(goal, self._goal, atol=1e-6), axis=-1)
+        """(Re)plan the chains that need it; returns the ``(B, N)`` mask of AUVs re-planned.
+
+        With ``intercept``, a goal that moved (the target did) but stays within
+        ``repair_distance`` of the goal its chain was planned to is repaired
+        instead: the chain's last node follows it, the rest of the chain and
+        the stall watch stay.
+        """
+        goal = self._plan_goal
+        moved_goal = ~np.all(np.isclose(goal, self._goal_now, atol=1e-6), axis=-1)
+        repair = np.zeros_like(moved_goal)
+        if self.intercept or self.encircle:
+            offset = np.stack([view.point_x - view.target_x[:, None], view.point_y - view.target_y[:, None]], axis=-1)
+            reassigned = ~np.all(np.isclose(offset, self._offset, atol=1e-6), axis=-1)
+            drift = np.hypot(*np.moveaxis(goal - self._goal, -1, 0))
+            repair = moved_goal & ~reassigned & (drift <= self.repair_distance)
+            moved_goal &= ~repair
+            self._offset = np.where(active[..., None], offset, self._offset)
         off_leg = self._off_leg(view) > self.replan_distance
         t = view.t[:, None].astype(np.int64)
         may_retry = t - self._last_replan >= self.replan_interval
         stalled = self._stall >= self.stall_steps
         need = active & (moved_goal | ((self._infeasible | off_leg | stalled) & may_retry))
+        for b, i in zip(*np.nonzero(active & repair & ~need), strict=True):
+            chain = self.chains[b][i]
+            if chain is not None:
+                chain.nodes[-1] = goal[b, i]
+                self._goal_now[b, i] = goal[b, i]
         self._stall[need] = 0
         for b, i in zip(*np.nonzero(need), strict=True):
             ox, oy, orad = self._obstacles(view, b)
@@ -602,6 +734,7 @@ class BNWNPolicy:
             self._red_index[b, i] = 0
             self._best_dist[b, i] = np.inf
             self._goal[b, i] = goal[b, i]
+            self._goal_now[b, i] = goal[b, i]
             self._last_replan[b, i] = t[b, 0]
             m = view.static_x.shape[1]
             div = divide_obstacles(
@@ -1116,4 +1249,30 @@ def _bnwn_without_vvs(**kwargs: Any) -> BNWNPolicy:
 
 register_policy(
     "bnwn-novvs", _bnwn_without_vvs, "BNWN without VVS: the current is not compensated (Fig. 14's comparison)"
+)
+
+
+def _bnwn_chase(**kwargs: Any) -> BNWNPolicy:
+    policy = BNWNPolicy(intercept=False, **kwargs)
+    policy.name = "bnwn-chase"
+    return policy
+
+
+register_policy(
+    "bnwn-chase",
+    _bnwn_chase,
+    "BNWN without interception: plans to where the capture point is now, re-planning whenever it moves",
+)
+
+
+def _bnwn_encircle(**kwargs: Any) -> BNWNPolicy:
+    policy = BNWNPolicy(encircle=True, **kwargs)
+    policy.name = "bnwn-encircle"
+    return policy
+
+
+register_policy(
+    "bnwn-encircle",
+    _bnwn_encircle,
+    "BNWN with interception and encirclement: the team closes a ring around the predicted target together",
 )
