@@ -242,7 +242,9 @@ class BNWNPolicy:
             (at constant speed and turn rate) before its track is dropped.
         intercept: Plan toward where the capture point will be when the AUV can get there
             (constant-velocity prediction from the target's track; ours, see the module
-            docstring); no effect on a static target.
+            docstring); no effect on a static target. Off by default (registered as
+            ``bnwn-intercept``): on the pursuit scenarios it did not yet beat chasing the
+            point where it is (docs/pursuit.md).
         intercept_window: Steps of target track the velocity estimate averages (1: the last
             two sightings).
         intercept_horizon: Longest prediction [steps].
@@ -253,6 +255,10 @@ class BNWNPolicy:
         encircle: Approach a ring around the predicted target together and tighten it
             (ours, for an evasive target; applies whenever a point is assigned).
         encircle_tighten: How far inside the team's farthest AUV the ring is drawn.
+        lead_in: With ``intercept`` and a moving target, the chain gets a node this far behind
+            the predicted point along the target's velocity, so that the AUV arrives heading the
+            way the point moves (a turn-limited AUV cannot turn round on a point it must keep
+            pace with); 0: none.
         record: Keep every step's :class:`Decision` of world 0 in :attr:`history`.
     """
 
@@ -307,13 +313,14 @@ class BNWNPolicy:
         turn_weight: float = 0.5,
         track_length: int = 10,
         track_memory: int = 8,
-        intercept: bool = True,
+        intercept: bool = False,
         intercept_window: int = 1,
         intercept_horizon: float = 40.0,
         intercept_speed: float = 0.9,
         repair_distance: float = 10.0,
         encircle: bool = False,
         encircle_tighten: float = 15.0,
+        lead_in: float = 20.0,
         record: bool = True,
     ) -> None:
         if vvs_mode not in ("heading", "exact"):
@@ -396,6 +403,9 @@ class BNWNPolicy:
         if not encircle_tighten > 0:
             raise ValueError(f"encircle_tighten must be positive, got {encircle_tighten}")
         self.encircle_tighten = float(encircle_tighten)
+        if not lead_in >= 0:
+            raise ValueError(f"lead_in must be >= 0, got {lead_in}")
+        self.lead_in = float(lead_in)
         self.record = record
         self._config: EnvConfig | None = None
         self.chains: list[list[RedNodeChain | None]] = []
@@ -629,6 +639,9 @@ class BNWNPolicy:
         self._plan_goal = np.full((b_size, n, 2), np.nan)
         self._goal_now = np.full((b_size, n, 2), np.nan)
         self._offset = np.full((b_size, n, 2), np.nan)
+        self._has_lead_in = np.zeros((b_size, n), bool)
+        self._target_v = np.zeros((b_size, 2))
+        self._moving_aim = False
 
     def _obstacles(self, view: TeamView, b: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The static map of world ``b``, then the wrecks, then the teammates holding their points.
@@ -668,8 +681,9 @@ class BNWNPolicy:
         if self.intercept or self.encircle:
             self._target_track.update(view.t.astype(float), view.target_x, view.target_y)
             vx, vy, _ = self._target_track.velocity()
+            self._target_v = np.stack([vx, vy], axis=-1)
             if self.intercept and (np.any(vx != 0.0) or np.any(vy != 0.0)):
-                ws, tr, pr = cfg.workspace, cfg.target.radius, cfg.auv.body_radius + 1.0
+                ws, tr, pr = cfg.workspace, cfg.target.radius, cfg.auv.body_radius + 0.5 * cfg.auv.turn_radius
                 t_box = (tr, tr, ws.width - tr, ws.height - tr)
                 p_box = (pr, pr, ws.width - pr, ws.height - pr)
                 speed = self.intercept_speed * cfg.auv.max_speed
@@ -696,6 +710,34 @@ class BNWNPolicy:
         if not self._moving_aim:
             return view
         return dataclasses.replace(view, point_x=lead_x, point_y=lead_y)
+
+    def _lead_in_node(self, view: TeamView, b: int, goal: np.ndarray) -> np.ndarray:
+        """The point ``lead_in`` behind ``goal`` along world ``b``'s target velocity, inside the walls."""
+        v = self._target_v[b]
+        u = v / max(float(np.hypot(*v)), 1e-12)
+        ws, m = view.config.workspace, self.subtargets.wall_margin
+        return np.clip(goal - self.lead_in * u, [m, m], [ws.width - m, ws.height - m])
+
+    def _add_lead_in(
+        self, view: TeamView, b: int, i: int, chain: RedNodeChain, ox: np.ndarray, oy: np.ndarray, orad: np.ndarray
+    ) -> None:
+        """Insert the lead-in node before the goal of a fresh chain where both legs it makes miss the obstacles."""
+        if not np.hypot(*self._target_v[b]) > 0:
+            return
+        goal = chain.nodes[-1]
+        before = chain.polyline[-2]
+        if np.hypot(*(goal - before)) <= 1.5 * self.lead_in:
+            return
+        node = self._lead_in_node(view, b, goal)
+        pts = np.stack([before, node])
+        ends = np.stack([node, goal])
+        clear = segment_clear(
+            pts[None, :, 0], pts[None, :, 1], ends[None, :, 0], ends[None, :, 1],
+            ox[None], oy[None], orad[None] + self.subtargets.margin,
+        )  # fmt: skip
+        if clear.all():
+            chain.nodes = np.vstack([chain.nodes[:-1], node[None], goal[None]])
+            self._has_lead_in[b, i] = True
 
     def _plan(self, view: TeamView, active: np.ndarray) -> np.ndarray:
         """(Re)plan the chains that need it; returns the ``(B, N)`` mask of AUVs re-planned.
@@ -724,12 +766,17 @@ class BNWNPolicy:
             chain = self.chains[b][i]
             if chain is not None:
                 chain.nodes[-1] = goal[b, i]
+                if self._has_lead_in[b, i]:
+                    chain.nodes[-2] = self._lead_in_node(view, b, goal[b, i])
                 self._goal_now[b, i] = goal[b, i]
         self._stall[need] = 0
         for b, i in zip(*np.nonzero(need), strict=True):
             ox, oy, orad = self._obstacles(view, b)
             start = np.array([view.x[b, i], view.y[b, i]])
             chain = plan_red_nodes(start, goal[b, i], ox, oy, orad, self.subtargets)
+            self._has_lead_in[b, i] = False
+            if self._moving_aim and self.lead_in > 0:
+                self._add_lead_in(view, b, i, chain, ox, oy, orad)
             self.chains[b][i] = chain
             self._red_index[b, i] = 0
             self._best_dist[b, i] = np.inf
@@ -1252,21 +1299,21 @@ register_policy(
 )
 
 
-def _bnwn_chase(**kwargs: Any) -> BNWNPolicy:
-    policy = BNWNPolicy(intercept=False, **kwargs)
-    policy.name = "bnwn-chase"
+def _bnwn_intercept(**kwargs: Any) -> BNWNPolicy:
+    policy = BNWNPolicy(intercept=True, **kwargs)
+    policy.name = "bnwn-intercept"
     return policy
 
 
 register_policy(
-    "bnwn-chase",
-    _bnwn_chase,
-    "BNWN without interception: plans to where the capture point is now, re-planning whenever it moves",
+    "bnwn-intercept",
+    _bnwn_intercept,
+    "BNWN with interception: plans to where the capture point will be (constant-velocity target prediction)",
 )
 
 
 def _bnwn_encircle(**kwargs: Any) -> BNWNPolicy:
-    policy = BNWNPolicy(encircle=True, **kwargs)
+    policy = BNWNPolicy(intercept=True, encircle=True, **kwargs)
     policy.name = "bnwn-encircle"
     return policy
 
