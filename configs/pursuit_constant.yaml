@@ -27,7 +27,7 @@ auv:
   turn_radius: 10.0
   start_jitter: 2.0  # chosen: seeds move each start by up to 2 in x and y
   starts: [[10, 10, 0.8224], [290, 290, -2.3192], [290, 10, 2.3932], [10, 290, -0.7484]]
-target: {position: [150, 150], motion: constant_velocity, speed: 1.0, heading: null}
+target: {position: [150, 150], motion: constant_velocity, speed: 1.0, heading: null, radius: 15.0}
 capture: {num_points: 4, radius: 10.0, occupy_distance: 3.0, assignment_cost: similarity}
 static_obstacles:
   circles:

@@ -28,7 +28,7 @@ auv:
   turn_radius: 10.0
   start_jitter: 2.0  # chosen: seeds move each start by up to 2 in x and y
   starts: [[10, 10, 0.8224], [290, 290, -2.3192], [290, 10, 2.3932], [10, 290, -0.7484]]
-target: {position: [150, 150], motion: evasive, speed: 1.5, flee_radius: 60.0, evasion: gap}
+target: {position: [150, 150], motion: evasive, speed: 1.5, flee_radius: 60.0, radius: 15.0, evasion: gap}
 capture: {num_points: 4, radius: 10.0, occupy_distance: 3.0, assignment_cost: similarity}
 static_obstacles:
   circles:

@@ -20,5 +20,5 @@ description: "Random layouts, easy, with an evasive target at 1.5 per step (flee
 static_obstacles: {count: 10, radius_range: [3.0, 7.0], clearance: 12.0, ensure_reachable: true}
 moving_obstacles: {count: 2, motion: linear, speed_range: [1.0, 3.0], radius: 4.0}
 current: {kind: none}
-target: {position: [150, 150], motion: evasive, speed: 1.5, flee_radius: 60.0, evasion: weighted}
+target: {position: [150, 150], motion: evasive, speed: 1.5, flee_radius: 60.0, radius: 15.0, evasion: weighted}
 max_steps: 200

@@ -250,6 +250,10 @@ class BNWNPolicy:
         intercept_horizon: Longest prediction [steps].
         intercept_speed: Fraction of ``max_speed`` the AUV is assumed to close at (its
             chain is not straight and it turns).
+        intercept_near: Within this distance of its capture point the AUV chases the point where
+            it is (pure pursuit), so that it comes in from behind, heading the way the point
+            moves (a turn-limited AUV cannot turn round on a point it must keep pace with).
+        land_ahead: Land on where the point will be after the step instead of where it is.
         repair_distance: With ``intercept``, re-plan the chain only once the predicted point
             is this far from the goal it was planned to; closer, the last node is moved.
         encircle: Approach a ring around the predicted target together and tighten it
@@ -259,6 +263,8 @@ class BNWNPolicy:
             the predicted point along the target's velocity, so that the AUV arrives heading the
             way the point moves (a turn-limited AUV cannot turn round on a point it must keep
             pace with); 0: none.
+        max_wait: With ``intercept`` and a moving target, steps an AUV may wait (the centre
+            neuron) before it takes the best other neuron (see ``_stop_waiting``).
         record: Keep every step's :class:`Decision` of world 0 in :attr:`history`.
     """
 
@@ -317,10 +323,13 @@ class BNWNPolicy:
         intercept_window: int = 1,
         intercept_horizon: float = 40.0,
         intercept_speed: float = 0.9,
+        intercept_near: float = 40.0,
+        land_ahead: bool = False,
         repair_distance: float = 10.0,
         encircle: bool = False,
         encircle_tighten: float = 15.0,
-        lead_in: float = 20.0,
+        lead_in: float = 0.0,
+        max_wait: int = 3,
         record: bool = True,
     ) -> None:
         if vvs_mode not in ("heading", "exact"):
@@ -399,6 +408,8 @@ class BNWNPolicy:
         if not repair_distance >= 0:
             raise ValueError(f"repair_distance must be >= 0, got {repair_distance}")
         self.repair_distance = float(repair_distance)
+        self.intercept_near = float(intercept_near)
+        self.land_ahead = land_ahead
         self.encircle = encircle
         if not encircle_tighten > 0:
             raise ValueError(f"encircle_tighten must be positive, got {encircle_tighten}")
@@ -406,6 +417,7 @@ class BNWNPolicy:
         if not lead_in >= 0:
             raise ValueError(f"lead_in must be >= 0, got {lead_in}")
         self.lead_in = float(lead_in)
+        self.max_wait = _at_least_one("max_wait", max_wait)
         self.record = record
         self._config: EnvConfig | None = None
         self.chains: list[list[RedNodeChain | None]] = []
@@ -472,7 +484,10 @@ class BNWNPolicy:
             np.angle(np.exp(1j * (np.arctan2(ny - view.y[..., None], nx - view.x[..., None]) - ell.theta[..., None])))
         )
         chi = np.where(np.hypot(nx - view.x[..., None], ny - view.y[..., None]) > 1e-9, chi, np.pi)
-        cand = self._candidates(view, reach_x, reach_y, reach_heading, red_x, red_y, inside, chi, last_leg)
+        # Chasing a moving point, every node may end up beside or behind the AUV: rank neurons by the
+        # turn-limited path (kinematic_approach) on every leg then, not only on the last one.
+        approach_leg = last_leg | (active & self._moving_aim)
+        cand = self._candidates(view, reach_x, reach_y, reach_heading, red_x, red_y, inside, chi, approach_leg)
         hold = (lat_m == 0) & (lat_n == 0)
         # Landing on the capture point with the exact displacement, where the turn limit lets the
         # AUV do it this step (otherwise the grid brings it round), and holding it once there.
@@ -501,6 +516,8 @@ class BNWNPolicy:
             intent_y = np.where(landing, view.point_y, np.where(active, intent_y, view.y))
             scored = self._score(view, cand, hold, (intent_x, intent_y))
         x_val, valid, chosen, any_valid = scored
+        if self._moving_aim:
+            chosen = self._stop_waiting(active, landing, hold, x_val, valid, chosen)
         zx = np.take_along_axis(nx, chosen[..., None], axis=-1)[..., 0]
         zy = np.take_along_axis(ny, chosen[..., None], axis=-1)[..., 0]
         gain = neighbourhood_gain(ell.lambda_hw, ell.lambda_lw)
@@ -640,6 +657,7 @@ class BNWNPolicy:
         self._goal_now = np.full((b_size, n, 2), np.nan)
         self._offset = np.full((b_size, n, 2), np.nan)
         self._has_lead_in = np.zeros((b_size, n), bool)
+        self._waited = np.zeros((b_size, n), dtype=np.int64)
         self._target_v = np.zeros((b_size, 2))
         self._moving_aim = False
 
@@ -678,6 +696,7 @@ class BNWNPolicy:
         cfg = view.config
         goal_x, goal_y = view.point_x, view.point_y
         lead_x, lead_y = view.point_x, view.point_y
+        self._moving_aim = False
         if self.intercept or self.encircle:
             self._target_track.update(view.t.astype(float), view.target_x, view.target_y)
             vx, vy, _ = self._target_track.velocity()
@@ -697,7 +716,13 @@ class BNWNPolicy:
                 )
                 args = (view.point_x, view.point_y, view.target_x, view.target_y, vx, vy)
                 goal_x, goal_y = predict_points(*args, tau, t_box, p_box)
-                lead_x, lead_y = predict_points(*args, np.full(tau.shape, cfg.dt), t_box, p_box)
+                # Close in, pure pursuit: the AUV comes in from behind, heading the way its point moves.
+                near = np.hypot(view.point_x - view.x, view.point_y - view.y) < self.intercept_near
+                goal_x = np.where(near, view.point_x, goal_x)
+                goal_y = np.where(near, view.point_y, goal_y)
+                if self.land_ahead:
+                    lead_x, lead_y = predict_points(*args, np.full(tau.shape, cfg.dt), t_box, p_box)
+                self._moving_aim = True
             if self.encircle:
                 # The target's predicted position for each AUV: its predicted point less the point's offset.
                 cx = goal_x - (view.point_x - view.target_x[:, None])
@@ -706,10 +731,35 @@ class BNWNPolicy:
                     goal_x, goal_y, cx, cy, view.x, view.y, active, cfg.capture.radius, self.encircle_tighten
                 )
         self._plan_goal = np.stack([goal_x, goal_y], axis=-1)
-        self._moving_aim = lead_x is not view.point_x
-        if not self._moving_aim:
+        if lead_x is view.point_x:
             return view
         return dataclasses.replace(view, point_x=lead_x, point_y=lead_y)
+
+    def _stop_waiting(
+        self,
+        active: np.ndarray,
+        landing: np.ndarray,
+        hold: np.ndarray,
+        x_val: np.ndarray,
+        valid: np.ndarray,
+        chosen: np.ndarray,
+    ) -> np.ndarray:
+        """Chasing a moving point, an AUV that has waited ``max_wait`` steps takes the best other valid neuron.
+
+        Teammates keeping pace with a moving point are moving sources, so the
+        centre neuron (waiting) stays on offer near them; a turn-limited AUV
+        that stops cannot turn, and one whose point has moved off beside or
+        behind it would wait for ever. Waiting for an obstacle DJ flags, and
+        landing, are left alone.
+        """
+        hold = np.broadcast_to(hold, valid.shape)
+        waits = np.take_along_axis(hold, chosen[..., None], axis=-1)[..., 0] & active & ~landing
+        self._waited = np.where(waits, self._waited + 1, 0)
+        others = valid & ~hold
+        swap = (self._waited > self.max_wait) & ~self._dangerous.any(axis=-1) & others.any(axis=-1)
+        best = np.argmax(np.where(others, x_val, -np.inf), axis=-1)
+        self._waited = np.where(swap, 0, self._waited)
+        return np.where(swap, best, chosen)
 
     def _lead_in_node(self, view: TeamView, b: int, goal: np.ndarray) -> np.ndarray:
         """The point ``lead_in`` behind ``goal`` along world ``b``'s target velocity, inside the walls."""
@@ -726,8 +776,11 @@ class BNWNPolicy:
             return
         goal = chain.nodes[-1]
         before = chain.polyline[-2]
-        if np.hypot(*(goal - before)) <= 1.5 * self.lead_in:
-            return
+        leg = goal - before
+        length = float(np.hypot(*leg))
+        v = self._target_v[b]
+        if length <= 1e-9 or float(leg @ v) >= 0.8 * length * float(np.hypot(*v)):
+            return  # already coming in from behind the point, along its motion
         node = self._lead_in_node(view, b, goal)
         pts = np.stack([before, node])
         ends = np.stack([node, goal])
