@@ -9,7 +9,10 @@
 # AUV within D_min = 3. The target never starts captured: every start is far
 # from the points (checked at load by the layout check), and the static
 # layout is the hand-placed one of paper_no_current_beside, which keeps the
-# target and the capture points clear of every obstacle.
+# target and the capture points clear of every obstacle. As it moves, the
+# target keeps its centre 15 off every obstacle and wall (target.radius: 15,
+# chosen: the capture radius 10 plus room for an AUV on a point), so its capture
+# points never end up inside an obstacle or outside the workspace.
 #
 # Layout: a copy of configs/paper_no_current_beside.yaml (the paper's
 # Section VI-A setting as laid out here: 4 AUVs at max speed 5 from the

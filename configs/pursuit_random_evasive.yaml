@@ -10,7 +10,10 @@
 # every point is held at once, each by its assigned AUV within 3. The target
 # never starts captured (the default corner starts are far from the points)
 # or unreachable: the generated obstacles keep clear of the target and its
-# points and every layout is checked solvable before the episode starts.
+# points and every layout is checked solvable before the episode starts; as
+# it moves, the target keeps its centre 15 off every obstacle and wall (target.radius:
+# 15, chosen: the capture radius 10 plus room for an AUV on a point), so its
+# capture points never end up inside an obstacle or outside the workspace.
 #
 # Based on configs/random_easy.yaml (chosen, not from the paper: 10 small
 # static obstacles drawn per seed, 2 slow moving obstacles, no current,

@@ -177,3 +177,62 @@ def test_check_layout_accepts_the_shipped_scenarios():
 def test_layout_errors_for_keyword_configs_too():
     with pytest.raises(ConfigError, match="covers the start"):
         auv_capture_v1.parallel_env(static_obstacles={"circles": [[290, 10, 5]]})
+
+
+# ---------------------------------------------------------------- pursuit scenarios (issue 18)
+PURSUIT = {
+    # name: (motion, speed, evasion)
+    "pursuit_constant": ("constant_velocity", 1.0, "weighted"),
+    "pursuit_random_walk": ("random_walk", 1.0, "weighted"),
+    "pursuit_evasive": ("evasive", 1.5, "weighted"),
+    "pursuit_evasive_fast": ("evasive", 2.5, "weighted"),
+    "pursuit_evasive_gap": ("evasive", 1.5, "gap"),
+    "pursuit_random_evasive": ("evasive", 1.5, "weighted"),
+}
+
+
+def test_pursuit_scenarios_are_shipped_with_their_target_and_header():
+    names = list_scenarios()
+    for name, (motion, speed, evasion) in PURSUIT.items():
+        assert names.get(name), f"{name} missing or without a description"
+        cfg = load_scenario(name)
+        assert (cfg.target.motion, cfg.target.speed, cfg.target.evasion) == (motion, speed, evasion)
+        header = scenario_path(name).read_text(encoding="utf-8").split("\ndescription:")[0]
+        assert f"speed {speed}" in header and "Capture rule" in header
+    assert (
+        load_scenario("pursuit_evasive_fast").target.speed >= 0.5 * load_scenario("pursuit_evasive_fast").auv.max_speed
+    )
+    # The paper-layout ones share paper_no_current_beside's layout; the random one random_easy's suite.
+    beside = load_scenario("paper_no_current_beside")
+    for name in PURSUIT:
+        cfg = load_scenario(name)
+        base = load_scenario("random_easy") if "random_evasive" in name else beside
+        assert cfg.static_obstacles == base.static_obstacles and cfg.moving_obstacles == base.moving_obstacles
+        assert cfg.auv == base.auv and cfg.capture == base.capture and cfg.max_steps == base.max_steps
+
+
+@pytest.mark.parametrize("name", list(PURSUIT))
+def test_pursuit_scenarios_pass_the_parallel_api_test(name):
+    env = auv_capture_v1.parallel_env(scenario=name, max_steps=40)
+    parallel_api_test(env, num_cycles=40)
+
+
+@pytest.mark.parametrize("name", list(PURSUIT))
+def test_a_pursuit_target_never_starts_captured_or_unreachable(name):
+    from auv_capture_env.core.layout import reachable
+
+    env = auv_capture_v1.parallel_env(scenario=name)
+    for seed in range(10):
+        env.reset(seed=seed)
+        s = env.world_state
+        assert not s.capture.occupied.any()
+        ok = reachable(
+            env.config, s.static_obstacles.x, s.static_obstacles.y, s.static_obstacles.radius,
+            s.auvs.x, s.auvs.y, s.capture.x, s.capture.y,
+        )  # fmt: skip
+        assert ok.all(), f"{name} seed {seed}: a capture point is unreachable"
+        # The capture points start clear of every static obstacle and inside the walls.
+        gap = np.hypot(
+            s.capture.x[0][:, None] - s.static_obstacles.x[0], s.capture.y[0][:, None] - s.static_obstacles.y[0]
+        )
+        assert (gap > s.static_obstacles.radius[0] + env.config.auv.body_radius).all()

@@ -86,7 +86,8 @@ def intercept_time(
     disc = b * b + a * c
     with np.errstate(invalid="ignore", divide="ignore"):
         # a > 0 (the AUV is faster): one positive root. a <= 0: a root only when the point comes closer.
-        tau_fast = (b + np.sqrt(np.maximum(disc, 0.0))) / np.where(a > 0, a, 1.0)
+        # (>= 0 in exact arithmetic; the clamp guards an AUV already on the point against rounding)
+        tau_fast = np.maximum((b + np.sqrt(np.maximum(disc, 0.0))) / np.where(a > 0, a, 1.0), 0.0)
         tau_slow = np.where(
             (b < 0) & (disc >= 0) & (a < 0), (b + np.sqrt(np.maximum(disc, 0.0))) / np.where(a < 0, a, -1.0), np.inf
         )
