@@ -247,6 +247,14 @@ class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
 
     ## Version History
 
+    * v1, later addition (issue 18): :attr:`episode_metrics` gains
+      ``point_held_steps`` and ``point_first_held`` (per capture point) and
+      ``target_path_length``, and the world state carries the counters they
+      are read from (``CaptureState.held_steps``, ``first_held``,
+      ``TargetState.distance``); ``target.evasion`` picks the evasive
+      target's rule, its default ``weighted`` being the rule so far. Infos,
+      observations, rewards and trajectories of every existing config are
+      unchanged, bit for bit.
     * v1: infos have fixed numeric keys from ``reset`` on (``reward_parts``
       an array, ``collision_kind`` an int code); ``agent_metrics`` and
       ``episode_metrics`` moved from the infos to attributes of the env;
