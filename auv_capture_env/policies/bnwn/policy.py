@@ -77,10 +77,25 @@ Choices where the paper is silent (all arguments):
   cannot stop on a point.
 * With ``use_vvs=False`` the AUV swims along the step ignoring the current
   (the paper's "without VVS" runs of Fig. 14-15).
+* **A moving target** (ours; the paper's target is static), with
+  ``intercept``: the chain is planned to where the AUV's capture point will
+  be when the AUV can get there, predicted at constant velocity from the
+  target's track (:mod:`~auv_capture_env.policies.bnwn.intercept`, which says
+  what is assumed known), and the landing aims at where the point will be
+  after this step. While that prediction stays within ``repair_distance`` of
+  the goal the chain was planned to, only the chain's last node (the goal)
+  follows it; the chain is re-planned beyond that, or when the AUV gets
+  another point, and stall detection runs on as before. With ``encircle``
+  the goals are pushed out onto a ring around the predicted target that
+  tightens at the pace of the team's farthest AUV (see
+  :func:`~auv_capture_env.policies.bnwn.intercept.encircle_points`). With a
+  static target the prediction is the capture point itself and nothing
+  changes.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Any
 
@@ -99,6 +114,13 @@ from auv_capture_env.policies.bnwn.dynamic_grid import (
     neuron_lattice,
     pheromone_from_gaps,
     select_neuron,
+)
+from auv_capture_env.policies.bnwn.intercept import (
+    TargetTrack,
+    encircle_points,
+    intercept_time,
+    predict_points,
+    segment_clear,
 )
 from auv_capture_env.policies.bnwn.motion import reflect_at_walls, swept_distances, turn_circle_fits
 from auv_capture_env.policies.bnwn.subtargets import RedNodeChain, SubtargetParams, plan_red_nodes
@@ -191,6 +213,31 @@ class BNWNPolicy:
         track_length: Sightings kept per moving obstacle for DJ.
         track_memory: Steps an obstacle out of view is still dead-reckoned from its track
             (at constant speed and turn rate) before its track is dropped.
+        intercept: Plan toward where the capture point will be when the AUV can get there
+            (constant-velocity prediction from the target's track; ours, see the module
+            docstring); no effect on a static target. Off by default (registered as
+            ``bnwn-intercept``): on the pursuit scenarios it did not yet beat chasing the
+            point where it is (docs/pursuit.md).
+        intercept_window: Steps of target track the velocity estimate averages (1: the last
+            two sightings).
+        intercept_horizon: Longest prediction [steps].
+        intercept_speed: Fraction of ``max_speed`` the AUV is assumed to close at (its
+            chain is not straight and it turns).
+        intercept_near: Within this distance of its capture point the AUV chases the point where
+            it is (pure pursuit), so that it comes in from behind, heading the way the point
+            moves (a turn-limited AUV cannot turn round on a point it must keep pace with).
+        land_ahead: Land on where the point will be after the step instead of where it is.
+        repair_distance: With ``intercept``, re-plan the chain only once the predicted point
+            is this far from the goal it was planned to; closer, the last node is moved.
+        encircle: Approach a ring around the predicted target together and tighten it
+            (ours, for an evasive target; applies whenever a point is assigned).
+        encircle_tighten: How far inside the team's farthest AUV the ring is drawn.
+        lead_in: With ``intercept`` and a moving target, the chain gets a node this far behind
+            the predicted point along the target's velocity, so that the AUV arrives heading the
+            way the point moves (a turn-limited AUV cannot turn round on a point it must keep
+            pace with); 0: none.
+        max_wait: With ``intercept`` and a moving target, steps an AUV may wait (the centre
+            neuron) before it takes the best other neuron (see ``_stop_waiting``).
         record: Keep every step's :class:`Decision` of world 0 in :attr:`history`.
     """
 
@@ -246,6 +293,17 @@ class BNWNPolicy:
         turn_weight: float = 0.5,
         track_length: int = 10,
         track_memory: int = 8,
+        intercept: bool = False,
+        intercept_window: int = 1,
+        intercept_horizon: float = 40.0,
+        intercept_speed: float = 0.9,
+        intercept_near: float = 40.0,
+        land_ahead: bool = False,
+        repair_distance: float = 10.0,
+        encircle: bool = False,
+        encircle_tighten: float = 15.0,
+        lead_in: float = 0.0,
+        max_wait: int = 3,
         record: bool = True,
     ) -> None:
         if vvs_mode not in ("heading", "exact"):
@@ -314,6 +372,27 @@ class BNWNPolicy:
         self.turn_weight = turn_weight
         self.track_length = track_length
         self.track_memory = _at_least_one("track_memory", track_memory)
+        self.intercept = intercept
+        self.intercept_window = _at_least_one("intercept_window", intercept_window)
+        if not intercept_horizon >= 0:
+            raise ValueError(f"intercept_horizon must be >= 0, got {intercept_horizon}")
+        self.intercept_horizon = float(intercept_horizon)
+        if not 0 < intercept_speed <= 1:
+            raise ValueError(f"intercept_speed must be in (0, 1], got {intercept_speed}")
+        self.intercept_speed = float(intercept_speed)
+        if not repair_distance >= 0:
+            raise ValueError(f"repair_distance must be >= 0, got {repair_distance}")
+        self.repair_distance = float(repair_distance)
+        self.intercept_near = float(intercept_near)
+        self.land_ahead = land_ahead
+        self.encircle = encircle
+        if not encircle_tighten > 0:
+            raise ValueError(f"encircle_tighten must be positive, got {encircle_tighten}")
+        self.encircle_tighten = float(encircle_tighten)
+        if not lead_in >= 0:
+            raise ValueError(f"lead_in must be >= 0, got {lead_in}")
+        self.lead_in = float(lead_in)
+        self.max_wait = _at_least_one("max_wait", max_wait)
         self.record = record
         self._config: EnvConfig | None = None
         self.chains: list[list[RedNodeChain | None]] = []
@@ -348,6 +427,7 @@ class BNWNPolicy:
         if not self.chains:
             self._start(view)
         active = view.alive & view.has_point
+        view = self._aim(view, active)
         replanned = self._plan(view, active)
         red_x, red_y, red_index, last_leg = self._advance(view, active)
 
@@ -380,7 +460,10 @@ class BNWNPolicy:
             np.angle(np.exp(1j * (np.arctan2(ny - view.y[..., None], nx - view.x[..., None]) - ell.theta[..., None])))
         )
         chi = np.where(np.hypot(nx - view.x[..., None], ny - view.y[..., None]) > 1e-9, chi, np.pi)
-        cand = self._candidates(view, reach_x, reach_y, reach_heading, red_x, red_y, inside, chi, last_leg)
+        # Chasing a moving point, every node may end up beside or behind the AUV: rank neurons by the
+        # turn-limited path (kinematic_approach) on every leg then, not only on the last one.
+        approach_leg = last_leg | (active & self._moving_aim)
+        cand = self._candidates(view, reach_x, reach_y, reach_heading, red_x, red_y, inside, chi, approach_leg)
         hold = (lat_m == 0) & (lat_n == 0)
         # Landing on the capture point with the exact displacement, where the turn limit lets the
         # AUV do it this step (otherwise the grid brings it round), and holding it once there.
@@ -392,6 +475,12 @@ class BNWNPolicy:
         turnable = need_turn <= need_speed * cfg.dt / cfg.auv.turn_radius + 0.05
         holding = dist_goal <= cfg.capture.occupy_distance
         landing = last_leg & ((land.feasible & turnable & (dist_goal <= cfg.auv.max_speed * cfg.dt)) | holding)
+        if self._moving_aim:
+            # A moving point (intercept): land on it only along a move that misses the static obstacles.
+            body = cfg.auv.body_radius
+            landing &= segment_clear(
+                view.x, view.y, view.point_x, view.point_y, view.static_x, view.static_y, view.static_r + body
+            )
         scored = self._score(view, cand, hold, None)
         if self.share_intent and n > 1:
             # Intention sharing (ours): teammates tell each other where they are about to go; an
@@ -403,6 +492,8 @@ class BNWNPolicy:
             intent_y = np.where(landing, view.point_y, np.where(active, intent_y, view.y))
             scored = self._score(view, cand, hold, (intent_x, intent_y))
         x_val, valid, chosen, any_valid = scored
+        if self._moving_aim:
+            chosen = self._stop_waiting(active, landing, hold, x_val, valid, chosen)
         zx = np.take_along_axis(nx, chosen[..., None], axis=-1)[..., 0]
         zy = np.take_along_axis(ny, chosen[..., None], axis=-1)[..., 0]
         gain = neighbourhood_gain(ell.lambda_hw, ell.lambda_lw)
@@ -537,6 +628,14 @@ class BNWNPolicy:
         self._seen_radius = np.full(view.moving_r.shape, np.nan)
         self._dangerous = np.zeros((b_size, n, view.moving_x.shape[-1]), dtype=bool)
         self._obstacle_sources = None
+        self._target_track = TargetTrack(b_size, self.intercept_window)
+        self._plan_goal = np.full((b_size, n, 2), np.nan)
+        self._goal_now = np.full((b_size, n, 2), np.nan)
+        self._offset = np.full((b_size, n, 2), np.nan)
+        self._has_lead_in = np.zeros((b_size, n), bool)
+        self._waited = np.zeros((b_size, n), dtype=np.int64)
+        self._target_v = np.zeros((b_size, 2))
+        self._moving_aim: bool = False
 
     def _obstacles(self, view: TeamView, b: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The static map of world ``b``, then the wrecks, then the teammates holding their points.
@@ -560,24 +659,158 @@ class BNWNPolicy:
             ),
         )
 
+    def _aim(self, view: TeamView, active: np.ndarray) -> TeamView:
+        """Where to plan to and where to land, for a moving target (``intercept``, ``encircle``).
+
+        Sets :attr:`_plan_goal` ``(B, N, 2)``, the goal the chains go to (the
+        capture point, or its prediction at the intercept time, or with
+        ``encircle`` the ring around that), and returns the view whose capture
+        points are where they will be after this step (the landing aim). With
+        a static target (and no ``encircle``) both are the capture point and
+        the view is returned as it is.
+        """
+        cfg = view.config
+        goal_x, goal_y = view.point_x, view.point_y
+        lead_x, lead_y = view.point_x, view.point_y
+        self._moving_aim = False
+        if self.intercept or self.encircle:
+            self._target_track.update(view.t.astype(float), view.target_x, view.target_y)
+            vx, vy, _ = self._target_track.velocity()
+            self._target_v = np.stack([vx, vy], axis=-1)
+            if self.intercept and (np.any(vx != 0.0) or np.any(vy != 0.0)):
+                ws, tr, pr = cfg.workspace, cfg.target.radius, cfg.auv.body_radius + 0.5 * cfg.auv.turn_radius
+                t_box = (tr, tr, ws.width - tr, ws.height - tr)
+                p_box = (pr, pr, ws.width - pr, ws.height - pr)
+                speed = self.intercept_speed * cfg.auv.max_speed
+                tau = intercept_time(
+                    view.point_x - view.x,
+                    view.point_y - view.y,
+                    vx[:, None],
+                    vy[:, None],
+                    speed,
+                    self.intercept_horizon,
+                )
+                args = (view.point_x, view.point_y, view.target_x, view.target_y, vx, vy)
+                goal_x, goal_y = predict_points(*args, tau, t_box, p_box)
+                # Close in, pure pursuit: the AUV comes in from behind, heading the way its point moves.
+                near = np.hypot(view.point_x - view.x, view.point_y - view.y) < self.intercept_near
+                goal_x = np.where(near, view.point_x, goal_x)
+                goal_y = np.where(near, view.point_y, goal_y)
+                if self.land_ahead:
+                    lead_x, lead_y = predict_points(*args, np.full(tau.shape, cfg.dt), t_box, p_box)
+                self._moving_aim = True
+            if self.encircle:
+                # The target's predicted position for each AUV: its predicted point less the point's offset.
+                cx = goal_x - (view.point_x - view.target_x[:, None])
+                cy = goal_y - (view.point_y - view.target_y[:, None])
+                goal_x, goal_y = encircle_points(
+                    goal_x, goal_y, cx, cy, view.x, view.y, active, cfg.capture.radius, self.encircle_tighten
+                )
+        self._plan_goal = np.stack([goal_x, goal_y], axis=-1)
+        if lead_x is view.point_x:
+            return view
+        return dataclasses.replace(view, point_x=lead_x, point_y=lead_y)
+
+    def _stop_waiting(
+        self,
+        active: np.ndarray,
+        landing: np.ndarray,
+        hold: np.ndarray,
+        x_val: np.ndarray,
+        valid: np.ndarray,
+        chosen: np.ndarray,
+    ) -> np.ndarray:
+        """Chasing a moving point, an AUV that has waited ``max_wait`` steps takes the best other valid neuron.
+
+        Teammates keeping pace with a moving point are moving sources, so the
+        centre neuron (waiting) stays on offer near them; a turn-limited AUV
+        that stops cannot turn, and one whose point has moved off beside or
+        behind it would wait for ever. Waiting for an obstacle DJ flags, and
+        landing, are left alone.
+        """
+        hold = np.broadcast_to(hold, valid.shape)
+        waits = np.take_along_axis(hold, chosen[..., None], axis=-1)[..., 0] & active & ~landing
+        self._waited = np.where(waits, self._waited + 1, 0)
+        others = valid & ~hold
+        swap = (self._waited > self.max_wait) & ~self._dangerous.any(axis=-1) & others.any(axis=-1)
+        best = np.argmax(np.where(others, x_val, -np.inf), axis=-1)
+        self._waited = np.where(swap, 0, self._waited)
+        return np.where(swap, best, chosen)
+
+    def _lead_in_node(self, view: TeamView, b: int, goal: np.ndarray) -> np.ndarray:
+        """The point ``lead_in`` behind ``goal`` along world ``b``'s target velocity, inside the walls."""
+        v = self._target_v[b]
+        u = v / max(float(np.hypot(*v)), 1e-12)
+        ws, m = view.config.workspace, self.subtargets.wall_margin
+        return np.clip(goal - self.lead_in * u, [m, m], [ws.width - m, ws.height - m])
+
+    def _add_lead_in(
+        self, view: TeamView, b: int, i: int, chain: RedNodeChain, ox: np.ndarray, oy: np.ndarray, orad: np.ndarray
+    ) -> None:
+        """Insert the lead-in node before the goal of a fresh chain where both legs it makes miss the obstacles."""
+        if not np.hypot(*self._target_v[b]) > 0:
+            return
+        goal = chain.nodes[-1]
+        before = chain.polyline[-2]
+        leg = goal - before
+        length = float(np.hypot(*leg))
+        v = self._target_v[b]
+        if length <= 1e-9 or float(leg @ v) >= 0.8 * length * float(np.hypot(*v)):
+            return  # already coming in from behind the point, along its motion
+        node = self._lead_in_node(view, b, goal)
+        pts = np.stack([before, node])
+        ends = np.stack([node, goal])
+        clear = segment_clear(
+            pts[None, :, 0], pts[None, :, 1], ends[None, :, 0], ends[None, :, 1],
+            ox[None], oy[None], orad[None] + self.subtargets.margin,
+        )  # fmt: skip
+        if clear.all():
+            chain.nodes = np.vstack([chain.nodes[:-1], node[None], goal[None]])
+            self._has_lead_in[b, i] = True
+
     def _plan(self, view: TeamView, active: np.ndarray) -> np.ndarray:
-        """(Re)plan the chains that need it; returns the ``(B, N)`` mask of AUVs re-planned."""
-        goal = np.stack([view.point_x, view.point_y], axis=-1)
-        moved_goal = ~np.all(np.isclose(goal, self._goal, atol=1e-6), axis=-1)
+        """(Re)plan the chains that need it; returns the ``(B, N)`` mask of AUVs re-planned.
+
+        With ``intercept``, a goal that moved (the target did) but stays within
+        ``repair_distance`` of the goal its chain was planned to is repaired
+        instead: the chain's last node follows it, the rest of the chain and
+        the stall watch stay.
+        """
+        goal = self._plan_goal
+        moved_goal = ~np.all(np.isclose(goal, self._goal_now, atol=1e-6), axis=-1)
+        repair = np.zeros_like(moved_goal)
+        if self.intercept or self.encircle:
+            offset = np.stack([view.point_x - view.target_x[:, None], view.point_y - view.target_y[:, None]], axis=-1)
+            reassigned = ~np.all(np.isclose(offset, self._offset, atol=1e-6), axis=-1)
+            drift = np.hypot(*np.moveaxis(goal - self._goal, -1, 0))
+            repair = moved_goal & ~reassigned & (drift <= self.repair_distance)
+            moved_goal &= ~repair
+            self._offset = np.where(active[..., None], offset, self._offset)
         off_leg = self._off_leg(view) > self.replan_distance
         t = view.t[:, None].astype(np.int64)
         may_retry = t - self._last_replan >= self.replan_interval
         stalled = self._stall >= self.stall_steps
         need = active & (moved_goal | ((self._infeasible | off_leg | stalled) & may_retry))
+        for b, i in zip(*np.nonzero(active & repair & ~need), strict=True):
+            chain = self.chains[b][i]
+            if chain is not None:
+                chain.nodes[-1] = goal[b, i]
+                if self._has_lead_in[b, i]:
+                    chain.nodes[-2] = self._lead_in_node(view, b, goal[b, i])
+                self._goal_now[b, i] = goal[b, i]
         self._stall[need] = 0
         for b, i in zip(*np.nonzero(need), strict=True):
             ox, oy, orad = self._obstacles(view, b)
             start = np.array([view.x[b, i], view.y[b, i]])
             chain = plan_red_nodes(start, goal[b, i], ox, oy, orad, self.subtargets)
+            self._has_lead_in[b, i] = False
+            if self._moving_aim and self.lead_in > 0:
+                self._add_lead_in(view, b, i, chain, ox, oy, orad)
             self.chains[b][i] = chain
             self._red_index[b, i] = 0
             self._best_dist[b, i] = np.inf
             self._goal[b, i] = goal[b, i]
+            self._goal_now[b, i] = goal[b, i]
             self._last_replan[b, i] = t[b, 0]
             m = view.static_x.shape[1]
             div = divide_obstacles(
@@ -988,4 +1221,30 @@ def _bnwn_without_vvs(**kwargs: Any) -> BNWNPolicy:
 
 register_policy(
     "bnwn-novvs", _bnwn_without_vvs, "BNWN without VVS: the current is not compensated (Fig. 14's comparison)"
+)
+
+
+def _bnwn_intercept(**kwargs: Any) -> BNWNPolicy:
+    policy = BNWNPolicy(intercept=True, **kwargs)
+    policy.name = "bnwn-intercept"
+    return policy
+
+
+register_policy(
+    "bnwn-intercept",
+    _bnwn_intercept,
+    "BNWN with interception: plans to where the capture point will be (constant-velocity target prediction)",
+)
+
+
+def _bnwn_encircle(**kwargs: Any) -> BNWNPolicy:
+    policy = BNWNPolicy(intercept=True, encircle=True, **kwargs)
+    policy.name = "bnwn-encircle"
+    return policy
+
+
+register_policy(
+    "bnwn-encircle",
+    _bnwn_encircle,
+    "BNWN with interception and encirclement: the team closes a ring around the predicted target together",
 )
