@@ -35,9 +35,12 @@ the line, with PCHIP derivatives (:class:`scipy.interpolate.PchipInterpolator`).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.interpolate import PchipInterpolator
+
+if TYPE_CHECKING:
+    from scipy.interpolate import PchipInterpolator
 
 __all__ = ["BLACK", "GRAY", "GREEN", "DomainDivision", "boundary_function", "divide_obstacles", "segment_distance"]
 
@@ -208,4 +211,6 @@ def boundary_function(division: DomainDivision, members: np.ndarray, side: float
     keep = np.concatenate([[True], np.diff(along) > 1e-9])
     if keep.sum() < 2:
         return None
+    from scipy.interpolate import PchipInterpolator  # here: importing scipy.interpolate takes about 0.4 s
+
     return PchipInterpolator(along[keep], lateral[keep], extrapolate=False)

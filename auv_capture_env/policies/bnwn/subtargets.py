@@ -49,8 +49,6 @@ import itertools
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import connected_components
 
 from auv_capture_env.policies.bnwn.domains import DomainDivision, divide_obstacles, segment_distance
 
@@ -115,6 +113,9 @@ def _cluster(division: DomainDivision, first: int, threat: np.ndarray) -> np.nda
     if dom[first] >= 0:
         same = dom[:, None] == dom[None, :]
         linked |= same & (dom[:, None] >= 0)
+    from scipy.sparse import csr_matrix  # here: scipy.sparse is slow to import and needed only when planning
+    from scipy.sparse.csgraph import connected_components
+
     _, labels = connected_components(csr_matrix(linked), directed=False)
     return np.flatnonzero(labels == labels[first])
 
