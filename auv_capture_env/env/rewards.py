@@ -33,7 +33,6 @@ __all__ = [
     "reward_weights",
     "total_reward",
     "weighted_sum",
-    "weighted_sum_rows",
 ]
 
 REWARD_PARTS = ("progress", "occupy", "success", "collision", "energy", "time")
@@ -139,29 +138,4 @@ def weighted_sum(weights: np.ndarray, parts: np.ndarray) -> np.ndarray:
     out = weights[0] * parts[0]
     for w, part in zip(weights[1:], parts[1:], strict=True):
         out += w * part
-    return out
-
-
-def weighted_sum_rows(weights: list[float], rows: list[list[float]]) -> list[float]:
-    """:func:`weighted_sum` of one world, from its parts as Python floats: one row of ``P`` parts per agent.
-
-    The same IEEE multiplications and additions in the same order as
-    :func:`weighted_sum` (so the same values, bit for bit); for one world's
-    handful of agents, plain float arithmetic costs less than a dozen numpy
-    calls on arrays of four elements.
-
-    Args:
-        weights: ``P`` weights in :data:`REWARD_PARTS` order.
-        rows: Per agent, its ``P`` parts in the same order.
-
-    Returns:
-        The reward of each agent.
-    """
-    w0, *rest = weights
-    out = []
-    for row in rows:
-        total = w0 * row[0]
-        for w, part in zip(rest, row[1:], strict=True):
-            total += w * part
-        out.append(total)
     return out
