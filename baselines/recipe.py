@@ -18,6 +18,7 @@ names the file and the dotted key. Every key but ``scenario`` has a default
           gae_lambda: 0.95, clip_range: 0.2, ent_coef: 0.0, vf_coef: 0.5, max_grad_norm: 0.5,
           net_arch: [64, 64], activation: tanh}
     normalize: {obs: false, reward: false}   # SB3's VecNormalize
+    frame_stack: 1             # the actor reads the last K observations (SB3's VecFrameStack; IPPO only)
     eval: {every: 500000, seeds: 30, seed_start: 5000}
     curriculum:                # optional: train through these scenarios in order (steps sum to total_steps)
       - {scenario: random_easy, steps: 2000000}
@@ -104,6 +105,7 @@ class Recipe:
     normalize: Normalize = field(default_factory=Normalize)
     eval: EvalSettings = field(default_factory=EvalSettings)
     curriculum: tuple[Phase, ...] = ()
+    frame_stack: int = 1
     notes: str = ""
 
 
@@ -178,7 +180,7 @@ def parse_recipe(data: Any, name: str, source: str = "recipe") -> Recipe:
     for key in ("description", "algo", "notes"):
         if key in data:
             v[key] = _coerce(source, key, data[key], str)
-    for key in ("total_steps", "n_envs"):
+    for key in ("total_steps", "n_envs", "frame_stack"):
         if key in data:
             v[key] = _coerce(source, key, data[key], int)
             if v[key] <= 0:
@@ -199,6 +201,8 @@ def parse_recipe(data: Any, name: str, source: str = "recipe") -> Recipe:
     v["eval"] = _section(source, "eval", data.get("eval"), EvalSettings)
     if v.get("algo", "ippo") not in ALGOS:
         raise _fail(source, "algo", f"expected one of {ALGOS}, got {v['algo']!r}")
+    if v.get("frame_stack", 1) > 1 and v.get("algo", "ippo") == "mappo":
+        raise _fail(source, "frame_stack", "stacked frames are for the IPPO actor-critic; mappo reads one frame")
     ppo: PPOSettings = v["ppo"]
     if ppo.activation not in ACTIVATIONS:
         raise _fail(source, "ppo.activation", f"expected one of {ACTIVATIONS}")

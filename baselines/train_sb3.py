@@ -70,7 +70,7 @@ from stable_baselines3 import PPO, SAC, TD3
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
-from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper, VecNormalize
+from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper, VecFrameStack, VecNormalize
 from stable_baselines3.common.vec_env.base_vec_env import VecEnvStepReturn
 from torch import nn
 
@@ -133,6 +133,7 @@ class Args:
     curriculum: list[list[Any]] = field(default_factory=list)  # [[scenario, steps], ...]
     recipe: str | None = None
     torch_threads: int = 1
+    frame_stack: int = 1
 
 
 def recipe_defaults(recipe: Recipe) -> dict[str, Any]:
@@ -165,6 +166,7 @@ def recipe_defaults(recipe: Recipe) -> dict[str, Any]:
         "curriculum": [[p.scenario, p.steps] for p in recipe.curriculum],
         "set": list(recipe.set),
         "recipe": recipe.name,
+        "frame_stack": recipe.frame_stack,
     }
 
 
@@ -209,6 +211,9 @@ def parse_args(argv: list[str] | None = None) -> Args:
         default=d.central_critic,
         help="MAPPO: the critic also reads env.state() (auv_capture_env.rl.mappo)",
     )
+    p.add_argument(
+        "--frame-stack", type=int, default=d.frame_stack, help="PPO: the actor reads the last K observations"
+    )
     p.add_argument("--torch-threads", type=int, default=d.torch_threads, help="torch.set_num_threads (default 1)")
     p.add_argument("--recipe", default=None, help="baselines/recipes/NAME.yaml (or a path); flags override it")
     p.add_argument("--all-seeds", action="store_true", help="with --recipe: train every seed of the recipe in turn")
@@ -225,7 +230,17 @@ def parse_args(argv: list[str] | None = None) -> Args:
         p.error("--all-seeds needs --recipe")
     args = Args(**ns)
     args.all_seeds = all_seeds  # type: ignore[attr-defined]
-    for name in ("total_steps", "n_envs", "n_steps", "batch_size", "eval_seeds", "bc_epochs", "buffer_size"):
+    positive = (
+        "total_steps",
+        "n_envs",
+        "n_steps",
+        "batch_size",
+        "eval_seeds",
+        "bc_epochs",
+        "buffer_size",
+        "frame_stack",
+    )
+    for name in positive:
         if getattr(args, name) <= 0:
             p.error(f"--{name.replace('_', '-')} must be positive")
     for name in ("eval_every", "checkpoint_every", "seed", "eval_seed_start"):
@@ -235,6 +250,8 @@ def parse_args(argv: list[str] | None = None) -> Args:
         p.error("--init-from-demos clones into PPO's actor-critic policy; use --algo ppo")
     if args.central_critic and (args.algo != "ppo" or args.init_from_demos):
         p.error("--central-critic is for PPO from scratch")
+    if args.frame_stack > 1 and (args.algo != "ppo" or args.init_from_demos or args.central_critic):
+        p.error("--frame-stack is for IPPO from scratch (no demos, no central critic)")
     planned = sum(int(s) for _, s in args.curriculum)
     if args.curriculum and planned != args.total_steps:  # --total-steps rescales the recipe's phases
         scaled = [[sc, max(1, int(st) * args.total_steps // planned)] for sc, st in args.curriculum]
@@ -283,7 +300,11 @@ class TimedVecEnv(VecEnvWrapper):
 
 
 def make_env(args: Args, config: EnvConfig) -> VecEnv:
-    """The training env: the batched adapter (with the global state for MAPPO), timed, maybe normalized."""
+    """The training env: the batched adapter (with the global state for MAPPO), timed, maybe normalized and stacked.
+
+    ``VecFrameStack`` goes outside ``VecNormalize``, so the statistics are those of one observation and a
+    missing frame is zeros after normalization, as the exported actor's history keeps it.
+    """
     base: AUVCaptureSB3VecEnv
     if args.central_critic:
         from auv_capture_env.rl.mappo import CentralStateVecEnv
@@ -294,6 +315,8 @@ def make_env(args: Args, config: EnvConfig) -> VecEnv:
     env: VecEnv = TimedVecEnv(base)
     if args.norm_obs or args.norm_reward:
         env = VecNormalize(env, norm_obs=args.norm_obs, norm_reward=args.norm_reward, gamma=args.gamma)
+    if args.frame_stack > 1:
+        env = VecFrameStack(env, n_stack=args.frame_stack)
     return env
 
 
@@ -464,7 +487,9 @@ class PeriodicEval(BaseCallback):
         if norm is not None and norm.norm_obs:
             kwargs = {"obs_rms": norm.obs_rms, "clip_obs": norm.clip_obs, "epsilon": norm.epsilon}
         meta = {**self.metadata, "timesteps": int(self.model.num_timesteps)}
-        return weights_from_model(self.model, self.config, metadata=meta, **kwargs)
+        stack = find_wrapper(self.model.get_env(), VecFrameStack)
+        frames = int(stack.stacked_obs.n_stack) if stack is not None else 1
+        return weights_from_model(self.model, self.config, metadata=meta, frames=frames, **kwargs)
 
     def evaluate(self) -> dict[str, Any]:
         """One evaluation: record, log and return it."""
@@ -537,6 +562,7 @@ def provenance(args: Args, config: EnvConfig) -> dict[str, Any]:
         "curriculum": [[str(a), int(b)] for a, b in args.curriculum],
         "n_agents": config.auv.count,
         "torch_threads": args.torch_threads,
+        "frame_stack": args.frame_stack,
     }
 
 
@@ -570,8 +596,11 @@ def train(args: Args) -> Path:
         steps_done = int(checkpoint.stem.split("_")[-1])
         env = env_for(steps_done)
         stats = ckpt_dir / f"vecnormalize_{steps_done:010d}.pkl"
-        if isinstance(env, VecNormalize) and stats.exists():
-            env = VecNormalize.load(str(stats), env.venv)
+        norm = find_wrapper(env, VecNormalize)
+        if norm is not None and stats.exists():
+            env = VecNormalize.load(str(stats), norm.venv)
+            if args.frame_stack > 1:
+                env = VecFrameStack(env, n_stack=args.frame_stack)
         model = ALGOS[args.algo].load(checkpoint, env=env, device=args.device, tensorboard_log=tb_dir)
         replay = ckpt_dir / "replay_buffer.pkl"
         if isinstance(model, OffPolicyAlgorithm) and replay.exists():
@@ -623,8 +652,10 @@ def train(args: Args) -> Path:
             if new_norm is not None and old_norm is not None:  # the statistics go on across phases
                 new_norm.obs_rms, new_norm.ret_rms = old_norm.obs_rms, old_norm.ret_rms
             # Scenarios with other observation bounds (currents, target speed) have the same layout.
-            for wrapper in (new, find_wrapper(new, TimedVecEnv)):
-                wrapper.observation_space = model.observation_space
+            for cls in (VecFrameStack, VecNormalize, TimedVecEnv):
+                new_wrapper, old_wrapper = find_wrapper(new, cls), find_wrapper(old, cls)
+                if new_wrapper is not None and old_wrapper is not None:
+                    new_wrapper.observation_space = old_wrapper.observation_space
             model.set_env(new)
             old.close()
         if args.curriculum:

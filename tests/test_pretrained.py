@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 
@@ -169,4 +171,38 @@ def test_mappo_actor_exports_and_reads_only_the_own_observation(tmp_path):
     shuffled = obs.copy()
     shuffled[:, d:] = 0.0  # the actor does not read the state
     np.testing.assert_allclose(model.predict(shuffled, deterministic=True)[0], expected, rtol=1e-6, atol=1e-6)
+    env.close()
+
+
+def test_frame_stacked_actor_keeps_the_history_vecframestack_keeps(tmp_path):
+    """Stepped side by side, the numpy policy's actions equal SB3's on VecFrameStack(VecNormalize(env))."""
+    pytest.importorskip("torch")
+    pytest.importorskip("stable_baselines3")
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import VecFrameStack, VecNormalize
+
+    from auv_capture_env.rl.export import export_policy
+    from auv_capture_env.rl.vec_env import AUVCaptureSB3VecEnv
+
+    venv = AUVCaptureSB3VecEnv(num_worlds=1, scenario="random_easy")
+    norm = VecNormalize(venv, norm_obs=True, norm_reward=False)
+    env = VecFrameStack(norm, n_stack=3)
+    model = PPO("MlpPolicy", env, n_steps=16, batch_size=32, n_epochs=1, seed=0, policy_kwargs={"net_arch": [16]})
+    model.learn(128)
+    path = export_policy(model, tmp_path / "fs.npz", venv.config, vec_normalize=norm, frames=3)
+    weights = load_weights(path)
+    assert weights.frames == 3 and weights.input_size == 3 * weights.obs_size
+    norm.training = False  # frozen statistics on both sides
+    policy = PretrainedPolicy(weights)
+    policy.reset(venv.config, np.random.default_rng(0))
+    stacked = env.reset()
+    n = venv.config.auv.count
+    view = SimpleNamespace(x=np.zeros((1, n)))  # act() reads only the view's shape
+    for _ in range(12):
+        policy.observe(norm.get_original_obs().reshape(1, n, -1))
+        ours = policy.act(view)  # type: ignore[arg-type]
+        expected, _ = model.predict(stacked, deterministic=True)
+        np.testing.assert_allclose(ours.reshape(expected.shape), expected, rtol=1e-5, atol=1e-5)
+        stacked, _, dones, _ = env.step(expected)
+        assert not dones.any()  # 12 steps stay inside the first episode
     env.close()

@@ -16,6 +16,10 @@ Stable-Baselines3 PPO actor. It holds
 * optionally ``obs_mean``, ``obs_var``, ``obs_clip``, ``obs_epsilon``: the
   observation statistics of SB3's ``VecNormalize``, applied here as
   ``clip((obs - mean) / sqrt(var + epsilon), -clip, clip)``;
+* optionally ``frames`` (K, default 1): the actor reads the last K
+  normalized observations, oldest first, as SB3's ``VecFrameStack`` stacks
+  them (``frames * D`` inputs); frames from before the episode's start are
+  zeros. :class:`PretrainedPolicy` keeps that history per AUV;
 * ``metadata_json``: how the file was made (recipe, seed, commit, training
   steps, evaluation results).
 
@@ -77,6 +81,7 @@ class PretrainedWeights:
         obs_clip: ``VecNormalize``'s ``clip_obs``.
         obs_epsilon: ``VecNormalize``'s ``epsilon``.
         metadata: Free-form provenance (recipe, seed, commit, steps, evaluation).
+        frames: K, the number of stacked observations the first layer reads (``K * D`` inputs).
     """
 
     weights: list[np.ndarray]
@@ -89,11 +94,17 @@ class PretrainedWeights:
     obs_clip: float = 10.0
     obs_epsilon: float = 1e-8
     metadata: dict[str, Any] = field(default_factory=dict)
+    frames: int = 1
 
     @property
     def obs_size(self) -> int:
-        """D, the observation length the network reads."""
+        """D, the length of one observation of the env."""
         return sum(size for _, size in self.obs_fields)
+
+    @property
+    def input_size(self) -> int:
+        """``frames * D``, the input length of the first layer."""
+        return self.frames * self.obs_size
 
     def validate(self, source: str = "weights") -> None:
         """Check shapes and values.
@@ -105,7 +116,9 @@ class PretrainedWeights:
             raise ValueError(f"{source}: unknown activation {self.activation!r}; expected one of {ACTIVATIONS}")
         if not self.weights or len(self.weights) != len(self.biases):
             raise ValueError(f"{source}: needs as many biases as weight matrices (at least one layer)")
-        width = self.obs_size
+        if self.frames < 1:
+            raise ValueError(f"{source}: frames must be at least 1, got {self.frames}")
+        width = self.input_size
         for i, (w, b) in enumerate(zip(self.weights, self.biases, strict=True)):
             if w.ndim != 2 or w.shape[1] != width or b.shape != (w.shape[0],):
                 raise ValueError(
@@ -125,8 +138,8 @@ class PretrainedWeights:
         if not discrete and n_out != 2:
             raise ValueError(f"{source}: a Box action needs 2 outputs, the action layer has {n_out}")
 
-    def forward(self, obs: np.ndarray) -> np.ndarray:
-        """The network's output (Gaussian mean or logits) for observations ``(..., D)`` (float32)."""
+    def normalize(self, obs: np.ndarray) -> np.ndarray:
+        """Observations ``(..., D)`` as the network reads them (``VecNormalize``'s statistics, if any; float32)."""
         x = np.asarray(obs, dtype=np.float32)
         if self.obs_mean is not None and self.obs_var is not None:
             x = np.clip(
@@ -134,6 +147,23 @@ class PretrainedWeights:
                 -self.obs_clip,
                 self.obs_clip,
             ).astype(np.float32)
+        return x
+
+    def forward(self, obs: np.ndarray) -> np.ndarray:
+        """The network's output (Gaussian mean or logits) for observations ``(..., frames * D)`` (float32).
+
+        With ``frames > 1`` the input is K raw observations, oldest first, each
+        normalized on its own; :meth:`network` takes an input already normalized
+        (where a missing frame is zeros).
+        """
+        x = np.asarray(obs, dtype=np.float32)
+        lead = x.shape[:-1]
+        x = self.normalize(x.reshape(*lead, -1, self.obs_size)).reshape(*lead, -1)
+        return self.network(x)
+
+    def network(self, x: np.ndarray) -> np.ndarray:
+        """The network's output for normalized inputs ``(..., frames * D)``."""
+        x = np.asarray(x, dtype=np.float32)
         last = len(self.weights) - 1
         for i, (w, b) in enumerate(zip(self.weights, self.biases, strict=True)):
             x = x @ w.T + b
@@ -145,8 +175,11 @@ class PretrainedWeights:
         return x
 
     def actions(self, obs: np.ndarray) -> np.ndarray:
-        """Deterministic actions for observations ``(..., D)``: ``(..., 2)`` in ``[-1, 1]`` or ``(...)`` int."""
-        out = self.forward(obs)
+        """Deterministic actions for observations ``(..., frames * D)``: ``(..., 2)`` in ``[-1, 1]`` or ``(...)`` int."""
+        return self.actions_from_output(self.forward(obs))
+
+    def actions_from_output(self, out: np.ndarray) -> np.ndarray:
+        """The deterministic action of the network's output (the clipped mean, or the arg-max)."""
         if self.config["action_mode"] == "discrete":
             return np.argmax(out, axis=-1).astype(np.int64)
         return np.clip(out, -1.0, 1.0).astype(np.float32)
@@ -206,6 +239,7 @@ def save_weights(path: str | Path, weights: PretrainedWeights) -> Path:
         "obs_field_sizes": np.array([s for _, s in weights.obs_fields], dtype=np.int64),
         "config_json": np.array(json.dumps(weights.config, sort_keys=True)),
         "metadata_json": np.array(json.dumps(weights.metadata, sort_keys=True)),
+        "frames": np.array(weights.frames, dtype=np.int64),
     }
     for i, (w, b) in enumerate(zip(weights.weights, weights.biases, strict=True)):
         arrays[f"layer_{i}_weight"] = np.asarray(w, dtype=np.float32)
@@ -264,6 +298,7 @@ def load_weights(path: str | Path) -> PretrainedWeights:
         obs_clip=float(arrays["obs_clip"]) if "obs_clip" in arrays else 10.0,
         obs_epsilon=float(arrays["obs_epsilon"]) if "obs_epsilon" in arrays else 1e-8,
         metadata=json.loads(str(arrays["metadata_json"])) if "metadata_json" in arrays else {},
+        frames=int(arrays["frames"]) if "frames" in arrays else 1,
     )
     weights.validate(str(file))
     return weights
@@ -286,6 +321,7 @@ class PretrainedPolicy(ObservingPolicy):
         self.weights: PretrainedWeights = weights
         self._config: EnvConfig | None = None
         self._obs: np.ndarray | None = None
+        self._history: np.ndarray | None = None  # (B, N, frames, D) normalized, for frames > 1
 
     def reset(self, config: EnvConfig, rng: np.random.Generator) -> None:  # noqa: ARG002 - deterministic actions
         """Check that the file fits ``config`` and clear the observations.
@@ -302,6 +338,7 @@ class PretrainedPolicy(ObservingPolicy):
             )
         self._config = config
         self._obs = np.zeros((1, config.auv.count, self.weights.obs_size), dtype=np.float32)
+        self._history = None
 
     def observe(self, observations: Any) -> None:
         """The env's observations (see :class:`ObservingPolicy`), checked for the file's length D.
@@ -316,11 +353,22 @@ class PretrainedPolicy(ObservingPolicy):
                 f"expects {self.weights.obs_size} (fields {self.weights.obs_fields})"
             )
         super().observe(observations)
+        if self.weights.frames > 1 and self._obs is not None:
+            frame = self.weights.normalize(self._obs)
+            if self._history is None or self._history.shape[0] != frame.shape[0]:
+                shape = (*frame.shape[:2], self.weights.frames, frame.shape[-1])
+                self._history = np.zeros(shape, dtype=np.float32)  # zeros before the start, as VecFrameStack
+            self._history = np.roll(self._history, -1, axis=2)
+            self._history[:, :, -1] = frame
 
     def act(self, view: TeamView) -> np.ndarray:
         """Deterministic actions ``(B, N, 2)`` (or ``(B, N)`` int for ``discrete``) from the observed vectors."""
         obs, _ = self._observed(view)
-        return self.weights.actions(obs)
+        if self.weights.frames == 1:
+            return self.weights.actions(obs)
+        assert self._history is not None  # observe() ran (checked by _observed)
+        x = self._history.reshape(*self._history.shape[:2], -1)
+        return self.weights.actions_from_output(self.weights.network(x))
 
 
 def pretrained_names(folder: Path = PRETRAINED_DIR) -> list[str]:

@@ -13,7 +13,8 @@ the flatten features extractor: the hidden layers of
 A centralized-critic policy (:mod:`auv_capture_env.rl.mappo`) exports the
 same way: its actor reads only the first D observation values, the agent's
 own vector. ``VecNormalize`` observation statistics, when given, are stored
-and applied by the numpy forward pass.
+and applied by the numpy forward pass; so is the number of stacked frames
+(SB3's ``VecFrameStack`` outside ``VecNormalize``).
 """
 
 from __future__ import annotations
@@ -61,6 +62,7 @@ def weights_from_model(
     clip_obs: float = 10.0,
     epsilon: float = 1e-8,
     metadata: dict[str, Any] | None = None,
+    frames: int = 1,
 ) -> PretrainedWeights:
     """The actor of ``model`` as :class:`~auv_capture_env.policies.pretrained.PretrainedWeights`.
 
@@ -71,6 +73,7 @@ def weights_from_model(
         clip_obs: ``VecNormalize.clip_obs``.
         epsilon: ``VecNormalize.epsilon``.
         metadata: Provenance stored with the weights (recipe, seed, commit, steps...).
+        frames: ``VecFrameStack``'s ``n_stack`` when the model was trained on stacked observations.
 
     Raises:
         ValueError: Not an MLP actor-critic policy with a flatten extractor, or its layers do not
@@ -102,8 +105,10 @@ def weights_from_model(
     ws = [lin.weight.detach().cpu().numpy().astype(np.float32) for lin in linears]
     bs = [lin.bias.detach().cpu().numpy().astype(np.float32) for lin in linears]
     d = layout.size
-    if ws[0].shape[1] != d:
-        raise ValueError(f"the actor reads {ws[0].shape[1]} values, the config's observation has {d}")
+    if ws[0].shape[1] != d * frames:
+        raise ValueError(
+            f"the actor reads {ws[0].shape[1]} values, {frames} frame(s) of the config's observation have {d * frames}"
+        )
     mean = var = None
     if obs_rms is not None:
         mean = np.asarray(obs_rms.mean, dtype=np.float32)[:d]
@@ -119,6 +124,7 @@ def weights_from_model(
         obs_clip=float(clip_obs),
         obs_epsilon=float(epsilon),
         metadata=dict(metadata or {}),
+        frames=int(frames),
     )
     weights.validate("export")
     return weights
@@ -131,6 +137,7 @@ def export_policy(
     *,
     vec_normalize: Any = None,
     metadata: dict[str, Any] | None = None,
+    frames: int = 1,
 ) -> Path:
     """Write the actor of ``model`` to ``path`` (``.npz``); the path written.
 
@@ -140,6 +147,7 @@ def export_policy(
         config: The config it was trained on.
         vec_normalize: The ``VecNormalize`` wrapper it was trained under (its observation statistics are stored).
         metadata: Provenance (recipe, seed, commit, steps...); ``commit`` defaults to :func:`git_commit`.
+        frames: ``VecFrameStack``'s ``n_stack``, if the model was trained on stacked observations.
     """
     meta = {"commit": git_commit(), **(metadata or {})}
     if isinstance(model, BaseAlgorithm):
@@ -151,4 +159,4 @@ def export_policy(
             "clip_obs": vec_normalize.clip_obs,
             "epsilon": vec_normalize.epsilon,
         }
-    return save_weights(path, weights_from_model(model, config, metadata=meta, **kwargs))
+    return save_weights(path, weights_from_model(model, config, metadata=meta, frames=frames, **kwargs))
