@@ -9,7 +9,7 @@ and prints success, collision and DJ figures per scenario and variant:
   obstacle; only the obstacles DJ flags are eq. 7 sources, at their sighted
   positions (``predict_moving=False, repel_moving="dangerous",
   hold_on_threat=False, swept_moving=False, wall_guard=False,
-  reflect_walls=False``).
+  reflect_walls=False, share_sightings=False``).
 * ``paper+predict``: plus our prediction of moving obstacles (``predict_moving``).
 * ``paper+repel_all``: plus every moving obstacle in view as a source (``repel_moving="all"``).
 * ``paper+hold_on_threat``: plus waiting whenever a moving source is predicted near (``hold_on_threat``).
@@ -20,7 +20,8 @@ and prints success, collision and DJ figures per scenario and variant:
 * ``all-swept`` / ``all-wall_guard`` / ``all-reflect``: the default without the
   swept distance to moving sources (``swept_moving``), without the wall guard
   (``wall_guard``) or with predicted obstacles passing through the walls
-  (``reflect_walls=False``).
+  (``reflect_walls=False``); ``all-share_sightings``: each AUV knows only
+  the moving obstacles its own sonar saw.
 * ``all+dj_literal``: the default with DJ read literally (``dj_reading="literal"``).
 * ``all-dj`` and ``paper-dj``: ``use_dj=False``, DJ never fires (``v_b = 0``).
 
@@ -56,6 +57,7 @@ PAPER: dict[str, Any] = {
     "swept_moving": False,
     "wall_guard": False,
     "reflect_walls": False,
+    "share_sightings": False,
 }
 GEOMETRY: dict[str, Any] = {"predict_moving": True, "swept_moving": True, "wall_guard": True, "reflect_walls": True}
 VARIANTS: dict[str, dict[str, Any]] = {
@@ -69,6 +71,7 @@ VARIANTS: dict[str, dict[str, Any]] = {
     "all-swept": {"swept_moving": False},
     "all-wall_guard": {"wall_guard": False},
     "all-reflect": {"reflect_walls": False},
+    "all-share_sightings": {"share_sightings": False},
     "all+dj_literal": {"dj_reading": "literal"},
     "all-dj": {"use_dj": False},
     "paper-dj": {**PAPER, "use_dj": False},

@@ -679,3 +679,29 @@ def test_wall_guard_keeps_the_auv_off_a_dead_end_at_the_wall():
         offered = d.valid[0, 0]
         assert offered.any()
         assert ok[offered].all() if guard else not ok[offered].all()
+
+
+def test_team_sightings_pool_what_any_live_auv_sees():
+    import dataclasses
+
+    from auv_capture_env.policies.bnwn.policy import team_sightings
+
+    env = auv_capture_v1.parallel_env(scenario="paper_no_current")
+    env.reset(seed=0)
+    view = env.unwrapped.team_view()
+    b, n, o = view.moving_x.shape
+    mx = np.full((b, n, o), np.nan)
+    my, mr = mx.copy(), mx.copy()
+    mx[0, 1, 0], my[0, 1, 0], mr[0, 1, 0] = 40.0, 50.0, 5.0  # only AUV 1 sees obstacle 0
+    alive = view.alive.copy()
+    alive[0, 3] = False  # a wreck knows nothing
+    pooled = team_sightings(dataclasses.replace(view, moving_x=mx, moving_y=my, moving_r=mr, alive=alive))
+    np.testing.assert_array_equal(pooled.moving_x[0, :, 0], [40.0, 40.0, 40.0, np.nan])
+    np.testing.assert_array_equal(pooled.moving_y[0, :, 0], [50.0, 50.0, 50.0, np.nan])
+    np.testing.assert_array_equal(pooled.moving_r[0, :, 0], [5.0, 5.0, 5.0, np.nan])
+    assert np.isnan(pooled.moving_x[0, :, 1:]).all()  # what nobody sees stays unknown
+    # An obstacle seen only by the wreck is not passed on.
+    mx[0, :, :] = np.nan
+    mx[0, 3, 1] = 10.0
+    pooled = team_sightings(dataclasses.replace(view, moving_x=mx, alive=alive))
+    assert np.isnan(pooled.moving_x).all()

@@ -59,6 +59,11 @@ Choices where the paper is silent (all arguments):
   push each other off), extrapolated at their ground velocity; with
   ``share_intent`` each AUV also knows the next step of the teammates before
   it in agent order (a second scoring pass).
+* With ``share_sightings`` (ours) the AUVs pool what their sonars see: a
+  moving obstacle any live teammate sees is known to all of them (tracked,
+  predicted and a source), so one coming from behind, outside an AUV's own
+  forward cone, is no longer a surprise. The paper's AUVs share target and
+  point information; sharing obstacle sightings is our assumption.
 * Neurons are scored where the AUV would really get to: the commanded
   water velocity (VVS or not) turned at most ``speed dt / R``, plus the
   current; static obstacles are measured ``static_lookahead`` steps along.
@@ -127,7 +132,27 @@ from auv_capture_env.policies.bnwn.subtargets import RedNodeChain, SubtargetPara
 from auv_capture_env.policies.controller import velocity_to_action
 from auv_capture_env.policies.vvs import VVSResult, exact_velocity, synthesize
 
-__all__ = ["BNWNPolicy", "Decision"]
+__all__ = ["BNWNPolicy", "Decision", "team_sightings"]
+
+
+def team_sightings(view: TeamView) -> TeamView:
+    """``view`` with every live AUV knowing the moving obstacles that any live AUV sees.
+
+    The view's ``moving_x/y/r`` ``(B, N, O)`` are NaN where an AUV does not see
+    an obstacle; here each obstacle seen by someone in a world is given, to
+    every live AUV of that world, as the first seer (in agent order) sees it.
+    """
+    seen = np.isfinite(view.moving_x) & view.alive[..., None]
+    known = seen.any(axis=1, keepdims=True)  # (B, 1, O)
+    first = np.argmax(seen, axis=1)[:, None, :]  # (B, 1, O)
+    share = known & view.alive[..., None]
+
+    def pooled(a: np.ndarray) -> np.ndarray:
+        return np.where(share, np.take_along_axis(a, first, axis=1), np.nan)
+
+    return dataclasses.replace(
+        view, moving_x=pooled(view.moving_x), moving_y=pooled(view.moving_y), moving_r=pooled(view.moving_r)
+    )
 
 
 @dataclass(frozen=True)
@@ -206,6 +231,8 @@ class BNWNPolicy:
             length to it instead of the straight distance (see ``_approach_distance``).
         share_intent: Teammates share their next step; each AUV decides knowing those of the
             teammates before it in agent order (a second scoring pass).
+        share_sightings: Every live AUV knows the moving obstacles any teammate's sonar sees
+            (ours; False: only its own sightings, and their dead reckoning).
         turn_weight: Pheromone taken off per radian of heading change a neuron asks for
             (0: eq. 15's angle term only as a tie-break).
         stall_steps: Re-plan (around teammates holding their points, too) after this many
@@ -290,6 +317,7 @@ class BNWNPolicy:
         stall_steps: int = 8,
         kinematic_approach: bool = True,
         share_intent: bool = True,
+        share_sightings: bool = True,
         turn_weight: float = 0.5,
         track_length: int = 10,
         track_memory: int = 8,
@@ -367,6 +395,7 @@ class BNWNPolicy:
         self.stall_steps = _at_least_one("stall_steps", stall_steps)
         self.kinematic_approach = kinematic_approach
         self.share_intent = share_intent
+        self.share_sightings = share_sightings
         if turn_weight < 0:
             raise ValueError(f"turn_weight must be >= 0, got {turn_weight}")
         self.turn_weight = turn_weight
@@ -428,6 +457,8 @@ class BNWNPolicy:
             self._start(view)
         active = view.alive & view.has_point
         view = self._aim(view, active)
+        if self.share_sightings:
+            view = team_sightings(view)
         replanned = self._plan(view, active)
         red_x, red_y, red_index, last_leg = self._advance(view, active)
 
