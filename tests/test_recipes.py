@@ -49,6 +49,11 @@ def test_recipe_errors_name_the_key():
     with pytest.raises(RecipeError, match=r"curriculum\[0\]: missing keys"):
         parse_recipe({**base, "curriculum": [{"scenario": "random_easy"}]}, "r", "x")
     assert parse_recipe({**base, "ppo": {"learning_rate": "3e-4"}}, "r", "x").ppo.learning_rate == 3e-4
+    with pytest.raises(RecipeError, match="frame_stack: must be positive"):
+        parse_recipe({**base, "frame_stack": 0}, "r", "x")
+    with pytest.raises(RecipeError, match="frame_stack: stacked frames are for the IPPO"):
+        parse_recipe({**base, "algo": "mappo", "frame_stack": 4}, "r", "x")
+    assert parse_recipe({**base, "frame_stack": 4}, "r", "x").frame_stack == 4
 
 
 @pytest.mark.slow
