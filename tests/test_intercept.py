@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from auv_capture_env import auv_capture_v1
@@ -63,6 +63,7 @@ def test_intercept_time_of_a_head_on_and_a_receding_point():
     vx=st.floats(-3.5, 3.5),
     vy=st.floats(-3.5, 3.5),
 )
+@example(dx=1.0, dy=0.0, vx=-5e-324, vy=0.0)  # a denormal speed once overflowed the unused a == 0 branch
 def test_the_auv_swimming_straight_meets_the_point_at_the_intercept_time(dx, dy, vx, vy):
     speed = 5.0
     tau = float(intercept_time(np.array([dx]), np.array([dy]), np.array([vx]), np.array([vy]), speed, 1e6)[0])

@@ -84,7 +84,9 @@ def intercept_time(
     b = dx * vx + dy * vy
     c = dx * dx + dy * dy
     disc = b * b + a * c
-    with np.errstate(invalid="ignore", divide="ignore"):
+    # Every branch is computed for every AUV; those that do not apply may divide by ~0 or overflow
+    # (a denormal b), and their inf or NaN is dropped below.
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         # a > 0 (the AUV is faster): one positive root. a <= 0: a root only when the point comes closer.
         # (>= 0 in exact arithmetic; the clamp guards an AUV already on the point against rounding)
         tau_fast = np.maximum((b + np.sqrt(np.maximum(disc, 0.0))) / np.where(a > 0, a, 1.0), 0.0)
