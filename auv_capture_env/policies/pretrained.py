@@ -321,7 +321,7 @@ class PretrainedPolicy(ObservingPolicy):
         self.weights: PretrainedWeights = weights
         self._config: EnvConfig | None = None
         self._obs: np.ndarray | None = None
-        self._history: np.ndarray | None = None  # (B, N, frames, D) normalized, for frames > 1
+        self._history: np.ndarray | None = None  # (B, N, frames, D), the last observations, normalized
 
     def reset(self, config: EnvConfig, rng: np.random.Generator) -> None:  # noqa: ARG002 - deterministic actions
         """Check that the file fits ``config`` and clear the observations.
@@ -353,20 +353,24 @@ class PretrainedPolicy(ObservingPolicy):
                 f"expects {self.weights.obs_size} (fields {self.weights.obs_fields})"
             )
         super().observe(observations)
-        if self.weights.frames > 1 and self._obs is not None:
-            frame = self.weights.normalize(self._obs)
-            if self._history is None or self._history.shape[0] != frame.shape[0]:
-                shape = (*frame.shape[:2], self.weights.frames, frame.shape[-1])
-                self._history = np.zeros(shape, dtype=np.float32)  # zeros before the start, as VecFrameStack
-            self._history = np.roll(self._history, -1, axis=2)
-            self._history[:, :, -1] = frame
+        if self._obs is not None:
+            self._push(self._obs)
+
+    def _push(self, obs: np.ndarray) -> None:
+        """Append the normalized ``obs`` ``(B, N, D)`` to the history of the last ``frames`` observations."""
+        frame = self.weights.normalize(obs)
+        if self._history is None or self._history.shape[0] != frame.shape[0]:
+            shape = (*frame.shape[:2], self.weights.frames, frame.shape[-1])
+            self._history = np.zeros(shape, dtype=np.float32)  # zeros before the start, as VecFrameStack
+        self._history[:, :, :-1] = self._history[:, :, 1:]
+        self._history[:, :, -1] = frame
 
     def act(self, view: TeamView) -> np.ndarray:
         """Deterministic actions ``(B, N, 2)`` (or ``(B, N)`` int for ``discrete``) from the observed vectors."""
         obs, _ = self._observed(view)
-        if self.weights.frames == 1:
-            return self.weights.actions(obs)
-        assert self._history is not None  # observe() ran (checked by _observed)
+        if self._history is None:  # acting on the reset's observations, none observed yet
+            self._push(obs)
+        assert self._history is not None
         x = self._history.reshape(*self._history.shape[:2], -1)
         return self.weights.actions_from_output(self.weights.network(x))
 
