@@ -597,10 +597,9 @@ def train(args: Args) -> Path:
         env = env_for(steps_done)
         stats = ckpt_dir / f"vecnormalize_{steps_done:010d}.pkl"
         norm = find_wrapper(env, VecNormalize)
-        if norm is not None and stats.exists():
-            env = VecNormalize.load(str(stats), norm.venv)
-            if args.frame_stack > 1:
-                env = VecFrameStack(env, n_stack=args.frame_stack)
+        if norm is not None and stats.exists():  # the checkpoint's statistics, in the wrappers make_env built
+            saved = VecNormalize.load(str(stats), norm.venv)
+            norm.obs_rms, norm.ret_rms = saved.obs_rms, saved.ret_rms
         model = ALGOS[args.algo].load(checkpoint, env=env, device=args.device, tensorboard_log=tb_dir)
         replay = ckpt_dir / "replay_buffer.pkl"
         if isinstance(model, OffPolicyAlgorithm) and replay.exists():
