@@ -23,6 +23,10 @@ and prints success, collision and DJ figures per scenario and variant:
   (``reflect_walls=False``); ``all-share_sightings``: each AUV knows only
   the moving obstacles its own sonar saw.
 * ``all+dj_literal``: the default with DJ read literally (``dj_reading="literal"``).
+* ``all+landing_clearance``: the default, but an AUV gives up landing on or
+  holding its capture point while a moving obstacle is predicted within 8 of
+  it (``landing_clearance=8.0``; for the pursuit scenarios, where the target
+  drags the points across the obstacles' paths).
 * ``all-dj`` and ``paper-dj``: ``use_dj=False``, DJ never fires (``v_b = 0``).
 
     python benchmarks/bnwn_ablation.py --seeds 100 --out benchmarks/bnwn_ablation.md
@@ -73,6 +77,7 @@ VARIANTS: dict[str, dict[str, Any]] = {
     "all-reflect": {"reflect_walls": False},
     "all-share_sightings": {"share_sightings": False},
     "all+dj_literal": {"dj_reading": "literal"},
+    "all+landing_clearance": {"landing_clearance": 8.0},
     "all-dj": {"use_dj": False},
     "paper-dj": {**PAPER, "use_dj": False},
 }

@@ -144,3 +144,28 @@ def test_constructor_arguments_are_checked():
     for bad in ({"intercept_speed": 0.0}, {"repair_distance": -1.0}, {"encircle_tighten": 0.0}, {"max_wait": 0}):
         with pytest.raises(ValueError):
             make_policy("bnwn-intercept", **bad)
+
+
+def test_landing_is_given_up_when_a_moving_obstacle_comes_near_the_point():
+    import dataclasses
+
+    env = auv_capture_v1.parallel_env(scenario="paper_no_current")
+    env.reset(seed=0)
+    view = env.unwrapped.team_view()
+    px, py = float(view.point_x[0, 0]), float(view.point_y[0, 0])
+    x, y = view.x.copy(), view.y.copy()
+    x[0, 0], y[0, 0] = px, py  # AUV 0 holds its capture point
+    mx = np.full(view.moving_x.shape, np.nan)
+    my, mr = mx.copy(), mx.copy()
+    lands = {}
+    for distance in (12.0, 40.0):
+        mx[0, 0, 0], my[0, 0, 0], mr[0, 0, 0] = px + distance, py, 5.0  # seen once: extrapolated as standing
+        hand_built = dataclasses.replace(view, x=x, y=y, moving_x=mx, moving_y=my, moving_r=mr)
+        for clearance in (0.0, 8.0):
+            policy = make_policy("bnwn", landing_clearance=clearance, share_sightings=False)
+            policy.act(hand_built)
+            lands[distance, clearance] = bool(np.allclose(policy.last.waypoint[0, 0], [px, py]))
+    # 12 - 5 = 7 to the surface: inside a clearance of 8, so the AUV lets the grid choose.
+    assert lands == {(12.0, 0.0): True, (12.0, 8.0): False, (40.0, 0.0): True, (40.0, 8.0): True}
+    with pytest.raises(ValueError, match="landing_clearance"):
+        make_policy("bnwn", landing_clearance=-1.0)

@@ -254,6 +254,12 @@ class BNWNPolicy:
             it is (pure pursuit), so that it comes in from behind, heading the way the point
             moves (a turn-limited AUV cannot turn round on a point it must keep pace with).
         land_ahead: Land on where the point will be after the step instead of where it is.
+        landing_clearance: Give up landing on (or holding) the capture point this step when a
+            moving obstacle, extrapolated as in the scoring, is predicted to come within this
+            distance of the AUV's centre there (measured to the obstacle's surface). Ours; 0:
+            never, the AUV holds whatever comes, as before. The grid then chooses, and can dodge
+            or wait. Off in ``bnwn``; on in ``bnwn-pursuit``, where the target drags the capture
+            points across the moving obstacles' paths.
         repair_distance: With ``intercept``, re-plan the chain only once the predicted point
             is this far from the goal it was planned to; closer, the last node is moved.
         encircle: Approach a ring around the predicted target together and tighten it
@@ -327,6 +333,7 @@ class BNWNPolicy:
         intercept_speed: float = 0.9,
         intercept_near: float = 40.0,
         land_ahead: bool = False,
+        landing_clearance: float = 0.0,
         repair_distance: float = 10.0,
         encircle: bool = False,
         encircle_tighten: float = 15.0,
@@ -414,6 +421,9 @@ class BNWNPolicy:
         self.repair_distance = float(repair_distance)
         self.intercept_near = float(intercept_near)
         self.land_ahead = land_ahead
+        if not landing_clearance >= 0:
+            raise ValueError(f"landing_clearance must be >= 0, got {landing_clearance}")
+        self.landing_clearance = float(landing_clearance)
         self.encircle = encircle
         if not encircle_tighten > 0:
             raise ValueError(f"encircle_tighten must be positive, got {encircle_tighten}")
@@ -512,6 +522,8 @@ class BNWNPolicy:
             landing &= segment_clear(
                 view.x, view.y, view.point_x, view.point_y, view.static_x, view.static_y, view.static_r + body
             )
+        if self.landing_clearance > 0:
+            landing &= ~self._landing_threatened(view)
         scored = self._score(view, cand, hold, None)
         if self.share_intent and n > 1:
             # Intention sharing (ours): teammates tell each other where they are about to go; an
@@ -741,6 +753,14 @@ class BNWNPolicy:
         if lead_x is view.point_x:
             return view
         return dataclasses.replace(view, point_x=lead_x, point_y=lead_y)
+
+    def _landing_threatened(self, view: TeamView) -> np.ndarray:
+        """``(B, N)``: a moving obstacle is predicted within ``landing_clearance`` of the capture point."""
+        _, phys, _ = self._moving_gaps(view, view.point_x[..., None], view.point_y[..., None])
+        assert self._obstacle_sources is not None
+        m = self._obstacle_sources[1][0].shape[-1]  # the moving obstacles come first among the sources
+        gap = np.where(np.isfinite(phys[..., 0, :m]), phys[..., 0, :m], np.inf)
+        return gap.min(axis=-1, initial=np.inf) < self.landing_clearance
 
     def _stop_waiting(
         self,
