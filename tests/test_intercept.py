@@ -95,6 +95,9 @@ def test_the_ring_tightens_at_the_pace_of_the_farthest_auv():
     # Once everyone is close, the ring is the capture circle itself.
     rx, _ = encircle_points(gx, gy, cx, cy, np.array([[12.0, -20.0]]), ay, np.ones((1, 2), bool), 10.0, 15.0)
     np.testing.assert_allclose(rx, [[10.0, -10.0]])
+    # A team still far away does not push the ring past its widest radius.
+    rx, _ = encircle_points(gx, gy, cx, cy, ax, ay, np.ones((1, 2), bool), 10.0, 15.0, max_radius=40.0)
+    np.testing.assert_allclose(rx, [[40.0, -40.0]])
 
 
 def test_segment_clear():
@@ -141,7 +144,13 @@ def test_a_moving_target_repairs_the_chain_instead_of_rebuilding_it_every_step()
 
 
 def test_constructor_arguments_are_checked():
-    for bad in ({"intercept_speed": 0.0}, {"repair_distance": -1.0}, {"encircle_tighten": 0.0}, {"max_wait": 0}):
+    for bad in (
+        {"intercept_speed": 0.0},
+        {"repair_distance": -1.0},
+        {"encircle_tighten": 0.0},
+        {"encircle_radius": 0.0},
+        {"max_wait": 0},
+    ):
         with pytest.raises(ValueError):
             make_policy("bnwn-intercept", **bad)
 

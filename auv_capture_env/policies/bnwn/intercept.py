@@ -176,15 +176,18 @@ def encircle_points(
     active: np.ndarray,
     capture_radius: float,
     tighten: float,
+    max_radius: float = np.inf,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Goals on a shared ring around the (predicted) target that tightens as the team closes in.
 
     Each active AUV's goal is moved out along the direction from
     ``centre`` (the target's predicted position) to its capture point, to the
     ring radius ``max(capture_radius, d_far - tighten)`` where ``d_far`` is
-    the distance to the centre of the team's farthest active AUV: the AUVs
-    that arrive first wait on the ring at their own bearings (the escape
-    directions stay covered) and the ring closes at the pace of the last.
+    the distance to the centre of the team's farthest active AUV, and at
+    most ``max_radius``: the AUVs that arrive first wait on the ring at
+    their own bearings (the escape directions stay covered) and the ring
+    closes at the pace of the last. Without the cap a team still far away
+    puts the ring, and so the goals, outside the workspace.
 
     Args:
         goal_x: ``(B, N)`` capture points (predicted) of every AUV.
@@ -196,10 +199,11 @@ def encircle_points(
         active: ``(B, N)`` AUVs with a capture point.
         capture_radius: The capture points' radius ``r_c``.
         tighten: How far inside the farthest AUV the ring is drawn.
+        max_radius: The widest ring.
     """
     ox, oy = goal_x - centre_x, goal_y - centre_y
     norm = np.maximum(np.hypot(ox, oy), 1e-12)
     dist = np.where(active, np.hypot(auv_x - centre_x, auv_y - centre_y), -np.inf)
-    ring = np.maximum(capture_radius, dist.max(axis=1, keepdims=True) - tighten)
+    ring = np.clip(dist.max(axis=1, keepdims=True) - tighten, capture_radius, max(max_radius, capture_radius))
     scale = np.where(active, ring / norm, 1.0)
     return centre_x + ox * scale, centre_y + oy * scale

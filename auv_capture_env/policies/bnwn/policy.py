@@ -265,6 +265,9 @@ class BNWNPolicy:
         encircle: Approach a ring around the predicted target together and tighten it
             (ours, for an evasive target; applies whenever a point is assigned).
         encircle_tighten: How far inside the team's farthest AUV the ring is drawn.
+        encircle_radius: The widest ring (default 70: just outside the flee radius, 60, of the
+            shipped evasive scenarios, so that the AUVs that arrive first wait where the target
+            does not yet run). The goals are also kept inside the walls.
         lead_in: With ``intercept`` and a moving target, the chain gets a node this far behind
             the predicted point along the target's velocity, so that the AUV arrives heading the
             way the point moves (a turn-limited AUV cannot turn round on a point it must keep
@@ -337,6 +340,7 @@ class BNWNPolicy:
         repair_distance: float = 10.0,
         encircle: bool = False,
         encircle_tighten: float = 15.0,
+        encircle_radius: float = 70.0,
         lead_in: float = 0.0,
         max_wait: int = 3,
         record: bool = True,
@@ -428,6 +432,9 @@ class BNWNPolicy:
         if not encircle_tighten > 0:
             raise ValueError(f"encircle_tighten must be positive, got {encircle_tighten}")
         self.encircle_tighten = float(encircle_tighten)
+        if not encircle_radius > 0:
+            raise ValueError(f"encircle_radius must be positive, got {encircle_radius}")
+        self.encircle_radius = float(encircle_radius)
         if not lead_in >= 0:
             raise ValueError(f"lead_in must be >= 0, got {lead_in}")
         self.lead_in = float(lead_in)
@@ -747,8 +754,14 @@ class BNWNPolicy:
                 cx = goal_x - (view.point_x - view.target_x[:, None])
                 cy = goal_y - (view.point_y - view.target_y[:, None])
                 goal_x, goal_y = encircle_points(
-                    goal_x, goal_y, cx, cy, view.x, view.y, active, cfg.capture.radius, self.encircle_tighten
-                )
+                    goal_x, goal_y, cx, cy, view.x, view.y, active, cfg.capture.radius, self.encircle_tighten,
+                    self.encircle_radius,
+                )  # fmt: skip
+                # A ring goal (not the capture point itself) stays inside the walls.
+                m, ws = self.subtargets.wall_margin, cfg.workspace
+                widened = np.hypot(goal_x - cx, goal_y - cy) > cfg.capture.radius + 1e-9
+                goal_x = np.where(widened, np.clip(goal_x, m, ws.width - m), goal_x)
+                goal_y = np.where(widened, np.clip(goal_y, m, ws.height - m), goal_y)
         self._plan_goal = np.stack([goal_x, goal_y], axis=-1)
         if lead_x is view.point_x:
             return view
