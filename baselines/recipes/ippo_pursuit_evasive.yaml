@@ -1,7 +1,7 @@
 description: "IPPO (one PPO actor and critic shared by all AUVs) on pursuit_evasive: capture a target that flees at 1.5 per step"
 algo: ippo
 scenario: pursuit_evasive
-total_steps: 6000000
+total_steps: 12000000
 seeds: [0, 1, 2]
 n_envs: 64
 ppo:
@@ -17,4 +17,4 @@ ppo:
   activation: tanh
 normalize: {obs: true, reward: true}
 eval: {every: 500000, seeds: 30, seed_start: 5000}
-notes: "Settings copied from ippo_random_easy (searched on random_easy, see that recipe's notes and baselines/recipes/README.md); not searched on this scenario. Budget 6M, the budget at which the random_easy curves had flattened."
+notes: "Settings copied from ippo_random_easy (searched on random_easy, see that recipe's notes and baselines/recipes/README.md); not searched on this scenario. Budget first 6M (where the random_easy curves had flattened); raised to 12M because at 6M the return was still rising and success had just left 0% (the runs were resumed from their 6M checkpoints)."
