@@ -258,8 +258,9 @@ class BNWNPolicy:
             moving obstacle, extrapolated as in the scoring, is predicted to come within this
             distance of the AUV's centre there (measured to the obstacle's surface). Ours; 0:
             never, the AUV holds whatever comes, as before. The grid then chooses, and can dodge
-            or wait. Off in ``bnwn``; on in ``bnwn-pursuit``, where the target drags the capture
-            points across the moving obstacles' paths.
+            or wait. Off in ``bnwn``; the ablation variant ``all+landing_clearance`` sets 8 for
+            the pursuit scenarios, where the target drags the capture points across the moving
+            obstacles' paths (docs/pursuit.md).
         repair_distance: With ``intercept``, re-plan the chain only once the predicted point
             is this far from the goal it was planned to; closer, the last node is moved.
         encircle: Approach a ring around the predicted target together and tighten it
