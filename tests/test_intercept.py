@@ -98,6 +98,15 @@ def test_the_ring_tightens_at_the_pace_of_the_farthest_auv():
     # A team still far away does not push the ring past its widest radius.
     rx, _ = encircle_points(gx, gy, cx, cy, ax, ay, np.ones((1, 2), bool), 10.0, 15.0, max_radius=40.0)
     np.testing.assert_allclose(rx, [[40.0, -40.0]])
+    # Ring goals stay inside the box; the capture points themselves are not moved.
+    box = (-50.0, -50.0, 50.0, 50.0)
+    rx, _ = encircle_points(gx, gy, cx, cy, ax, ay, np.ones((1, 2), bool), 10.0, 15.0, box=box)
+    np.testing.assert_allclose(rx, [[50.0, -50.0]])
+    rx, _ = encircle_points(gx, gy, cx, cy, ax, ay, np.ones((1, 2), bool), 10.0, 15.0, box=(-5.0, -5.0, 5.0, 5.0))
+    np.testing.assert_allclose(rx, [[5.0, -5.0]])
+    near = np.array([[12.0, -20.0]])
+    rx, _ = encircle_points(gx, gy, cx, cy, near, ay, np.ones((1, 2), bool), 10.0, 15.0, box=(-5.0, -5.0, 5.0, 5.0))
+    np.testing.assert_allclose(rx, [[10.0, -10.0]])
 
 
 def test_segment_clear():

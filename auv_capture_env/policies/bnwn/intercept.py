@@ -177,6 +177,7 @@ def encircle_points(
     capture_radius: float,
     tighten: float,
     max_radius: float = np.inf,
+    box: tuple[float, float, float, float] | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Goals on a shared ring around the (predicted) target that tightens as the team closes in.
 
@@ -200,10 +201,17 @@ def encircle_points(
         capture_radius: The capture points' radius ``r_c``.
         tighten: How far inside the farthest AUV the ring is drawn.
         max_radius: The widest ring.
+        box: ``(x_min, y_min, x_max, y_max)``: goals moved out onto the ring are kept inside
+            it (the capture points themselves are left where they are).
     """
     ox, oy = goal_x - centre_x, goal_y - centre_y
     norm = np.maximum(np.hypot(ox, oy), 1e-12)
     dist = np.where(active, np.hypot(auv_x - centre_x, auv_y - centre_y), -np.inf)
     ring = np.clip(dist.max(axis=1, keepdims=True) - tighten, capture_radius, max(max_radius, capture_radius))
     scale = np.where(active, ring / norm, 1.0)
-    return centre_x + ox * scale, centre_y + oy * scale
+    x, y = centre_x + ox * scale, centre_y + oy * scale
+    if box is not None:
+        widened = active & (ring > capture_radius + 1e-9)
+        x = np.where(widened, np.clip(x, box[0], box[2]), x)
+        y = np.where(widened, np.clip(y, box[1], box[3]), y)
+    return x, y

@@ -754,15 +754,11 @@ class BNWNPolicy:
                 # The target's predicted position for each AUV: its predicted point less the point's offset.
                 cx = goal_x - (view.point_x - view.target_x[:, None])
                 cy = goal_y - (view.point_y - view.target_y[:, None])
+                m, ws = self.subtargets.wall_margin, cfg.workspace
                 goal_x, goal_y = encircle_points(
                     goal_x, goal_y, cx, cy, view.x, view.y, active, cfg.capture.radius, self.encircle_tighten,
-                    self.encircle_radius,
+                    max_radius=self.encircle_radius, box=(m, m, ws.width - m, ws.height - m),
                 )  # fmt: skip
-                # A ring goal (not the capture point itself) stays inside the walls.
-                m, ws = self.subtargets.wall_margin, cfg.workspace
-                widened = np.hypot(goal_x - cx, goal_y - cy) > cfg.capture.radius + 1e-9
-                goal_x = np.where(widened, np.clip(goal_x, m, ws.width - m), goal_x)
-                goal_y = np.where(widened, np.clip(goal_y, m, ws.height - m), goal_y)
         self._plan_goal = np.stack([goal_x, goal_y], axis=-1)
         if lead_x is view.point_x:
             return view
