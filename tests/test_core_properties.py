@@ -583,6 +583,28 @@ def test_assign_points_gives_dead_and_spare_auvs_no_point(n, k, data):
     assert total == pytest.approx(_brute_force_cost(cost[0], alive[0]), rel=1e-9, abs=1e-5)
 
 
+@given(
+    n=st.integers(1, 7),
+    k=st.integers(1, 6),
+    worlds=st.integers(1, 6),
+    data=st.data(),
+)
+def test_batched_assignment_is_scipys_world_by_world(n, k, worlds, data):
+    # Costs from a few values, so that tied matchings (which scipy breaks its own way) are common.
+    from scipy.optimize import linear_sum_assignment
+
+    values = st.sampled_from([0.0, 1.0, 2.5, 7.0]) | st.floats(0, 100, **finite)
+    cost = data.draw(hnp.arrays(np.float64, (worlds, n, k), elements=values))
+    alive = data.draw(hnp.arrays(np.bool_, (worlds, n)))
+    got = capture_mod.assign_points(cost, alive)
+    masked = np.where(alive[:, :, None], cost, 1e9)
+    for b in range(worlds):
+        expected = np.full(n, -1)
+        rows, cols = linear_sum_assignment(masked[b])
+        expected[rows] = cols
+        assert got[b].tolist() == np.where(alive[b], expected, -1).tolist()
+
+
 @given(data=st.data(), occupy=st.floats(0.5, 10))
 def test_occupancy_is_exactly_within_occupy_distance(data, occupy):
     n, k = 5, 4

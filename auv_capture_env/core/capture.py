@@ -4,17 +4,33 @@ Point ``k`` of ``K`` sits at ``target + r_c (cos a_k, sin a_k)`` with
 ``a_k = angle_offset + 2 pi k / K``. AUVs are matched to points with the
 Hungarian method (:func:`scipy.optimize.linear_sum_assignment`); with more
 AUVs than points, the spare AUVs get no point (assignment ``-1``).
+
+Small problems (the paper's 4 AUVs and 4 points, up to
+:data:`EXHAUSTIVE_LIMIT` candidate matchings) are solved for the whole batch
+at once by comparing every matching's total cost; only worlds whose best two
+matchings tie (within rounding) go to scipy, so the assignment is the one
+``linear_sum_assignment`` gives, world by world, and ``scipy.optimize`` (about
+0.5 s to import) is imported only when a world needs it.
 """
 
 from __future__ import annotations
+
+import itertools
+import math
+from functools import lru_cache
 
 import numpy as np
 
 from auv_capture_env.core.params import CaptureParams
 
-__all__ = ["assign_points", "assignment_cost", "capture_points", "occupancy"]
+__all__ = ["EXHAUSTIVE_LIMIT", "assign_points", "assignment_cost", "capture_points", "occupancy"]
 
 _DEAD_COST = 1e9
+EXHAUSTIVE_LIMIT = 720
+"""Most candidate matchings (``N! / (N - K)!`` for N AUVs and K points) solved by exhaustive comparison."""
+# Totals this close (relative) count as a tie and go to scipy, whose choice among equals is its own.
+_TIE_TOLERANCE = 1e-9
+_CHUNK_ELEMENTS = 1 << 20  # cost gathers of at most this many numbers at a time
 
 
 def capture_points(target_x: np.ndarray, target_y: np.ndarray, params: CaptureParams) -> tuple[np.ndarray, np.ndarray]:
@@ -61,19 +77,69 @@ def assign_points(cost: np.ndarray, alive: np.ndarray) -> np.ndarray:
         alive: ``(B, N)`` live AUVs; scrapped ones get no point.
 
     Returns:
-        ``(B, N)`` point index per AUV, ``-1`` for none.
+        ``(B, N)`` point index per AUV, ``-1`` for none: per world, the
+        matching :func:`scipy.optimize.linear_sum_assignment` returns.
     """
-    from scipy.optimize import linear_sum_assignment  # here: importing scipy.optimize takes about 0.5 s
-
-    batch, n, _ = cost.shape
+    batch, n, k = cost.shape
     out = np.full((batch, n), -1, dtype=np.int64)
     masked = np.where(alive[:, :, None], cost, _DEAD_COST)
-    # scipy solves one matrix per call; this loop runs at reset and when an
-    # assigned AUV is scrapped (or every step if asked), not per agent.
-    for b in range(batch):
-        rows, cols = linear_sum_assignment(masked[b])
-        out[b, rows] = cols
+    if batch and n and k:
+        left = _assign_exhaustive(masked, out) if _matchings(n, k) is not None else np.arange(batch)
+        if len(left):
+            from scipy.optimize import linear_sum_assignment  # here: importing scipy.optimize takes about 0.5 s
+
+            # scipy solves one matrix per call: this loop runs only over ties and large problems.
+            out[left] = -1
+            for b in left.tolist():
+                rows, cols = linear_sum_assignment(masked[b])
+                out[b, rows] = cols
     return np.where(alive, out, -1)
+
+
+@lru_cache(maxsize=16)
+def _matchings(n: int, k: int) -> tuple[np.ndarray, np.ndarray] | None:
+    """Every matching of ``min(n, k)`` AUV-point pairs, as ``(auv, point)`` index arrays ``(M, min(n, k))``.
+
+    ``None`` when there are more than :data:`EXHAUSTIVE_LIMIT`.
+    """
+    m = min(n, k)
+    if math.perm(max(n, k), m) > EXHAUSTIVE_LIMIT:
+        return None
+    if n >= k:  # each point gets a distinct AUV
+        auv = np.array(list(itertools.permutations(range(n), k)), dtype=np.int64).reshape(-1, k)
+        point = np.broadcast_to(np.arange(k), auv.shape).copy()
+    else:  # each AUV gets a distinct point
+        point = np.array(list(itertools.permutations(range(k), n)), dtype=np.int64).reshape(-1, n)
+        auv = np.broadcast_to(np.arange(n), point.shape).copy()
+    return auv, point
+
+
+def _assign_exhaustive(cost: np.ndarray, out: np.ndarray) -> np.ndarray:
+    """Fills ``out`` with the cheapest matching of each world of ``cost`` ``(B, N, K)``; returns the tied worlds.
+
+    The worlds returned (whose two cheapest matchings are within
+    ``_TIE_TOLERANCE``) are left for scipy to decide.
+    """
+    batch, n, k = cost.shape
+    found = _matchings(n, k)
+    assert found is not None
+    auv, point = found
+    num, width = auv.shape
+    flat = cost.reshape(batch, n * k)
+    index = auv * k + point  # (M, m) into a world's flattened cost
+    chunk = max(1, _CHUNK_ELEMENTS // (num * width))
+    tied: list[np.ndarray] = []
+    for start in range(0, batch, chunk):
+        part = flat[start : start + chunk]
+        totals = part[:, index].sum(axis=2)  # (b, M)
+        best = np.argmin(totals, axis=1)
+        if num > 1:
+            two = np.partition(totals, 1, axis=1)[:, :2]
+            close = two[:, 1] - two[:, 0] <= _TIE_TOLERANCE * np.maximum(1.0, np.abs(two[:, 0]))
+            tied.append(start + np.flatnonzero(close))
+        rows = np.arange(start, start + len(part))[:, None]
+        out[rows, auv[best]] = point[best]
+    return np.concatenate(tied) if tied else np.zeros(0, dtype=np.int64)
 
 
 def occupancy(

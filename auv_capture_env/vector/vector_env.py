@@ -8,7 +8,6 @@ from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 from gymnasium import spaces
-from gymnasium.utils import seeding
 
 from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.random import BatchedGenerator
@@ -135,7 +134,8 @@ class AUVCaptureVectorEnv:
     reproducible alone (``infos["episode_seed"]``). ``reset()`` without a
     seed starts the next episode of every world in the same sequence (or
     draws ``s`` from entropy on the first reset). Each world's generator is
-    Gymnasium's ``seeding.np_random(seed)``, as in ``parallel_env``; the batch
+    Gymnasium's ``seeding.np_random(seed)`` (built as ``np.random.default_rng(seed)``, the same
+    generator), as in ``parallel_env``; the batch
     holds them in a :class:`~auv_capture_env.core.random.BatchedGenerator`,
     which hands world ``b``'s numbers to row ``b`` of each draw of the core.
     Normal numbers drawn during steps (random-walk obstacles or target, sonar
@@ -269,8 +269,9 @@ class AUVCaptureVectorEnv:
 
     @staticmethod
     def _generators(seeds: np.ndarray) -> list[np.random.Generator]:
-        # The generator parallel_env.reset(seed=s) makes, world by world (at reset only).
-        return [seeding.np_random(int(s))[0] for s in seeds.tolist()]
+        # The generator parallel_env.reset(seed=s) makes (Gymnasium's seeding.np_random(s) is
+        # Generator(PCG64(SeedSequence(s)))), world by world; default_rng builds it in half the time.
+        return [np.random.default_rng(s) for s in seeds.tolist()]
 
     # ------------------------------------------------------------- step
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
