@@ -10,7 +10,9 @@ Small problems (the paper's 4 AUVs and 4 points, up to
 at once by comparing every matching's total cost; only worlds whose best two
 matchings tie (within rounding) go to scipy, so the assignment is the one
 ``linear_sum_assignment`` gives, world by world, and ``scipy.optimize`` (about
-0.5 s to import) is imported only when a world needs it.
+0.5 s to import) is imported only when a world needs it. Tied matrices repeat
+(fixed symmetric starts give the same one at every reset), so scipy's answer
+to each is remembered by the matrix's value.
 """
 
 from __future__ import annotations
@@ -85,15 +87,34 @@ def assign_points(cost: np.ndarray, alive: np.ndarray) -> np.ndarray:
     masked = np.where(alive[:, :, None], cost, _DEAD_COST)
     if batch and n and k:
         left = _assign_exhaustive(masked, out) if _matchings(n, k) is not None else np.arange(batch)
-        if len(left):
-            from scipy.optimize import linear_sum_assignment  # here: importing scipy.optimize takes about 0.5 s
-
-            # scipy solves one matrix per call: this loop runs only over ties and large problems.
-            out[left] = -1
-            for b in left.tolist():
-                rows, cols = linear_sum_assignment(masked[b])
-                out[b, rows] = cols
+        for b in left.tolist():
+            out[b] = _scipy_assignment(masked[b])
     return np.where(alive, out, -1)
+
+
+_SOLVED: dict[bytes, np.ndarray] = {}
+_SOLVED_LIMIT = 256
+
+
+def _scipy_assignment(cost: np.ndarray) -> np.ndarray:
+    """``linear_sum_assignment`` of one ``(N, K)`` matrix as a point per row (``-1`` for none), remembered by value.
+
+    Ties are frequent and repeat: a layout with fixed symmetric starts (the
+    paper's) gives the same tied matrix at every reset, so its answer is kept
+    (a pure function of the matrix's bytes, the last ``_SOLVED_LIMIT``).
+    """
+    key = cost.tobytes() + repr(cost.shape).encode()
+    found = _SOLVED.get(key)
+    if found is None:
+        from scipy.optimize import linear_sum_assignment  # here: importing scipy.optimize takes about 0.5 s
+
+        rows, cols = linear_sum_assignment(cost)
+        found = np.full(cost.shape[0], -1, dtype=np.int64)
+        found[rows] = cols
+        if len(_SOLVED) >= _SOLVED_LIMIT:
+            del _SOLVED[next(iter(_SOLVED))]
+        _SOLVED[key] = found
+    return found
 
 
 @lru_cache(maxsize=16)
