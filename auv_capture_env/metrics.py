@@ -105,49 +105,40 @@ def episode_metrics_rows(
         capture_time: Per world, the step of success, or ``None``.
     """
     a = state.auvs
+    worlds = np.asarray(worlds, dtype=np.int64)
     codes = a.collision[worlds]
-    by_kind = [(name, (codes == i).sum(axis=1).tolist()) for i, name in enumerate(COLLISION_KINDS) if i > 0]
     distance, energy = a.distance[worlds], a.energy[worlds]
-    turns_by = a.turns_by_threshold[worlds]
+    clearance = a.min_clearance[worlds]
+    first_held = state.capture.first_held[worlds]
+    kinds = [name for i, name in enumerate(COLLISION_KINDS) if i > 0]
+    by_kind = np.stack([(codes == i).sum(axis=1) for i in range(1, len(COLLISION_KINDS))], axis=1)
+    thresholds = [f"{deg:g}deg" for deg in TURN_SENSITIVITY_DEG]
+    # Whole columns as Python lists (one tolist each), then one dict per world from a zip of them.
     columns = {
+        "success": np.asarray(success, dtype=bool).tolist(),
         "steps": state.t[worlds].tolist(),
+        "capture_time": [None if t is None else int(t) for t in capture_time],
         "path_length": distance.sum(axis=1).tolist(),
         "path_length_per_auv": distance.tolist(),
         "turns_per_auv": a.turns[worlds].tolist(),
-        "turns_by_threshold": [turns_by[:, :, k].tolist() for k in range(len(TURN_SENSITIVITY_DEG))],
+        "turns_by_threshold": [
+            dict(zip(thresholds, row, strict=True)) for row in a.turns_by_threshold[worlds].transpose(0, 2, 1).tolist()
+        ],
         "speed_jumps_per_auv": a.speed_jumps[worlds].tolist(),
-        "min_clearance_per_auv": a.min_clearance[worlds].tolist(),
+        # None for "no obstacle ever seen" (infinite clearance), as JSON has no inf.
+        "min_clearance_per_auv": np.where(np.isfinite(clearance), clearance, None).tolist(),
         "energy": energy.sum(axis=1).tolist(),
         "energy_per_auv": energy.tolist(),
         "collisions": np.count_nonzero(codes, axis=1).tolist(),
+        "collisions_by_kind": [dict(zip(kinds, row, strict=True)) for row in by_kind.tolist()],
         "auvs_lost": (~a.alive[worlds]).sum(axis=1).tolist(),
         "point_held_steps": state.capture.held_steps[worlds].tolist(),
-        "point_first_held": state.capture.first_held[worlds].tolist(),
+        "point_first_held": np.where(first_held < 0, None, first_held).tolist(),
         "target_path_length": state.target.distance[worlds].tolist(),
     }
-    out = []
-    for r, (ok, t_capture) in enumerate(zip(np.asarray(success).tolist(), capture_time, strict=True)):
-        out.append(
-            {
-                "success": bool(ok),
-                "steps": columns["steps"][r],
-                "capture_time": None if t_capture is None else int(t_capture),
-                "path_length": columns["path_length"][r],
-                "path_length_per_auv": columns["path_length_per_auv"][r],
-                "turns_per_auv": columns["turns_per_auv"][r],
-                "turns_by_threshold": {
-                    f"{deg:g}deg": columns["turns_by_threshold"][k][r] for k, deg in enumerate(TURN_SENSITIVITY_DEG)
-                },
-                "speed_jumps_per_auv": columns["speed_jumps_per_auv"][r],
-                "min_clearance_per_auv": [_finite_or_none(v) for v in columns["min_clearance_per_auv"][r]],
-                "energy": columns["energy"][r],
-                "energy_per_auv": columns["energy_per_auv"][r],
-                "collisions": columns["collisions"][r],
-                "collisions_by_kind": {name: counts[r] for name, counts in by_kind},
-                "auvs_lost": columns["auvs_lost"][r],
-                "point_held_steps": columns["point_held_steps"][r],
-                "point_first_held": [None if v < 0 else v for v in columns["point_first_held"][r]],
-                "target_path_length": columns["target_path_length"][r],
-            }
+    if len(columns["capture_time"]) != len(worlds) or len(columns["success"]) != len(worlds):
+        raise ValueError(
+            f"{len(worlds)} worlds but {len(columns['success'])} successes and {len(capture_time)} capture times"
         )
-    return out
+    keys = list(columns)
+    return [dict(zip(keys, row, strict=True)) for row in zip(*columns.values(), strict=True)]
