@@ -108,8 +108,11 @@ def episode_metrics_rows(
     worlds = np.asarray(worlds, dtype=np.int64)
     codes = a.collision[worlds]
     distance, energy = a.distance[worlds], a.energy[worlds]
-    clearance = a.min_clearance[worlds]
-    first_held = state.capture.first_held[worlds]
+    # None for "no obstacle ever seen" (infinite clearance, as JSON has no inf) and "never held".
+    clearance = a.min_clearance[worlds].astype(object)
+    clearance[~np.isfinite(a.min_clearance[worlds])] = None
+    first_held = state.capture.first_held[worlds].astype(object)
+    first_held[state.capture.first_held[worlds] < 0] = None
     kinds = [name for i, name in enumerate(COLLISION_KINDS) if i > 0]
     by_kind = np.stack([(codes == i).sum(axis=1) for i in range(1, len(COLLISION_KINDS))], axis=1)
     thresholds = [f"{deg:g}deg" for deg in TURN_SENSITIVITY_DEG]
@@ -125,15 +128,14 @@ def episode_metrics_rows(
             dict(zip(thresholds, row, strict=True)) for row in a.turns_by_threshold[worlds].transpose(0, 2, 1).tolist()
         ],
         "speed_jumps_per_auv": a.speed_jumps[worlds].tolist(),
-        # None for "no obstacle ever seen" (infinite clearance), as JSON has no inf.
-        "min_clearance_per_auv": np.where(np.isfinite(clearance), clearance, None).tolist(),
+        "min_clearance_per_auv": clearance.tolist(),
         "energy": energy.sum(axis=1).tolist(),
         "energy_per_auv": energy.tolist(),
         "collisions": np.count_nonzero(codes, axis=1).tolist(),
         "collisions_by_kind": [dict(zip(kinds, row, strict=True)) for row in by_kind.tolist()],
         "auvs_lost": (~a.alive[worlds]).sum(axis=1).tolist(),
         "point_held_steps": state.capture.held_steps[worlds].tolist(),
-        "point_first_held": np.where(first_held < 0, None, first_held).tolist(),
+        "point_first_held": first_held.tolist(),
         "target_path_length": state.target.distance[worlds].tolist(),
     }
     if len(columns["capture_time"]) != len(worlds) or len(columns["success"]) != len(worlds):
