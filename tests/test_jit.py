@@ -18,12 +18,9 @@ from helpers import STOCHASTIC, deep_equal, make_env, merge, random_policy, roll
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from auv_capture_env.core import capture, contacts, jit
-from auv_capture_env.core.collisions import boundary_contact
-from auv_capture_env.core.config import config_from_dict
+from auv_capture_env.core import jit
 from auv_capture_env.core.params import SensorParams, WorkspaceParams
-from auv_capture_env.core.sensors import beam_angles, circle_offsets, sonar_ranges
-from auv_capture_env.core.step import Simulator
+from auv_capture_env.core.sensors import beam_angles, sonar_ranges
 from auv_capture_env.vector import AUVCaptureVectorEnv
 
 pytestmark = pytest.mark.skipif(not jit.ENABLED, reason="numba missing or AUV_CAPTURE_JIT=0")
@@ -108,57 +105,66 @@ def test_sonar_kernel_matches_numpy(seed, n, circles, beams, near_walls, some_de
     assert beam_angles(params).shape == (beams,)
 
 
-@settings(max_examples=60, deadline=None)
-@given(seed=st.integers(0, 2**32 - 1), n=st.integers(1, 8), points=st.integers(1, 8))
-def test_occupancy_kernel_matches_numpy(seed, n, points):
-    rng = np.random.default_rng(seed)
-    b = 3
-    px, py = rng.uniform(0, 50, (2, b, points))
-    # AUVs near their points so that some occupy them.
-    assignment = rng.integers(-1, points, (b, n))
-    ax = np.take_along_axis(px, np.maximum(assignment, 0), axis=1) + rng.normal(0, 3, (b, n))
-    ay = np.take_along_axis(py, np.maximum(assignment, 0), axis=1) + rng.normal(0, 3, (b, n))
-    alive = rng.random((b, n)) < 0.8
-    got = jit.occupancy(ax, ay, alive, assignment, px, py, 3.0)
-    want = capture.occupancy(ax, ay, alive, assignment, px, py, 3.0)
-    for g, w in zip(got, want, strict=True):
-        assert bits_equal(g, w)
+def _import_every_kernel() -> None:
+    # Kernels register when their module is imported; the env imports all of them.
+    import auv_capture_env.env.transition  # noqa: F401
 
 
-@settings(max_examples=60, deadline=None)
-@given(seed=st.integers(0, 2**32 - 1), n=st.integers(1, 8), obstacles=st.integers(0, 30))
-def test_swept_kernel_matches_numpy(seed, n, obstacles):
-    rng = np.random.default_rng(seed)
-    sim = Simulator(config_from_dict({"auv": {"count": n}, "capture": {"num_points": 1}}))
-    b, m = 2, obstacles
-    x0, y0 = rng.uniform(0, 300, (2, b, n))
-    # Large steps (fast AUV plus current) that may leave the workspace.
-    dx, dy = rng.normal(0, 15, (2, b, n))
-    ox, oy = rng.uniform(0, 300, (2, b, m))
-    if m and n:
-        ox[:, 0], oy[:, 0] = x0[:, 0] + rng.normal(0, 4, b), y0[:, 0] + rng.normal(0, 4, b)
-    circle_x = np.concatenate([ox, x0], axis=1)
-    circle_y = np.concatenate([oy, y0], axis=1)
-    circle_dx = np.concatenate([rng.normal(0, 10, (b, m)), dx], axis=1)
-    circle_dy = np.concatenate([rng.normal(0, 10, (b, m)), dy], axis=1)
-    radius = rng.uniform(2, 15, (b, 1, m)) + 1.0
-    reach = np.concatenate([np.broadcast_to(radius, (b, n, m)), np.broadcast_to(sim._pair_reach, (b, n, n))], axis=2)
-    alive = rng.random((b, n)) < 0.8
-    sim._num_obstacle_columns = m
-    sim._reach2 = reach * reach
-    clearance_got, clearance_want = np.full((2, b, n), 50.0)
-    s_all, s_min, s_wall = jit.swept_dense(
-        x0, y0, dx, dy, circle_x, circle_y, circle_dx, circle_dy, reach, sim._reach2, alive, m, clearance_got,
-        300.0, 300.0, 1.0,
-    )  # fmt: skip
-    want_min, want_all = contacts.swept_contacts_dense(
-        alive, dx, dy, circle_offsets(x0, y0, circle_x, circle_y), circle_dx, circle_dy, reach, sim._reach2, m,
-        clearance_want,
-    )  # fmt: skip
-    assert bits_equal(s_all.reshape(-1), want_all)
-    assert bits_equal(s_min, want_min)
-    assert bits_equal(clearance_got, clearance_want)
-    assert bits_equal(s_wall, boundary_contact(x0, y0, dx, dy, 300.0, 300.0, 1.0))
+_import_every_kernel()
+
+
+def _copies(args: tuple) -> tuple:
+    return tuple(a.copy() if isinstance(a, np.ndarray) else a for a in args)
+
+
+def _outputs(result) -> list[np.ndarray]:
+    return [np.asarray(r) for r in (result if isinstance(result, tuple) else (result,))]
+
+
+def test_every_kernel_module_is_registered():
+    names = {name.rsplit(".", 1)[-1] for name in jit.KERNELS}
+    assert {"sonar_dense", "swept_dense", "occupancy_kernel", "gather_observations", "reward_parts_kernel"} <= names
+
+
+@pytest.mark.parametrize("name", sorted(jit.KERNELS))
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_registered_kernel_equals_its_numpy_reference(name, seed):
+    # Every registered kernel, on arguments its own example draws: the results, and what it
+    # writes into its arguments, bit for bit those of the numpy reference.
+    k = jit.KERNELS[name]
+    args = k.example(np.random.default_rng(seed))
+    compiled_args, reference_args = _copies(args), _copies(args)
+    compiled = _outputs(k.compiled(*compiled_args))
+    expected = _outputs(k.reference(*reference_args))
+    assert len(compiled) == len(expected)
+    for got, want in zip(compiled, expected, strict=True):
+        assert bits_equal(got, want)
+    for got, want in zip(compiled_args, reference_args, strict=True):
+        if isinstance(got, np.ndarray):
+            assert bits_equal(got, want)
+
+
+def test_a_kernel_dispatches_on_enabled(reference):
+    k = next(iter(jit.KERNELS.values()))
+    args = k.example(np.random.default_rng(0))
+    calls = []
+    original = k.reference
+    k.reference = lambda *a: calls.append(1) or original(*a)
+    try:
+        k(*_copies(args))
+        assert calls == []
+        with reference():
+            k(*_copies(args))
+        assert calls == [1]
+    finally:
+        k.reference = original
+
+
+def test_kernels_register_once():
+    k = next(iter(jit.KERNELS.values()))
+    with pytest.raises(ValueError, match="registered twice"):
+        jit.kernel(reference=k.reference, example=k.example)(k.loop)
 
 
 ROLLOUT_CONFIGS = {
@@ -236,7 +242,8 @@ ONE_STEP = (
     "env.reset(seed=0)\n"
     "env.step({a: np.zeros(2, np.float32) for a in env.agents})\n"
 )
-CACHE_PROBE = ONE_STEP + "print(jit.kernel_cache_dir(), jit.sonar_dense._cache._cache_path)\n"
+SONAR = "jit.KERNELS['auv_capture_env.core.sensors.sonar_dense'].compiled"
+CACHE_PROBE = ONE_STEP + f"print(jit.kernel_cache_dir(), {SONAR}._cache._cache_path)\n"
 
 
 def test_kernels_compile_without_a_writable_cache():
@@ -266,5 +273,5 @@ def test_the_kernel_cache_folder_can_be_chosen(tmp_path):
 def test_a_cache_folder_that_cannot_be_made_compiles_in_memory(tmp_path):
     blocker = tmp_path / "a_file"
     blocker.write_text("")  # a folder cannot be made inside a file, not even by root
-    code = ONE_STEP + "print(jit.kernel_cache_dir(), jit.ENABLED, type(jit.sonar_dense._cache).__name__)\n"
+    code = ONE_STEP + f"print(jit.kernel_cache_dir(), jit.ENABLED, type({SONAR}._cache).__name__)\n"
     assert python_output(code, AUV_CAPTURE_CACHE_DIR=str(blocker / "sub")) == "None True NullCache"

@@ -20,12 +20,14 @@ from __future__ import annotations
 import itertools
 import math
 from functools import lru_cache
+from typing import Any
 
 import numpy as np
 
+from auv_capture_env.core.jit import kernel
 from auv_capture_env.core.params import CaptureParams
 
-__all__ = ["EXHAUSTIVE_LIMIT", "assign_points", "assignment_cost", "capture_points", "occupancy"]
+__all__ = ["EXHAUSTIVE_LIMIT", "assign_points", "assignment_cost", "capture_points", "occupancy", "occupancy_kernel"]
 
 _DEAD_COST = 1e9
 EXHAUSTIVE_LIMIT = 720
@@ -205,3 +207,42 @@ def occupancy(
     onehot = assignment[:, :, None] == (np.arange(point_x.shape[1]) if points is None else points)
     onehot &= auv_occupies[:, :, None]
     return np.logical_or.reduce(onehot, axis=1), auv_occupies, distance
+
+
+def _occupancy_example(rng: np.random.Generator) -> tuple[Any, ...]:
+    """Random arguments of :func:`occupancy`: AUVs near their points, some occupying them, some dead."""
+    b, n, points = int(rng.integers(1, 4)), int(rng.integers(1, 9)), int(rng.integers(1, 9))
+    px, py = rng.uniform(0, 50, (2, b, points))
+    assignment = rng.integers(-1, points, (b, n))
+    ax = np.take_along_axis(px, np.maximum(assignment, 0), axis=1) + rng.normal(0, 3, (b, n))
+    ay = np.take_along_axis(py, np.maximum(assignment, 0), axis=1) + rng.normal(0, 3, (b, n))
+    return ax, ay, rng.random((b, n)) < 0.8, assignment, px, py, float(rng.uniform(0.5, 5))
+
+
+@kernel(reference=occupancy, example=_occupancy_example)
+def occupancy_kernel(
+    auv_x: np.ndarray,
+    auv_y: np.ndarray,
+    alive: np.ndarray,
+    assignment: np.ndarray,
+    point_x: np.ndarray,
+    point_y: np.ndarray,
+    occupy_distance: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`occupancy`, which documents it, in one compiled pass."""
+    b, n = auv_x.shape
+    num_points = point_x.shape[1]
+    point_occupied = np.zeros((b, num_points), dtype=np.bool_)
+    auv_occupies = np.zeros((b, n), dtype=np.bool_)
+    distance = np.zeros((b, n))
+    for w in range(b):
+        for i in range(n):
+            k = assignment[w, i]
+            if k < 0:
+                continue
+            d = math.hypot(point_x[w, k] - auv_x[w, i], point_y[w, k] - auv_y[w, i])
+            distance[w, i] = d
+            if alive[w, i] and d <= occupy_distance:
+                auv_occupies[w, i] = True
+                point_occupied[w, k] = True
+    return point_occupied, auv_occupies, distance

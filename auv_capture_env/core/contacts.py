@@ -16,16 +16,22 @@ relative motion, wrecks included), columns in that order:
 Both contact passes also lower each live AUV's clearance record (its
 smallest surface gap to an obstacle) in place. The walls are
 :func:`~auv_capture_env.core.collisions.boundary_contact`'s test; the
-compiled one-pass kernel is :func:`auv_capture_env.core.jit.swept_dense`.
+compiled one-pass kernel is :data:`swept_dense` (numpy reference
+:func:`swept_dense_numpy`).
 The functions hold no state: the per-config and per-episode arrays (contact
 distances, column kinds) come in as arguments.
 """
 
 from __future__ import annotations
 
+import math
+from typing import Any
+
 import numpy as np
 
-from auv_capture_env.core.collisions import first_contact, first_contact_offsets
+from auv_capture_env.core.collisions import boundary_contact, first_contact, first_contact_offsets
+from auv_capture_env.core.jit import kernel
+from auv_capture_env.core.sensors import circle_offsets
 from auv_capture_env.core.state import COLLISION_AUV, COLLISION_BOUNDARY, COLLISION_MOVING, COLLISION_STATIC
 
 __all__ = [
@@ -36,6 +42,8 @@ __all__ = [
     "settle_pairs",
     "swept_contacts",
     "swept_contacts_dense",
+    "swept_dense",
+    "swept_dense_numpy",
 ]
 
 
@@ -318,3 +326,143 @@ def settle_pairs(
             break
         collided, kind, frac = new_collided, new_kind, new_frac
     return collided, kind, frac
+
+
+def swept_dense_numpy(
+    x0: np.ndarray,
+    y0: np.ndarray,
+    dx: np.ndarray,
+    dy: np.ndarray,
+    circle_x: np.ndarray,
+    circle_y: np.ndarray,
+    circle_dx: np.ndarray,
+    circle_dy: np.ndarray,
+    reach: np.ndarray,
+    reach2: np.ndarray,
+    alive: np.ndarray,
+    num_obstacle_columns: int,
+    min_clearance: np.ndarray,
+    width: float,
+    height: float,
+    body_radius: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Earliest contact fractions of every pair ``(B, N, C)``, per AUV ``(B, N)`` and of the walls ``(B, N)``.
+
+    The numpy reference of :data:`swept_dense`: :func:`swept_contacts_dense`
+    on every pair and :func:`~auv_capture_env.core.collisions.boundary_contact`;
+    ``min_clearance`` is lowered in place.
+    """
+    offsets = circle_offsets(x0, y0, circle_x, circle_y)
+    s_min, s_all = swept_contacts_dense(
+        alive, dx, dy, offsets, circle_dx, circle_dy, reach, reach2, num_obstacle_columns, min_clearance
+    )
+    s_wall = boundary_contact(x0, y0, dx, dy, width, height, body_radius)
+    return s_all.reshape(reach.shape), s_min, s_wall
+
+
+def _swept_example(rng: np.random.Generator) -> tuple[Any, ...]:
+    """Random arguments of :data:`swept_dense`: large steps that may leave the walls, obstacles on some AUVs."""
+    b, n, m = int(rng.integers(1, 4)), int(rng.integers(1, 9)), int(rng.integers(0, 31))
+    x0, y0 = rng.uniform(0, 300, (2, b, n))
+    dx, dy = rng.normal(0, 15, (2, b, n))
+    ox, oy = rng.uniform(0, 300, (2, b, m))
+    if m:
+        ox[:, 0], oy[:, 0] = x0[:, 0] + rng.normal(0, 4, b), y0[:, 0] + rng.normal(0, 4, b)
+    circle_dx = np.concatenate([rng.normal(0, 10, (b, m)), dx], axis=1)
+    circle_dy = np.concatenate([rng.normal(0, 10, (b, m)), dy], axis=1)
+    radius = rng.uniform(2, 15, (b, 1, m)) + 1.0
+    reach = np.concatenate([np.broadcast_to(radius, (b, n, m)), np.broadcast_to(pair_reach(n, 1.0), (b, n, n))], axis=2)
+    clearance = np.where(rng.random((b, n)) < 0.5, np.inf, rng.uniform(0, 60, (b, n)))
+    return (
+        x0, y0, dx, dy, np.concatenate([ox, x0], axis=1), np.concatenate([oy, y0], axis=1), circle_dx, circle_dy,
+        reach, reach * reach, rng.random((b, n)) < 0.8, m, clearance, 300.0, 300.0, 1.0,
+    )  # fmt: skip
+
+
+def _wall_contact(
+    x0: float, y0: float, dx: float, dy: float, lo_x: float, hi_x: float, lo_y: float, hi_y: float
+) -> float:
+    x1, y1 = x0 + dx, y0 + dy
+    if not (x1 < lo_x or x1 > hi_x or y1 < lo_y or y1 > hi_y):
+        return math.inf
+    sx = (lo_x - x0) / dx if dx < 0 else ((hi_x - x0) / dx if dx > 0 else math.inf)
+    sy = (lo_y - y0) / dy if dy < 0 else ((hi_y - y0) / dy if dy > 0 else math.inf)
+    s = sx if sx <= sy else sy
+    s = s if s >= 0.0 else 0.0
+    return s if s <= 1.0 else 1.0
+
+
+@kernel(reference=swept_dense_numpy, example=_swept_example, helpers=(_wall_contact,))
+def swept_dense(
+    x0: np.ndarray,
+    y0: np.ndarray,
+    dx: np.ndarray,
+    dy: np.ndarray,
+    circle_x: np.ndarray,
+    circle_y: np.ndarray,
+    circle_dx: np.ndarray,
+    circle_dy: np.ndarray,
+    reach: np.ndarray,
+    reach2: np.ndarray,
+    alive: np.ndarray,
+    num_obstacle_columns: int,
+    min_clearance: np.ndarray,
+    width: float,
+    height: float,
+    body_radius: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Earliest contact fractions of a step: every (AUV, circle) pair ``(B, N, C)``, per AUV ``(B, N)``, walls ``(B, N)``.
+
+    One compiled pass of :func:`swept_dense_numpy`'s arithmetic:
+    :func:`~auv_capture_env.core.collisions.first_contact_offsets` on every
+    pair, then the clearance update of :func:`swept_contacts_dense`
+    (``min_clearance`` is lowered in place to the surface gap of each live
+    AUV to its nearest obstacle); dead AUVs get ``inf``. The walls are
+    :func:`~auv_capture_env.core.collisions.boundary_contact`'s test.
+    """
+    b, n = x0.shape
+    num_circles = circle_x.shape[1]
+    s_all = np.empty((b, n, num_circles))
+    s_min = np.empty((b, n))
+    s_wall = np.empty((b, n))
+    lo_x, hi_x, lo_y, hi_y = body_radius, width - body_radius, body_radius, height - body_radius
+    margin = 1e-9 * (width + height)
+    for w in range(b):
+        for i in range(n):
+            s_wall[w, i] = _wall_contact(x0[w, i], y0[w, i], dx[w, i], dy[w, i], lo_x, hi_x, lo_y, hi_y)
+            first = math.inf
+            if not alive[w, i]:
+                for j in range(num_circles):
+                    s_all[w, i, j] = math.inf
+                s_min[w, i] = first
+                continue
+            gap_min = math.inf
+            for j in range(num_circles):
+                gx = circle_x[w, j] - x0[w, i]
+                gy = circle_y[w, j] - y0[w, i]
+                c = (gx * gx + gy * gy) - reach2[w, i, j]
+                rdx = dx[w, i] - circle_dx[w, j]
+                rdy = dy[w, i] - circle_dy[w, j]
+                a = rdx * rdx + rdy * rdy
+                bb = gx * rdx + gy * rdy
+                root = bb * bb - a * c
+                s = math.inf
+                if c <= 0:
+                    s = 0.0
+                elif root >= 0 and a > 0:
+                    t = (bb - math.sqrt(root)) / a
+                    if t >= 0 and t <= 1:
+                        s = t
+                s_all[w, i, j] = s
+                if s < first:
+                    first = s
+                # The clearance record uses np.hypot's value; sqrt(d2) (within
+                # rounding of it) decides cheaply which gaps could be the least.
+                if j < num_obstacle_columns and math.sqrt(gx * gx + gy * gy) - reach[w, i, j] <= gap_min + margin:
+                    gap = math.hypot(gx, gy) - reach[w, i, j]
+                    if gap < gap_min:
+                        gap_min = gap
+            s_min[w, i] = first
+            if gap_min < min_clearance[w, i]:
+                min_clearance[w, i] = gap_min
+    return s_all, s_min, s_wall

@@ -9,14 +9,25 @@ AUV (live or wrecked) or wall it meets, capped at ``sonar_range``.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
 from auv_capture_env.core import jit
+from auv_capture_env.core.jit import kernel
 from auv_capture_env.core.params import SensorParams, WorkspaceParams
 from auv_capture_env.core.random import RandomSource
 
-__all__ = ["beam_angles", "circle_offsets", "dense_pass", "in_field_of_view", "sonar_cull_bounds", "sonar_ranges"]
+__all__ = [
+    "beam_angles",
+    "circle_offsets",
+    "dense_pass",
+    "in_field_of_view",
+    "sonar_cull_bounds",
+    "sonar_dense",
+    "sonar_dense_numpy",
+    "sonar_ranges",
+]
 
 
 def beam_angles(params: SensorParams) -> np.ndarray:
@@ -102,7 +113,6 @@ def sonar_ranges(
     *,
     beam_trig: tuple[np.ndarray, np.ndarray] | None = None,
     heading_trig: tuple[np.ndarray, np.ndarray] | None = None,
-    offsets: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
 ) -> np.ndarray:
     """Sonar ranges of every AUV.
 
@@ -132,8 +142,6 @@ def sonar_ranges(
         cull: Precomputed :func:`sonar_cull_bounds` of ``circle_r2``.
         beam_trig: Precomputed ``(cos, sin)`` of ``beams``.
         heading_trig: Precomputed ``(cos, sin)`` of ``heading``, ``(B, N)`` each.
-        offsets: Precomputed :func:`circle_offsets` of these AUVs and circles;
-            used when every pair is tested (few pairs), ignored otherwise.
 
     Returns:
         ``(B, N, num_beams)`` ranges in ``[0, sonar_range]``.
@@ -143,56 +151,200 @@ def sonar_ranges(
     num_beams, num_circles = beams.shape[0], circle_x.shape[1]
     # Beam directions by rotating the heading: two sin/cos per AUV instead of per beam.
     ch, sh = (np.cos(heading), np.sin(heading)) if heading_trig is None else heading_trig
-    if jit.ENABLED:  # one compiled pass over every pair, with the float32 pass's culling bound
-        cb, sb = (np.cos(beams), np.sin(beams)) if beam_trig is None else beam_trig
-        reach2 = sonar_cull_bounds(circle_r2, params, workspace)[0] if cull is None else cull[0]
+    cb, sb = (np.cos(beams), np.sin(beams)) if beam_trig is None else beam_trig
+    if cull is None:
+        cull = sonar_cull_bounds(circle_r2, params, workspace)
+    check_inside = alive is None or not np.logical_and.reduce(alive, axis=None)  # a wreck may rest against an obstacle
+    size = float(params.sonar_range), float(workspace.width), float(workspace.height)
+    if jit.ENABLED or dense_pass(b * n * num_circles):
+        # Compiled, or few pairs: testing all of them costs less than culling (same values either way).
         shape = (b, n, num_circles)
-        ranges = jit.sonar_dense(
+        ranges = sonar_dense(
             x, y, ch, sh, cb, sb, circle_x, circle_y,
             np.broadcast_to(circle_r2 if circle_r2.ndim == 3 else circle_r2[:, None, :], shape),
-            np.broadcast_to(reach2 if reach2.ndim == 3 else reach2[:, None, :], shape),
-            alive is None or not np.logical_and.reduce(alive, axis=None),
-            float(params.sonar_range), float(workspace.width), float(workspace.height),
+            np.broadcast_to(cull[0] if cull[0].ndim == 3 else cull[0][:, None, :], shape),
+            check_inside, *size,
         )  # fmt: skip
         return _add_range_noise(ranges, params, rng)
     ch, sh = ch[:, :, None], sh[:, :, None]
-    cb, sb = (np.cos(beams), np.sin(beams)) if beam_trig is None else beam_trig
-    ux = ch * cb - sh * sb  # (B, N, R)
-    uy = sh * cb + ch * sb
-    if dense_pass(b * n * num_circles):
-        # Few pairs: testing all of them costs less than culling (same values either way).
-        gx, gy, d2 = circle_offsets(x, y, circle_x, circle_y) if offsets is None else offsets  # (B, N, C)
-        r2 = circle_r2 if circle_r2.ndim == 3 else circle_r2[:, None, :]
-        c = d2 - r2  # +inf for hidden circles: never hit
-        q = gx[:, :, None, :] * ux[..., None]  # (B, N, R, C) along the beam
-        q += gy[:, :, None, :] * uy[..., None]
-        root = q * np.abs(q)
-        root -= c[:, :, None, :]
-        with np.errstate(invalid="ignore"):
-            np.sqrt(root, out=root)
-        near = np.subtract(q, root, out=q)
-        ranges = np.fmin.reduce(near, axis=3) if num_circles else np.full(ux.shape, np.nan)
-        if alive is None or not np.logical_and.reduce(alive, axis=None):  # a wreck may rest against an obstacle
-            ranges = np.where((c <= 0).any(axis=2)[..., None], 0.0, ranges)
-    else:
-        ranges, inside = _circle_ranges(x, y, ch, sh, ux, uy, circle_x, circle_y, circle_r2, params, workspace, cull)
-        if alive is None or not alive.all():
-            ranges[inside] = 0.0
-        ranges = ranges.reshape(b, n, num_beams)
-    rng_max = params.sonar_range
+    ux, uy = ch * cb - sh * sb, sh * cb + ch * sb  # (B, N, R)
+    ranges, inside = _circle_ranges(x, y, ch, sh, ux, uy, circle_x, circle_y, circle_r2, params, workspace, cull)
+    if check_inside:
+        ranges[inside] = 0.0
+    ranges = _walls_and_cap(ranges.reshape(b, n, num_beams), x, y, ux, uy, *size)
+    return _add_range_noise(ranges, params, rng)
+
+
+def _walls_and_cap(
+    ranges: np.ndarray,
+    x: np.ndarray,
+    y: np.ndarray,
+    ux: np.ndarray,
+    uy: np.ndarray,
+    sonar_range: float,
+    width: float,
+    height: float,
+) -> np.ndarray:
+    """``ranges`` ``(B, N, R)`` (NaN: no circle hit) shortened by the walls and capped to ``[0, sonar_range]``."""
     # Walls matter only for AUVs closer to one than the sonar range.
     if x.size <= 16:  # a few AUVs (the B = 1 env): Python's min and max beat four numpy reductions
         xs, ys = x.ravel().tolist(), y.ravel().tolist()
         lo_x, lo_y, hi_x, hi_y = min(xs), min(ys), max(xs), max(ys)
     else:
         lo_x, lo_y, hi_x, hi_y = x.min(), y.min(), x.max(), y.max()
-    if lo_x < rng_max or lo_y < rng_max or hi_x > workspace.width - rng_max or hi_y > workspace.height - rng_max:
+    if lo_x < sonar_range or lo_y < sonar_range or hi_x > width - sonar_range or hi_y > height - sonar_range:
         xx, yy = x[:, :, None], y[:, :, None]
         with np.errstate(divide="ignore"):
-            tx = np.abs(np.where(ux >= 0, workspace.width - xx, xx) / ux)
-            ty = np.abs(np.where(uy >= 0, workspace.height - yy, yy) / uy)
+            tx = np.abs(np.where(ux >= 0, width - xx, xx) / ux)
+            ty = np.abs(np.where(uy >= 0, height - yy, yy) / uy)
         ranges = np.fmin(np.fmin(ranges, tx), ty)
-    return _add_range_noise(np.maximum(np.fmin(ranges, rng_max), 0.0), params, rng)
+    return np.maximum(np.fmin(ranges, sonar_range), 0.0)
+
+
+def sonar_dense_numpy(
+    x: np.ndarray,
+    y: np.ndarray,
+    ch: np.ndarray,
+    sh: np.ndarray,
+    cb: np.ndarray,
+    sb: np.ndarray,
+    circle_x: np.ndarray,
+    circle_y: np.ndarray,
+    circle_r2: np.ndarray,
+    reach2: np.ndarray,  # noqa: ARG001 - the kernel's culling bound; this pass tests every pair
+    check_inside: bool,
+    sonar_range: float,
+    width: float,
+    height: float,
+) -> np.ndarray:
+    """Ranges ``(B, N, R)`` of every ray against every circle and the walls, capped to ``[0, sonar_range]``.
+
+    The numpy reference of :data:`sonar_dense`, which takes the arguments of
+    :func:`sonar_ranges` after it has prepared them: ``(cos, sin)`` of the
+    headings ``(B, N)`` and of the beams ``(R,)``, ``circle_r2`` and its
+    culling bound ``reach2`` ``(B, N, C)`` (which only saves the kernel work:
+    this pass tests every pair), and ``check_inside``: a wreck may rest inside
+    a circle, and its rays then return 0.
+    """
+    chx, shx = ch[:, :, None], sh[:, :, None]
+    ux, uy = chx * cb - shx * sb, shx * cb + chx * sb  # (B, N, R)
+    gx, gy, d2 = circle_offsets(x, y, circle_x, circle_y)  # (B, N, C)
+    c = d2 - circle_r2  # +inf for hidden circles: never hit
+    q = gx[:, :, None, :] * ux[..., None]  # (B, N, R, C) along the beam
+    q += gy[:, :, None, :] * uy[..., None]
+    root = q * np.abs(q)
+    root -= c[:, :, None, :]
+    with np.errstate(invalid="ignore"):
+        np.sqrt(root, out=root)
+    near = np.subtract(q, root, out=q)
+    ranges = np.fmin.reduce(near, axis=3) if circle_x.shape[1] else np.full(ux.shape, np.nan)
+    if check_inside:
+        ranges = np.where((c <= 0).any(axis=2)[..., None], 0.0, ranges)
+    return _walls_and_cap(ranges, x, y, ux, uy, sonar_range, width, height)
+
+
+def _sonar_example(rng: np.random.Generator) -> tuple[Any, ...]:
+    """Random arguments of :data:`sonar_dense`: AUVs near walls, circles on top of some AUVs, hidden circles."""
+    b, n, circles, beams = (
+        int(rng.integers(1, 3)),
+        int(rng.integers(1, 9)),
+        int(rng.integers(0, 41)),
+        int(rng.integers(1, 18)),
+    )
+    lo, hi = (0.0, 300.0) if rng.random() < 0.5 else (70.0, 230.0)
+    x, y = rng.uniform(lo, hi, (2, b, n))
+    heading = rng.uniform(-np.pi, np.pi, (b, n))
+    cx, cy = rng.uniform(0, 300, (2, b, circles))
+    on = min(n, circles)
+    cx[:, :on] = x[:, :on] + rng.uniform(-3, 3, (b, on))  # wrecks resting against obstacles
+    r2 = np.broadcast_to(rng.uniform(1, 12, (b, 1, circles)) ** 2, (b, n, circles)).copy()
+    if circles:
+        r2[0, rng.integers(0, n), rng.integers(0, circles)] = -np.inf
+    params = SensorParams(num_beams=beams, sonar_range=float(rng.uniform(10, 120)))
+    workspace = WorkspaceParams()
+    angles = beam_angles(params)
+    reach2 = sonar_cull_bounds(r2, params, workspace)[0]
+    return (
+        x, y, np.cos(heading), np.sin(heading), np.cos(angles), np.sin(angles), cx, cy, r2, reach2,
+        bool(rng.random() < 0.5), params.sonar_range, workspace.width, workspace.height,
+    )  # fmt: skip
+
+
+@kernel(reference=sonar_dense_numpy, example=_sonar_example)
+def sonar_dense(
+    x: np.ndarray,
+    y: np.ndarray,
+    ch: np.ndarray,
+    sh: np.ndarray,
+    cb: np.ndarray,
+    sb: np.ndarray,
+    circle_x: np.ndarray,
+    circle_y: np.ndarray,
+    circle_r2: np.ndarray,
+    reach2: np.ndarray,
+    check_inside: bool,
+    sonar_range: float,
+    width: float,
+    height: float,
+) -> np.ndarray:
+    """Ranges ``(B, N, R)`` of every ray against every circle and the walls, capped to ``[0, sonar_range]``.
+
+    The arithmetic of :func:`sonar_dense_numpy` (which documents the
+    arguments) in one compiled pass; circles beyond ``reach2`` are skipped,
+    as they could only give ranges the cap replaces.
+    """
+    b, n = x.shape
+    num_beams = cb.shape[0]
+    num_circles = circle_x.shape[1]
+    out = np.empty((b, n, num_beams))
+    near_wall = (sonar_range, width - sonar_range, height - sonar_range)
+    # The circles in reach of the current AUV, as positions in circle order.
+    gx = np.empty(num_circles)
+    gy = np.empty(num_circles)
+    c = np.empty(num_circles)
+    for w in range(b):
+        for i in range(n):
+            xi, yi = x[w, i], y[w, i]
+            inside = False
+            kept = 0
+            for j in range(num_circles):
+                ox = circle_x[w, j] - xi
+                oy = circle_y[w, j] - yi
+                d2 = ox * ox + oy * oy
+                cj = d2 - circle_r2[w, i, j]
+                if cj <= 0:
+                    inside = True
+                # A circle out of reach (or hidden: reach2 = -inf) can only give a
+                # range the cap replaces by sonar_range: skip it.
+                elif d2 > reach2[w, i, j]:
+                    continue
+                gx[kept], gy[kept], c[kept] = ox, oy, cj
+                kept += 1
+            walls = xi < near_wall[0] or yi < near_wall[0] or xi > near_wall[1] or yi > near_wall[2]
+            for k in range(num_beams):
+                ux = ch[w, i] * cb[k] - sh[w, i] * sb[k]
+                uy = sh[w, i] * cb[k] + ch[w, i] * sb[k]
+                best = math.inf
+                for j in range(kept):
+                    q = gx[j] * ux + gy[j] * uy
+                    root = q * abs(q) - c[j]
+                    if root >= 0:  # a negative root is a miss (NaN in the numpy pass)
+                        near = q - math.sqrt(root)
+                        if near < best:
+                            best = near
+                if check_inside and inside:
+                    best = 0.0
+                if walls:
+                    tx = abs(((width - xi) if ux >= 0 else xi) / ux)
+                    ty = abs(((height - yi) if uy >= 0 else yi) / uy)
+                    if tx < best:
+                        best = tx
+                    if ty < best:
+                        best = ty
+                if best > sonar_range:
+                    best = sonar_range
+                out[w, i, k] = best if best >= 0.0 else 0.0  # np.maximum keeps -0.0
+    return out
 
 
 def _add_range_noise(ranges: np.ndarray, params: SensorParams, rng: RandomSource | None) -> np.ndarray:

@@ -2,14 +2,16 @@
 
 Order within a step (all worlds, all AUVs and obstacles at once):
 
-1. Current at each AUV's position at the start of the step.
+1. Current at each AUV's position at the start of the step. The step reads
+   only its arguments: the state, the episode's geometry
+   (:mod:`~auv_capture_env.core.geometry`), the actions and the random source.
 2. Vehicle kinematics (speed and turn limits) -> intended ground displacement.
 3. Moving obstacles and the target advance.
 4. Swept collision tests of each AUV's segment against static obstacles,
    moving obstacles (relative motion), other AUVs (relative motion; wrecks
    included) and the walls. The earliest contact scraps the AUV, which stays
    at the contact point (:mod:`~auv_capture_env.core.contacts`, or one
-   compiled pass, :func:`~auv_capture_env.core.jit.swept_dense`).
+   compiled pass, :data:`~auv_capture_env.core.contacts.swept_dense`).
 5. Capture points follow the target; assignment is refreshed when asked or
    when an assigned AUV was scrapped; occupancy and mission success.
 6. Energy and distance records; time advances.
@@ -30,6 +32,7 @@ from auv_capture_env.core import contacts, jit
 from auv_capture_env.core.collisions import boundary_contact
 from auv_capture_env.core.crossing import init_crossing_obstacles, leg_keepout_points
 from auv_capture_env.core.currents import current_velocity, init_current_field
+from auv_capture_env.core.geometry import EpisodeGeometry, episode_geometry
 from auv_capture_env.core.kinematics import propose_motion, wrap_angle
 from auv_capture_env.core.layout import reachable, start_poses
 from auv_capture_env.core.obstacles import (
@@ -39,7 +42,6 @@ from auv_capture_env.core.obstacles import (
 )
 from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.random import RandomSource, rows_of
-from auv_capture_env.core.sensors import circle_offsets
 from auv_capture_env.core.state import (
     AUVState,
     CaptureState,
@@ -50,8 +52,8 @@ from auv_capture_env.core.target import advance_target, init_target
 
 __all__ = ["TURN_SENSITIVITY_DEG", "Simulator", "StepEvents", "default_starts"]
 
-# Up to this many (AUV, circle) pairs the swept test runs on every pair (the B = 1 env); culling pays off above
-# it. The sonar's threshold too, so that the sonar's dense pass can hand its pair offsets to the step.
+# Without the compiled kernels, up to this many (AUV, circle) pairs the swept test runs on every pair (the B = 1
+# env); culling pays off above it.
 _DENSE_PAIRS = 2048
 # Turn thresholds [deg] at which turns are also counted, to report the metric's sensitivity.
 TURN_SENSITIVITY_DEG = (1.0, 2.0, 5.0, 10.0, 20.0)
@@ -94,15 +96,9 @@ class Simulator:
         self._turn_thresholds = np.radians(np.asarray([config.turn_threshold_deg, *TURN_SENSITIVITY_DEG]))
         self._neg_turn_thresholds = -self._turn_thresholds
         self._num_obstacle_columns = config.static_obstacles.num_obstacles + config.moving_obstacles.num_obstacles
-        self._reach_src: np.ndarray | None = None
-        self._reach = np.zeros((1, 1, 0))
-        self._reach2 = np.zeros((1, 1, 0))
-        self._reach32 = np.zeros((1, 1, 0), dtype=np.float32)
         self._cull_margin = contacts.cull_margin(config.workspace.width, config.workspace.height)
         self._zeros_m = np.zeros((0, 0))
         self._flat = np.zeros(0, dtype=np.int64)
-        self._rows = np.zeros((0, 1), dtype=np.int64)
-        self._points = np.arange(config.capture.num_points)
 
     # ------------------------------------------------------------------ reset
     def reset(self, rng: RandomSource, batch_size: int = 1) -> WorldState:
@@ -198,22 +194,20 @@ class Simulator:
         speed_fraction: np.ndarray,
         turn_fraction: np.ndarray,
         rng: RandomSource,
-        current: tuple[np.ndarray, np.ndarray] | None = None,
-        offsets: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
+        geometry: EpisodeGeometry | None = None,
     ) -> StepEvents:
         """Advance every world by one step, updating ``state`` in place.
+
+        The step reads nothing but its arguments and the config: the same
+        state, geometry, actions and random stream give the same step.
 
         Args:
             state: World state of B worlds.
             speed_fraction: ``(B, N)`` in ``[0, 1]``.
             turn_fraction: ``(B, N)`` in ``[-1, 1]``.
             rng: The env's generator.
-            current: The true current ``(u, v)`` at the AUVs for this state,
-                if the caller already has it (saves evaluating it twice).
-            offsets: :func:`~auv_capture_env.core.sensors.circle_offsets` of
-                the AUVs against every circle of this state (static obstacles,
-                moving obstacles, AUVs, in that order), if the caller already
-                has them (the sonar's); used when every pair is tested.
+            geometry: The worlds' :func:`~auv_capture_env.core.geometry.episode_geometry`,
+                built at their reset; ``None`` builds it from ``state`` for this call.
 
         Returns:
             The step's events.
@@ -224,7 +218,9 @@ class Simulator:
         alive0 = auvs.alive
         distance_before = cap.distance
 
-        cu, cv = self.current_at(state, auvs.x, auvs.y) if current is None else current
+        if geometry is None:
+            geometry = episode_geometry(cfg, state)
+        cu, cv = self.current_at(state, auvs.x, auvs.y)
         heading, speed, dx, dy = propose_motion(
             auvs.heading, auvs.speed, alive0, speed_fraction, turn_fraction, cu, cv, cfg.auv, dt
         )
@@ -240,33 +236,26 @@ class Simulator:
         # motion; wrecks have zero displacement). Columns keep that order.
         body = cfg.auv.body_radius
         sob = state.static_obstacles
-        zeros_m = self._zeros_m if self._zeros_m.shape == sob.x.shape else np.zeros(sob.x.shape)
+        if self._zeros_m.shape != sob.x.shape:
+            self._zeros_m = np.zeros(sob.x.shape)
+        zeros_m = self._zeros_m
         circle_dx = np.concatenate([zeros_m, mob.x - mob_x0, dx], axis=1)  # (B, C)
         circle_dy = np.concatenate([zeros_m, mob.y - mob_y0, dy], axis=1)
-        reach = self._contact_reach(state)
+        reach = geometry.reach
         circle_x = np.concatenate([sob.x, mob_x0, x0], axis=1)
         circle_y = np.concatenate([sob.y, mob_y0, y0], axis=1)
-        if jit.ENABLED:  # one compiled pass: every pair and the walls
-            s_all, s_circles, s_wall = jit.swept_dense(
-                x0, y0, dx, dy, circle_x, circle_y, circle_dx, circle_dy, reach, self._reach2, alive0,
+        if jit.ENABLED or x0.size * reach.shape[2] <= _DENSE_PAIRS:  # every pair and the walls in one pass
+            s_all, s_circles, s_wall = contacts.swept_dense(
+                x0, y0, dx, dy, circle_x, circle_y, circle_dx, circle_dy, reach, geometry.reach2, alive0,
                 self._num_obstacle_columns, auvs.min_clearance,
                 float(cfg.workspace.width), float(cfg.workspace.height), float(body),
             )  # fmt: skip
             pairs = (self._flat_indices(s_all.size), s_all.reshape(-1))
-        else:
-            if x0.size * reach.shape[2] <= _DENSE_PAIRS:
-                if offsets is None:
-                    offsets = circle_offsets(x0, y0, circle_x, circle_y)
-                s_circles, s_all = contacts.swept_contacts_dense(
-                    alive0, dx, dy, offsets, circle_dx, circle_dy, reach, self._reach2,
-                    self._num_obstacle_columns, auvs.min_clearance,
-                )  # fmt: skip
-                pairs = (self._flat_indices(s_all.size), s_all)
-            else:
-                s_circles, pairs = contacts.swept_contacts(
-                    alive0, x0, y0, dx, dy, circle_x, circle_y, circle_dx, circle_dy, reach, self._reach32,
-                    self._num_obstacle_columns, self._cull_margin, auvs.min_clearance,
-                )  # fmt: skip
+        else:  # many pairs, no compiled kernel: cull first
+            s_circles, pairs = contacts.swept_contacts(
+                alive0, x0, y0, dx, dy, circle_x, circle_y, circle_dx, circle_dy, reach, geometry.reach32,
+                self._num_obstacle_columns, self._cull_margin, auvs.min_clearance,
+            )  # fmt: skip
             s_wall = boundary_contact(x0, y0, dx, dy, cfg.workspace.width, cfg.workspace.height, body)
         s_first = np.minimum(s_circles, s_wall)
         collided = alive0 & (s_first <= 1.0)
@@ -323,17 +312,9 @@ class Simulator:
             cap.assignment[rows] = capture_mod.assign_points(cost, auvs.alive[rows])
         if any_collision:
             cap.assignment = np.where(auvs.alive, cap.assignment, -1)
-        if jit.ENABLED:
-            point_occupied, auv_occupies, distance_after = jit.occupancy(
-                auvs.x, auvs.y, auvs.alive, cap.assignment, cap.x, cap.y, float(cfg.capture.occupy_distance)
-            )
-        else:
-            if self._rows.shape[0] != auvs.x.shape[0]:
-                self._rows = np.arange(auvs.x.shape[0])[:, None]
-            point_occupied, auv_occupies, distance_after = capture_mod.occupancy(
-                auvs.x, auvs.y, auvs.alive, cap.assignment, cap.x, cap.y, cfg.capture.occupy_distance,
-                rows=self._rows, points=self._points,
-            )  # fmt: skip
+        point_occupied, auv_occupies, distance_after = capture_mod.occupancy_kernel(
+            auvs.x, auvs.y, auvs.alive, cap.assignment, cap.x, cap.y, float(cfg.capture.occupy_distance)
+        )
         cap.occupied = point_occupied
         cap.auv_occupies = auv_occupies
         cap.distance = distance_after
@@ -387,37 +368,3 @@ class Simulator:
             f"no layout with every capture point reachable in {max_rounds} draws: "
             "lower static_obstacles.count or radius_range"
         )
-
-    def put_worlds(self, state: WorldState, rows: np.ndarray, worlds: WorldState) -> None:
-        """Replace worlds ``rows`` of ``state`` in place by ``worlds`` (e.g. fresh episodes from :meth:`reset`).
-
-        Keeps the per-episode caches of ``state`` valid for those rows, so a
-        batch can restart some of its worlds without a full rebuild.
-        """
-        state.put_rows(rows, worlds)
-        if self._reach_src is state.static_obstacles.radius:
-            reach = self._reach[rows] = self._reach_of(worlds)
-            self._reach2[rows] = reach * reach
-            self._reach32[rows] = reach
-
-    def _reach_of(self, state: WorldState) -> np.ndarray:
-        """Contact distances ``(B, N, C)`` of every AUV to every circle of ``state``."""
-        sob = state.static_obstacles
-        body = self.config.auv.body_radius
-        b, n = state.auvs.x.shape
-        static = np.broadcast_to((sob.radius + body)[:, None, :], (b, n, sob.radius.shape[1]))
-        moving = state.moving_obstacles.radius + body
-        moving = np.broadcast_to(moving[:, None, :], (b, n, moving.shape[1]))
-        pairs = np.broadcast_to(self._pair_reach, (b, n, n))
-        return np.concatenate([static, moving, pairs], axis=2)
-
-    def _contact_reach(self, state: WorldState) -> np.ndarray:
-        """Contact distances ``(B, N, C)``; radii are fixed within an episode, so they are cached per episode."""
-        sob = state.static_obstacles
-        if self._reach_src is not sob.radius:
-            self._reach = self._reach_of(state)
-            self._reach2 = self._reach * self._reach
-            self._reach32 = self._reach.astype(np.float32)
-            self._reach_src = sob.radius
-            self._zeros_m = np.zeros(sob.x.shape)
-        return self._reach

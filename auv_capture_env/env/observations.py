@@ -10,14 +10,16 @@ declared bounds are clipped to them.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
-from auv_capture_env.core import jit
 from auv_capture_env.core.currents import max_current_speed
+from auv_capture_env.core.geometry import EpisodeGeometry, episode_geometry
+from auv_capture_env.core.jit import kernel
 from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.random import RandomSource
-from auv_capture_env.core.sensors import beam_angles, circle_offsets, dense_pass, sonar_cull_bounds, sonar_ranges
+from auv_capture_env.core.sensors import beam_angles, sonar_ranges
 from auv_capture_env.core.state import WorldState
 from auv_capture_env.env.layout import Field, VectorLayout
 
@@ -81,6 +83,53 @@ def state_layout(config: EnvConfig) -> VectorLayout:
     )  # fmt: skip
 
 
+def gather_observations_numpy(
+    src: np.ndarray, index_a: np.ndarray, index_b: np.ndarray, scale: np.ndarray, low: np.ndarray, high: np.ndarray
+) -> np.ndarray:
+    """``clip(float32((src[:, a] - src[:, b]) * scale), low, high)`` ``(B, D)``: the last pass of the observation builder.
+
+    The map from the builder's per-world source vector to the layout (see
+    :meth:`ObservationBuilder.observations`); ``low`` and ``high`` are
+    float32 and as long as ``index_a``. Noise (and extreme configs) can push
+    measured values past the declared bounds; the clip keeps every
+    observation in its space.
+    """
+    out = np.subtract(src[:, index_a], src[:, index_b])
+    out *= scale
+    obs = out.astype(np.float32)
+    np.minimum(obs, high, out=obs)
+    return np.maximum(obs, low, out=obs)
+
+
+def _gather_example(rng: np.random.Generator) -> tuple[Any, ...]:
+    """Random arguments of :data:`gather_observations`, values beyond the bounds included."""
+    b, width, size = int(rng.integers(1, 5)), int(rng.integers(1, 40)), int(rng.integers(1, 60))
+    low = rng.uniform(-2, 0, size).astype(np.float32)
+    return (
+        rng.normal(0, 3, (b, width)), rng.integers(0, width, size), rng.integers(0, width, size),
+        rng.uniform(-2, 2, size), low, low + rng.uniform(0, 3, size).astype(np.float32),
+    )  # fmt: skip
+
+
+@kernel(reference=gather_observations_numpy, example=_gather_example)
+def gather_observations(
+    src: np.ndarray, index_a: np.ndarray, index_b: np.ndarray, scale: np.ndarray, low: np.ndarray, high: np.ndarray
+) -> np.ndarray:
+    """:func:`gather_observations_numpy` in one compiled pass."""
+    b = src.shape[0]
+    size = index_a.shape[0]
+    out = np.empty((b, size), dtype=np.float32)
+    for w in range(b):
+        for d in range(size):
+            v = np.float32((src[w, index_a[d]] - src[w, index_b[d]]) * scale[d])
+            if v > high[d]:  # np.minimum then np.maximum, NaN-free inputs
+                v = high[d]
+            if v < low[d]:
+                v = low[d]
+            out[w, d] = v
+    return out
+
+
 class ObservationBuilder:
     """Builds observations ``(B, N, D)`` and global states ``(B, S)`` from world states.
 
@@ -97,13 +146,9 @@ class ObservationBuilder:
         n = config.auv.count
         # others[i] = indices of every AUV but i, in agent order.
         self._others = np.array([[j for j in range(n) if j != i] for i in range(n)], dtype=np.int64).reshape(n, n - 1)
-        self._self_index = np.arange(n) + config.static_obstacles.num_obstacles + config.moving_obstacles.num_obstacles
         self._beams = beam_angles(config.sensors)
         self._beam_trig = (np.cos(self._beams), np.sin(self._beams))
         self._build_gather()
-        self._r2_src: np.ndarray | None = None
-        self._r2 = np.zeros((1, 1, 0))
-        self._cull = (np.zeros((1, 1, 0), np.float32), np.zeros((1, 1, 0), np.float32))
         self._offsets = {name: sl.start for name, sl in self.layout.slices.items()}
         self._inv_points = 1.0 / config.capture.num_points
         self._inv_max_steps = 1.0 / config.max_steps
@@ -120,56 +165,28 @@ class ObservationBuilder:
         self,
         state: WorldState,
         rng: RandomSource,
+        geometry: EpisodeGeometry | None = None,
         heading_trig: tuple[np.ndarray, np.ndarray] | None = None,
-        offsets_out: list[tuple[np.ndarray, np.ndarray, np.ndarray]] | None = None,
     ) -> np.ndarray:
         """Sonar ranges ``(B, N, beams)`` [units] of every AUV.
 
         Args:
             state: World state.
             rng: Generator for range noise.
+            geometry: The worlds' :func:`~auv_capture_env.core.geometry.episode_geometry`
+                (the sonar's squared radii and culling bounds); ``None`` builds it for this call.
             heading_trig: ``(cos, sin)`` of the AUVs' headings, if the caller has them.
-            offsets_out: When given and every pair is tested (few pairs), the
-                :func:`~auv_capture_env.core.sensors.circle_offsets` of this
-                state are appended to it, for the next step's collision test.
         """
         a, s, m = state.auvs, state.static_obstacles, state.moving_obstacles
+        if geometry is None:
+            geometry = episode_geometry(self.config, state)
         cx = np.concatenate([s.x, m.x, a.x], axis=1)
         cy = np.concatenate([s.y, m.y, a.y], axis=1)
-        r2 = self._sonar_r2(state)
-        offsets = None
-        if not jit.ENABLED and dense_pass(a.x.size * cx.shape[1]):  # the compiled step needs no offsets
-            offsets = circle_offsets(a.x, a.y, cx, cy)
-            if offsets_out is not None:
-                offsets_out.append(offsets)
         return sonar_ranges(
-            a.x, a.y, a.heading, cx, cy, r2, self.config.sensors, self.config.workspace, rng,
-            beams=self._beams, alive=a.alive, cull=self._cull,
-            beam_trig=self._beam_trig, heading_trig=heading_trig, offsets=offsets,
+            a.x, a.y, a.heading, cx, cy, geometry.sonar_r2, self.config.sensors, self.config.workspace, rng,
+            beams=self._beams, alive=a.alive, cull=geometry.sonar_cull,
+            beam_trig=self._beam_trig, heading_trig=heading_trig,
         )  # fmt: skip
-
-    def _sonar_r2(self, state: WorldState) -> np.ndarray:
-        """Squared radii ``(B, N, C)`` of the circles each AUV's sonar sees (itself hidden); cached per episode."""
-        s = state.static_obstacles
-        if self._r2_src is not s.radius:
-            self._r2, self._r2_src = self._r2_of(state), s.radius
-            self._cull = sonar_cull_bounds(self._r2, self.config.sensors, self.config.workspace)
-        return self._r2
-
-    def _r2_of(self, state: WorldState) -> np.ndarray:
-        a, s, m = state.auvs, state.static_obstacles, state.moving_obstacles
-        body = np.full(a.x.shape, self.config.auv.body_radius)
-        r = np.concatenate([s.radius, m.radius, body], axis=1)
-        r2 = np.repeat((r * r)[:, None, :], a.x.shape[1], axis=1)
-        r2[:, np.arange(a.x.shape[1]), self._self_index] = -np.inf
-        return r2
-
-    def refresh_rows(self, state: WorldState, rows: np.ndarray, worlds: WorldState) -> None:
-        """Update the per-episode caches for worlds ``rows`` of ``state``, just replaced in place by ``worlds``."""
-        if self._r2_src is state.static_obstacles.radius:
-            r2 = self._r2[rows] = self._r2_of(worlds)
-            reach2, side = sonar_cull_bounds(r2, self.config.sensors, self.config.workspace)
-            self._cull[0][rows], self._cull[1][rows] = reach2, side
 
     def measured_current(
         self, true_u: np.ndarray, true_v: np.ndarray, rng: RandomSource
@@ -222,18 +239,10 @@ class ObservationBuilder:
             ],
             axis=1,
         )  # fmt: skip
-        if jit.ENABLED:
-            out32 = jit.gather_observations(
-                src, self._gather_a, self._gather_b, self._gather_scale, self._low_flat, self._high_flat
-            )
-            return out32.reshape(b, n, self.layout.size)
-        out = np.subtract(src[:, self._gather_a], src[:, self._gather_b])
-        out *= self._gather_scale
-        obs = out.astype(np.float32).reshape(b, n, self.layout.size)
-        # Noise (and extreme configs) can push measured values past the declared
-        # bounds; one clip of the whole array keeps every observation in its space.
-        np.minimum(obs, self.layout.high, out=obs)
-        return np.maximum(obs, self.layout.low, out=obs)
+        out = gather_observations(
+            src, self._gather_a, self._gather_b, self._gather_scale, self._low_flat, self._high_flat
+        )
+        return out.reshape(b, n, self.layout.size)
 
     def _build_gather(self) -> None:
         """Index maps and scales from the source vector of :meth:`observations` to the layout."""

@@ -19,9 +19,11 @@ time      -1
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
-from auv_capture_env.core import jit
+from auv_capture_env.core.jit import kernel
 from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.state import WorldState
 from auv_capture_env.core.step import StepEvents
@@ -59,28 +61,14 @@ def reward_parts(
         ``(P, B, N)`` float64, parts in :data:`REWARD_PARTS` order (see
         :func:`parts_as_dict` for a named view).
     """
-    if jit.ENABLED:
-        return _reward_parts_kernel(
-            alive_before, assignment_before, state.capture.assignment, events.distance_before,
-            events.distance_after, events.auv_occupies, events.success, state.auvs.alive, events.collided,
-            state.auvs.speed, 1.0 / config.auv.max_speed,
-        )  # fmt: skip
-    b, n = alive_before.shape
-    out = np.empty((len(REWARD_PARTS), b, n))
-    live = alive_before
-    same_point = (assignment_before == state.capture.assignment) & (assignment_before >= 0) & live
-    np.multiply(events.distance_before - events.distance_after, same_point * (1.0 / config.auv.max_speed), out=out[0])
-    out[1] = events.auv_occupies
-    np.logical_and(events.success[:, None], state.auvs.alive, out=out[2], casting="unsafe")
-    # 0 - x rather than -x: no negative zeros in the reported parts.
-    np.subtract(0.0, events.collided, out=out[3])
-    speed = state.auvs.speed * (1.0 / config.auv.max_speed)
-    np.subtract(0.0, speed * speed * speed * live, out=out[4])
-    np.subtract(0.0, live, out=out[5])
-    return out
+    return reward_parts_kernel(
+        alive_before, assignment_before, state.capture.assignment, events.distance_before,
+        events.distance_after, events.auv_occupies, events.success, state.auvs.alive, events.collided,
+        state.auvs.speed, 1.0 / config.auv.max_speed,
+    )  # fmt: skip
 
 
-def _reward_parts(
+def reward_parts_numpy(
     alive_before: np.ndarray,
     assignment_before: np.ndarray,
     assignment: np.ndarray,
@@ -93,7 +81,48 @@ def _reward_parts(
     speed: np.ndarray,
     inv_max_speed: float,
 ) -> np.ndarray:
-    """:func:`reward_parts` in one compiled pass: the same operations in the same order (bit-identical)."""
+    """The ``(P, B, N)`` parts of :func:`reward_parts` from the arrays they read (the numpy reference)."""
+    b, n = alive_before.shape
+    out = np.empty((_NUM_PARTS, b, n))
+    live = alive_before
+    same_point = (assignment_before == assignment) & (assignment_before >= 0) & live
+    np.multiply(distance_before - distance_after, same_point * inv_max_speed, out=out[0])
+    out[1] = occupies
+    np.logical_and(success[:, None], alive, out=out[2], casting="unsafe")
+    # 0 - x rather than -x: no negative zeros in the reported parts.
+    np.subtract(0.0, collided, out=out[3])
+    s = speed * inv_max_speed
+    np.subtract(0.0, s * s * s * live, out=out[4])
+    np.subtract(0.0, live, out=out[5])
+    return out
+
+
+def _reward_example(rng: np.random.Generator) -> tuple[Any, ...]:
+    """Random arguments of :data:`reward_parts_kernel`."""
+    b, n = int(rng.integers(1, 5)), int(rng.integers(1, 9))
+    flags = [rng.random((b, n)) < 0.5 for _ in range(4)]
+    return (
+        flags[0], rng.integers(-1, 4, (b, n)), rng.integers(-1, 4, (b, n)), rng.uniform(0, 200, (b, n)),
+        rng.uniform(0, 200, (b, n)), flags[1], rng.random(b) < 0.3, flags[2], flags[3], rng.uniform(0, 5, (b, n)),
+        float(1.0 / rng.uniform(1, 10)),
+    )  # fmt: skip
+
+
+@kernel(reference=reward_parts_numpy, example=_reward_example)
+def reward_parts_kernel(
+    alive_before: np.ndarray,
+    assignment_before: np.ndarray,
+    assignment: np.ndarray,
+    distance_before: np.ndarray,
+    distance_after: np.ndarray,
+    occupies: np.ndarray,
+    success: np.ndarray,
+    alive: np.ndarray,
+    collided: np.ndarray,
+    speed: np.ndarray,
+    inv_max_speed: float,
+) -> np.ndarray:
+    """:func:`reward_parts_numpy` in one compiled pass: the same operations in the same order (bit-identical)."""
     b, n = alive_before.shape
     out = np.empty((_NUM_PARTS, b, n))
     for w in range(b):
@@ -108,9 +137,6 @@ def _reward_parts(
             out[4, w, i] = 0.0 - s * s * s * (1.0 if live else 0.0)
             out[5, w, i] = 0.0 - (1.0 if live else 0.0)
     return out
-
-
-_reward_parts_kernel = jit.compile_kernel(_reward_parts)
 
 
 def parts_as_dict(parts: np.ndarray) -> dict[str, np.ndarray]:

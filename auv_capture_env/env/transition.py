@@ -43,6 +43,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from auv_capture_env.core.geometry import EpisodeGeometry, episode_geometry
 from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.random import RandomSource
 from auv_capture_env.core.state import WorldState
@@ -67,8 +68,8 @@ class Batch:
         sonar: Sonar ranges ``(B, N, beams)``.
         obs: Observation vectors ``(B, N, D)`` float32.
         grid: Grid observations ``(B, N, C, k, k)`` float32, or ``None`` when ``grid.enabled`` is off.
-        offsets: The sonar's circle offsets of this state when it computed them
-            (few pairs, no compiled step), handed to the next step's collision test; else ``None``.
+        geometry: What stays fixed within each world's episode (contact and
+            sonar radii), built at its reset and passed to the step and the sonar.
     """
 
     world: WorldState
@@ -77,7 +78,7 @@ class Batch:
     sonar: np.ndarray
     obs: np.ndarray
     grid: np.ndarray | None
-    offsets: tuple[np.ndarray, np.ndarray, np.ndarray] | None
+    geometry: EpisodeGeometry
 
 
 @dataclass
@@ -135,9 +136,6 @@ class Transition:
         self.sim = Simulator(config)
         self.decoder = ActionDecoder(config)
         self.observations = ObservationBuilder(config)
-        # A second builder for the worlds restarted in a step, so that its
-        # per-episode caches (sized for those few worlds) do not evict the batch's.
-        self._restart_observations: ObservationBuilder | None = None
         self.grids: GridBuilder | None = GridBuilder(config) if config.grid.enabled else None
         self._weights = reward_weights(config)
         self._max_steps = config.max_steps
@@ -145,25 +143,21 @@ class Transition:
     # ------------------------------------------------------------ reset
     def reset(self, rng: RandomSource, num_worlds: int) -> Batch:
         """Start an episode in ``num_worlds`` worlds drawn from ``rng``; returns their batch."""
-        return self._start(rng, num_worlds, self.observations)
-
-    def _start(self, rng: RandomSource, num_worlds: int, builder: ObservationBuilder) -> Batch:
         world = self.sim.reset(rng, num_worlds)
-        return self._sense(world, rng, builder)
+        return self._sense(world, episode_geometry(self.config, world), rng)
 
-    def _sense(self, world: WorldState, rng: RandomSource, builder: ObservationBuilder) -> Batch:
+    def _sense(self, world: WorldState, geometry: EpisodeGeometry, rng: RandomSource) -> Batch:
         """Current, sonar, observations (and grids) of ``world``, drawing their noise from ``rng`` in that order."""
         a = world.auvs
+        builder = self.observations
         true_current = self.sim.current_at(world, a.x, a.y)
         current = builder.measured_current(*true_current, rng)
-        # cos/sin of the headings and the AUV-circle offsets are computed once here
-        # for the sonar, the observations and (offsets) the next step's collision test.
+        # cos/sin of the headings computed once for the sonar and the observations.
         trig = (np.cos(a.heading), np.sin(a.heading))
-        offsets: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
-        sonar = builder.sonar(world, rng, heading_trig=trig, offsets_out=offsets)
+        sonar = builder.sonar(world, rng, geometry, heading_trig=trig)
         obs = builder.observations(world, sonar, *current, heading_trig=trig)
         grid = None if self.grids is None else self.grids.grids(world, *current)
-        return Batch(world, true_current, current, sonar, obs, grid, offsets[0] if offsets else None)
+        return Batch(world, true_current, current, sonar, obs, grid, geometry)
 
     def restart(self, batch: Batch, rows: np.ndarray, rng: RandomSource) -> None:
         """Start the next episode of worlds ``rows`` of ``batch`` in place, drawing from ``rng`` (their rows).
@@ -172,11 +166,9 @@ class Transition:
         observations of those worlds, so arrays a previous :meth:`step`
         returned are left as they were.
         """
-        if self._restart_observations is None:
-            self._restart_observations = ObservationBuilder(self.config)
-        first = self._start(rng, len(rows), self._restart_observations)
-        self.sim.put_worlds(batch.world, rows, first.world)
-        self.observations.refresh_rows(batch.world, rows, first.world)
+        first = self.reset(rng, len(rows))
+        batch.world.put_rows(rows, first.world)
+        batch.geometry.put_rows(rows, first.geometry)
         for whole, part in ((batch.true_current, first.true_current), (batch.current, first.current)):
             whole[0][rows], whole[1][rows] = part
         batch.sonar[rows] = first.sonar
@@ -188,7 +180,6 @@ class Transition:
             grid = batch.grid.copy()
             grid[rows] = first.grid
             batch.grid = grid
-        batch.offsets = None  # those of the other worlds' rows would still hold, but not of these
 
     # ------------------------------------------------------------- step
     @staticmethod
@@ -228,10 +219,9 @@ class Transition:
         speed_fraction, turn_fraction = self.decoder.to_controls(actions, state.auvs.heading)
         assignment_before = state.capture.assignment.copy()
         previous_obs, previous_grid = batch.obs, batch.grid
-        events = sim.step(state, speed_fraction, turn_fraction, rng, current=batch.true_current, offsets=batch.offsets)
-        sensed = self._sense(state, rng, self.observations)
+        events = sim.step(state, speed_fraction, turn_fraction, rng, batch.geometry)
+        sensed = self._sense(state, batch.geometry, rng)
         batch.true_current, batch.current, batch.sonar = sensed.true_current, sensed.current, sensed.sonar
-        batch.offsets = sensed.offsets
         obs, grid = sensed.obs, sensed.grid
         if not all_active:  # rows of AUVs scrapped before this step stay as they were
             np.copyto(obs, previous_obs, where=~active[:, :, None])
