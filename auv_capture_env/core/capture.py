@@ -5,21 +5,17 @@ Point ``k`` of ``K`` sits at ``target + r_c (cos a_k, sin a_k)`` with
 Hungarian method (:func:`scipy.optimize.linear_sum_assignment`); with more
 AUVs than points, the spare AUVs get no point (assignment ``-1``).
 
-Small problems (the paper's 4 AUVs and 4 points, up to
-:data:`EXHAUSTIVE_LIMIT` candidate matchings) are solved for the whole batch
-at once by comparing every matching's total cost; only worlds whose best two
-matchings tie (within rounding) go to scipy, so the assignment is the one
-``linear_sum_assignment`` gives, world by world, and ``scipy.optimize`` (about
-0.5 s to import) is imported only when a world needs it. Tied matrices repeat
-(fixed symmetric starts give the same one at every reset), so scipy's answer
-to each is remembered by the matrix's value.
+The assignment of a whole batch is one compiled pass (:data:`assign_batch`)
+of the shortest augmenting path method that scipy implements, with scipy's
+choices among equal matchings, so that every world gets the matching
+``linear_sum_assignment`` returns (``tests/test_jit.py`` holds the kernel to
+scipy on tie-heavy matrices) without a scipy call per world, and without
+importing ``scipy.optimize`` (about 0.5 s) unless the kernels are off.
 """
 
 from __future__ import annotations
 
-import itertools
 import math
-from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -27,14 +23,9 @@ import numpy as np
 from auv_capture_env.core.jit import kernel
 from auv_capture_env.core.params import CaptureParams
 
-__all__ = ["EXHAUSTIVE_LIMIT", "assign_points", "assignment_cost", "capture_points", "occupancy", "occupancy_kernel"]
+__all__ = ["assign_batch", "assign_points", "assignment_cost", "capture_points", "occupancy", "occupancy_kernel"]
 
 _DEAD_COST = 1e9
-EXHAUSTIVE_LIMIT = 720
-"""Most candidate matchings (``N! / (N - K)!`` for N AUVs and K points) solved by exhaustive comparison."""
-# Totals this close (relative) count as a tie and go to scipy, whose choice among equals is its own.
-_TIE_TOLERANCE = 1e-9
-_CHUNK_ELEMENTS = 1 << 20  # cost gathers of at most this many numbers at a time
 
 
 def capture_points(target_x: np.ndarray, target_y: np.ndarray, params: CaptureParams) -> tuple[np.ndarray, np.ndarray]:
@@ -77,92 +68,143 @@ def assign_points(cost: np.ndarray, alive: np.ndarray) -> np.ndarray:
     """Hungarian assignment of points to live AUVs.
 
     Args:
-        cost: ``(B, N, K)`` assignment cost.
+        cost: ``(B, N, K)`` assignment cost (finite).
         alive: ``(B, N)`` live AUVs; scrapped ones get no point.
 
     Returns:
         ``(B, N)`` point index per AUV, ``-1`` for none: per world, the
         matching :func:`scipy.optimize.linear_sum_assignment` returns.
+
+    Raises:
+        ValueError: A cost that is NaN or infinite.
     """
-    batch, n, k = cost.shape
-    out = np.full((batch, n), -1, dtype=np.int64)
+    if not np.isfinite(cost).all():
+        raise ValueError("assignment costs must be finite")
     masked = np.where(alive[:, :, None], cost, _DEAD_COST)
-    if batch and n and k:
-        left = _assign_exhaustive(masked, out) if _matchings(n, k) is not None else np.arange(batch)
-        for b in left.tolist():
-            out[b] = _scipy_assignment(masked[b])
-    return np.where(alive, out, -1)
+    return np.where(alive, assign_batch(masked), -1)
 
 
-_SOLVED: dict[bytes, np.ndarray] = {}
-_SOLVED_LIMIT = 256
+def assign_batch_scipy(cost: np.ndarray) -> np.ndarray:
+    """``linear_sum_assignment`` of each world's ``(N, K)`` matrix: ``(B, N)`` point per AUV, ``-1`` for none.
 
-
-def _scipy_assignment(cost: np.ndarray) -> np.ndarray:
-    """``linear_sum_assignment`` of one ``(N, K)`` matrix as a point per row (``-1`` for none), remembered by value.
-
-    Ties are frequent and repeat: a layout with fixed symmetric starts (the
-    paper's) gives the same tied matrix at every reset, so its answer is kept
-    (a pure function of the matrix's bytes, the last ``_SOLVED_LIMIT``).
+    The reference of :data:`assign_batch`; one scipy call per world.
     """
-    key = cost.tobytes() + repr(cost.shape).encode()
-    found = _SOLVED.get(key)
-    if found is None:
-        from scipy.optimize import linear_sum_assignment  # here: importing scipy.optimize takes about 0.5 s
+    from scipy.optimize import linear_sum_assignment  # here: importing scipy.optimize takes about 0.5 s
 
-        rows, cols = linear_sum_assignment(cost)
-        found = np.full(cost.shape[0], -1, dtype=np.int64)
-        found[rows] = cols
-        if len(_SOLVED) >= _SOLVED_LIMIT:
-            del _SOLVED[next(iter(_SOLVED))]
-        _SOLVED[key] = found
-    return found
+    out = np.full(cost.shape[:2], -1, dtype=np.int64)
+    for b in range(cost.shape[0]):
+        rows, cols = linear_sum_assignment(cost[b])
+        out[b, rows] = cols
+    return out
 
 
-@lru_cache(maxsize=16)
-def _matchings(n: int, k: int) -> tuple[np.ndarray, np.ndarray] | None:
-    """Every matching of ``min(n, k)`` AUV-point pairs, as ``(auv, point)`` index arrays ``(M, min(n, k))``.
+def _assign_example(rng: np.random.Generator) -> tuple[Any, ...]:
+    """Random cost matrices for :data:`assign_batch`: a few repeated values (tied matchings), dead rows at 1e9."""
+    b, n, k = int(rng.integers(1, 6)), int(rng.integers(1, 8)), int(rng.integers(1, 7))
+    if rng.random() < 0.5:
+        cost = rng.choice(np.array([0.0, 1.0, 2.5, 7.0]), size=(b, n, k))
+    else:
+        cost = rng.uniform(0, 300, (b, n, k))
+    dead = rng.random((b, n)) < 0.2
+    return (np.where(dead[:, :, None], _DEAD_COST, cost),)
 
-    ``None`` when there are more than :data:`EXHAUSTIVE_LIMIT`.
+
+def _shortest_augmenting_path(cost: np.ndarray) -> np.ndarray:
+    """Optimal column of each row of ``cost`` ``(R, C)`` with ``R <= C`` (Crouse's shortest augmenting path).
+
+    Rows are matched in order; each search keeps the unvisited columns in a
+    list that starts in reverse column order and loses its chosen entry by a
+    swap with the last, and among columns equally close it takes one still
+    free. These are the choices of scipy's implementation (D. F. Crouse, "On
+    implementing 2D rectangular assignment algorithms", IEEE TAES 52(4),
+    2016), so ties are broken as ``linear_sum_assignment`` (scipy 1.10-1.17)
+    breaks them.
     """
-    m = min(n, k)
-    if math.perm(max(n, k), m) > EXHAUSTIVE_LIMIT:
-        return None
-    if n >= k:  # each point gets a distinct AUV
-        auv = np.array(list(itertools.permutations(range(n), k)), dtype=np.int64).reshape(-1, k)
-        point = np.broadcast_to(np.arange(k), auv.shape).copy()
-    else:  # each AUV gets a distinct point
-        point = np.array(list(itertools.permutations(range(k), n)), dtype=np.int64).reshape(-1, n)
-        auv = np.broadcast_to(np.arange(n), point.shape).copy()
-    return auv, point
+    nr, nc = cost.shape
+    u = np.zeros(nr)
+    v = np.zeros(nc)
+    shortest = np.empty(nc)
+    path = np.full(nc, -1, dtype=np.int64)
+    col4row = np.full(nr, -1, dtype=np.int64)
+    row4col = np.full(nc, -1, dtype=np.int64)
+    seen_rows = np.zeros(nr, dtype=np.bool_)
+    seen_cols = np.zeros(nc, dtype=np.bool_)
+    remaining = np.empty(nc, dtype=np.int64)
+    for current in range(nr):
+        for it in range(nc):
+            remaining[it] = nc - 1 - it
+            shortest[it] = math.inf
+            seen_cols[it] = False
+        for r in range(nr):
+            seen_rows[r] = False
+        num_remaining = nc
+        min_val = 0.0
+        i = current
+        sink = -1
+        while sink == -1:
+            index = -1
+            lowest = math.inf
+            seen_rows[i] = True
+            for it in range(num_remaining):
+                j = remaining[it]
+                reduced = min_val + cost[i, j] - u[i] - v[j]
+                if reduced < shortest[j]:
+                    path[j] = i
+                    shortest[j] = reduced
+                if shortest[j] < lowest or (shortest[j] == lowest and row4col[j] == -1):
+                    lowest = shortest[j]
+                    index = it
+            min_val = lowest
+            j = remaining[index]
+            if row4col[j] == -1:
+                sink = j
+            else:
+                i = row4col[j]
+            seen_cols[j] = True
+            num_remaining -= 1
+            remaining[index] = remaining[num_remaining]
+        u[current] += min_val
+        for r in range(nr):
+            if seen_rows[r] and r != current:
+                u[r] += min_val - shortest[col4row[r]]
+        for c in range(nc):
+            if seen_cols[c]:
+                v[c] -= min_val - shortest[c]
+        j = sink
+        while True:
+            i = path[j]
+            row4col[j] = i
+            j, col4row[i] = col4row[i], j
+            if i == current:
+                break
+    return col4row
 
 
-def _assign_exhaustive(cost: np.ndarray, out: np.ndarray) -> np.ndarray:
-    """Fills ``out`` with the cheapest matching of each world of ``cost`` ``(B, N, K)``; returns the tied worlds.
+@kernel(reference=assign_batch_scipy, example=_assign_example, helpers=(_shortest_augmenting_path,))
+def assign_batch(cost: np.ndarray) -> np.ndarray:
+    """:func:`assign_batch_scipy` for all worlds in one compiled pass (finite costs).
 
-    The worlds returned (whose two cheapest matchings are within
-    ``_TIE_TOLERANCE``) are left for scipy to decide.
+    A world's matrix with more rows (AUVs) than columns (points) is
+    transposed first, as scipy does. Newer scipy sources shift each matrix by
+    its smallest entry before the search (1.17.1, which this kernel was
+    checked against, does not), which can choose differently between
+    matchings equal to rounding; this kernel does not shift, so the
+    assignment does not depend on the installed scipy.
     """
-    batch, n, k = cost.shape
-    found = _matchings(n, k)
-    assert found is not None
-    auv, point = found
-    num, width = auv.shape
-    flat = cost.reshape(batch, n * k)
-    index = auv * k + point  # (M, m) into a world's flattened cost
-    chunk = max(1, _CHUNK_ELEMENTS // (num * width))
-    tied: list[np.ndarray] = []
-    for start in range(0, batch, chunk):
-        part = flat[start : start + chunk]
-        totals = part[:, index].sum(axis=2)  # (b, M)
-        best = np.argmin(totals, axis=1)
-        if num > 1:
-            two = np.partition(totals, 1, axis=1)[:, :2]
-            close = two[:, 1] - two[:, 0] <= _TIE_TOLERANCE * np.maximum(1.0, np.abs(two[:, 0]))
-            tied.append(start + np.flatnonzero(close))
-        rows = np.arange(start, start + len(part))[:, None]
-        out[rows, auv[best]] = point[best]
-    return np.concatenate(tied) if tied else np.zeros(0, dtype=np.int64)
+    b, n, k = cost.shape
+    out = np.full((b, n), -1, dtype=np.int64)
+    for w in range(b):
+        if n == 0 or k == 0:
+            continue
+        if k < n:  # rows are the points, columns the AUVs
+            auv_of_point = _shortest_augmenting_path(np.ascontiguousarray(cost[w].T))
+            for j in range(k):
+                out[w, auv_of_point[j]] = j
+        else:
+            point_of_auv = _shortest_augmenting_path(cost[w])
+            for i in range(n):
+                out[w, i] = point_of_auv[i]
+    return out
 
 
 def occupancy(
