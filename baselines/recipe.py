@@ -23,6 +23,8 @@ names the file and the dotted key. Every key but ``scenario`` has a default
     curriculum:                # optional: train through these scenarios in order (steps sum to total_steps)
       - {scenario: random_easy, steps: 2000000}
       - {scenario: random_medium, steps: 6000000}
+    demos:                     # optional (IPPO, one frame): behaviour-clone an expert first, then PPO
+      {policy: bnwn, episodes: 300, seed: 200000, epochs: 30, successful_only: false}
     notes: "how the values were chosen"
 """
 
@@ -90,6 +92,21 @@ class Phase:
 
 
 @dataclass(frozen=True)
+class DemoSettings:
+    """Behaviour cloning before PPO: the expert's episodes on the training scenario, recorded by the run.
+
+    Episodes use seeds ``seed .. seed + episodes - 1`` (keep them apart from
+    the evaluation and held-out seeds); ``epochs`` passes of behaviour cloning.
+    """
+
+    policy: str = "bnwn"
+    episodes: int = 300
+    seed: int = 200_000
+    epochs: int = 30
+    successful_only: bool = False
+
+
+@dataclass(frozen=True)
 class Recipe:
     """A validated recipe file."""
 
@@ -106,6 +123,7 @@ class Recipe:
     eval: EvalSettings = field(default_factory=EvalSettings)
     curriculum: tuple[Phase, ...] = ()
     frame_stack: int = 1
+    demos: DemoSettings | None = None
     notes: str = ""
 
 
@@ -209,6 +227,15 @@ def parse_recipe(data: Any, name: str, source: str = "recipe") -> Recipe:
     for key in ("learning_rate", "n_steps", "batch_size", "n_epochs", "clip_range"):
         if getattr(ppo, key) <= 0:
             raise _fail(source, f"ppo.{key}", "must be positive")
+    if data.get("demos") is not None:
+        demos = v["demos"] = _section(source, "demos", data["demos"], DemoSettings)
+        for key in ("episodes", "epochs"):
+            if getattr(demos, key) <= 0:
+                raise _fail(source, f"demos.{key}", "must be positive")
+        if demos.seed < 0:
+            raise _fail(source, "demos.seed", "must be non-negative")
+        if v.get("algo", "ippo") != "ippo" or v.get("frame_stack", 1) > 1 or data.get("curriculum"):
+            raise _fail(source, "demos", "behaviour cloning is for IPPO on one frame, without a curriculum")
     if "curriculum" in data and data["curriculum"] is not None:
         phases = data["curriculum"]
         if not isinstance(phases, list) or not phases:

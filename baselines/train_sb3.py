@@ -65,6 +65,7 @@ from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from gymnasium import spaces
 from stable_baselines3 import PPO, SAC, TD3
 from stable_baselines3.common.base_class import BaseAlgorithm
@@ -80,7 +81,7 @@ from auv_capture_env.core.params import EnvConfig, config_from_dict
 from auv_capture_env.policies.pretrained import PretrainedPolicy, save_weights
 from auv_capture_env.rl.bc import behaviour_cloning
 from auv_capture_env.rl.buffers import GhostMaskCallback, MaskedRolloutBuffer
-from auv_capture_env.rl.demos import load_demos
+from auv_capture_env.rl.demos import Demos, collect_demos, load_demos, save_demos
 from auv_capture_env.rl.export import git_commit, weights_from_model
 from auv_capture_env.rl.records import read_jsonl, summarize_episodes
 from auv_capture_env.rl.sb3_policy import evaluate_model
@@ -134,6 +135,7 @@ class Args:
     recipe: str | None = None
     torch_threads: int = 1
     frame_stack: int = 1
+    demos: dict[str, Any] | None = None  # a recipe's demos section (DemoSettings fields), recorded by the run
 
 
 def recipe_defaults(recipe: Recipe) -> dict[str, Any]:
@@ -167,6 +169,8 @@ def recipe_defaults(recipe: Recipe) -> dict[str, Any]:
         "set": list(recipe.set),
         "recipe": recipe.name,
         "frame_stack": recipe.frame_stack,
+        "demos": None if recipe.demos is None else asdict(recipe.demos),
+        "bc_epochs": Args.bc_epochs if recipe.demos is None else recipe.demos.epochs,
     }
 
 
@@ -217,6 +221,9 @@ def parse_args(argv: list[str] | None = None) -> Args:
     p.add_argument("--torch-threads", type=int, default=d.torch_threads, help="torch.set_num_threads (default 1)")
     p.add_argument("--recipe", default=None, help="baselines/recipes/NAME.yaml (or a path); flags override it")
     p.add_argument("--all-seeds", action="store_true", help="with --recipe: train every seed of the recipe in turn")
+    p.add_argument(
+        "--demo-episodes", type=int, default=None, help="with a recipe that clones an expert: record this many episodes"
+    )
     first, _ = p.parse_known_args(argv)
     if first.recipe:
         try:
@@ -226,6 +233,12 @@ def parse_args(argv: list[str] | None = None) -> Args:
         p.set_defaults(**recipe_defaults(recipe))
     ns = vars(p.parse_args(argv))
     all_seeds = ns.pop("all_seeds")
+    demo_episodes = ns.pop("demo_episodes")
+    if demo_episodes is not None:
+        if demo_episodes <= 0:
+            p.error("--demo-episodes must be positive")
+        if ns["demos"] is not None:
+            ns["demos"] = {**ns["demos"], "episodes": demo_episodes}
     if all_seeds and not ns["recipe"]:
         p.error("--all-seeds needs --recipe")
     args = Args(**ns)
@@ -250,6 +263,8 @@ def parse_args(argv: list[str] | None = None) -> Args:
         p.error("--init-from-demos clones into PPO's actor-critic policy; use --algo ppo")
     if args.central_critic and (args.algo != "ppo" or args.init_from_demos):
         p.error("--central-critic is for PPO from scratch")
+    if args.init_from_demos and args.demos is not None:
+        p.error("the recipe records its own demonstrations; --init-from-demos is for runs without one")
     if args.frame_stack > 1 and (args.algo != "ppo" or args.init_from_demos or args.central_critic):
         p.error("--frame-stack is for IPPO from scratch (no demos, no central critic)")
     planned = sum(int(s) for _, s in args.curriculum)
@@ -566,6 +581,48 @@ def provenance(args: Args, config: EnvConfig) -> dict[str, Any]:
     }
 
 
+def record_recipe_demos(args: Args, config: EnvConfig) -> Path:
+    """The recipe's demonstrations, recorded into ``OUT/demos/`` on first use (then read back)."""
+    assert args.demos is not None
+    d = args.demos
+    tag = "_successful" if d["successful_only"] else ""
+    path = Path(args.out) / "demos" / f"{d['policy']}_{Path(args.scenario).stem}_{d['seed']}x{d['episodes']}{tag}.npz"
+    if not path.is_file():
+        seeds = range(int(d["seed"]), int(d["seed"]) + int(d["episodes"]))
+        print(f"recording {d['episodes']} episodes of {d['policy']!r} into {path}", file=sys.stderr)
+        demos = collect_demos(str(d["policy"]), list(seeds), config=config, successful_only=bool(d["successful_only"]))
+        save_demos(path, replace(demos, scenario=args.scenario))
+    return path
+
+
+def normalized_demos(demos: Demos, norm: VecNormalize | None, gamma: float) -> tuple[Demos, float]:
+    """``demos`` as the policy will see them under ``norm``, and the scale of its critic's returns.
+
+    With observation normalization the policy reads normalized observations,
+    so the expert's are normalized the same way, after seeding the running
+    statistics with them (PPO's rollouts then go on updating them); with
+    reward normalization the critic learns returns in units of
+    ``sqrt(var)`` of the discounted return, whose statistics are seeded with
+    the expert's. Without ``norm`` the demos are returned as they are.
+    """
+    if norm is None:
+        return demos, 1.0
+    scale = 1.0
+    if norm.norm_obs:
+        norm.obs_rms.update(demos.observations)
+        demos = replace(demos, observations=norm.normalize_obs(demos.observations).astype(np.float32))
+    if norm.norm_reward:
+        # VecNormalize's running discounted return of each (episode, AUV), as its rollouts would build it.
+        running = np.zeros(len(demos))
+        last: dict[tuple[int, int], float] = {}
+        for t, key in enumerate(zip(demos.episode.tolist(), demos.agent.tolist(), strict=True)):
+            running[t] = last.get(key, 0.0) * gamma + float(demos.rewards[t])
+            last[key] = running[t]
+        norm.ret_rms.update(running)
+        scale = 1.0 / float(np.sqrt(norm.ret_rms.var + norm.epsilon))
+    return demos, scale
+
+
 def train(args: Args) -> Path:
     """Train (or resume) the run described by ``args``; the run folder.
 
@@ -614,16 +671,19 @@ def train(args: Args) -> Path:
         (run_dir / "best.npz").unlink(missing_ok=True)
         env = env_for(0)
         model = make_model(args, env, tb_dir)
-        if args.init_from_demos:
-            demos = load_demos(args.init_from_demos)
+        demos_file = args.init_from_demos or (None if args.demos is None else str(record_recipe_demos(args, config)))
+        if demos_file:
+            demos = load_demos(demos_file)
             if demos.scenario != Path(args.scenario).stem and demos.scenario != args.scenario:
                 print(f"note: demos recorded on {demos.scenario!r}, training on {args.scenario!r}", file=sys.stderr)
+            demos, return_scale = normalized_demos(demos, find_wrapper(env, VecNormalize), args.gamma)
             result = behaviour_cloning(
                 model.policy,
                 demos,
                 epochs=args.bc_epochs,
                 gamma=args.gamma,
                 seed=args.seed,  # type: ignore[arg-type]
+                return_scale=return_scale,
             )
             print(
                 f"behaviour cloning on {result.samples} samples of {demos.policy!r}: "

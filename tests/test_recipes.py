@@ -68,7 +68,7 @@ def test_recipe_trains_for_a_tiny_budget(name, tmp_path):
     run(
         "baselines/train_sb3.py", "--recipe", name, "--total-steps", "512", "--n-envs", "2", "--n-steps", "32",
         "--batch-size", "64", "--eval-every", "256", "--eval-seeds", "1", "--checkpoint-every", "256",
-        "--set", "max_steps=25", "--no-progress", "--out", str(tmp_path),
+        "--set", "max_steps=25", "--demo-episodes", "2", "--no-progress", "--out", str(tmp_path),
     )  # fmt: skip
     run_dir = tmp_path / f"{name}_seed{load_recipe(name).seeds[0]}"
     args = json.loads((run_dir / "args.json").read_text())

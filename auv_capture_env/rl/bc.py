@@ -71,6 +71,7 @@ def behaviour_cloning(
     value_coef: float = 0.5,
     gamma: float = 0.99,
     seed: int = 0,
+    return_scale: float = 1.0,
 ) -> BCResult:
     """Fit ``policy`` to the expert actions of ``demos`` (in place).
 
@@ -85,6 +86,9 @@ def behaviour_cloning(
             discounted returns-to-go (0 leaves the critic alone).
         gamma: Discount of those returns (use the algorithm's).
         seed: Seed of the minibatch shuffling.
+        return_scale: Factor on the returns the value head is fitted to (the
+            reward normalization's ``1 / sqrt(var)``, when the critic learns
+            normalized rewards).
 
     Returns:
         The log-likelihood before and after, per epoch.
@@ -99,7 +103,7 @@ def behaviour_cloning(
             "record them on the training scenario"
         )
     obs, act = _tensors(policy, demos.observations, demos.actions)
-    target = th.as_tensor(demos.returns_to_go(gamma), dtype=th.float32, device=policy.device)
+    target = th.as_tensor(demos.returns_to_go(gamma) * return_scale, dtype=th.float32, device=policy.device)
     before = bc_loss(policy, demos.observations, demos.actions)
     optimizer = th.optim.Adam(policy.parameters(), lr=learning_rate)
     rng = np.random.default_rng(seed)
