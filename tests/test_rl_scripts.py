@@ -8,6 +8,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 pytest.importorskip("stable_baselines3")
@@ -142,3 +143,29 @@ def test_collect_demos_names_a_missing_expert(tmp_path):
         cwd=ROOT, env=env, capture_output=True, text=True, check=False,
     )  # fmt: skip
     assert proc.returncode == 2 and "unknown policy 'bnwm'" in proc.stderr
+
+
+def test_behaviour_cloning_sees_the_observations_vecnormalize_gives_ppo():
+    # Under VecNormalize, PPO's policy reads normalized observations: the demos must be cloned in the same units.
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from auv_capture_env import auv_capture_v1
+    from auv_capture_env.rl.demos import collect_demos
+    from auv_capture_env.rl.vec_env import AUVCaptureSB3VecEnv
+
+    sys.path.insert(0, str(ROOT / "baselines"))
+    try:
+        import train_sb3
+    finally:
+        sys.path.remove(str(ROOT / "baselines"))
+    config = auv_capture_v1.parallel_env(scenario="random_easy", max_steps=20).config
+    demos = collect_demos("greedy", [0, 1], config=config)
+    norm = VecNormalize(AUVCaptureSB3VecEnv(2, config=config), norm_obs=True, norm_reward=True, gamma=0.9)
+    seen, scale = train_sb3.normalized_demos(demos, norm, gamma=0.9)
+    np.testing.assert_allclose(norm.obs_rms.mean, demos.observations.mean(axis=0), rtol=1e-6, atol=1e-6)
+    np.testing.assert_array_equal(seen.observations, norm.normalize_obs(demos.observations).astype(np.float32))
+    assert not np.array_equal(seen.observations, demos.observations)
+    np.testing.assert_array_equal(seen.actions, demos.actions)
+    assert scale == pytest.approx(1.0 / np.sqrt(norm.ret_rms.var + norm.epsilon)) and scale != 1.0
+    unchanged, one = train_sb3.normalized_demos(demos, None, gamma=0.9)
+    assert unchanged is demos and one == 1.0
