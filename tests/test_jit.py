@@ -123,7 +123,15 @@ def _outputs(result) -> list[np.ndarray]:
 
 def test_every_kernel_module_is_registered():
     names = {name.rsplit(".", 1)[-1] for name in jit.KERNELS}
-    assert {"sonar_dense", "swept_dense", "occupancy_kernel", "gather_observations", "reward_parts_kernel"} <= names
+    expected = {
+        "sonar_dense",
+        "swept_dense",
+        "assign_batch",
+        "occupancy_kernel",
+        "gather_observations",
+        "reward_parts_kernel",
+    }
+    assert expected <= names
 
 
 @pytest.mark.parametrize("name", sorted(jit.KERNELS))
