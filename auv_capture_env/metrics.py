@@ -109,10 +109,11 @@ def episode_metrics_rows(
     codes = a.collision[worlds]
     distance, energy = a.distance[worlds], a.energy[worlds]
     # None for "no obstacle ever seen" (infinite clearance, as JSON has no inf) and "never held".
-    clearance = a.min_clearance[worlds].astype(object)
-    clearance[~np.isfinite(a.min_clearance[worlds])] = None
-    first_held = state.capture.first_held[worlds].astype(object)
-    first_held[state.capture.first_held[worlds] < 0] = None
+    raw_clearance, raw_first_held = a.min_clearance[worlds], state.capture.first_held[worlds]
+    clearance = raw_clearance.astype(object)
+    clearance[~np.isfinite(raw_clearance)] = None
+    first_held = raw_first_held.astype(object)
+    first_held[raw_first_held < 0] = None
     kinds = [name for i, name in enumerate(COLLISION_KINDS) if i > 0]
     by_kind = np.stack([(codes == i).sum(axis=1) for i in range(1, len(COLLISION_KINDS))], axis=1)
     thresholds = [f"{deg:g}deg" for deg in TURN_SENSITIVITY_DEG]

@@ -59,6 +59,7 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import json
+import os
 import sys
 import time
 from dataclasses import asdict, dataclass, field, replace
@@ -591,7 +592,11 @@ def record_recipe_demos(args: Args, config: EnvConfig) -> Path:
         seeds = range(int(d["seed"]), int(d["seed"]) + int(d["episodes"]))
         print(f"recording {d['episodes']} episodes of {d['policy']!r} into {path}", file=sys.stderr)
         demos = collect_demos(str(d["policy"]), list(seeds), config=config, successful_only=bool(d["successful_only"]))
-        save_demos(path, replace(demos, scenario=args.scenario))
+        # Written aside and renamed: seeds launched together never read a half-written file.
+        partial = save_demos(
+            path.with_name(f"{path.stem}.{os.getpid()}.partial.npz"), replace(demos, scenario=args.scenario)
+        )
+        os.replace(partial, path)
     return path
 
 

@@ -8,7 +8,8 @@ squared radii its sonar sees are built once, at reset, by
 cached on the simulator or the observation builder: a step is a function of
 the state, the geometry, the actions and the random source. A batch that
 restarts some of its worlds writes their new geometry into those rows
-(:meth:`EpisodeGeometry.put_rows`), as it does their state.
+(``put_rows``, shared with the world state's dataclasses), as it does their
+state.
 
 Circle columns are, in order: the static obstacles (M), the moving obstacles
 (O), the AUVs (N), as in the step's swept test and in the sonar.
@@ -23,13 +24,13 @@ import numpy as np
 from auv_capture_env.core.contacts import pair_reach
 from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.sensors import sonar_cull_bounds
-from auv_capture_env.core.state import WorldState
+from auv_capture_env.core.state import WorldState, _ArrayState
 
 __all__ = ["EpisodeGeometry", "contact_reach", "episode_geometry", "sonar_radii2"]
 
 
 @dataclass
-class EpisodeGeometry:
+class EpisodeGeometry(_ArrayState):
     """Per-episode arrays of ``B`` worlds, ``C = M + O + N`` circle columns.
 
     Attributes:
@@ -56,11 +57,6 @@ class EpisodeGeometry:
     def sonar_cull(self) -> tuple[np.ndarray, np.ndarray]:
         """``(sonar_reach2, sonar_side)``, the ``cull`` argument of :func:`~auv_capture_env.core.sensors.sonar_ranges`."""
         return self.sonar_reach2, self.sonar_side
-
-    def put_rows(self, rows: np.ndarray, other: EpisodeGeometry) -> None:
-        """Overwrite worlds ``rows`` in place with the worlds of ``other`` (a geometry of ``len(rows)`` worlds)."""
-        for name in ("reach", "reach2", "reach32", "sonar_r2", "sonar_reach2", "sonar_side"):
-            getattr(self, name)[rows] = getattr(other, name)
 
 
 def contact_reach(config: EnvConfig, state: WorldState) -> np.ndarray:

@@ -61,9 +61,7 @@ class _ArrayState:
     def put_rows(self, rows: np.ndarray, other: _ArrayState) -> None:
         """Overwrite worlds ``rows`` in place with the worlds of ``other`` (a state of ``len(rows)`` worlds).
 
-        Arrays keep their identity; only the given rows are written (the
-        worlds' :class:`~auv_capture_env.core.geometry.EpisodeGeometry` rows
-        are written the same way by its owner).
+        Arrays keep their identity; only the given rows are written.
         """
         for f in fields(self):  # type: ignore[arg-type]
             mine, theirs = getattr(self, f.name), getattr(other, f.name)
