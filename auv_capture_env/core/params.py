@@ -37,6 +37,7 @@ __all__ = [
     "GridObservationParams",
     "MovingObstacleParams",
     "MovingObstacleSpec",
+    "ObservationParams",
     "RewardParams",
     "SensorParams",
     "StaticObstacleParams",
@@ -538,6 +539,37 @@ class GridObservationParams:
 
 
 @dataclass(frozen=True)
+class ObservationParams:
+    """Optional fields of the vector observation that carry what the scripted planners know.
+
+    The default observation holds what an AUV measures itself (sonar, current,
+    its point, the target, its teammates' positions). The scripted planners
+    also know the static obstacle map (known beforehand, as in the paper) and,
+    with ``bnwn``'s ``share_sightings``, every moving obstacle a live
+    teammate's sonar sees this step. These options put the same knowledge in
+    the observation, so a learned policy can be compared with the planners on
+    equal information. Both are off by default (the observation is then
+    unchanged); they are our addition, not the paper's.
+
+    Attributes:
+        nearest_static: K, the number of static obstacles of the known map
+            listed by surface distance, nearest first: the field
+            ``static_map`` of ``4 K`` values (see
+            :mod:`auv_capture_env.env.knowledge`). 0 leaves it out.
+        team_sightings: Add the field ``team_sightings``: one slot per moving
+            obstacle, filled where any live AUV's sonar field of view covers
+            it this step.
+    """
+
+    nearest_static: int = 0
+    team_sightings: bool = False
+
+    def __post_init__(self) -> None:
+        _check_types(self)
+        _require(0 <= self.nearest_static <= 64, "nearest_static", f"must be in 0..64, got {self.nearest_static}")
+
+
+@dataclass(frozen=True)
 class RewardParams:
     """Weights of the named reward parts (reward = sum of weight * part).
 
@@ -578,6 +610,7 @@ class EnvConfig:
         current: Ocean current.
         sensors: Sonar and current sensor.
         grid: Optional raster observation.
+        observation: Optional fields of the vector observation (the known map, team sightings).
         rewards: Reward weights.
         max_steps: Episode length limit (truncation) [steps].
         action_mode: ``speed_turn`` (Box(-1, 1, (2,))), ``velocity``
@@ -603,6 +636,7 @@ class EnvConfig:
     current: CurrentParams = field(default_factory=CurrentParams)
     sensors: SensorParams = field(default_factory=SensorParams)
     grid: GridObservationParams = field(default_factory=GridObservationParams)
+    observation: ObservationParams = field(default_factory=ObservationParams)
     rewards: RewardParams = field(default_factory=RewardParams)
     max_steps: int = 200
     action_mode: ActionMode = "speed_turn"

@@ -21,6 +21,7 @@ from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.random import RandomSource
 from auv_capture_env.core.sensors import beam_angles, sonar_ranges
 from auv_capture_env.core.state import WorldState
+from auv_capture_env.env.knowledge import knowledge_fields, knowledge_observations
 from auv_capture_env.env.layout import Field, VectorLayout
 
 __all__ = ["ObservationBuilder", "observation_layout", "state_layout"]
@@ -55,6 +56,7 @@ def observation_layout(config: EnvConfig) -> VectorLayout:
                 "sonar ranges / sonar_range, beams from right to left of the heading",
             ),
             Field("status", 4, 0.0, 1.0, "has a point, occupies it, fraction of points occupied, time left"),
+            *knowledge_fields(config),
         ]
     )
 
@@ -241,8 +243,9 @@ class ObservationBuilder:
         )  # fmt: skip
         out = gather_observations(
             src, self._gather_a, self._gather_b, self._gather_scale, self._low_flat, self._high_flat
-        )
-        return out.reshape(b, n, self.layout.size)
+        ).reshape(b, n, self._gathered)
+        known = knowledge_observations(self.config, state)
+        return out if known is None else np.concatenate([out, known], axis=-1)
 
     def _build_gather(self) -> None:
         """Index maps and scales from the source vector of :meth:`observations` to the layout."""
@@ -271,9 +274,12 @@ class ObservationBuilder:
         scalar = {name: s0 + k for k, name in enumerate(("tx", "ty", "tvx", "tvy", "frac", "time_left", "zero"))}
         zero = scalar["zero"]
         inv_v, inv_d = 1.0 / cfg.auv.max_speed, 1.0 / self._diag
-        ga = np.zeros((n, lay.size), dtype=np.int64)
-        gb = np.full((n, lay.size), zero, dtype=np.int64)
-        sc = np.zeros((n, lay.size))
+        # The gather covers the default fields; the optional knowledge fields come after them.
+        gathered = lay.size - sum(f.size for f in knowledge_fields(cfg))
+        self._gathered = gathered
+        ga = np.zeros((n, gathered), dtype=np.int64)
+        gb = np.full((n, gathered), zero, dtype=np.int64)
+        sc = np.zeros((n, gathered))
         for i in range(n):  # runs once per config, not per step
             own = {name: base[name] + i for name in per_auv}
             entries: list[tuple[int, int, float]] = [
@@ -293,15 +299,15 @@ class ObservationBuilder:
             entries += [(sonar0 + i * beams + r, zero, 1.0 / cfg.sensors.sonar_range) for r in range(beams)]
             entries += [(own["has"], zero, 1.0), (own["occ"], zero, 1.0), (scalar["frac"], zero, 1.0),
                         (scalar["time_left"], zero, 1.0)]  # fmt: skip
-            if len(entries) != lay.size:  # pragma: no cover - the layout and this map must agree
-                raise AssertionError(f"observation map has {len(entries)} entries, layout {lay.size}")
+            if len(entries) != gathered:  # pragma: no cover - the layout and this map must agree
+                raise AssertionError(f"observation map has {len(entries)} entries, layout {gathered}")
             for d, (ia, ib, scale) in enumerate(entries):
                 ga[i, d], gb[i, d], sc[i, d] = ia, ib, scale
         self._gather_a = ga.reshape(-1)
         self._gather_b = gb.reshape(-1)
         self._gather_scale = sc.reshape(-1)
-        self._low_flat = np.tile(lay.low.astype(np.float32), n)
-        self._high_flat = np.tile(lay.high.astype(np.float32), n)
+        self._low_flat = np.tile(lay.low[:gathered].astype(np.float32), n)
+        self._high_flat = np.tile(lay.high[:gathered].astype(np.float32), n)
 
     def global_state(self, state: WorldState, true_u: np.ndarray, true_v: np.ndarray) -> np.ndarray:
         """Global state ``(B, S)`` float32 (true current, no sensor noise)."""
