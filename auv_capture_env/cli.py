@@ -4,7 +4,7 @@ Usage::
 
     auv-capture run [--scenario NAME|FILE.yaml] [--policy greedy] [--seed 0] [--episodes 1]
                     [--set KEY=VALUE ...] [--render PATH.gif|.mp4] [--plot PATH.png] [--json [PATH]]
-    auv-capture compare [--scenario NAME] [--policies greedy,apf,astar] [--seeds 20] [--seed 0]
+    auv-capture compare [--scenario NAME] [--set KEY=VALUE ...] [--policies greedy,apf,astar] [--seeds 20] [--seed 0]
                         [--workers 1 | --backend ray [--address ADDR]] [--out DIR]
     auv-capture scenarios
     auv-capture policies
@@ -343,8 +343,9 @@ def cmd_compare(args: argparse.Namespace) -> int:
     if not policies or unknown:
         raise CLIError(f"unknown policies {unknown or [args.policies]}; available: {_available()}")
     scenario = args.scenario or "paper_default"
+    overrides = parse_overrides(args.set)
     try:
-        config = load_scenario(scenario)
+        config = load_scenario(scenario, **overrides)
     except ScenarioError as exc:
         raise _scenario_error(exc) from None
     if args.backend != "ray" and args.address:
@@ -381,6 +382,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
             on_record=finished,
             backend=args.backend,
             address=args.address,
+            overrides=overrides,
         )
     except CompareError as exc:  # some Ray tasks failed: report them, keep the others' results
         records, failures = exc.records, exc.failures
@@ -407,7 +409,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
             (Path(args.out) / "failures.json").write_text(json.dumps(failures, indent=1), encoding="utf-8")
             print("auv-capture: figures skipped because episodes failed", file=sys.stderr)
         elif not args.no_figures:
-            written += write_figures(records, scenario, policies, seeds[0], args.out)
+            written += write_figures(records, scenario, policies, seeds[0], args.out, overrides)
         print(f"wrote {', '.join(str(p) for p in written)}", file=sys.stderr)
     return 1 if failures else 0
 
@@ -518,6 +520,13 @@ def build_parser() -> argparse.ArgumentParser:
         "--scenario", "--config", dest="scenario", metavar="NAME|FILE.yaml", help="scenario (default paper_default)"
     )
     comp.add_argument("--policies", default="greedy,apf,astar", help="comma-separated policy names")
+    comp.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="config override on top of --scenario, as for `run` (repeatable)",
+    )
     comp.add_argument("--seeds", type=_positive_int, default=20, help="episodes per policy (default 20)")
     comp.add_argument("--seed", type=_non_negative_int, default=0, help="first seed (default 0)")
     comp.add_argument("--workers", type=_positive_int, default=1, help="worker processes (default 1)")

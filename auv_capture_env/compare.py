@@ -15,7 +15,7 @@ import json
 import math
 import os
 import re
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
@@ -104,13 +104,16 @@ def episode_record(metrics: dict[str, Any], scenario: str, policy: str) -> dict[
     }
 
 
-def _run_one(task: tuple[str, str, int]) -> dict[str, Any]:
+Task = tuple[str, str, int, dict[str, Any]]  # scenario, policy, seed, config overrides
+
+
+def _run_one(task: Task) -> dict[str, Any]:
     from auv_capture_env import auv_capture_v1
     from auv_capture_env.policies import make_policy
     from auv_capture_env.rollout import run_episode
 
-    scenario, policy, seed = task
-    env = auv_capture_v1.parallel_env(scenario=scenario)
+    scenario, policy, seed, overrides = task
+    env = auv_capture_v1.parallel_env(scenario=scenario, **overrides)
     try:
         return episode_record(run_episode(env, make_policy(policy), seed=seed), scenario, policy)
     finally:
@@ -126,6 +129,7 @@ def compare_policies(
     backend: str = "local",
     address: str | None = None,
     on_record: Callable[[dict[str, Any]], None] | None = None,
+    overrides: Mapping[str, Any] | None = None,
 ) -> list[dict[str, Any]]:
     """Run every policy on every seed of ``scenario``.
 
@@ -142,6 +146,9 @@ def compare_policies(
             one ``ray.init(address=address)`` finds or starts.
         address: Ray cluster address (``"auto"``, ``"HOST:6379"``); ``None``
             starts a local Ray. Only with ``backend="ray"``.
+        overrides: Config sections merged over the scenario (as
+            ``auv_capture_v1.parallel_env(scenario=..., **overrides)``), e.g.
+            the observation options a weight file needs.
 
     Returns:
         One record per (policy, seed), ordered by policy then seed.
@@ -154,7 +161,8 @@ def compare_policies(
         raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
     if address is not None and backend != "ray":
         raise ValueError("address is for backend='ray'")
-    tasks = [(scenario, p, int(s)) for p in policies for s in seeds]
+    extra = dict(overrides or {})
+    tasks: list[Task] = [(scenario, p, int(s), extra) for p in policies for s in seeds]
 
     def done(record: dict[str, Any] | None) -> None:
         if record is not None and on_record is not None:
@@ -179,7 +187,7 @@ def compare_policies(
 
 
 def _compare_ray(
-    tasks: list[tuple[str, str, int]], address: str | None, done: Callable[[dict[str, Any] | None], None]
+    tasks: list[Task], address: str | None, done: Callable[[dict[str, Any] | None], None]
 ) -> list[dict[str, Any]]:
     """The tasks as Ray tasks, one episode each (one CPU each); failures collected, not raised one by one."""
     import ray
@@ -201,7 +209,7 @@ def _compare_ray(
                 results[k] = ray.get(ready[0])
             except Exception as exc:  # a task's error (RayTaskError wraps it) or a lost worker
                 cause = getattr(exc, "cause", None) or exc
-                scenario, policy, seed = tasks[k]
+                scenario, policy, seed, _ = tasks[k]
                 error = " ".join(f"{type(cause).__name__}: {cause}".split())
                 failed[k] = {"scenario": scenario, "policy": policy, "seed": seed, "error": error}
             done(results[k])
@@ -302,7 +310,12 @@ def _side_by_side(paths: Sequence[Path], out: Path) -> Path:
 
 
 def write_figures(
-    records: Sequence[dict[str, Any]], scenario: str, policies: Sequence[str], seed: int, out: str | Path
+    records: Sequence[dict[str, Any]],
+    scenario: str,
+    policies: Sequence[str],
+    seed: int,
+    out: str | Path,
+    overrides: Mapping[str, Any] | None = None,
 ) -> list[Path]:
     """Figures of a comparison: box plots, each policy's trajectories and speeds on one seed.
 
@@ -310,7 +323,8 @@ def write_figures(
     episodes), ``trajectories_<policy>.png`` (seed ``seed``, Fig. 16-18 style;
     characters other than letters, digits and ``_.+-`` of the name become ``_``)
     and all of them side by side in ``trajectories.png``, and ``speed.png`` (water-relative speed of every AUV over time on that
-    seed, one panel per policy: the paper's Fig. 19 criterion).
+    seed, one panel per policy: the paper's Fig. 19 criterion). ``overrides``
+    are the config sections the episodes ran with (see :func:`compare_policies`).
 
     Returns:
         The written paths.
@@ -347,7 +361,7 @@ def write_figures(
     speed_fig = Figure(figsize=(10, 2.6 * len(policies)), dpi=100)
     FigureCanvasAgg(speed_fig)
     for k, policy in enumerate(policies):
-        env = auv_capture_v1.parallel_env(scenario=scenario)
+        env = auv_capture_v1.parallel_env(scenario=scenario, **(overrides or {}))
         result = run_episode(env, make_policy(policy), seed=seed, keep_states=True)
         states = result["states"]
         path = folder / f"trajectories_{_file_stem(policy)}.png"

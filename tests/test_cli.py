@@ -341,3 +341,13 @@ def test_compare_out_writes_results_json_and_the_journal(tmp_path):
     journal = [json.loads(line) for line in (out / "results.jsonl").read_text(encoding="utf-8").splitlines()]
     assert sorted(r["seed"] for r in journal) == sorted(r["seed"] for r in records) == [0, 1]
     assert not list(out.glob(".results.json.*.tmp"))
+
+
+def test_compare_set_overrides_the_scenario_for_every_episode(tmp_path):
+    out = tmp_path / "out"
+    args = ("compare", "--scenario", "random_easy", "--policies", "greedy", "--seeds", "1", "--no-figures")
+    assert_ok(cli(*args, "--set", "max_steps=7", "--out", str(out)))
+    (record,) = json.loads((out / "results.json").read_text(encoding="utf-8"))
+    assert record["steps"] <= 7
+    bad = cli(*args, "--set", "observation.nearest_static=-2")
+    assert bad.returncode == 2 and "observation.nearest_static" in bad.stderr

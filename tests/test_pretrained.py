@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from auv_capture_env import auv_capture_v1, make_policy
+from auv_capture_env.cli import parse_overrides
 from auv_capture_env.policies.base import is_policy_name, policy_names
 from auv_capture_env.policies.pretrained import (
     PRETRAINED_DIR,
@@ -106,9 +107,27 @@ def test_shipped_file_fits_its_env_and_runs(name):
     weights = load_weights(PRETRAINED_DIR / f"{name}.npz")
     for key in ("recipe", "seed", "commit", "timesteps", "scenario"):
         assert key in weights.metadata, key
-    env = auv_capture_v1.parallel_env(scenario=weights.metadata["scenario"])
+    overrides = parse_overrides(weights.metadata.get("scenario_overrides", []))
+    env = auv_capture_v1.parallel_env(scenario=weights.metadata["scenario"], **overrides)
     assert spec_mismatches(weights, env.config, env.observation_spec) == []
     _run_steps(make_policy(f"pretrained:{name}"), env, seed=5000, steps=10)
+
+
+def test_observation_options_are_part_of_the_spec(tmp_path):
+    known = load_scenario("random_medium", observation={"nearest_static": 4, "team_sightings": True})
+    weights = _random_weights(known, np.random.default_rng(0))
+    weights.metadata["scenario_overrides"] = ["observation.nearest_static=4", "observation.team_sightings=true"]
+    path = save_weights(tmp_path / "w.npz", weights)
+    policy = PretrainedPolicy(path)
+    policy.reset(known, np.random.default_rng(0))  # fits the config it was made for
+    with pytest.raises(ValueError, match=r"observation\.nearest_static: the file has 4, the env 0.*--set observation"):
+        policy.reset(load_scenario("random_medium"), np.random.default_rng(0))
+    # A file written before the options existed has no such keys: its field list says what it read.
+    old = _random_weights(load_scenario("random_medium"), np.random.default_rng(0))
+    for key in ("observation.nearest_static", "observation.team_sightings"):
+        del old.config[key]
+    assert spec_mismatches(old, load_scenario("random_medium")) == []
+    assert "observation.team_sightings: the file has False, the env True" in spec_mismatches(old, known)
 
 
 def test_numpy_forward_equals_sb3_predict(tmp_path):

@@ -192,7 +192,25 @@ def config_fields(config: EnvConfig) -> dict[str, Any]:
         "sensors.num_beams": int(config.sensors.num_beams),
         "action_mode": str(config.action_mode),
         "grid.enabled": bool(config.grid.enabled),
+        "observation.nearest_static": int(config.observation.nearest_static),
+        "observation.team_sightings": bool(config.observation.team_sightings),
     }
+
+
+def _file_config_value(weights: PretrainedWeights, key: str) -> Any:
+    """The file's value of a :func:`config_fields` key; the observation options are read off its fields when absent.
+
+    Files written before the observation options existed lack those keys;
+    their field list says what they were trained on.
+    """
+    if key in weights.config:
+        return weights.config[key]
+    sizes = dict(weights.obs_fields)
+    if key == "observation.nearest_static":
+        return sizes.get("static_map", 0) // 4
+    if key == "observation.team_sightings":
+        return "team_sightings" in sizes
+    return None
 
 
 def spec_mismatches(weights: PretrainedWeights, config: EnvConfig, layout: Any = None) -> list[str]:
@@ -210,8 +228,8 @@ def spec_mismatches(weights: PretrainedWeights, config: EnvConfig, layout: Any =
     """
     out = []
     for key, value in config_fields(config).items():
-        if weights.config.get(key) != value:
-            out.append(f"{key}: the file has {weights.config.get(key)!r}, the env {value!r}")
+        if _file_config_value(weights, key) != value:
+            out.append(f"{key}: the file has {_file_config_value(weights, key)!r}, the env {value!r}")
     if layout is not None:
         env_fields = [(f.name, int(f.size)) for f in layout]
         if env_fields != list(weights.obs_fields):
@@ -334,7 +352,9 @@ class PretrainedPolicy(ObservingPolicy):
             raise ValueError(
                 f"{self.name}: the weight file's observation spec does not match this env: "
                 + "; ".join(problems)
-                + f" (exported from {self.weights.metadata.get('scenario', 'an unknown scenario')!r})"
+                + f" (exported from {self.weights.metadata.get('scenario', 'an unknown scenario')!r}"
+                + "".join(f" --set {o}" for o in self.weights.metadata.get("scenario_overrides", []))
+                + ")"
             )
         self._config = config
         self._obs = np.zeros((1, config.auv.count, self.weights.obs_size), dtype=np.float32)
