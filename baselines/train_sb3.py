@@ -57,6 +57,7 @@ own work (rollout inference and the PPO update).
 from __future__ import annotations
 
 import argparse
+import hashlib
 import importlib.util
 import json
 import os
@@ -587,6 +588,8 @@ def record_recipe_demos(args: Args, config: EnvConfig) -> Path:
     assert args.demos is not None
     d = args.demos
     tag = "_successful" if d["successful_only"] else ""
+    if args.set:  # the overrides can change the observation, so they are part of the file's name
+        tag += "_set" + hashlib.sha256("\n".join(args.set).encode()).hexdigest()[:8]
     path = Path(args.out) / "demos" / f"{d['policy']}_{Path(args.scenario).stem}_{d['seed']}x{d['episodes']}{tag}.npz"
     if not path.is_file():
         seeds = range(int(d["seed"]), int(d["seed"]) + int(d["episodes"]))
@@ -679,6 +682,11 @@ def train(args: Args) -> Path:
         demos_file = args.init_from_demos or (None if args.demos is None else str(record_recipe_demos(args, config)))
         if demos_file:
             demos = load_demos(demos_file)
+            if demos.observations.shape[1:] != env.observation_space.shape:
+                raise SystemExit(
+                    f"{demos_file}: the demonstrations' observations have shape {demos.observations.shape[1:]}, "
+                    f"the training env's {env.observation_space.shape} (recorded with other observation options?)"
+                )
             if demos.scenario != Path(args.scenario).stem and demos.scenario != args.scenario:
                 print(f"note: demos recorded on {demos.scenario!r}, training on {args.scenario!r}", file=sys.stderr)
             demos, return_scale = normalized_demos(demos, find_wrapper(env, VecNormalize), args.gamma)

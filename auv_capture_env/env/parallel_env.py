@@ -137,6 +137,21 @@ class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
     | sonar | num_beams | ranges / sonar_range over the field of view, right to left |
     | status | 4 | has a point, occupies it, fraction of points occupied, time left |
 
+    ### The planners' knowledge (optional)
+
+    The scripted policies also know the static obstacle map and, for ``bnwn``,
+    the moving obstacles any live teammate's sonar sees. The ``observation``
+    section appends the same knowledge after ``status``, so a learned policy
+    can be compared with them on equal information (both off by default;
+    details in :mod:`auv_capture_env.env.knowledge`):
+
+    | Field | Size | Meaning |
+    |---|---|---|
+    | static_map | 4 K | ``observation.nearest_static = K``: the K nearest circles of the map, nearest first: (dx, dy, gap to the edge, radius) / diagonal; empty slots (0, 0, 1, 0) |
+    | team_sightings | 4 O | ``observation.team_sightings``: per moving obstacle in obstacle order, (seen, dx, dy, gap / diagonal) when a live AUV's sonar covers it this step, else (0, 0, 0, 1) |
+
+    Like the grid, these fields change no dynamics, reward or random draw.
+
     ### Grid observation (optional)
 
     With ``grid.enabled`` (``parallel_env(grid={"enabled": True})``), each
@@ -230,7 +245,7 @@ class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
     a mapping (not both); keyword sections are merged over either, e.g. ``parallel_env(auv={"count": 6},
     current={"kind": "vortex"}, max_steps=300)``. Sections: ``workspace``,
     ``auv``, ``target``, ``capture``, ``static_obstacles``,
-    ``moving_obstacles``, ``current``, ``sensors``, ``grid``, ``rewards``, and the
+    ``moving_obstacles``, ``current``, ``sensors``, ``grid``, ``observation``, ``rewards``, and the
     scalars ``max_steps``, ``action_mode``, ``dt``. Unknown keys, wrong types
     and out-of-range values raise :class:`~auv_capture_env.core.params.ConfigError`.
     ``render_mode``: ``None``, ``"rgb_array"`` (frames as arrays) or
@@ -247,6 +262,10 @@ class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
 
     ## Version History
 
+    * v1, later addition (issue 14): the ``observation`` section
+      (``nearest_static``, ``team_sightings``) can append the fields
+      ``static_map`` and ``team_sightings``; both are off by default, so the
+      observations of every existing config are unchanged, bit for bit.
     * v1, later addition (issue 18): :attr:`episode_metrics` gains
       ``point_held_steps`` and ``point_first_held`` (per capture point) and
       ``target_path_length``, and the world state carries the counters they
