@@ -63,6 +63,7 @@ def test_recipe_trains_for_a_tiny_budget(name, tmp_path):
     from test_rl_scripts import run
 
     from auv_capture_env import auv_capture_v1
+    from auv_capture_env.cli import parse_overrides
     from auv_capture_env.policies.pretrained import load_weights, spec_mismatches
 
     run(
@@ -75,5 +76,6 @@ def test_recipe_trains_for_a_tiny_budget(name, tmp_path):
     assert args["recipe"] == name
     weights = load_weights(run_dir / "model.npz")
     assert weights.metadata["recipe"] == name and weights.metadata["timesteps"] >= 512
-    env = auv_capture_v1.parallel_env(scenario=load_recipe(name).scenario)
+    recipe = load_recipe(name)
+    env = auv_capture_v1.parallel_env(scenario=recipe.scenario, **parse_overrides(recipe.set))
     assert spec_mismatches(weights, env.config, env.observation_spec) == []
