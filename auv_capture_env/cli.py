@@ -62,7 +62,7 @@ from auv_capture_env.env.parallel_env import resolve_config
 from auv_capture_env.policies import make_policy, policy_names
 from auv_capture_env.policies.base import is_policy_name, policy_prefixes
 from auv_capture_env.rollout import run_episode
-from auv_capture_env.scenarios import ScenarioError, list_scenarios, load_scenario
+from auv_capture_env.scenarios import ScenarioError, list_scenarios
 from auv_capture_env.scenarios.yaml_io import YAMLInputError, one_line, parse_yaml
 
 __all__ = ["CLIError", "main", "parse_overrides"]
@@ -148,9 +148,13 @@ def config_from_args(args: argparse.Namespace) -> EnvConfig:
         CLIError: A bad scenario, file or ``--set`` item, or an invalid value
             (the message names the file, if any, and the dotted key).
     """
-    overrides = parse_overrides(args.set)
+    return _resolve(args.scenario or None, parse_overrides(args.set))
+
+
+def _resolve(scenario: str | None, overrides: dict[str, Any]) -> EnvConfig:
+    """:func:`config_from_args` for a scenario and parsed ``--set`` sections."""
     try:
-        return resolve_config(None, args.scenario or None, **overrides)
+        return resolve_config(None, scenario, **overrides)
     except ScenarioError as exc:
         raise _scenario_error(exc) from None
     except ConfigError as exc:
@@ -344,10 +348,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
         raise CLIError(f"unknown policies {unknown or [args.policies]}; available: {_available()}")
     scenario = args.scenario or "paper_default"
     overrides = parse_overrides(args.set)
-    try:
-        config = load_scenario(scenario, **overrides)
-    except ScenarioError as exc:
-        raise _scenario_error(exc) from None
+    config = _resolve(scenario, overrides)
     if args.backend != "ray" and args.address:
         raise CLIError("--address is for --backend ray")
     if args.backend == "ray" and args.workers > 1:
@@ -478,14 +479,15 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"{PROG} {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
 
-    config_opts = argparse.ArgumentParser(add_help=False)
-    config_opts.add_argument(
+    set_opts = argparse.ArgumentParser(add_help=False)
+    set_opts.add_argument(
         "--set",
         action="append",
         default=[],
         metavar="KEY=VALUE",
         help="override one config value by dotted key, value read as YAML (repeatable), e.g. auv.count=6",
     )
+    config_opts = argparse.ArgumentParser(add_help=False, parents=[set_opts])
     config_opts.add_argument(
         "--scenario",
         "--config",
@@ -515,18 +517,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     run.set_defaults(func=cmd_run)
 
-    comp = sub.add_parser("compare", help="run several policies on the same seeded episodes and compare them")
+    comp = sub.add_parser(
+        "compare", parents=[set_opts], help="run several policies on the same seeded episodes and compare them"
+    )
     comp.add_argument(
         "--scenario", "--config", dest="scenario", metavar="NAME|FILE.yaml", help="scenario (default paper_default)"
     )
     comp.add_argument("--policies", default="greedy,apf,astar", help="comma-separated policy names")
-    comp.add_argument(
-        "--set",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help="config override on top of --scenario, as for `run` (repeatable)",
-    )
     comp.add_argument("--seeds", type=_positive_int, default=20, help="episodes per policy (default 20)")
     comp.add_argument("--seed", type=_non_negative_int, default=0, help="first seed (default 0)")
     comp.add_argument("--workers", type=_positive_int, default=1, help="worker processes (default 1)")

@@ -228,8 +228,9 @@ def spec_mismatches(weights: PretrainedWeights, config: EnvConfig, layout: Any =
     """
     out = []
     for key, value in config_fields(config).items():
-        if _file_config_value(weights, key) != value:
-            out.append(f"{key}: the file has {_file_config_value(weights, key)!r}, the env {value!r}")
+        theirs = _file_config_value(weights, key)
+        if theirs != value:
+            out.append(f"{key}: the file has {theirs!r}, the env {value!r}")
     if layout is not None:
         env_fields = [(f.name, int(f.size)) for f in layout]
         if env_fields != list(weights.obs_fields):
