@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 from auv_capture_env import auv_capture_v1
 from auv_capture_env.policies import make_policy
-from auv_capture_env.policies.bnwn import BNWNPolicy
+from auv_capture_env.policies.bnwn import BNWNParams, BNWNPolicy
 from auv_capture_env.policies.bnwn.dj import TrackBuffer, danger_closest_approach, danger_judgment
 from auv_capture_env.policies.bnwn.domains import BLACK, GRAY, GREEN, boundary_function, divide_obstacles
 from auv_capture_env.policies.bnwn.dynamic_grid import (
@@ -336,7 +336,7 @@ def test_exact_velocity_lands_on_the_waypoint():
 
 def test_bnwn_is_registered_and_rejects_bad_arguments():
     assert isinstance(make_policy("bnwn"), BNWNPolicy)
-    assert make_policy("bnwn-novvs").use_vvs is False
+    assert make_policy("bnwn-novvs").params.use_vvs is False
     for bad in (
         {"vvs_mode": "magic"},
         {"psi1": 1.5},
@@ -348,6 +348,17 @@ def test_bnwn_is_registered_and_rejects_bad_arguments():
     ):
         with pytest.raises(ValueError):
             BNWNPolicy(**bad)
+    with pytest.raises(TypeError, match="use_dk"):
+        BNWNPolicy(use_dk=False)
+
+
+def test_bnwn_takes_a_params_object_with_overrides():
+    params = BNWNParams(use_dj=False, lookahead=4)
+    policy = BNWNPolicy(params, turn_weight=1.0)
+    assert policy.params == BNWNParams(use_dj=False, lookahead=4, turn_weight=1.0)
+    assert params.turn_weight == BNWNParams().turn_weight  # the given object is not changed
+    with pytest.raises(ValueError, match="teammate_lookahead"):
+        BNWNPolicy(params, teammate_lookahead=5)
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])

@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-__all__ = ["Decision", "ellipse_overlays", "grid_series"]
+if TYPE_CHECKING:
+    from auv_capture_env.policies.bnwn.subtargets import RedNodeChain
+
+__all__ = ["Decision", "ellipse_overlays", "episode_overlays", "grid_series", "step_overlays"]
 
 
 @dataclass(frozen=True)
@@ -80,6 +84,59 @@ def ellipse_overlays(d: Decision, b: int, i: int, candidates: bool) -> list[dict
                 "label": "chosen neuron",
             }
         )
+    return out
+
+
+def chain_overlays(chains: Sequence[RedNodeChain | None]) -> list[dict[str, Any]]:
+    """One world's red-node chains: each AUV's polyline from where it was planned, and its red nodes."""
+    out: list[dict[str, Any]] = []
+    for i, chain in enumerate(chains):
+        if chain is None:
+            continue
+        out.append({"kind": "polyline", "xy": chain.polyline, "agent": i, "linestyle": "--", "alpha": 0.6})
+        out.append(
+            {
+                "kind": "points",
+                "xy": chain.nodes,
+                "color": "red",
+                "marker": "o",
+                "label": "red nodes" if i == 0 else None,
+            }
+        )
+    return out
+
+
+def step_overlays(chains: Sequence[RedNodeChain | None], last: Decision | None) -> list[dict[str, Any]]:
+    """World 0's chains, and the ellipse, candidate neurons and chosen neuron of the last step."""
+    out = chain_overlays(chains)
+    if last is not None:
+        for k in np.flatnonzero(last.active[0]):
+            out.extend(ellipse_overlays(last, 0, int(k), candidates=True))
+    return out
+
+
+def episode_overlays(
+    chains: Sequence[RedNodeChain | None],
+    history: list[Decision],
+    beta: float,
+    d_min: float,
+    every: int = 6,
+) -> list[dict[str, Any]]:
+    """Overlays for a whole-episode figure like the paper's Fig. 12.
+
+    The chains and red nodes as planned last, the last step's candidate and
+    chosen neurons, and the ellipse of every AUV every ``every`` steps of
+    ``history`` (green in free motion, black while DJ reports a dangerous
+    obstacle, as in the paper's figure), until the AUV is within ``d_min`` of
+    its red node.
+    """
+    last = history[-1] if history else None
+    out = [ov for ov in step_overlays(chains, last) if ov["kind"] in ("polyline", "points")]
+    for k, d in enumerate(history):
+        for i in np.flatnonzero(d.active[0]):
+            arrived = d.ellipse_axes[0, i, 0] - beta * d.tau[0, i] < d_min  # c_w < D_min
+            if (k % every == 0 or d.v_b[0, i] > 0) and not arrived:
+                out.extend(ellipse_overlays(d, 0, int(i), candidates=False))
     return out
 
 

@@ -109,11 +109,10 @@ import numpy as np
 from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.views import TeamView
 from auv_capture_env.policies.base import register_policy
-from auv_capture_env.policies.bnwn.decision import Decision, ellipse_overlays, grid_series
+from auv_capture_env.policies.bnwn.decision import Decision, episode_overlays, grid_series, step_overlays
 from auv_capture_env.policies.bnwn.dj import TrackBuffer, danger_closest_approach, danger_judgment
 from auv_capture_env.policies.bnwn.domains import divide_obstacles
 from auv_capture_env.policies.bnwn.dynamic_grid import (
-    GridParams,
     ellipse,
     neighbourhood_gain,
     neuron_lattice,
@@ -128,6 +127,7 @@ from auv_capture_env.policies.bnwn.intercept import (
     segment_clear,
 )
 from auv_capture_env.policies.bnwn.motion import reflect_at_walls, swept_distances, turn_circle_fits
+from auv_capture_env.policies.bnwn.params import BNWNParams
 from auv_capture_env.policies.bnwn.subtargets import RedNodeChain, SubtargetParams, plan_red_nodes
 from auv_capture_env.policies.controller import velocity_to_action
 from auv_capture_env.policies.vvs import VVSResult, exact_velocity, synthesize
@@ -174,272 +174,19 @@ class BNWNPolicy:
     """Bionic neural wave network planner with DJ and VVS (the paper's method).
 
     Args:
-        e_a: Pheromone of the red node E_a (Table 1: 20).
-        e_b: Pheromone of obstacle sources E_b (Table 1: -20).
-        d_min: Arrival distance D_min at a red node (Table 1: 3).
-        d_max: Reach of local repulsion D_max (Table 1: sqrt(75)).
-        step_min: Lower clamp of the steps (Table 1's T1 = 30 is unusable; see dynamic_grid).
-        step_max: Upper clamp T2 (Table 1: 30).
-        psi1: Axial step learning rate (Table 1: 0.2).
-        psi2: Lateral step learning rate (Table 1: 0.1; 0.2 reproduces Table 2).
-        e1: Initial axial step E1 (Table 1: 5).
-        e2: Initial lateral step E2 (Table 1: 5).
-        v_e: Velocity threat boundary (Table 1: 8).
-        epsilon1: Zoom of the ellipse for candidates (Table 1: 1).
-        s_angle: Sensor half-angle for DJ; ``None`` takes the env's ``sensors.half_angle``
-            (Table 1: pi/4).
-        beta: ``a_w - c_w = beta tau`` (2 reproduces Table 2).
-        mu: Dimension control coefficient of eq. 13 (1: the 3 x 3 neighbourhood).
-        fast_lateral_rule: ``"ellipse"`` or ``"table2_fit"`` (see dynamic_grid).
-        zeta_high: Hazard coefficient near the line (eq. 1).
-        zeta_mid: Hazard coefficient between 2R and 3R.
-        zeta_low: Hazard coefficient far from the line.
-        epsilon: Discriminant factor of eq. 5.
-        k_gain: Effective distance gain K of eq. 5.
-        delta_zeta: Retry step of zeta in eq. 5.
-        use_vvs: Compensate the current with VVS (False: swim along the plan, drift).
-        vvs_mode: ``"heading"`` (eq. 28: swim at the step's speed, heading corrected) or
-            ``"exact"`` (land exactly on the waypoint when the top speed allows).
-        use_dj: Feed DJ's obstacle speed into the grid (False: v_b = 0 always).
-        dj_rule: ``"paper"`` (the algorithm box, with ``dj_reading``) or ``"closest_approach"``
-            (ours: predicted closest approach within 10 iterations below ``d_max``).
-        dj_reading: How the box's last test is read: ``"arrival"`` (ours, default: the
-            obstacle's distance from the crossing when the AUV gets there) or ``"literal"``
-            (the nearest track point's distance now; fires about a step before contact).
-        repel_moving: ``"all"`` (ours: every moving obstacle in view is an eq. 7 source) or
-            ``"dangerous"`` (the paper: only the obstacles DJ flags).
-        hold_on_threat: Also offer the centre neuron (wait) when a moving source is predicted
-            near some neuron, not only when DJ flags an obstacle (ours).
-        predict_moving: Extrapolate moving obstacles (from their tracks) and teammates
-            (from heading and speed) over ``lookahead`` steps when scoring neurons.
-        swept_moving: Measure the distance to moving sources as the closest approach over each
-            step (ours; False: sampled at the step ends and half a step in).
-        wall_guard: Offer only neurons from which one of the AUV's turning circles still fits
-            inside the walls, once it is in such a pose (ours; False: any neuron inside).
-        reflect_walls: Predicted and dead-reckoned obstacles bounce off the walls instead of
-            going through them (ours; with ``swept_moving``).
-        lookahead: Steps of that extrapolation.
-        teammate_lookahead: Steps teammates are extrapolated (at most ``lookahead``).
-        static_lookahead: Steps the AUV is carried on along a candidate step when measuring
-            its distance to static obstacles.
-        moving_margin: Influence radius of a moving obstacle beyond its radius.
-        teammate_radius: Influence radius of a live teammate.
-        repel_green: Green static obstacles enter eq. 7 too.
-        replan_distance: Re-plan when the AUV is this far off its current leg.
-        replan_interval: At most one infeasibility re-plan per AUV every this many steps.
-        kinematic_approach: Near the capture point, rank neurons by the turn-limited path
-            length to it instead of the straight distance (see ``_approach_distance``).
-        share_intent: Teammates share their next step; each AUV decides knowing those of the
-            teammates before it in agent order (a second scoring pass).
-        share_sightings: Every live AUV knows the moving obstacles any teammate's sonar sees
-            (ours; False: only its own sightings, and their dead reckoning).
-        turn_weight: Pheromone taken off per radian of heading change a neuron asks for
-            (0: eq. 15's angle term only as a tie-break).
-        stall_steps: Re-plan (around teammates holding their points, too) after this many
-            steps without 0.5 of progress toward the red node.
-        track_length: Sightings kept per moving obstacle for DJ.
-        track_memory: Steps an obstacle out of view is still dead-reckoned from its track
-            (at constant speed and turn rate) before its track is dropped.
-        intercept: Plan toward where the capture point will be when the AUV can get there
-            (constant-velocity prediction from the target's track; ours, see the module
-            docstring); no effect on a static target. Off by default (registered as
-            ``bnwn-intercept``): on the pursuit scenarios it did not yet beat chasing the
-            point where it is (docs/pursuit.md).
-        intercept_window: Steps of target track the velocity estimate averages (1: the last
-            two sightings).
-        intercept_horizon: Longest prediction [steps].
-        intercept_speed: Fraction of ``max_speed`` the AUV is assumed to close at (its
-            chain is not straight and it turns).
-        intercept_near: Within this distance of its capture point the AUV chases the point where
-            it is (pure pursuit), so that it comes in from behind, heading the way the point
-            moves (a turn-limited AUV cannot turn round on a point it must keep pace with).
-        land_ahead: Land on where the point will be after the step instead of where it is.
-        landing_clearance: Give up landing on (or holding) the capture point this step when a
-            moving obstacle, extrapolated as in the scoring, is predicted to come within this
-            distance of the AUV's centre there (measured to the obstacle's surface). Ours; 0:
-            never, the AUV holds whatever comes, as before. The grid then chooses, and can dodge
-            or wait. Off in ``bnwn``; the ablation variant ``all+landing_clearance`` sets 8 for
-            the pursuit scenarios, where the target drags the capture points across the moving
-            obstacles' paths (docs/pursuit.md).
-        repair_distance: With ``intercept``, re-plan the chain only once the predicted point
-            is this far from the goal it was planned to; closer, the last node is moved.
-        encircle: Approach a ring around the predicted target together and tighten it
-            (ours, for an evasive target; applies whenever a point is assigned).
-        encircle_tighten: How far inside the team's farthest AUV the ring is drawn.
-        encircle_radius: The widest ring (default 70: just outside the flee radius, 60, of the
-            shipped evasive scenarios, so that the AUVs that arrive first wait where the target
-            does not yet run). The goals are also kept inside the walls.
-        lead_in: With ``intercept`` and a moving target, the chain gets a node this far behind
-            the predicted point along the target's velocity, so that the AUV arrives heading the
-            way the point moves (a turn-limited AUV cannot turn round on a point it must keep
-            pace with); 0: none.
-        max_wait: With ``intercept`` and a moving target, steps an AUV may wait (the centre
-            neuron) before it takes the best other neuron (see ``_stop_waiting``).
+        params: The planner's parameters (:class:`~auv_capture_env.policies.bnwn.params.BNWNParams`,
+            whose docstring lists them with their paper symbols); default: the defaults.
         record: Keep every step's :class:`Decision` of world 0 in :attr:`history`.
+        **overrides: Any field of ``BNWNParams`` by name, applied on top of ``params``
+            (``make_policy("bnwn", use_dj=False)``).
     """
 
     name = "bnwn"
 
-    def __init__(
-        self,
-        *,
-        e_a: float = 20.0,
-        e_b: float = -20.0,
-        d_min: float = 3.0,
-        d_max: float = float(np.sqrt(75.0)),
-        step_min: float = 1.0,
-        step_max: float = 30.0,
-        psi1: float = 0.2,
-        psi2: float = 0.1,
-        e1: float = 5.0,
-        e2: float = 5.0,
-        v_e: float = 8.0,
-        epsilon1: float = 1.0,
-        s_angle: float | None = None,
-        beta: float = 2.0,
-        mu: float = 1.0,
-        fast_lateral_rule: str = "ellipse",
-        zeta_high: float = 1.5,
-        zeta_mid: float = 1.0,
-        zeta_low: float = 0.5,
-        epsilon: float = 5.0,
-        k_gain: float = 5.0,
-        delta_zeta: float = 0.1,
-        use_vvs: bool = True,
-        vvs_mode: str = "heading",
-        use_dj: bool = True,
-        dj_rule: str = "paper",
-        dj_reading: str = "arrival",
-        repel_moving: str = "all",
-        hold_on_threat: bool = True,
-        predict_moving: bool = True,
-        swept_moving: bool = True,
-        wall_guard: bool = True,
-        reflect_walls: bool = True,
-        lookahead: int = 3,
-        static_lookahead: int = 2,
-        teammate_lookahead: int = 1,
-        moving_margin: float = 3.0,
-        teammate_radius: float = 3.0,
-        repel_green: bool = True,
-        replan_distance: float = 10.0,
-        replan_interval: int = 5,
-        stall_steps: int = 8,
-        kinematic_approach: bool = True,
-        share_intent: bool = True,
-        share_sightings: bool = True,
-        turn_weight: float = 0.5,
-        track_length: int = 10,
-        track_memory: int = 8,
-        intercept: bool = False,
-        intercept_window: int = 1,
-        intercept_horizon: float = 40.0,
-        intercept_speed: float = 0.9,
-        intercept_near: float = 40.0,
-        land_ahead: bool = False,
-        landing_clearance: float = 0.0,
-        repair_distance: float = 10.0,
-        encircle: bool = False,
-        encircle_tighten: float = 15.0,
-        encircle_radius: float = 70.0,
-        lead_in: float = 0.0,
-        max_wait: int = 3,
-        record: bool = True,
-    ) -> None:
-        if vvs_mode not in ("heading", "exact"):
-            raise ValueError(f"vvs_mode must be 'heading' or 'exact', got {vvs_mode!r}")
-        if d_min <= 0:
-            raise ValueError(f"d_min must be positive, got {d_min}")
-        _at_least_one("replan_interval", replan_interval)
-        self.grid = GridParams(
-            e1=e1,
-            e2=e2,
-            psi1=psi1,
-            psi2=psi2,
-            v_e=v_e,
-            step_min=step_min,
-            step_max=step_max,
-            beta=beta,
-            epsilon1=epsilon1,
-            mu=mu,
-            fast_lateral_rule=fast_lateral_rule,
-            e_a=e_a,
-            e_b=e_b,
-            d_max=d_max,
-        )
-        self._subtarget_kwargs: dict[str, Any] = {
-            "zeta_high": zeta_high,
-            "zeta_mid": zeta_mid,
-            "zeta_low": zeta_low,
-            "epsilon": epsilon,
-            "k_gain": k_gain,
-            "delta_zeta": delta_zeta,
-        }
-        self.d_min = d_min
-        self.s_angle = s_angle
-        self.use_vvs = use_vvs
-        self.vvs_mode = vvs_mode
-        self.use_dj = use_dj
-        if dj_rule not in ("paper", "closest_approach"):
-            raise ValueError(f"dj_rule must be 'paper' or 'closest_approach', got {dj_rule!r}")
-        self.dj_rule = dj_rule
-        if dj_reading not in ("arrival", "literal"):
-            raise ValueError(f"dj_reading must be 'arrival' or 'literal', got {dj_reading!r}")
-        self.dj_reading = dj_reading
-        if repel_moving not in ("all", "dangerous"):
-            raise ValueError(f"repel_moving must be 'all' or 'dangerous', got {repel_moving!r}")
-        self.repel_moving = repel_moving
-        self.hold_on_threat = hold_on_threat
-        self.predict_moving = predict_moving
-        self.swept_moving = swept_moving
-        self.wall_guard = wall_guard
-        self.reflect_walls = reflect_walls
-        self.lookahead = _at_least_one("lookahead", lookahead)
-        self.static_lookahead = _at_least_one("static_lookahead", static_lookahead)
-        if not 1 <= teammate_lookahead <= lookahead:
-            raise ValueError(f"teammate_lookahead must be in [1, lookahead], got {teammate_lookahead}")
-        self.teammate_lookahead = teammate_lookahead
-        self.moving_margin = moving_margin
-        self.teammate_radius = teammate_radius
-        self.repel_green = repel_green
-        self.replan_distance = replan_distance
-        self.replan_interval = replan_interval
-        self.stall_steps = _at_least_one("stall_steps", stall_steps)
-        self.kinematic_approach = kinematic_approach
-        self.share_intent = share_intent
-        self.share_sightings = share_sightings
-        if turn_weight < 0:
-            raise ValueError(f"turn_weight must be >= 0, got {turn_weight}")
-        self.turn_weight = turn_weight
-        self.track_length = track_length
-        self.track_memory = _at_least_one("track_memory", track_memory)
-        self.intercept = intercept
-        self.intercept_window = _at_least_one("intercept_window", intercept_window)
-        if not intercept_horizon >= 0:
-            raise ValueError(f"intercept_horizon must be >= 0, got {intercept_horizon}")
-        self.intercept_horizon = float(intercept_horizon)
-        if not 0 < intercept_speed <= 1:
-            raise ValueError(f"intercept_speed must be in (0, 1], got {intercept_speed}")
-        self.intercept_speed = float(intercept_speed)
-        if not repair_distance >= 0:
-            raise ValueError(f"repair_distance must be >= 0, got {repair_distance}")
-        self.repair_distance = float(repair_distance)
-        self.intercept_near = float(intercept_near)
-        self.land_ahead = land_ahead
-        if not landing_clearance >= 0:
-            raise ValueError(f"landing_clearance must be >= 0, got {landing_clearance}")
-        self.landing_clearance = float(landing_clearance)
-        self.encircle = encircle
-        if not encircle_tighten > 0:
-            raise ValueError(f"encircle_tighten must be positive, got {encircle_tighten}")
-        self.encircle_tighten = float(encircle_tighten)
-        if not encircle_radius > 0:
-            raise ValueError(f"encircle_radius must be positive, got {encircle_radius}")
-        self.encircle_radius = float(encircle_radius)
-        if not lead_in >= 0:
-            raise ValueError(f"lead_in must be >= 0, got {lead_in}")
-        self.lead_in = float(lead_in)
-        self.max_wait = _at_least_one("max_wait", max_wait)
+    def __init__(self, params: BNWNParams | None = None, *, record: bool = True, **overrides: Any) -> None:
+        self.params = BNWNParams.from_kwargs(params, **overrides)
+        self.grid = self.params.grid()
+        self._subtarget_kwargs = self.params.subtarget_kwargs()
         self.record = record
         self._config: EnvConfig | None = None
         self.chains: list[list[RedNodeChain | None]] = []
@@ -475,7 +222,7 @@ class BNWNPolicy:
             self._start(view)
         active = view.alive & view.has_point
         view = self._aim(view, active)
-        if self.share_sightings:
+        if self.params.share_sightings:
             view = team_sightings(view)
         replanned = self._plan(view, active)
         red_x, red_y, red_index, last_leg = self._advance(view, active)
@@ -485,16 +232,24 @@ class BNWNPolicy:
         self._tracks.update(view.t.astype(float), view.moving_x, view.moving_y)
         self._seen_radius = np.where(np.isfinite(view.moving_r), view.moving_r, self._seen_radius)
         self._obstacle_sources = None  # recomputed from the updated tracks
-        s_angle = cfg.sensors.half_angle if self.s_angle is None else self.s_angle
-        if self.dj_rule == "paper":
+        s_angle = cfg.sensors.half_angle if self.params.s_angle is None else self.params.s_angle
+        if self.params.dj_rule == "paper":
             dangerous, v_ob = danger_judgment(
-                self._tracks, view.x, view.y, red_x, red_y, self.grid.e1, s_angle, self.grid.d_max, self.dj_reading
+                self._tracks,
+                view.x,
+                view.y,
+                red_x,
+                red_y,
+                self.grid.e1,
+                s_angle,
+                self.grid.d_max,
+                self.params.dj_reading,
             )
         else:
             dangerous, v_ob = danger_closest_approach(
                 self._tracks, view.x, view.y, red_x, red_y, self.grid.e1, distance_threshold=self.grid.d_max
             )
-        if not self.use_dj:
+        if not self.params.use_dj:
             dangerous = np.zeros_like(dangerous)
         dangerous &= active[..., None]
         v_b = np.where(dangerous, v_ob, 0.0).max(axis=-1, initial=0.0)
@@ -530,10 +285,10 @@ class BNWNPolicy:
             landing &= segment_clear(
                 view.x, view.y, view.point_x, view.point_y, view.static_x, view.static_y, view.static_r + body
             )
-        if self.landing_clearance > 0:
+        if self.params.landing_clearance > 0:
             landing &= ~self._landing_threatened(view)
         scored = self._score(view, cand, hold, None)
-        if self.share_intent and n > 1:
+        if self.params.share_intent and n > 1:
             # Intention sharing (ours): teammates tell each other where they are about to go; an
             # AUV re-decides knowing the choices of the teammates before it in agent order, so
             # two AUVs no longer dodge into the same spot.
@@ -604,7 +359,7 @@ class BNWNPolicy:
         ws = cfg.workspace
         wall = cfg.auv.body_radius + 0.5
         in_ws = (reach_x >= wall) & (reach_x <= ws.width - wall) & (reach_y >= wall) & (reach_y <= ws.height - wall)
-        if self.wall_guard:
+        if self.params.wall_guard:
             # Ours: a turn-limited AUV that faces a wall too closely can neither stop turning nor
             # turn away, and waits there for ever. Keep it where one of its two turning circles
             # still fits inside the walls, once it has got there (the starts near the corners
@@ -615,7 +370,7 @@ class BNWNPolicy:
             in_ws &= safe_next | ~safe_now[..., None]
         gap_static, phys_static = self._static_gaps(view, reach_x, reach_y)
         d_ij = np.hypot(reach_x - red_x[..., None], reach_y - red_y[..., None])
-        if self.kinematic_approach:
+        if self.params.kinematic_approach:
             d_ij = self._approach_distance(view, reach_x, reach_y, reach_heading, red_x, red_y, d_ij, last_leg)
         turn = np.abs(np.angle(np.exp(1j * (reach_heading - view.heading[..., None]))))
         return _Candidates(reach_x, reach_y, inside, in_ws, chi, d_ij, turn, gap_static, phys_static)
@@ -632,11 +387,11 @@ class BNWNPolicy:
         gap = np.concatenate([cand.gap_static, gap_moving], axis=-1)
         phys_gap = np.concatenate([cand.phys_static, phys_moving], axis=-1)
         x_val, pruned = pheromone_from_gaps(cand.d_ij, gap, self.grid)
-        if self.turn_weight > 0:
+        if self.params.turn_weight > 0:
             # Eq. 15 combines "min D_ij" with "min chi" (the neuron's angle off the grid's axis); we
             # weigh in the heading change the neuron asks for, so that near-ties do not make the AUV
             # weave step after step (which also sweeps its sonar cone off what it was tracking).
-            x_val = x_val - self.turn_weight * cand.turn
+            x_val = x_val - self.params.turn_weight * cand.turn
         blocked = (np.where(np.isfinite(phys_gap), phys_gap, np.inf) <= 0.0).any(axis=-1)
         # The centre neuron (stay put) is for waiting out a moving obstacle or a moving teammate
         # only: with static obstacles (or teammates holding their points) alone, eq. 9's flat
@@ -644,7 +399,7 @@ class BNWNPolicy:
         mobile_gap = np.where(np.isfinite(gap_moving) & mobile, gap_moving, np.inf)
         moving_gap = mobile_gap.min(axis=-1, initial=np.inf)
         threatened = (np.where(hold, np.inf, moving_gap) < self.grid.d_max).any(axis=-1, keepdims=True)
-        if not self.hold_on_threat:
+        if not self.params.hold_on_threat:
             threatened = np.zeros_like(threatened)
         # DJ's danger offers the centre neuron (waiting) too: the paper's mechanism.
         threatened = threatened | np.asarray(self._dangerous.any(axis=-1))[..., None]
@@ -674,12 +429,14 @@ class BNWNPolicy:
         self._best_dist = np.full((b_size, n), np.inf)
         self._stall = np.zeros((b_size, n), dtype=np.int64)
         self._infeasible = np.zeros((b_size, n), bool)
-        self._tracks = TrackBuffer(b_size, n, view.moving_x.shape[-1], self.track_length, max_gap=self.track_memory)
+        self._tracks = TrackBuffer(
+            b_size, n, view.moving_x.shape[-1], self.params.track_length, max_gap=self.params.track_memory
+        )
         # The radius of every moving obstacle as last seen, for the ones dead-reckoned out of view.
         self._seen_radius = np.full(view.moving_r.shape, np.nan)
         self._dangerous = np.zeros((b_size, n, view.moving_x.shape[-1]), dtype=bool)
         self._obstacle_sources = None
-        self._target_track = TargetTrack(b_size, self.intercept_window)
+        self._target_track = TargetTrack(b_size, self.params.intercept_window)
         self._plan_goal = np.full((b_size, n, 2), np.nan)
         self._goal_now = np.full((b_size, n, 2), np.nan)
         self._offset = np.full((b_size, n, 2), np.nan)
@@ -705,7 +462,7 @@ class BNWNPolicy:
                 [
                     view.static_r[b],
                     np.full(int(dead.sum()), cfg.auv.body_radius),
-                    np.full(int(holding.sum()), self.teammate_radius),
+                    np.full(int(holding.sum()), self.params.teammate_radius),
                 ]
             ),
         )
@@ -724,40 +481,40 @@ class BNWNPolicy:
         goal_x, goal_y = view.point_x, view.point_y
         lead_x, lead_y = view.point_x, view.point_y
         self._moving_aim = False
-        if self.intercept or self.encircle:
+        if self.params.intercept or self.params.encircle:
             self._target_track.update(view.t.astype(float), view.target_x, view.target_y)
             vx, vy, _ = self._target_track.velocity()
             self._target_v = np.stack([vx, vy], axis=-1)
-            if self.intercept and (np.any(vx != 0.0) or np.any(vy != 0.0)):
+            if self.params.intercept and (np.any(vx != 0.0) or np.any(vy != 0.0)):
                 ws, tr, pr = cfg.workspace, cfg.target.radius, cfg.auv.body_radius + 0.5 * cfg.auv.turn_radius
                 t_box = (tr, tr, ws.width - tr, ws.height - tr)
                 p_box = (pr, pr, ws.width - pr, ws.height - pr)
-                speed = self.intercept_speed * cfg.auv.max_speed
+                speed = self.params.intercept_speed * cfg.auv.max_speed
                 tau = intercept_time(
                     view.point_x - view.x,
                     view.point_y - view.y,
                     vx[:, None],
                     vy[:, None],
                     speed,
-                    self.intercept_horizon,
+                    self.params.intercept_horizon,
                 )
                 args = (view.point_x, view.point_y, view.target_x, view.target_y, vx, vy)
                 goal_x, goal_y = predict_points(*args, tau, t_box, p_box)
                 # Close in, pure pursuit: the AUV comes in from behind, heading the way its point moves.
-                near = np.hypot(view.point_x - view.x, view.point_y - view.y) < self.intercept_near
+                near = np.hypot(view.point_x - view.x, view.point_y - view.y) < self.params.intercept_near
                 goal_x = np.where(near, view.point_x, goal_x)
                 goal_y = np.where(near, view.point_y, goal_y)
-                if self.land_ahead:
+                if self.params.land_ahead:
                     lead_x, lead_y = predict_points(*args, np.full(tau.shape, cfg.dt), t_box, p_box)
                 self._moving_aim = True
-            if self.encircle:
+            if self.params.encircle:
                 # The target's predicted position for each AUV: its predicted point less the point's offset.
                 cx = goal_x - (view.point_x - view.target_x[:, None])
                 cy = goal_y - (view.point_y - view.target_y[:, None])
                 m, ws = self.subtargets.wall_margin, cfg.workspace
                 goal_x, goal_y = encircle_points(
-                    goal_x, goal_y, cx, cy, view.x, view.y, active, cfg.capture.radius, self.encircle_tighten,
-                    max_radius=self.encircle_radius, box=(m, m, ws.width - m, ws.height - m),
+                    goal_x, goal_y, cx, cy, view.x, view.y, active, cfg.capture.radius, self.params.encircle_tighten,
+                    max_radius=self.params.encircle_radius, box=(m, m, ws.width - m, ws.height - m),
                 )  # fmt: skip
         self._plan_goal = np.stack([goal_x, goal_y], axis=-1)
         if lead_x is view.point_x:
@@ -770,7 +527,7 @@ class BNWNPolicy:
         assert self._obstacle_sources is not None
         m = self._obstacle_sources[1][0].shape[-1]  # the moving obstacles come first among the sources
         gap = np.where(np.isfinite(phys[..., 0, :m]), phys[..., 0, :m], np.inf)
-        return gap.min(axis=-1, initial=np.inf) < self.landing_clearance
+        return gap.min(axis=-1, initial=np.inf) < self.params.landing_clearance
 
     def _stop_waiting(
         self,
@@ -793,7 +550,7 @@ class BNWNPolicy:
         waits = np.take_along_axis(hold, chosen[..., None], axis=-1)[..., 0] & active & ~landing
         self._waited = np.where(waits, self._waited + 1, 0)
         others = valid & ~hold
-        swap = (self._waited > self.max_wait) & ~self._dangerous.any(axis=-1) & others.any(axis=-1)
+        swap = (self._waited > self.params.max_wait) & ~self._dangerous.any(axis=-1) & others.any(axis=-1)
         best = np.argmax(np.where(others, x_val, -np.inf), axis=-1)
         self._waited = np.where(swap, 0, self._waited)
         return np.where(swap, best, chosen)
@@ -803,7 +560,7 @@ class BNWNPolicy:
         v = self._target_v[b]
         u = v / max(float(np.hypot(*v)), 1e-12)
         ws, m = view.config.workspace, self.subtargets.wall_margin
-        return np.clip(goal - self.lead_in * u, [m, m], [ws.width - m, ws.height - m])
+        return np.clip(goal - self.params.lead_in * u, [m, m], [ws.width - m, ws.height - m])
 
     def _add_lead_in(
         self, view: TeamView, b: int, i: int, chain: RedNodeChain, ox: np.ndarray, oy: np.ndarray, orad: np.ndarray
@@ -840,17 +597,17 @@ class BNWNPolicy:
         goal = self._plan_goal
         moved_goal = ~np.all(np.isclose(goal, self._goal_now, atol=1e-6), axis=-1)
         repair = np.zeros_like(moved_goal)
-        if self.intercept or self.encircle:
+        if self.params.intercept or self.params.encircle:
             offset = np.stack([view.point_x - view.target_x[:, None], view.point_y - view.target_y[:, None]], axis=-1)
             reassigned = ~np.all(np.isclose(offset, self._offset, atol=1e-6), axis=-1)
             drift = np.hypot(*np.moveaxis(goal - self._goal, -1, 0))
-            repair = moved_goal & ~reassigned & (drift <= self.repair_distance)
+            repair = moved_goal & ~reassigned & (drift <= self.params.repair_distance)
             moved_goal &= ~repair
             self._offset = np.where(active[..., None], offset, self._offset)
-        off_leg = self._off_leg(view) > self.replan_distance
+        off_leg = self._off_leg(view) > self.params.replan_distance
         t = view.t[:, None].astype(np.int64)
-        may_retry = t - self._last_replan >= self.replan_interval
-        stalled = self._stall >= self.stall_steps
+        may_retry = t - self._last_replan >= self.params.replan_interval
+        stalled = self._stall >= self.params.stall_steps
         need = active & (moved_goal | ((self._infeasible | off_leg | stalled) & may_retry))
         for b, i in zip(*np.nonzero(active & repair & ~need), strict=True):
             chain = self.chains[b][i]
@@ -865,7 +622,7 @@ class BNWNPolicy:
             start = np.array([view.x[b, i], view.y[b, i]])
             chain = plan_red_nodes(start, goal[b, i], ox, oy, orad, self.subtargets)
             self._has_lead_in[b, i] = False
-            if self._moving_aim and self.lead_in > 0:
+            if self._moving_aim and self.params.lead_in > 0:
                 self._add_lead_in(view, b, i, chain, ox, oy, orad)
             self.chains[b][i] = chain
             self._red_index[b, i] = 0
@@ -924,7 +681,7 @@ class BNWNPolicy:
             pos = np.array([view.x[b, i], view.y[b, i]])
             poly = chain.polyline
             while w < len(nodes) - 1:
-                reached = np.hypot(*(nodes[w] - pos)) <= self.d_min
+                reached = np.hypot(*(nodes[w] - pos)) <= self.params.d_min
                 # Pass-by rule (ours): a node the AUV has gone past along its leg counts as reached,
                 # so that a vehicle with a turning radius never circles a node it missed by > D_min.
                 leg = poly[w + 1] - poly[w]
@@ -943,7 +700,7 @@ class BNWNPolicy:
             if dist < self._best_dist[b, i] - 0.5:
                 self._best_dist[b, i] = dist
                 self._stall[b, i] = 0
-            elif dist > self.d_min:
+            elif dist > self.params.d_min:
                 self._stall[b, i] += 1
         return red[..., 0], red[..., 1], np.where(active, self._red_index, -1), last_leg
 
@@ -1014,14 +771,16 @@ class BNWNPolicy:
         b_size, n = view.x.shape
         body = cfg.auv.body_radius
         m = view.static_x.shape[1]
-        rho_static = self._static_rho if self.repel_green else np.where(self._static_rho > 0, self._static_rho, np.nan)
+        rho_static = (
+            self._static_rho if self.params.repel_green else np.where(self._static_rho > 0, self._static_rho, np.nan)
+        )
         sx = np.broadcast_to(view.static_x[:, None, :], (b_size, n, m))
         sy = np.broadcast_to(view.static_y[:, None, :], (b_size, n, m))
         centre = np.hypot(reach_x[..., None] - sx[..., None, :], reach_y[..., None] - sy[..., None, :])
         phys_static = centre - (view.static_r[:, None, None, :] + body)
         # The AUV carried on along the step for static_lookahead steps (a hold the turn limit
         # cannot keep drifts with the current; a step toward an obstacle keeps closing on it).
-        for h in range(2, self.static_lookahead + 1):
+        for h in range(2, self.params.static_lookahead + 1):
             fx = view.x[..., None] + h * (reach_x - view.x[..., None])
             fy = view.y[..., None] + h * (reach_y - view.y[..., None])
             centre = np.fmin(centre, np.hypot(fx[..., None] - sx[..., None, :], fy[..., None] - sy[..., None, :]))
@@ -1039,7 +798,7 @@ class BNWNPolicy:
         mvx = np.zeros_like(mx)
         mvy = np.zeros_like(my)
         m_turn = np.zeros_like(mx)
-        if self.predict_moving and self._tracks is not None:
+        if self.params.predict_moving and self._tracks is not None:
             # Constant speed and turn rate from the last three sightings (a circling obstacle is
             # predicted on its circle, a straight one on its line).
             tr = self._tracks
@@ -1060,7 +819,7 @@ class BNWNPolicy:
                     step_k = lost & (age >= k)
                     ex = np.where(step_k, ex + evx, ex)
                     ey = np.where(step_k, ey + evy, ey)
-                    if self.reflect_walls:
+                    if self.params.reflect_walls:
                         ex, evx = reflect_at_walls(ex, evx, r, ws.width - r, step_k)
                         ey, evy = reflect_at_walls(ey, evy, r, ws.height - r, step_k)
                     evx, evy = (
@@ -1072,7 +831,7 @@ class BNWNPolicy:
                 mvx = np.where(lost, evx, mvx)
                 mvy = np.where(lost, evy, mvy)
                 mr = np.where(lost, self._seen_radius + body, mr)
-        if self.repel_moving == "dangerous":
+        if self.params.repel_moving == "dangerous":
             # The paper's sources: only the moving obstacles DJ judged dangerous.
             mx = np.where(self._dangerous, mx, np.nan)
             my = np.where(self._dangerous, my, np.nan)
@@ -1131,20 +890,23 @@ class BNWNPolicy:
         q_turn = np.concatenate([m_turn, np.zeros(tx.shape)], axis=-1)
         # Teammates steer themselves too: extrapolated over teammate_lookahead steps only.
         q_horizon = np.concatenate(
-            [np.full(mx.shape, self.lookahead), np.full(tx.shape, self.teammate_lookahead)], axis=-1
+            [np.full(mx.shape, self.params.lookahead), np.full(tx.shape, self.params.teammate_lookahead)], axis=-1
         )
         q_rho = np.concatenate(
-            [mr + self.moving_margin, np.broadcast_to(np.where(alive, self.teammate_radius, 2 * body + 1.0), tx.shape)],
+            [
+                mr + self.params.moving_margin,
+                np.broadcast_to(np.where(alive, self.params.teammate_radius, 2 * body + 1.0), tx.shape),
+            ],
             axis=-1,
         )
         q_phys = np.concatenate([mr, np.full(tx.shape, 2 * body)], axis=-1)
         step_x = reach_x - view.x[..., None]
         step_y = reach_y - view.y[..., None]
         dt = cfg.dt
-        horizon = self.lookahead if self.predict_moving else 1
-        if self.swept_moving:
+        horizon = self.params.lookahead if self.params.predict_moving else 1
+        if self.params.swept_moving:
             walls = None
-            if self.reflect_walls:
+            if self.params.reflect_walls:
                 ws = cfg.workspace
                 q_r = q_phys - body  # the obstacles' radii (teammates are not reflected)
                 is_obstacle = np.concatenate([np.ones(mx.shape, bool), np.zeros(tx.shape, bool)], axis=-1)
@@ -1186,11 +948,11 @@ class BNWNPolicy:
         vmax = cfg.auv.max_speed
         length = np.hypot(disp_x, disp_y)
         speed = np.minimum(length / cfg.dt, vmax)
-        if not self.use_vvs:
+        if not self.params.use_vvs:
             scale = np.where(length > 1e-12, speed / np.maximum(length, 1e-12), 0.0)
             return disp_x * scale, disp_y * scale, np.ones(np.shape(disp_x), bool)
         exact = exact_velocity(disp_x, disp_y, cu, cv, vmax, cfg.dt)
-        if self.vvs_mode == "exact":
+        if self.params.vvs_mode == "exact":
             return exact.vx, exact.vy, exact.feasible
         heading = synthesize(disp_x, disp_y, speed, cu, cv)
         # The exact form where the heading form cannot hold the line but the top speed can, and
@@ -1205,7 +967,7 @@ class BNWNPolicy:
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Commands for the chosen displacement; landing AUVs use ``land``, the exact form (when VVS is on)."""
         vx, vy, feasible = self._velocity_for(view.config, disp_x, disp_y, view.current_u, view.current_v)
-        if not self.use_vvs:
+        if not self.params.use_vvs:
             return vx, vy, feasible
         return (
             np.where(landing, land.vx, vx),
@@ -1220,53 +982,19 @@ class BNWNPolicy:
 
     def overlays(self) -> list[dict[str, Any]]:
         """World 0's chains, ellipses, candidate neurons and chosen waypoints (renderer overlays)."""
-        out: list[dict[str, Any]] = []
         if not self.chains:
-            return out
-        for i, chain in enumerate(self.chains[0]):
-            if chain is None:
-                continue
-            out.append({"kind": "polyline", "xy": chain.polyline, "agent": i, "linestyle": "--", "alpha": 0.6})
-            out.append(
-                {
-                    "kind": "points",
-                    "xy": chain.nodes,
-                    "color": "red",
-                    "marker": "o",
-                    "label": "red nodes" if i == 0 else None,
-                }
-            )
-        d = self.last
-        if d is None:
-            return out
-        for k in np.flatnonzero(d.active[0]):
-            out.extend(ellipse_overlays(d, 0, int(k), candidates=True))
-        return out
+            return []
+        return step_overlays(self.chains[0], self.last)
 
     def figure_overlays(self, every: int = 6) -> list[dict[str, Any]]:
-        """Overlays for a whole-episode figure like the paper's Fig. 12.
-
-        The chains and red nodes as planned last, and the ellipse of every AUV
-        every ``every`` steps from :attr:`history` (green in free motion, black
-        while DJ reports a dangerous obstacle, as in the paper's figure).
-        """
-        out = [ov for ov in self.overlays() if ov["kind"] in ("polyline", "points")]
-        for k, d in enumerate(self.history):
-            for i in np.flatnonzero(d.active[0]):
-                arrived = d.ellipse_axes[0, i, 0] - self.grid.beta * d.tau[0, i] < self.d_min  # c_w < D_min
-                if (k % every == 0 or d.v_b[0, i] > 0) and not arrived:
-                    out.extend(ellipse_overlays(d, 0, int(i), candidates=False))
-        return out
+        """Overlays for a whole-episode figure like the paper's Fig. 12 (see :func:`episode_overlays`)."""
+        if not self.chains:
+            return []
+        return episode_overlays(self.chains[0], self.history, self.grid.beta, self.params.d_min, every)
 
     def grid_series(self) -> dict[str, np.ndarray]:
         """World 0's grid quantities over the episode, each ``(T, N)`` (NaN where inactive): Fig. 13's data."""
         return grid_series(self.history, self.grid.beta)
-
-
-def _at_least_one(name: str, value: int) -> int:
-    if value < 1:
-        raise ValueError(f"{name} must be >= 1, got {value}")
-    return value
 
 
 register_policy(
