@@ -282,6 +282,18 @@ def test_make_table4_figure_runs(tmp_path):
 
 
 @pytest.mark.slow
+def test_make_pursuit_limits_figure_runs(tmp_path):
+    out = tmp_path / "limits.png"
+    proc = run(
+        str(ROOT / "docs" / "make_pursuit_limits_figure.py"),
+        "--seeds", "1", "--scenarios", "pursuit_constant", "--out", str(out),
+    )  # fmt: skip
+    assert_ok(proc)
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "| `pursuit_constant` |" in proc.stdout
+
+
+@pytest.mark.slow
 def test_decision_time_benchmark_runs():
     proc = run(str(ROOT / "benchmarks" / "decision_time.py"), "--quick", "--scenarios", "paper_comparison")
     assert_ok(proc)
