@@ -79,3 +79,28 @@ def test_recipe_trains_for_a_tiny_budget(name, tmp_path):
     recipe = load_recipe(name)
     env = auv_capture_v1.parallel_env(scenario=recipe.scenario, **parse_overrides(recipe.set))
     assert spec_mismatches(weights, env.config, env.observation_spec) == []
+
+
+@pytest.mark.slow
+def test_checkpoint_curve_scores_every_checkpoint_on_held_out_seeds(tmp_path):
+    pytest.importorskip("stable_baselines3")
+    from test_rl_scripts import run
+
+    name = "ippo_random_easy"
+    run(
+        "baselines/train_sb3.py", "--recipe", name, "--total-steps", "512", "--n-envs", "2", "--n-steps", "32",
+        "--batch-size", "64", "--eval-every", "0", "--eval-seeds", "1", "--checkpoint-every", "256",
+        "--no-progress", "--out", str(tmp_path),
+    )  # fmt: skip
+    out = tmp_path / "curve.png"
+    proc = run(
+        "baselines/checkpoint_curve.py", "--recipe", name, "--runs", str(tmp_path), "--seeds", "2",
+        "--seed-start", "6000", "--out", str(out),
+    )  # fmt: skip
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    data = json.loads(out.with_suffix(".json").read_text())
+    points = data["curves"][name]["0"]
+    assert [step for step, _ in points] == sorted(step for step, _ in points) and len(points) >= 2
+    assert all(0.0 <= value <= 1.0 for _, value in points)
+    assert data["seeds"] == [6000, 6001] and 0.0 <= data["bnwn"]["random_easy"] <= 1.0
+    assert f"| `{name}` | 0 |" in proc.stdout
