@@ -143,11 +143,11 @@ def main(argv: list[str] | None = None) -> int:
     print(
         f"held-out seeds {seeds[0]}-{seeds[-1]}; bnwn: " + ", ".join(f"{k} {100 * v:.0f}%" for k, v in levels.items())
     )
-    print("| recipe | seed | " + " | ".join("samples: success" for _ in range(1)) + " |")
+    print("| recipe | seed | samples: held-out success |")
     print("|---|---|---|")
     for name, runs in curves.items():
         for seed, pts in runs.items():
-            print(f"| `{name}` | {seed} | " + ", ".join(f"{s / 1e6:.0f}M: {100 * v:.0f}%" for s, v in pts) + " |")
+            print(f"| `{name}` | {seed} | " + ", ".join(f"{s / 1e6:.2f}M: {100 * v:.0f}%" for s, v in pts) + " |")
     print(f"wrote {out} and {out.with_suffix('.json')}")
     return 0
 
