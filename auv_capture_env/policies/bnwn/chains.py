@@ -14,9 +14,7 @@ import numpy as np
 
 from auv_capture_env.core.views import TeamView
 from auv_capture_env.policies.bnwn.domains import divide_obstacles
-from auv_capture_env.policies.bnwn.intercept import (
-    segment_clear,
-)
+from auv_capture_env.policies.bnwn.intercept import segment_clear
 from auv_capture_env.policies.bnwn.params import BNWNParams
 from auv_capture_env.policies.bnwn.subtargets import RedNodeChain, SubtargetParams, plan_red_nodes
 

@@ -17,11 +17,7 @@ import numpy as np
 from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.views import TeamView
 from auv_capture_env.policies.bnwn.dj import TrackBuffer
-from auv_capture_env.policies.bnwn.dynamic_grid import (
-    GridParams,
-    pheromone_from_gaps,
-    select_neuron,
-)
+from auv_capture_env.policies.bnwn.dynamic_grid import GridParams, pheromone_from_gaps, select_neuron
 from auv_capture_env.policies.bnwn.motion import reflect_at_walls, swept_distances, turn_circle_fits
 from auv_capture_env.policies.bnwn.params import BNWNParams
 from auv_capture_env.policies.vvs import VVSResult, exact_velocity, synthesize
