@@ -40,17 +40,16 @@ from train_sb3 import Args, resolve_config
 
 from auv_capture_env.cli import parse_overrides
 from auv_capture_env.compare import compare_policies
-from auv_capture_env.policies.pretrained import save_weights
-from auv_capture_env.rl.export import weights_from_model
+from auv_capture_env.rl.export import export_policy
 
 
 def checkpoints(run: Path) -> list[tuple[int, Path, Path | None]]:
     """``(step, model zip, VecNormalize pickle or None)`` of every checkpoint of ``run``, by step."""
     out = []
-    for zip_path in sorted((run / "checkpoints").glob("ckpt_*.zip")):
-        step = int(zip_path.stem.split("_")[1])
-        stats = run / "checkpoints" / f"vecnormalize_{zip_path.stem.split('_')[1]}.pkl"
-        out.append((step, zip_path, stats if stats.exists() else None))
+    for zip_path in (run / "checkpoints").glob("ckpt_*.zip"):
+        step = zip_path.stem.split("_")[1]
+        stats = run / "checkpoints" / f"vecnormalize_{step}.pkl"
+        out.append((int(step), zip_path, stats if stats.exists() else None))
     return sorted(out)
 
 
@@ -58,16 +57,12 @@ def export_checkpoint(zip_path: Path, stats: Path | None, config: Any, frames: i
     """Write the actor of one checkpoint to ``out`` (``.npz``), with its observation normalization."""
     from stable_baselines3 import PPO
 
-    model = PPO.load(str(zip_path), device="cpu")
-    kwargs: dict[str, Any] = {}
+    norm = None
     if stats is not None:
         with stats.open("rb") as f:
             norm = pickle.load(f)  # the caller's own training runs (see the module docstring)
-        if norm.norm_obs:
-            kwargs = {"obs_rms": norm.obs_rms, "clip_obs": norm.clip_obs, "epsilon": norm.epsilon}
-    meta = {"checkpoint": str(zip_path), "timesteps": int(model.num_timesteps)}
-    save_weights(out, weights_from_model(model, config, metadata=meta, frames=frames, **kwargs))
-    return out
+    model = PPO.load(str(zip_path), device="cpu")
+    return export_policy(model, out, config, vec_normalize=norm, metadata={"checkpoint": str(zip_path)}, frames=frames)
 
 
 def success(scenario: str, policy: str, seeds: list[int], overrides: dict[str, Any]) -> float:

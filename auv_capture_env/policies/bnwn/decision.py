@@ -117,6 +117,7 @@ def step_overlays(chains: Sequence[RedNodeChain | None], last: Decision | None) 
 
 def episode_overlays(
     chains: Sequence[RedNodeChain | None],
+    last: Decision | None,
     history: list[Decision],
     beta: float,
     d_min: float,
@@ -124,13 +125,12 @@ def episode_overlays(
 ) -> list[dict[str, Any]]:
     """Overlays for a whole-episode figure like the paper's Fig. 12.
 
-    The chains and red nodes as planned last, the last step's candidate and
-    chosen neurons, and the ellipse of every AUV every ``every`` steps of
+    The chains and red nodes as planned last, the candidate and chosen
+    neurons of ``last`` (the last step), and the ellipse of every AUV every ``every`` steps of
     ``history`` (green in free motion, black while DJ reports a dangerous
     obstacle, as in the paper's figure), until the AUV is within ``d_min`` of
     its red node.
     """
-    last = history[-1] if history else None
     out = [ov for ov in step_overlays(chains, last) if ov["kind"] in ("polyline", "points")]
     for k, d in enumerate(history):
         for i in np.flatnonzero(d.active[0]):

@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from auv_capture_env.policies.bnwn.dynamic_grid import GridParams
+from auv_capture_env.policies.bnwn.subtargets import SubtargetParams
 
 __all__ = ["BNWNParams"]
 
@@ -246,34 +247,16 @@ class BNWNParams:
         unknown = sorted(set(overrides) - names)
         if unknown:
             raise TypeError(f"unknown BNWN parameter(s) {unknown}; valid names: {sorted(names)}")
-        return dataclasses.replace(base or cls(), **overrides)
+        return cls(**overrides) if base is None else dataclasses.replace(base, **overrides)
+
+    def shared_with(self, other: type) -> dict[str, Any]:
+        """The values of the fields that the dataclass ``other`` has too, by name."""
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(other) if hasattr(self, f.name)}
 
     def grid(self) -> GridParams:
-        """The dynamic grid's parameters."""
-        return GridParams(
-            e1=self.e1,
-            e2=self.e2,
-            psi1=self.psi1,
-            psi2=self.psi2,
-            v_e=self.v_e,
-            step_min=self.step_min,
-            step_max=self.step_max,
-            beta=self.beta,
-            epsilon1=self.epsilon1,
-            mu=self.mu,
-            fast_lateral_rule=self.fast_lateral_rule,
-            e_a=self.e_a,
-            e_b=self.e_b,
-            d_max=self.d_max,
-        )
+        """The dynamic grid's parameters (every :class:`GridParams` field is one of ours)."""
+        return GridParams(**self.shared_with(GridParams))
 
     def subtarget_kwargs(self) -> dict[str, Any]:
-        """The red-node recursion's hazard coefficients (the rest comes from the env's config)."""
-        return {
-            "zeta_high": self.zeta_high,
-            "zeta_mid": self.zeta_mid,
-            "zeta_low": self.zeta_low,
-            "epsilon": self.epsilon,
-            "k_gain": self.k_gain,
-            "delta_zeta": self.delta_zeta,
-        }
+        """The red-node recursion's hazard coefficients (the rest of ``SubtargetParams`` comes from the env's config)."""
+        return self.shared_with(SubtargetParams)

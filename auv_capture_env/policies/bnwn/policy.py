@@ -171,7 +171,6 @@ class BNWNPolicy(ChainFollowing, NeuronScoring):
     def __init__(self, params: BNWNParams | None = None, *, record: bool = True, **overrides: Any) -> None:
         self.params = BNWNParams.from_kwargs(params, **overrides)
         self.grid = self.params.grid()
-        self._subtarget_kwargs = self.params.subtarget_kwargs()
         self.record = record
         self._config: EnvConfig | None = None
         self.chains: list[list[RedNodeChain | None]] = []
@@ -189,7 +188,7 @@ class BNWNPolicy(ChainFollowing, NeuronScoring):
             bounds=(0.0, 0.0, ws.width, ws.height),
             margin=config.auv.body_radius + 1.0,
             wall_margin=config.auv.turn_radius,
-            **self._subtarget_kwargs,
+            **self.params.subtarget_kwargs(),
         )
         self.chains = []
         self.history = []
@@ -448,7 +447,7 @@ class BNWNPolicy(ChainFollowing, NeuronScoring):
         """Overlays for a whole-episode figure like the paper's Fig. 12 (see :func:`episode_overlays`)."""
         if not self.chains:
             return []
-        return episode_overlays(self.chains[0], self.history, self.grid.beta, self.params.d_min, every)
+        return episode_overlays(self.chains[0], self.last, self.history, self.grid.beta, self.params.d_min, every)
 
     def grid_series(self) -> dict[str, np.ndarray]:
         """World 0's grid quantities over the episode, each ``(T, N)`` (NaN where inactive): Fig. 13's data."""
