@@ -35,6 +35,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from auv_capture_env.core.seeding import reseed
+
 __all__ = ["BatchedGenerator", "RandomSource", "rows_of"]
 
 _DEFAULT_BUFFER = 1024
@@ -111,6 +113,19 @@ class BatchedGenerator:
             raise ValueError(f"{len(rows)} rows but {len(generators)} generators")
         for i, g in zip(rows.tolist(), generators, strict=True):
             self._gens[i] = g
+        self._stale |= set(rows.tolist())
+
+    def reseed_rows(self, rows: np.ndarray | Sequence[int], seeds: np.ndarray) -> None:
+        """Restart the generators of worlds ``rows`` as ``np.random.default_rng(seeds)`` would (a new episode).
+
+        The same as :meth:`set_generators` with new ``default_rng`` generators,
+        without building them (:func:`~auv_capture_env.core.seeding.reseed`);
+        :meth:`refill_rows` must follow as there.
+        """
+        rows = np.asarray(rows, dtype=np.int64).reshape(-1)
+        if len(rows) != len(seeds):
+            raise ValueError(f"{len(rows)} rows but {len(seeds)} seeds")
+        reseed([self._gens[i] for i in rows.tolist()], seeds)
         self._stale |= set(rows.tolist())
 
     def refill_rows(self, rows: np.ndarray | Sequence[int]) -> None:

@@ -11,6 +11,7 @@ from gymnasium import spaces
 
 from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.random import BatchedGenerator
+from auv_capture_env.core.seeding import reseed
 from auv_capture_env.core.state import COLLISION_KINDS, WorldState
 from auv_capture_env.env.actions import InvalidActionError
 from auv_capture_env.env.parallel_env import check_reset_arguments, resolve_config
@@ -134,8 +135,10 @@ class AUVCaptureVectorEnv:
     reproducible alone (``infos["episode_seed"]``). ``reset()`` without a
     seed starts the next episode of every world in the same sequence (or
     draws ``s`` from entropy on the first reset). Each world's generator is
-    Gymnasium's ``seeding.np_random(seed)`` (built as ``np.random.default_rng(seed)``, the same
-    generator), as in ``parallel_env``; the batch
+    Gymnasium's ``seeding.np_random(seed)`` (the generator ``np.random.default_rng(seed)``
+    makes), as in ``parallel_env``; each world keeps one generator object
+    whose state is restarted at each episode (:func:`~auv_capture_env.core.seeding.reseed`,
+    without building a new one); the batch
     holds them in a :class:`~auv_capture_env.core.random.BatchedGenerator`,
     which hands world ``b``'s numbers to row ``b`` of each draw of the core.
     Normal numbers drawn during steps (random-walk obstacles or target, sonar
@@ -220,6 +223,10 @@ class AUVCaptureVectorEnv:
         self._episode = np.zeros(b, dtype=np.int64)
         self._seeds = np.zeros(b, dtype=np.int64)
         self._world_index = np.arange(b, dtype=np.int64)
+        # One generator per world for the env's life, restarted per episode as the generator
+        # parallel_env.reset(seed=s) makes (Gymnasium's seeding.np_random(s) is
+        # Generator(PCG64(SeedSequence(s))), the same as default_rng(s)).
+        self._world_generators = [np.random.default_rng(0) for _ in range(b)]
         # next_step mode: worlds whose episode ended in the last step and restart in the next.
         self._pending = np.zeros(b, dtype=bool)
 
@@ -249,7 +256,8 @@ class AUVCaptureVectorEnv:
         else:
             self._episode += 1
         self._seeds = self._base_seed + self._world_index + self._episode * self.num_envs
-        self._rng = BatchedGenerator(self._generators(self._seeds), buffer_size=self._normal_buffer)
+        reseed(self._world_generators, self._seeds)
+        self._rng = BatchedGenerator(self._world_generators, buffer_size=self._normal_buffer)
         batch = self._batch = self._transition.reset(self._rng, self.num_envs)
         self._pending[:] = False
         infos = {
@@ -266,12 +274,6 @@ class AUVCaptureVectorEnv:
         if grid is None:
             return vectors.copy()
         return {"vector": vectors.copy(), "grid": grid.copy()}
-
-    @staticmethod
-    def _generators(seeds: np.ndarray) -> list[np.random.Generator]:
-        # The generator parallel_env.reset(seed=s) makes (Gymnasium's seeding.np_random(s) is
-        # Generator(PCG64(SeedSequence(s)))), world by world; default_rng builds it in half the time.
-        return [np.random.default_rng(s) for s in seeds.tolist()]
 
     # ------------------------------------------------------------- step
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
@@ -344,7 +346,7 @@ class AUVCaptureVectorEnv:
         assert batch is not None and rng is not None
         self._episode[rows] += 1
         self._seeds[rows] = self._base_seed + rows + self._episode[rows] * self.num_envs
-        rng.set_generators(rows, self._generators(self._seeds[rows]))
+        rng.reseed_rows(rows, self._seeds[rows])
         self._transition.restart(batch, rows, rng.take(rows))
         rng.refill_rows(rows)
 
