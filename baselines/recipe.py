@@ -14,7 +14,7 @@ names the file and the dotted key. Every key but ``scenario`` has a default
     seeds: [0, 1, 2]
     n_envs: 64                 # worlds stepped together
     set: []                    # config overrides KEY=VALUE, as auv-capture --set
-    ppo: {learning_rate: 3.0e-4, n_steps: 128, batch_size: 512, n_epochs: 5, gamma: 0.99,
+    ppo: {learning_rate: 3.0e-4, learning_rate_schedule: constant, n_steps: 128, batch_size: 512, n_epochs: 5, gamma: 0.99,
           gae_lambda: 0.95, clip_range: 0.2, ent_coef: 0.0, vf_coef: 0.5, max_grad_norm: 0.5,
           net_arch: [64, 64], activation: tanh}
     normalize: {obs: false, reward: false}   # SB3's VecNormalize
@@ -38,6 +38,7 @@ import yaml
 
 RECIPE_DIR = Path(__file__).resolve().parent / "recipes"
 ALGOS = ("ippo", "mappo")
+LR_SCHEDULES = ("constant", "linear")
 ACTIVATIONS = ("tanh", "relu")
 
 
@@ -53,6 +54,7 @@ class PPOSettings:
     """PPO's hyper-parameters (SB3 names)."""
 
     learning_rate: float = 3e-4
+    learning_rate_schedule: str = "constant"  # or "linear": from learning_rate at the start to 0 at the end
     n_steps: int = 128
     batch_size: int = 512
     n_epochs: int = 5
@@ -224,6 +226,10 @@ def parse_recipe(data: Any, name: str, source: str = "recipe") -> Recipe:
     ppo: PPOSettings = v["ppo"]
     if ppo.activation not in ACTIVATIONS:
         raise _fail(source, "ppo.activation", f"expected one of {ACTIVATIONS}")
+    if ppo.learning_rate_schedule not in LR_SCHEDULES:
+        raise _fail(source, "ppo.learning_rate_schedule", f"expected one of {LR_SCHEDULES}")
+    if ppo.learning_rate_schedule != "constant" and data.get("curriculum"):
+        raise _fail(source, "ppo.learning_rate_schedule", "a schedule over a curriculum is not supported")
     for key in ("learning_rate", "n_steps", "batch_size", "n_epochs", "clip_range"):
         if getattr(ppo, key) <= 0:
             raise _fail(source, f"ppo.{key}", "must be positive")

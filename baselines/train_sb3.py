@@ -73,6 +73,7 @@ from stable_baselines3 import PPO, SAC, TD3
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
+from stable_baselines3.common.utils import LinearSchedule
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper, VecFrameStack, VecNormalize
 from stable_baselines3.common.vec_env.base_vec_env import VecEnvStepReturn
 from torch import nn
@@ -116,6 +117,7 @@ class Args:
     n_steps: int = 128
     batch_size: int = 512
     learning_rate: float = 3e-4
+    lr_schedule: str = "constant"
     gamma: float = 0.99
     ent_coef: float = 0.0
     bc_epochs: int = 30
@@ -155,6 +157,7 @@ def recipe_defaults(recipe: Recipe) -> dict[str, Any]:
         "n_steps": ppo.n_steps,
         "batch_size": ppo.batch_size,
         "learning_rate": ppo.learning_rate,
+        "lr_schedule": ppo.learning_rate_schedule,
         "gamma": ppo.gamma,
         "ent_coef": ppo.ent_coef,
         "net_arch": ",".join(str(w) for w in ppo.net_arch),
@@ -196,6 +199,12 @@ def parse_args(argv: list[str] | None = None) -> Args:
     p.add_argument("--n-steps", type=int, default=d.n_steps, help="PPO: rollout steps per slot")
     p.add_argument("--batch-size", type=int, default=d.batch_size, help="minibatch size")
     p.add_argument("--learning-rate", type=float, default=d.learning_rate, help="Adam step size")
+    p.add_argument(
+        "--lr-schedule",
+        choices=("constant", "linear"),
+        default=d.lr_schedule,
+        help="constant, or linear from --learning-rate to 0 over the run (SB3's progress; default %(default)s)",
+    )
     p.add_argument("--gamma", type=float, default=d.gamma, help="discount")
     p.add_argument("--ent-coef", type=float, default=d.ent_coef, help="PPO: entropy bonus")
     p.add_argument("--bc-epochs", type=int, default=d.bc_epochs, help="behaviour-cloning epochs over the demos")
@@ -269,6 +278,8 @@ def parse_args(argv: list[str] | None = None) -> Args:
         p.error("the recipe records its own demonstrations; --init-from-demos is for runs without one")
     if args.frame_stack > 1 and (args.algo != "ppo" or args.init_from_demos or args.central_critic):
         p.error("--frame-stack is for IPPO from scratch (no demos, no central critic)")
+    if args.lr_schedule != "constant" and args.curriculum:
+        p.error("--lr-schedule linear runs over one learn() call; it is not supported with a curriculum")
     planned = sum(int(s) for _, s in args.curriculum)
     if args.curriculum and planned != args.total_steps:  # --total-steps rescales the recipe's phases
         scaled = [[sc, max(1, int(st) * args.total_steps // planned)] for sc, st in args.curriculum]
@@ -359,8 +370,10 @@ def make_model(args: Args, env: VecEnv, tb_dir: str | None) -> BaseAlgorithm:
         "net_arch": [int(w) for w in args.net_arch.split(",") if w.strip()],
         "activation_fn": {"tanh": nn.Tanh, "relu": nn.ReLU}[args.activation],
     }
+    # SB3 calls the schedule with its progress_remaining (1 at the start, 0 at total_steps, resumed runs included).
+    learning_rate = args.learning_rate if args.lr_schedule == "constant" else LinearSchedule(args.learning_rate, 0.0, 1.0)
     common: dict[str, Any] = {
-        "learning_rate": args.learning_rate,
+        "learning_rate": learning_rate,
         "gamma": args.gamma,
         "seed": args.seed,
         "device": args.device,

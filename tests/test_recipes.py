@@ -54,6 +54,28 @@ def test_recipe_errors_name_the_key():
     with pytest.raises(RecipeError, match="frame_stack: stacked frames are for the IPPO"):
         parse_recipe({**base, "algo": "mappo", "frame_stack": 4}, "r", "x")
     assert parse_recipe({**base, "frame_stack": 4}, "r", "x").frame_stack == 4
+    with pytest.raises(RecipeError, match=r"ppo\.learning_rate_schedule: expected one of"):
+        parse_recipe({**base, "ppo": {"learning_rate_schedule": "cosine"}}, "r", "x")
+    with pytest.raises(RecipeError, match=r"ppo\.learning_rate_schedule: a schedule over a curriculum"):
+        phases = [{"scenario": "random_easy", "steps": 4_000_000}]
+        parse_recipe({**base, "ppo": {"learning_rate_schedule": "linear"}, "curriculum": phases}, "r", "x")
+
+
+def test_linear_learning_rate_falls_to_zero_over_the_run():
+    pytest.importorskip("stable_baselines3")
+    import train_sb3
+
+    args = train_sb3.parse_args(["--recipe", "ippo_lr_linear_random_medium", "--n-envs", "2"])
+    assert args.lr_schedule == "linear" and args.learning_rate == 3e-4
+    config = train_sb3.resolve_config(args)
+    env = train_sb3.make_env(args, config)
+    try:
+        model = train_sb3.make_model(args, env, None)
+        rates = [model.lr_schedule(p) for p in (1.0, 0.5, 0.0)]
+    finally:
+        env.close()
+    assert rates == pytest.approx([3e-4, 1.5e-4, 0.0])
+    assert train_sb3.parse_args(["--recipe", "ippo_random_medium"]).lr_schedule == "constant"
 
 
 @pytest.mark.slow
