@@ -33,6 +33,7 @@ __all__ = [
     "parts_as_dict",
     "reward_parts",
     "reward_weights",
+    "step_rewards",
     "total_reward",
     "weighted_sum",
 ]
@@ -61,10 +62,26 @@ def reward_parts(
         ``(P, B, N)`` float64, parts in :data:`REWARD_PARTS` order (see
         :func:`parts_as_dict` for a named view).
     """
+    return step_rewards(reward_weights(config), config, state, events, alive_before, assignment_before)[0]
+
+
+def step_rewards(
+    weights: np.ndarray,
+    config: EnvConfig,
+    state: WorldState,
+    events: StepEvents,
+    alive_before: np.ndarray,
+    assignment_before: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The reward parts of one step and their :func:`weighted_sum` with ``weights``, in one pass.
+
+    Returns:
+        ``(parts, rewards)``: ``(P, B, N)`` as :func:`reward_parts` and ``(B, N)`` float64.
+    """
     return reward_parts_kernel(
         alive_before, assignment_before, state.capture.assignment, events.distance_before,
         events.distance_after, events.auv_occupies, events.success, state.auvs.alive, events.collided,
-        state.auvs.speed, 1.0 / config.auv.max_speed,
+        state.auvs.speed, 1.0 / config.auv.max_speed, weights,
     )  # fmt: skip
 
 
@@ -80,8 +97,9 @@ def reward_parts_numpy(
     collided: np.ndarray,
     speed: np.ndarray,
     inv_max_speed: float,
-) -> np.ndarray:
-    """The ``(P, B, N)`` parts of :func:`reward_parts` from the arrays they read (the numpy reference)."""
+    weights: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The ``(P, B, N)`` parts of :func:`reward_parts` from the arrays they read, and their weighted sum (the numpy reference)."""
     b, n = alive_before.shape
     out = np.empty((_NUM_PARTS, b, n))
     live = alive_before
@@ -94,17 +112,18 @@ def reward_parts_numpy(
     s = speed * inv_max_speed
     np.subtract(0.0, s * s * s * live, out=out[4])
     np.subtract(0.0, live, out=out[5])
-    return out
+    return out, weighted_sum(weights, out)
 
 
 def _reward_example(rng: np.random.Generator) -> tuple[Any, ...]:
     """Random arguments of :data:`reward_parts_kernel`."""
     b, n = int(rng.integers(1, 5)), int(rng.integers(1, 9))
     flags = [rng.random((b, n)) < 0.5 for _ in range(4)]
+    weights = np.where(rng.random(_NUM_PARTS) < 0.2, 0.0, rng.normal(0.0, 10.0, _NUM_PARTS))
     return (
         flags[0], rng.integers(-1, 4, (b, n)), rng.integers(-1, 4, (b, n)), rng.uniform(0, 200, (b, n)),
         rng.uniform(0, 200, (b, n)), flags[1], rng.random(b) < 0.3, flags[2], flags[3], rng.uniform(0, 5, (b, n)),
-        float(1.0 / rng.uniform(1, 10)),
+        float(1.0 / rng.uniform(1, 10)), weights,
     )  # fmt: skip
 
 
@@ -121,10 +140,12 @@ def reward_parts_kernel(
     collided: np.ndarray,
     speed: np.ndarray,
     inv_max_speed: float,
-) -> np.ndarray:
+    weights: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
     """:func:`reward_parts_numpy` in one compiled pass: the same operations in the same order (bit-identical)."""
     b, n = alive_before.shape
     out = np.empty((_NUM_PARTS, b, n))
+    total = np.empty((b, n))
     for w in range(b):
         for i in range(n):
             live = alive_before[w, i]
@@ -136,7 +157,12 @@ def reward_parts_kernel(
             s = speed[w, i] * inv_max_speed
             out[4, w, i] = 0.0 - s * s * s * (1.0 if live else 0.0)
             out[5, w, i] = 0.0 - (1.0 if live else 0.0)
-    return out
+            # weighted_sum's order: w0 * p0, then + w_p * p_p part by part.
+            acc = weights[0] * out[0, w, i]
+            for p in range(1, _NUM_PARTS):
+                acc += weights[p] * out[p, w, i]
+            total[w, i] = acc
+    return out, total
 
 
 def parts_as_dict(parts: np.ndarray) -> dict[str, np.ndarray]:

@@ -51,7 +51,7 @@ from auv_capture_env.core.step import Simulator
 from auv_capture_env.env.actions import ActionDecoder
 from auv_capture_env.env.grid import GridBuilder
 from auv_capture_env.env.observations import ObservationBuilder
-from auv_capture_env.env.rewards import reward_parts, reward_weights, weighted_sum
+from auv_capture_env.env.rewards import reward_weights, step_rewards
 from auv_capture_env.metrics import episode_metrics_rows
 
 __all__ = ["Batch", "StepResult", "Transition"]
@@ -228,8 +228,7 @@ class Transition:
             if grid is not None and previous_grid is not None:
                 np.copyto(grid, previous_grid, where=~active[:, :, None, None, None])
         batch.obs, batch.grid = obs, grid
-        parts = reward_parts(cfg, state, events, active, assignment_before)
-        rewards = weighted_sum(self._weights, parts)
+        parts, rewards = step_rewards(self._weights, cfg, state, events, active, assignment_before)
 
         collided, kinds, success = events.collided, events.collision_kind, events.success
         terminated = success | events.failed
