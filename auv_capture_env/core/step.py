@@ -33,7 +33,7 @@ from auv_capture_env.core.collisions import boundary_contact
 from auv_capture_env.core.crossing import init_crossing_obstacles, leg_keepout_points
 from auv_capture_env.core.currents import current_velocity, init_current_field
 from auv_capture_env.core.geometry import EpisodeGeometry, episode_geometry
-from auv_capture_env.core.kinematics import propose_motion, wrap_angle
+from auv_capture_env.core.kinematics import propose_motion
 from auv_capture_env.core.layout import reachable, start_poses
 from auv_capture_env.core.obstacles import (
     MovingObstacleStepper,
@@ -42,6 +42,7 @@ from auv_capture_env.core.obstacles import (
 )
 from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.random import RandomSource, rows_of
+from auv_capture_env.core.records import advance_records
 from auv_capture_env.core.state import (
     AUVState,
     CaptureState,
@@ -94,7 +95,6 @@ class Simulator:
         self._column_kind = contacts.column_kinds(m, o, n)
         self._default_starts = default_starts(config)
         self._turn_thresholds = np.radians(np.asarray([config.turn_threshold_deg, *TURN_SENSITIVITY_DEG]))
-        self._neg_turn_thresholds = -self._turn_thresholds
         self._num_obstacle_columns = config.static_obstacles.num_obstacles + config.moving_obstacles.num_obstacles
         self._cull_margin = contacts.cull_margin(config.workspace.width, config.workspace.height)
         self._zeros_m = np.zeros((0, 0))
@@ -275,23 +275,14 @@ class Simulator:
             collision_kind = np.zeros(collided.shape, dtype=np.int8)
             # x * 1.0 is x: skip the multiplication at the paper's dt = 1.
             auvs.energy += speed**3 * dt if dt != 1.0 else speed**3
-        auvs.x = x0 + dx
-        auvs.y = y0 + dy
-        # A turn is a run of consecutive steps turning the same way by more than
-        # the threshold: a corner flown over several steps counts once.
-        # All thresholds at once: column 0 is turn_threshold_deg, then TURN_SENSITIVITY_DEG.
-        dpsi = wrap_angle(heading - auvs.heading)[..., None]
-        sign = np.subtract(dpsi > self._turn_thresholds, dpsi < self._neg_turn_thresholds, dtype=np.int8)
-        new_turn = (sign != 0) & (sign != auvs.turn_sign)
-        auvs.turn_sign = sign
-        auvs.turns += new_turn[..., 0]
-        auvs.turns_by_threshold += new_turn[..., 1:]
-        auvs.speed_jumps += np.abs(speed - auvs.speed) > cfg.speed_jump_threshold
+        # Positions, turn and speed-jump counts, ground velocity and distance (core/records.py).
+        auvs.x, auvs.y, auvs.turn_sign, auvs.ground_vx, auvs.ground_vy = advance_records(
+            x0, y0, dx, dy, auvs.heading, heading, auvs.speed, speed, auvs.turn_sign, auvs.turns,
+            auvs.turns_by_threshold, auvs.speed_jumps, auvs.distance, self._turn_thresholds,
+            float(cfg.speed_jump_threshold), float(dt),
+        )  # fmt: skip
         auvs.heading = heading
         auvs.speed = speed
-        auvs.ground_vx = dx / dt if dt != 1.0 else dx
-        auvs.ground_vy = dy / dt if dt != 1.0 else dy
-        auvs.distance += np.hypot(dx, dy)
 
         if cfg.target.motion != "static":
             cap.x, cap.y = capture_mod.capture_points(state.target.x, state.target.y, cfg.capture)
