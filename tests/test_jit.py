@@ -128,7 +128,7 @@ def test_every_kernel_module_is_registered():
         "swept_dense",
         "assign_batch",
         "occupancy_kernel",
-        "gather_observations",
+        "observation_vectors",
         "reward_parts_kernel",
     }
     assert expected <= names

@@ -85,17 +85,44 @@ def state_layout(config: EnvConfig) -> VectorLayout:
     )  # fmt: skip
 
 
-def gather_observations_numpy(
-    src: np.ndarray, index_a: np.ndarray, index_b: np.ndarray, scale: np.ndarray, low: np.ndarray, high: np.ndarray
-) -> np.ndarray:
-    """``clip(float32((src[:, a] - src[:, b]) * scale), low, high)`` ``(B, D)``: the last pass of the observation builder.
+def observation_vectors_numpy(
+    x: np.ndarray, y: np.ndarray, cos_h: np.ndarray, sin_h: np.ndarray, speed: np.ndarray,
+    ground_vx: np.ndarray, ground_vy: np.ndarray, current_u: np.ndarray, current_v: np.ndarray,
+    point_x: np.ndarray, point_y: np.ndarray, assignment: np.ndarray, point_distance: np.ndarray,
+    alive: np.ndarray, occupies: np.ndarray, sonar: np.ndarray, target_x: np.ndarray, target_y: np.ndarray,
+    target_vx: np.ndarray, target_vy: np.ndarray, occupied: np.ndarray, t: np.ndarray,
+    inv_points: float, inv_max_steps: float,
+    index_a: np.ndarray, index_b: np.ndarray, scale: np.ndarray, low: np.ndarray, high: np.ndarray,
+) -> np.ndarray:  # fmt: skip
+    """The default observation fields ``(B, N * D0)`` float32 of :meth:`ObservationBuilder.observations` (the numpy reference).
 
-    The map from the builder's per-world source vector to the layout (see
-    :meth:`ObservationBuilder.observations`); ``low`` and ``high`` are
-    float32 and as long as ``index_a``. Noise (and extreme configs) can push
-    measured values past the declared bounds; the clip keeps every
-    observation in its space.
+    One flat source vector per world holds the quantities involved (per AUV:
+    ``x, y, cos, sin, speed, ground vx, vy, current u, v, point x, y, point
+    distance, alive, has a point, occupies``; the sonar ranges; then target
+    ``x, y, vx, vy``, the occupied fraction, the time left and a zero), and
+    every entry is ``clip(float32((src[a] - src[b]) * scale), low, high)``
+    with the index maps ``a``, ``b`` and ``scale`` built once per config
+    (``low`` and ``high`` float32, as long as ``index_a``). Noise (and extreme
+    configs) can push measured values past the declared bounds; the clip
+    keeps every observation in its space.
     """
+    b = x.shape[0]
+    has = assignment >= 0
+    rows = np.arange(b)[:, None]
+    # Without a point, the "point" is the AUV itself, so its offset is 0.
+    px = np.where(has, point_x[rows, assignment], x)
+    py = np.where(has, point_y[rows, assignment], y)
+    # Per-world scalars go in as (B, 1) columns.
+    frac = np.add.reduce(occupied, axis=1, keepdims=True) * inv_points
+    time_left = np.maximum(1.0 - t[:, None] * inv_max_steps, 0.0)
+    src = np.concatenate(
+        [
+            x, y, cos_h, sin_h, speed, ground_vx, ground_vy, current_u, current_v, px, py, point_distance,
+            alive, has, occupies, sonar.reshape(b, -1), target_x[:, None], target_y[:, None],
+            target_vx[:, None], target_vy[:, None], frac, time_left, np.zeros((b, 1)),
+        ],
+        axis=1,
+    )  # fmt: skip
     out = np.subtract(src[:, index_a], src[:, index_b])
     out *= scale
     obs = out.astype(np.float32)
@@ -103,27 +130,73 @@ def gather_observations_numpy(
     return np.maximum(obs, low, out=obs)
 
 
-def _gather_example(rng: np.random.Generator) -> tuple[Any, ...]:
-    """Random arguments of :data:`gather_observations`, values beyond the bounds included."""
-    b, width, size = int(rng.integers(1, 5)), int(rng.integers(1, 40)), int(rng.integers(1, 60))
+def _observation_example(rng: np.random.Generator) -> tuple[Any, ...]:
+    """Random arguments of :data:`observation_vectors`, values beyond the bounds included."""
+    b, n, k, beams = (int(v) for v in rng.integers(1, 6, 4))
+    width = 15 * n + n * beams + 7
+    size = int(rng.integers(1, 80))
     low = rng.uniform(-2, 0, size).astype(np.float32)
+    per_auv = [rng.normal(0, 3, (b, n)) for _ in range(9)]
     return (
-        rng.normal(0, 3, (b, width)), rng.integers(0, width, size), rng.integers(0, width, size),
-        rng.uniform(-2, 2, size), low, low + rng.uniform(0, 3, size).astype(np.float32),
+        *per_auv, rng.normal(0, 3, (b, k)), rng.normal(0, 3, (b, k)), rng.integers(-1, k, (b, n)),
+        rng.uniform(0, 5, (b, n)), rng.random((b, n)) < 0.8, rng.random((b, n)) < 0.5,
+        rng.uniform(0, 3, (b, n, beams)), *rng.normal(0, 3, (4, b)), rng.random((b, k)) < 0.5,
+        rng.integers(0, 300, b), 1.0 / k, float(1.0 / rng.uniform(10, 300)),
+        rng.integers(0, width, size), rng.integers(0, width, size), rng.uniform(-2, 2, size),
+        low, low + rng.uniform(0, 3, size).astype(np.float32),
     )  # fmt: skip
 
 
-@kernel(reference=gather_observations_numpy, example=_gather_example)
-def gather_observations(
-    src: np.ndarray, index_a: np.ndarray, index_b: np.ndarray, scale: np.ndarray, low: np.ndarray, high: np.ndarray
-) -> np.ndarray:
-    """:func:`gather_observations_numpy` in one compiled pass."""
-    b = src.shape[0]
+@kernel(reference=observation_vectors_numpy, example=_observation_example)
+def observation_vectors(
+    x: np.ndarray, y: np.ndarray, cos_h: np.ndarray, sin_h: np.ndarray, speed: np.ndarray,
+    ground_vx: np.ndarray, ground_vy: np.ndarray, current_u: np.ndarray, current_v: np.ndarray,
+    point_x: np.ndarray, point_y: np.ndarray, assignment: np.ndarray, point_distance: np.ndarray,
+    alive: np.ndarray, occupies: np.ndarray, sonar: np.ndarray, target_x: np.ndarray, target_y: np.ndarray,
+    target_vx: np.ndarray, target_vy: np.ndarray, occupied: np.ndarray, t: np.ndarray,
+    inv_points: float, inv_max_steps: float,
+    index_a: np.ndarray, index_b: np.ndarray, scale: np.ndarray, low: np.ndarray, high: np.ndarray,
+) -> np.ndarray:  # fmt: skip
+    """:func:`observation_vectors_numpy`, which documents it, in one compiled pass (bit-identical)."""
+    b, n = x.shape
+    beams = sonar.shape[2]
     size = index_a.shape[0]
+    s0 = 15 * n + n * beams
+    src = np.empty(s0 + 7)
     out = np.empty((b, size), dtype=np.float32)
     for w in range(b):
+        for i in range(n):
+            src[i] = x[w, i]
+            src[n + i] = y[w, i]
+            src[2 * n + i] = cos_h[w, i]
+            src[3 * n + i] = sin_h[w, i]
+            src[4 * n + i] = speed[w, i]
+            src[5 * n + i] = ground_vx[w, i]
+            src[6 * n + i] = ground_vy[w, i]
+            src[7 * n + i] = current_u[w, i]
+            src[8 * n + i] = current_v[w, i]
+            k = assignment[w, i]
+            src[9 * n + i] = point_x[w, k] if k >= 0 else x[w, i]
+            src[10 * n + i] = point_y[w, k] if k >= 0 else y[w, i]
+            src[11 * n + i] = point_distance[w, i]
+            src[12 * n + i] = 1.0 if alive[w, i] else 0.0
+            src[13 * n + i] = 1.0 if k >= 0 else 0.0
+            src[14 * n + i] = 1.0 if occupies[w, i] else 0.0
+            for r in range(beams):
+                src[15 * n + i * beams + r] = sonar[w, i, r]
+        held = 0
+        for p in range(occupied.shape[1]):
+            if occupied[w, p]:
+                held += 1
+        src[s0] = target_x[w]
+        src[s0 + 1] = target_y[w]
+        src[s0 + 2] = target_vx[w]
+        src[s0 + 3] = target_vy[w]
+        src[s0 + 4] = held * inv_points
+        src[s0 + 5] = max(1.0 - t[w] * inv_max_steps, 0.0)
+        src[s0 + 6] = 0.0
         for d in range(size):
-            v = np.float32((src[w, index_a[d]] - src[w, index_b[d]]) * scale[d])
+            v = np.float32((src[index_a[d]] - src[index_b[d]]) * scale[d])
             if v > high[d]:  # np.minimum then np.maximum, NaN-free inputs
                 v = high[d]
             if v < low[d]:
@@ -154,14 +227,6 @@ class ObservationBuilder:
         self._offsets = {name: sl.start for name, sl in self.layout.slices.items()}
         self._inv_points = 1.0 / config.capture.num_points
         self._inv_max_steps = 1.0 / config.max_steps
-        self._rows = np.zeros((0, 1), dtype=np.int64)
-        self._zeros = np.zeros((0, 1))
-
-    def _rows_and_zeros(self, b: int) -> tuple[np.ndarray, np.ndarray]:
-        """World indices ``(B, 1)`` and a zero column ``(B, 1)``, kept between steps of the same batch size."""
-        if self._rows.shape[0] != b:
-            self._rows, self._zeros = np.arange(b)[:, None], np.zeros((b, 1))
-        return self._rows, self._zeros
 
     def sonar(
         self,
@@ -211,8 +276,8 @@ class ObservationBuilder:
 
         Every entry is ``(src[a] - src[b]) * scale`` over one flat per-world
         source vector of the quantities involved (precomputed index maps ``a``,
-        ``b`` and ``scale``), so the whole layout costs one concatenate, two
-        gathers and three arithmetic ops however many fields it has.
+        ``b`` and ``scale``; :func:`observation_vectors_numpy`), built and
+        gathered in one compiled pass however many fields the layout has.
 
         Args:
             state: World state.
@@ -223,27 +288,13 @@ class ObservationBuilder:
         """
         a, cap, tgt = state.auvs, state.capture, state.target
         b, n = a.x.shape
-        has = cap.assignment >= 0
-        rows, zeros = self._rows_and_zeros(b)
-        # Without a point, the "point" is the AUV itself, so its offset is 0.
-        px = np.where(has, cap.x[rows, cap.assignment], a.x)
-        py = np.where(has, cap.y[rows, cap.assignment], a.y)
         cos_h, sin_h = (np.cos(a.heading), np.sin(a.heading)) if heading_trig is None else heading_trig
-        # Per-world scalars go in as (B, 1) views: no stack of tiny arrays.
-        frac = np.add.reduce(cap.occupied, axis=1, keepdims=True) * self._inv_points
-        time_left = np.maximum(1.0 - state.t[:, None] * self._inv_max_steps, 0.0)
-        src = np.concatenate(
-            [
-                a.x, a.y, cos_h, sin_h, a.speed, a.ground_vx, a.ground_vy,
-                current_u, current_v, px, py, cap.distance, a.alive, has, cap.auv_occupies,
-                sonar.reshape(b, -1), tgt.x[:, None], tgt.y[:, None], tgt.vx[:, None], tgt.vy[:, None],
-                frac, time_left, zeros,
-            ],
-            axis=1,
-        )  # fmt: skip
-        out = gather_observations(
-            src, self._gather_a, self._gather_b, self._gather_scale, self._low_flat, self._high_flat
-        ).reshape(b, n, self._gathered)
+        out = observation_vectors(
+            a.x, a.y, cos_h, sin_h, a.speed, a.ground_vx, a.ground_vy, current_u, current_v,
+            cap.x, cap.y, cap.assignment, cap.distance, a.alive, cap.auv_occupies, sonar,
+            tgt.x, tgt.y, tgt.vx, tgt.vy, cap.occupied, state.t, self._inv_points, self._inv_max_steps,
+            self._gather_a, self._gather_b, self._gather_scale, self._low_flat, self._high_flat,
+        ).reshape(b, n, self._gathered)  # fmt: skip
         known = knowledge_observations(self.config, state)
         return out if known is None else np.concatenate([out, known], axis=-1)
 
