@@ -97,6 +97,13 @@ def sonar_cull_bounds(
     return reach2, side
 
 
+def _per_auv(values: np.ndarray, shape: tuple[int, int, int]) -> np.ndarray:
+    """``values`` ``(B, C)`` or ``(B, N, C)`` as ``(B, N, C)`` (a view; no call when it already is, as the env's are)."""
+    if values.shape == shape:
+        return values
+    return np.broadcast_to(values if values.ndim == 3 else values[:, None, :], shape)
+
+
 def sonar_ranges(
     x: np.ndarray,
     y: np.ndarray,
@@ -160,9 +167,7 @@ def sonar_ranges(
         # Compiled, or few pairs: testing all of them costs less than culling (same values either way).
         shape = (b, n, num_circles)
         ranges = sonar_dense(
-            x, y, ch, sh, cb, sb, circle_x, circle_y,
-            np.broadcast_to(circle_r2 if circle_r2.ndim == 3 else circle_r2[:, None, :], shape),
-            np.broadcast_to(cull[0] if cull[0].ndim == 3 else cull[0][:, None, :], shape),
+            x, y, ch, sh, cb, sb, circle_x, circle_y, _per_auv(circle_r2, shape), _per_auv(cull[0], shape),
             check_inside, *size,
         )  # fmt: skip
         return _add_range_noise(ranges, params, rng)
