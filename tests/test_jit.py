@@ -127,7 +127,7 @@ def test_every_kernel_module_is_registered():
         "sonar_dense",
         "swept_dense",
         "assign_batch",
-        "occupancy_kernel",
+        "hold_points",
         "observation_vectors",
         "reward_parts_kernel",
     }

@@ -23,7 +23,7 @@ import numpy as np
 from auv_capture_env.core.jit import kernel
 from auv_capture_env.core.params import CaptureParams
 
-__all__ = ["assign_batch", "assign_points", "assignment_cost", "capture_points", "occupancy", "occupancy_kernel"]
+__all__ = ["assign_batch", "assign_points", "assignment_cost", "capture_points", "hold_points", "occupancy"]
 
 _DEAD_COST = 1e9
 
@@ -251,18 +251,7 @@ def occupancy(
     return np.logical_or.reduce(onehot, axis=1), auv_occupies, distance
 
 
-def _occupancy_example(rng: np.random.Generator) -> tuple[Any, ...]:
-    """Random arguments of :func:`occupancy`: AUVs near their points, some occupying them, some dead."""
-    b, n, points = int(rng.integers(1, 4)), int(rng.integers(1, 9)), int(rng.integers(1, 9))
-    px, py = rng.uniform(0, 50, (2, b, points))
-    assignment = rng.integers(-1, points, (b, n))
-    ax = np.take_along_axis(px, np.maximum(assignment, 0), axis=1) + rng.normal(0, 3, (b, n))
-    ay = np.take_along_axis(py, np.maximum(assignment, 0), axis=1) + rng.normal(0, 3, (b, n))
-    return ax, ay, rng.random((b, n)) < 0.8, assignment, px, py, float(rng.uniform(0.5, 5))
-
-
-@kernel(reference=occupancy, example=_occupancy_example)
-def occupancy_kernel(
+def hold_points_numpy(
     auv_x: np.ndarray,
     auv_y: np.ndarray,
     alive: np.ndarray,
@@ -270,13 +259,76 @@ def occupancy_kernel(
     point_x: np.ndarray,
     point_y: np.ndarray,
     occupy_distance: float,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """:func:`occupancy`, which documents it, in one compiled pass."""
+    held_steps: np.ndarray,
+    first_held: np.ndarray,
+    t: np.ndarray,
+    failed: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The end of a step's capture logic: :func:`occupancy`, the time and the points' records.
+
+    Advances ``t`` ``(B,)`` by one and adds the occupied points to
+    ``held_steps`` ``(B, K)``, both in place.
+
+    Args:
+        auv_x: ``(B, N)`` AUV positions after the step (``auv_y`` likewise);
+            ``alive``, ``assignment``, ``point_x``, ``point_y`` and
+            ``occupy_distance`` as for :func:`occupancy`.
+        held_steps: ``(B, K)`` int64 steps at whose end each point was occupied.
+        first_held: ``(B, K)`` int64 first such step, ``-1`` for never.
+        t: ``(B,)`` int64 step count before this step.
+        failed: ``(B,)`` fewer live AUVs than points.
+
+    Returns:
+        ``(point_occupied, auv_occupies, distance, first_held, success)``:
+        :func:`occupancy`'s three, the new ``first_held`` (a new array) and
+        ``(B,)`` every point occupied in a world that has not failed.
+    """
+    point_occupied, auv_occupies, distance = occupancy(
+        auv_x, auv_y, alive, assignment, point_x, point_y, occupy_distance
+    )
+    t += 1
+    held_steps += point_occupied
+    first_held = np.where((first_held < 0) & point_occupied, t[:, None], first_held)
+    success = np.logical_and.reduce(point_occupied, axis=1) & ~failed
+    return point_occupied, auv_occupies, distance, first_held, success
+
+
+def _hold_example(rng: np.random.Generator) -> tuple[Any, ...]:
+    """Random arguments of :data:`hold_points`: AUVs near their points, some occupying them, some dead."""
+    b, n, points = int(rng.integers(1, 4)), int(rng.integers(1, 9)), int(rng.integers(1, 9))
+    px, py = rng.uniform(0, 50, (2, b, points))
+    assignment = rng.integers(-1, points, (b, n))
+    ax = np.take_along_axis(px, np.maximum(assignment, 0), axis=1) + rng.normal(0, 3, (b, n))
+    ay = np.take_along_axis(py, np.maximum(assignment, 0), axis=1) + rng.normal(0, 3, (b, n))
+    return (
+        ax, ay, rng.random((b, n)) < 0.8, assignment, px, py, float(rng.uniform(0.5, 5)),
+        rng.integers(0, 40, (b, points)), rng.integers(-1, 30, (b, points)), rng.integers(0, 200, b),
+        rng.random(b) < 0.3,
+    )  # fmt: skip
+
+
+@kernel(reference=hold_points_numpy, example=_hold_example)
+def hold_points(
+    auv_x: np.ndarray,
+    auv_y: np.ndarray,
+    alive: np.ndarray,
+    assignment: np.ndarray,
+    point_x: np.ndarray,
+    point_y: np.ndarray,
+    occupy_distance: float,
+    held_steps: np.ndarray,
+    first_held: np.ndarray,
+    t: np.ndarray,
+    failed: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`hold_points_numpy`, which documents it, in one compiled pass (bit-identical)."""
     b, n = auv_x.shape
     num_points = point_x.shape[1]
     point_occupied = np.zeros((b, num_points), dtype=np.bool_)
     auv_occupies = np.zeros((b, n), dtype=np.bool_)
     distance = np.zeros((b, n))
+    first = np.empty((b, num_points), dtype=np.int64)
+    success = np.empty(b, dtype=np.bool_)
     for w in range(b):
         for i in range(n):
             k = assignment[w, i]
@@ -287,4 +339,13 @@ def occupancy_kernel(
             if alive[w, i] and d <= occupy_distance:
                 auv_occupies[w, i] = True
                 point_occupied[w, k] = True
-    return point_occupied, auv_occupies, distance
+        t[w] += 1
+        every = True
+        for p in range(num_points):
+            held = point_occupied[w, p]
+            if held:
+                held_steps[w, p] += 1
+            first[w, p] = t[w] if held and first_held[w, p] < 0 else first_held[w, p]
+            every = every and held
+        success[w] = every and not failed[w]
+    return point_occupied, auv_occupies, distance, first, success

@@ -10,8 +10,8 @@ results are bit-identical to that code, which stays as the reference.
 
 Every kernel is declared once, next to its reference, with :func:`kernel`::
 
-    @kernel(reference=occupancy_numpy, example=occupancy_example)
-    def occupancy_kernel(auv_x, auv_y, ...):  # plain loops, compiled by numba
+    @kernel(reference=hold_points_numpy, example=_hold_example)
+    def hold_points(auv_x, auv_y, ...):  # plain loops, compiled by numba
         ...
 
 which puts it in :data:`KERNELS`. Calling the :class:`Kernel` runs the

@@ -303,15 +303,14 @@ class Simulator:
             cap.assignment[rows] = capture_mod.assign_points(cost, auvs.alive[rows])
         if any_collision:
             cap.assignment = np.where(auvs.alive, cap.assignment, -1)
-        point_occupied, auv_occupies, distance_after = capture_mod.occupancy_kernel(
-            auvs.x, auvs.y, auvs.alive, cap.assignment, cap.x, cap.y, float(cfg.capture.occupy_distance)
-        )
+        # Occupancy, time, the points' records and success in one pass (capture.hold_points).
+        point_occupied, auv_occupies, distance_after, cap.first_held, success = capture_mod.hold_points(
+            auvs.x, auvs.y, auvs.alive, cap.assignment, cap.x, cap.y, float(cfg.capture.occupy_distance),
+            cap.held_steps, cap.first_held, state.t, failed,
+        )  # fmt: skip
         cap.occupied = point_occupied
         cap.auv_occupies = auv_occupies
         cap.distance = distance_after
-        state.t += 1
-        cap.held_steps += point_occupied
-        cap.first_held = np.where((cap.first_held < 0) & point_occupied, state.t[:, None], cap.first_held)
         return StepEvents(
             collided=collided,
             collision_kind=collision_kind,
@@ -319,7 +318,7 @@ class Simulator:
             distance_after=distance_after,
             auv_occupies=auv_occupies,
             point_occupied=point_occupied,
-            success=np.logical_and.reduce(point_occupied, axis=1) & ~failed,
+            success=success,
             failed=failed,
         )
 
