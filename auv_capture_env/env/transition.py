@@ -242,7 +242,7 @@ class Transition:
         done = terminated | truncated
         terminations = active & (collided | terminated[:, None])
         truncations = active & truncated[:, None] & ~terminations
-        final_metrics = np.full(len(done), None, dtype=object)
+        final_metrics = np.empty(len(done), dtype=object)  # all None
         if np.logical_or.reduce(done, axis=None):
             rows = np.flatnonzero(done)
             ok = success[rows]
