@@ -21,9 +21,11 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+from typing import Any
 
 import numpy as np
 
+from auv_capture_env.core.jit import kernel
 from auv_capture_env.core.params import MovingObstacleParams, StaticObstacleParams, WorkspaceParams
 from auv_capture_env.core.random import RandomSource, rows_of
 from auv_capture_env.core.state import MovingObstacleState, StaticObstacleState
@@ -306,7 +308,7 @@ def _reflect_in_box(
     lo_y: float | np.ndarray,
     hi_y: float | np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Mirror positions that left the box back inside and flip the heading component."""
+    """Mirror positions that left the box back inside and flip the heading component (the numpy reference of :data:`reflect_in_box`)."""
     over_x = (x < lo_x) | (x > hi_x)
     over_y = (y < lo_y) | (y > hi_y)
     if not np.logical_or.reduce(over_x | over_y, axis=None):
@@ -317,6 +319,51 @@ def _reflect_in_box(
     heading = np.where(over_y, -heading, heading)
     # A step longer than the box could still be outside after one mirror.
     return np.clip(x, lo_x, hi_x), np.clip(y, lo_y, hi_y), heading
+
+
+def _reflect_example(rng: np.random.Generator) -> tuple[Any, ...]:
+    """Random arguments of :data:`reflect_in_box`: points inside, just outside and far outside the box."""
+    b, n = int(rng.integers(1, 4)), int(rng.integers(1, 7))
+    lo, hi = float(rng.uniform(0, 10)), float(rng.uniform(50, 300))
+    x, y = rng.uniform(lo - 2 * hi, 3 * hi, (2, b, n))
+    inside = rng.random((b, n)) < 0.5
+    x = np.where(inside, rng.uniform(lo, hi, (b, n)), x)
+    return x, y, rng.uniform(-np.pi, np.pi, (b, n)), lo, hi, lo, float(rng.uniform(50, 300))
+
+
+@kernel(reference=_reflect_in_box, example=_reflect_example)
+def reflect_in_box(
+    x: np.ndarray,
+    y: np.ndarray,
+    heading: np.ndarray,
+    lo_x: float,
+    hi_x: float,
+    lo_y: float,
+    hi_y: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`_reflect_in_box` with scalar bounds in one compiled pass (bit-identical; new arrays)."""
+    b, n = x.shape
+    out_x = np.empty((b, n))
+    out_y = np.empty((b, n))
+    out_h = np.empty((b, n))
+    for w in range(b):
+        for i in range(n):
+            xi, yi, h = x[w, i], y[w, i], heading[w, i]
+            over_x = xi < lo_x or xi > hi_x
+            over_y = yi < lo_y or yi > hi_y
+            if over_x:
+                xi = 2 * lo_x - xi if xi < lo_x else 2 * hi_x - xi
+                h = np.pi - h
+            if over_y:
+                yi = 2 * lo_y - yi if yi < lo_y else 2 * hi_y - yi
+                h = -h
+            if over_x or over_y:  # np.clip after the mirror: max(x, lo) then min(., hi), as numpy's clip loop
+                xi = xi if xi > lo_x else lo_x
+                xi = xi if xi < hi_x else hi_x
+                yi = yi if yi > lo_y else lo_y
+                yi = yi if yi < hi_y else hi_y
+            out_x[w, i], out_y[w, i], out_h[w, i] = xi, yi, h
+    return out_x, out_y, out_h
 
 
 class MovingObstacleStepper:
@@ -353,13 +400,13 @@ class MovingObstacleStepper:
                 step = speed * dt if dt != 1.0 else speed  # x * 1.0 is x: skip it at the paper's dt = 1
                 x = obs.x[:, idx] + step * np.cos(heading)
                 y = obs.y[:, idx] + step * np.sin(heading)
-                box: tuple[float | np.ndarray, ...]
                 if self._per_obstacle_radius:  # hand-placed obstacles have their own radii
                     r = obs.radius[:, idx]
-                    box = (r, self._workspace.width - r, r, self._workspace.height - r)
+                    x, y, heading = _reflect_in_box(
+                        x, y, heading, r, self._workspace.width - r, r, self._workspace.height - r
+                    )
                 else:
-                    box = self._box
-                x, y, heading = _reflect_in_box(x, y, heading, *box)
+                    x, y, heading = reflect_in_box(x, y, heading, *self._box)
                 if heading is not old_heading:  # neither turned nor reflected: nothing to write back
                     obs.heading[:, idx] = heading
             elif code == FORM_CODES["orbit"]:
