@@ -156,7 +156,10 @@ class Kernel:
 
     def __call__(self, *args: Any) -> Any:
         """The compiled loop's result when :data:`ENABLED`, else the reference's (the same)."""
-        return self.compiled(*args) if ENABLED else self.reference(*args)
+        if not ENABLED:
+            return self.reference(*args)
+        compiled = self._compiled  # the attribute, not the property: this runs several times per step
+        return (compiled if compiled is not None else self.compiled)(*args)
 
     def __repr__(self) -> str:
         return f"Kernel({self.name})"
