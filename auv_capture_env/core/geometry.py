@@ -64,10 +64,13 @@ def contact_reach(config: EnvConfig, state: WorldState) -> np.ndarray:
     sob, mob = state.static_obstacles, state.moving_obstacles
     body = config.auv.body_radius
     b, n = state.auvs.x.shape
-    static = np.broadcast_to((sob.radius + body)[:, None, :], (b, n, sob.radius.shape[1]))
-    moving = np.broadcast_to((mob.radius + body)[:, None, :], (b, n, mob.radius.shape[1]))
-    pairs = np.broadcast_to(pair_reach(n, body), (b, n, n))
-    return np.concatenate([static, moving, pairs], axis=2)
+    m, o = sob.radius.shape[1], mob.radius.shape[1]
+    # Filled by broadcasting assignments (no broadcast_to and concatenate: this runs at every reset).
+    reach = np.empty((b, n, m + o + n))
+    reach[:, :, :m] = (sob.radius + body)[:, None, :]
+    reach[:, :, m : m + o] = (mob.radius + body)[:, None, :]
+    reach[:, :, m + o :] = pair_reach(n, body)
+    return reach
 
 
 def sonar_radii2(config: EnvConfig, state: WorldState) -> np.ndarray:
