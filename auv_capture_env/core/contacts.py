@@ -220,6 +220,33 @@ def resolve_contacts(
     column_kind: np.ndarray,
     pair_reach: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Kinds and stopping fractions of this step's contacts (:func:`resolve_contacts_numpy` documents it).
+
+    Runs the compiled :data:`resolve_contacts_kernel` (its reference is
+    :func:`resolve_contacts_numpy`).
+    """
+    return resolve_contacts_kernel(
+        alive0, x0, y0, dx, dy, s_circles, s_wall, s_first, collided, pairs[0], pairs[1], num_circles,
+        column_kind, pair_reach,
+    )  # fmt: skip
+
+
+def resolve_contacts_numpy(
+    alive0: np.ndarray,
+    x0: np.ndarray,
+    y0: np.ndarray,
+    dx: np.ndarray,
+    dy: np.ndarray,
+    s_circles: np.ndarray,
+    s_wall: np.ndarray,
+    s_first: np.ndarray,
+    collided: np.ndarray,
+    flat: np.ndarray,
+    s_kept: np.ndarray,
+    num_circles: int,
+    column_kind: np.ndarray,
+    pair_reach: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Kinds and stopping fractions of this step's contacts, worked out in the worlds that have one.
 
     Args:
@@ -232,8 +259,9 @@ def resolve_contacts(
         s_wall: Earliest contact fractions ``(B, N)`` with the walls.
         s_first: The smaller of the two.
         collided: ``(B, N)`` live AUVs with a contact within the step.
-        pairs: The kept pairs of :func:`swept_contacts` (flat indices,
-            contact fractions).
+        flat: Flat indices ``b * N * C + i * C + j`` of the pairs kept by
+            :func:`swept_contacts` (or every pair).
+        s_kept: Their contact fractions.
         num_circles: Circles C per world.
         column_kind: Collision kind code of each circle column ``(C,)``.
         pair_reach: AUV-AUV contact distances ``(N, N)`` (:func:`pair_reach`).
@@ -246,7 +274,6 @@ def resolve_contacts(
     rows = np.flatnonzero(np.logical_or.reduce(collided, axis=1))
     local = np.full(b, -1, dtype=np.int64)
     local[rows] = np.arange(rows.size)
-    flat, s_kept = pairs
     world = flat // (n * num_circles)
     mine = local[world] >= 0
     # The dense contact fractions of those worlds (pairs not kept cannot touch).
@@ -326,6 +353,168 @@ def settle_pairs(
             break
         collided, kind, frac = new_collided, new_kind, new_frac
     return collided, kind, frac
+
+
+def _pair_contact(fx: float, fy: float, dx: float, dy: float, r: float) -> float:
+    """:func:`~auv_capture_env.core.collisions.first_contact` of one pair (scalars), the same operations."""
+    a = dx * dx + dy * dy
+    b = fx * dx + fy * dy
+    c = fx * fx + fy * fy - r * r
+    if c <= 0:
+        return 0.0
+    s = (-b - math.sqrt(b * b - a * c)) / a if a != 0 else math.nan
+    return s if 0 <= s <= 1 else math.inf
+
+
+def _resolve_example(rng: np.random.Generator) -> tuple[Any, ...]:
+    """Random arguments of :data:`resolve_contacts_kernel`: crowded worlds where AUVs hit each other and obstacles."""
+    b, n, m = int(rng.integers(1, 5)), int(rng.integers(1, 7)), int(rng.integers(0, 6))
+    x0, y0 = rng.uniform(20, 60, (2, b, n))
+    dx, dy = rng.normal(0, 12, (2, b, n))
+    x0[0, 0], dx[0, 0] = 6.0, -12.0  # at least one contact (the wall), as when the step calls it
+    ox, oy = rng.uniform(0, 80, (2, b, m))
+    circle_dx = np.concatenate([rng.normal(0, 6, (b, m)), dx], axis=1)
+    circle_dy = np.concatenate([rng.normal(0, 6, (b, m)), dy], axis=1)
+    body = float(rng.uniform(0.5, 4))
+    reach = np.concatenate(
+        [
+            np.broadcast_to(rng.uniform(2, 10, (b, 1, m)) + body, (b, n, m)),
+            np.broadcast_to(pair_reach(n, body), (b, n, n)),
+        ],
+        axis=2,
+    )
+    alive = rng.random((b, n)) < 0.85
+    alive[0, 0] = True
+    s_all, s_circles, s_wall = swept_dense_numpy(
+        x0, y0, dx, dy, np.concatenate([ox, x0], axis=1), np.concatenate([oy, y0], axis=1), circle_dx, circle_dy,
+        reach, reach * reach, alive, m, np.full((b, n), np.inf), 80.0, 80.0, body,
+    )  # fmt: skip
+    s_first = np.minimum(s_circles, s_wall)
+    collided = alive & (s_first <= 1.0)
+    kinds = column_kinds(m // 2, m - m // 2, n)
+    return (
+        alive, x0, y0, dx, dy, s_circles, s_wall, s_first, collided, np.arange(s_all.size), s_all.reshape(-1),
+        m + n, kinds, pair_reach(n, body),
+    )  # fmt: skip
+
+
+@kernel(reference=resolve_contacts_numpy, example=_resolve_example, helpers=(_pair_contact,))
+def resolve_contacts_kernel(
+    alive0: np.ndarray,
+    x0: np.ndarray,
+    y0: np.ndarray,
+    dx: np.ndarray,
+    dy: np.ndarray,
+    s_circles: np.ndarray,
+    s_wall: np.ndarray,
+    s_first: np.ndarray,
+    collided: np.ndarray,
+    flat: np.ndarray,
+    s_kept: np.ndarray,
+    num_circles: int,
+    column_kind: np.ndarray,
+    pair_reach: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`resolve_contacts_numpy` and :func:`settle_pairs` in one compiled pass (bit-identical).
+
+    As in the reference, the AUV-AUV iteration runs over all worlds with a
+    contact together and stops when none of them changes.
+    """
+    b, n = collided.shape
+    c = num_circles
+    m_o = c - n
+    out_collided = collided.copy()
+    out_kind = np.zeros((b, n), dtype=np.int8)
+    out_frac = np.ones((b, n))
+    rows = np.empty(b, dtype=np.int64)
+    local = np.full(b, -1, dtype=np.int64)
+    r = 0
+    for w in range(b):
+        for i in range(n):
+            if collided[w, i]:
+                local[w] = r
+                rows[r] = w
+                r += 1
+                break
+    s_all = np.full((r, n, c), np.inf)
+    for p in range(flat.shape[0]):
+        w = flat[p] // (n * c)
+        if local[w] >= 0:
+            rest = flat[p] % (n * c)
+            s_all[local[w], rest // c, rest % c] = s_kept[p]
+    sub_collided = np.empty((r, n), dtype=np.bool_)
+    kind = np.empty((r, n), dtype=np.int8)
+    frac = np.empty((r, n))
+    for k in range(r):
+        w = rows[k]
+        for i in range(n):
+            column = 0  # argmin: the first smallest
+            for j in range(1, c):
+                if s_all[k, i, j] < s_all[k, i, column]:
+                    column = j
+            kind[k, i] = COLLISION_BOUNDARY if s_wall[w, i] < s_circles[w, i] else column_kind[column]
+            sub_collided[k, i] = collided[w, i]
+            frac[k, i] = s_first[w, i] if collided[w, i] else 1.0
+    if n > 1 and r > 0:
+        s_obstacles = np.empty((r, n))
+        obstacle_kind = np.empty((r, n), dtype=np.int8)
+        for k in range(r):
+            w = rows[k]
+            for i in range(n):
+                s_circle = math.inf
+                column = 0
+                for j in range(m_o):
+                    v = s_all[k, i, j]
+                    if v < s_circle:
+                        s_circle = v
+                    if v < s_all[k, i, column]:
+                        column = j
+                circle_kind = column_kind[column] if m_o else COLLISION_BOUNDARY
+                s_obstacles[k, i] = s_circle if s_circle <= s_wall[w, i] else s_wall[w, i]
+                obstacle_kind[k, i] = COLLISION_BOUNDARY if s_wall[w, i] <= s_circle else circle_kind
+        new_collided = np.empty((r, n), dtype=np.bool_)
+        new_kind = np.empty((r, n), dtype=np.int8)
+        new_frac = np.empty((r, n))
+        for _ in range(n + 1):
+            same = True
+            for k in range(r):
+                w = rows[k]
+                for i in range(n):
+                    s_pair = math.inf
+                    for j in range(n):
+                        sj = frac[k, j]
+                        fx, fy = x0[w, i] - x0[w, j], y0[w, i] - y0[w, j]
+                        rdx, rdy = dx[w, i] - dx[w, j], dy[w, i] - dy[w, j]
+                        reach = pair_reach[i, j]
+                        s1 = _pair_contact(fx, fy, rdx, rdy, reach)
+                        if not s1 <= sj:
+                            s1 = math.inf
+                        rest = 1.0 - sj
+                        s2 = _pair_contact(fx + sj * rdx, fy + sj * rdy, dx[w, i] * rest, dy[w, i] * rest, reach)
+                        s2 = sj + s2 * rest if math.isfinite(s2) else math.inf
+                        s12 = s1 if s1 <= s2 else s2
+                        if s12 < s_pair:
+                            s_pair = s12
+                    so = s_obstacles[k, i]
+                    first = so if so <= s_pair else s_pair
+                    hit = alive0[w, i] and first <= 1.0
+                    new_collided[k, i] = hit
+                    new_kind[k, i] = COLLISION_AUV if s_pair < so else obstacle_kind[k, i]
+                    new_frac[k, i] = first if hit else 1.0
+                    if hit != sub_collided[k, i] or new_frac[k, i] != frac[k, i]:
+                        same = False
+            if same:
+                break
+            sub_collided[:, :] = new_collided
+            kind[:, :] = new_kind
+            frac[:, :] = new_frac
+    for k in range(r):
+        w = rows[k]
+        for i in range(n):
+            out_collided[w, i] = sub_collided[k, i]
+            out_kind[w, i] = kind[k, i] if sub_collided[k, i] else 0
+            out_frac[w, i] = frac[k, i]
+    return out_collided, out_kind, out_frac
 
 
 def swept_dense_numpy(
