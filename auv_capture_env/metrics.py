@@ -93,6 +93,11 @@ def episode_metrics(state: WorldState, world: int, success: bool, capture_time: 
     return episode_metrics_rows(state, np.array([world]), np.array([success]), [capture_time])[0]
 
 
+_KIND_NAMES = COLLISION_KINDS[1:]
+_KIND_CODES = np.arange(1, len(COLLISION_KINDS))
+_THRESHOLD_NAMES = tuple(f"{deg:g}deg" for deg in TURN_SENSITIVITY_DEG)
+
+
 def episode_metrics_rows(
     state: WorldState, worlds: np.ndarray, success: np.ndarray, capture_time: list[int | None]
 ) -> list[dict[str, Any]]:
@@ -114,9 +119,8 @@ def episode_metrics_rows(
     clearance[~np.isfinite(raw_clearance)] = None
     first_held = raw_first_held.astype(object)
     first_held[raw_first_held < 0] = None
-    kinds = [name for i, name in enumerate(COLLISION_KINDS) if i > 0]
-    by_kind = np.stack([(codes == i).sum(axis=1) for i in range(1, len(COLLISION_KINDS))], axis=1)
-    thresholds = [f"{deg:g}deg" for deg in TURN_SENSITIVITY_DEG]
+    kinds, thresholds = _KIND_NAMES, _THRESHOLD_NAMES
+    by_kind = (codes[:, :, None] == _KIND_CODES).sum(axis=1)  # (W, kinds): one comparison for all kinds
     # Whole columns as Python lists (one tolist each), then one dict per world from a zip of them.
     columns = {
         "success": np.asarray(success, dtype=bool).tolist(),
@@ -132,7 +136,7 @@ def episode_metrics_rows(
         "min_clearance_per_auv": clearance.tolist(),
         "energy": energy.sum(axis=1).tolist(),
         "energy_per_auv": energy.tolist(),
-        "collisions": np.count_nonzero(codes, axis=1).tolist(),
+        "collisions": by_kind.sum(axis=1).tolist(),
         "collisions_by_kind": [dict(zip(kinds, row, strict=True)) for row in by_kind.tolist()],
         "auvs_lost": (~a.alive[worlds]).sum(axis=1).tolist(),
         "point_held_steps": state.capture.held_steps[worlds].tolist(),
