@@ -52,23 +52,90 @@ _MOVING_CANDIDATES = 8
 _MAX_ROUNDS = 50
 
 
-def _clear_of(
-    x: np.ndarray, y: np.ndarray, radius: np.ndarray | float, keep_x: np.ndarray, keep_y: np.ndarray, gap: float
+def _clear_of_numpy(
+    x: np.ndarray, y: np.ndarray, radius: np.ndarray, keep_x: np.ndarray, keep_y: np.ndarray, gap: float
 ) -> np.ndarray:
-    """Mask of candidates ``(B, C)`` at least ``gap`` from every keep-out point ``(B, P)``."""
+    """Mask of candidates ``(B, C)`` (radii ``(B, C)``) at least ``gap`` from every keep-out point ``(B, P)``.
+
+    The numpy reference of :data:`clear_of`.
+    """
     if keep_x.shape[1] == 0:
         return np.ones(x.shape, dtype=bool)
     dx = x[:, :, None] - keep_x[:, None, :]
     dy = y[:, :, None] - keep_y[:, None, :]
     # Squared distances against the squared bound: no hypot, the slowest part of a reset.
-    bound = np.asarray(radius) + gap
+    bound = radius + gap
     return np.logical_and.reduce(dx * dx + dy * dy >= (bound * bound)[..., None], axis=2)
 
 
-def _first_valid(valid: np.ndarray, count: int) -> tuple[np.ndarray, np.ndarray]:
-    """Indices of the first ``count`` valid candidates of each world, and which worlds have enough."""
+def _clear_example(rng: np.random.Generator) -> tuple[Any, ...]:
+    """Random arguments of :data:`clear_of`: candidates near the keep-out points, on the bound included."""
+    b, c, p = int(rng.integers(1, 4)), int(rng.integers(1, 70)), int(rng.integers(0, 12))
+    keep_x, keep_y = rng.uniform(0, 100, (2, b, p))
+    x, y = rng.uniform(0, 100, (2, b, c))
+    radius = rng.uniform(2, 10, (b, c))
+    gap = float(rng.uniform(0, 10))
+    if p:  # one candidate exactly on the bound of a keep-out point
+        x[:, 0], y[:, 0] = keep_x[:, 0] + radius[:, 0] + gap, keep_y[:, 0]
+    return x, y, radius, keep_x, keep_y, gap
+
+
+@kernel(reference=_clear_of_numpy, example=_clear_example)
+def clear_of(
+    x: np.ndarray, y: np.ndarray, radius: np.ndarray, keep_x: np.ndarray, keep_y: np.ndarray, gap: float
+) -> np.ndarray:
+    """:func:`_clear_of_numpy`, which documents it, in one compiled pass (bit-identical)."""
+    b, c = x.shape
+    p = keep_x.shape[1]
+    out = np.ones((b, c), dtype=np.bool_)
+    for w in range(b):
+        for j in range(c):
+            bound = radius[w, j] + gap
+            bound2 = bound * bound
+            for k in range(p):
+                dx = x[w, j] - keep_x[w, k]
+                dy = y[w, j] - keep_y[w, k]
+                if not dx * dx + dy * dy >= bound2:
+                    out[w, j] = False
+                    break
+    return out
+
+
+def _first_valid_numpy(valid: np.ndarray, count: int) -> tuple[np.ndarray, np.ndarray]:
+    """Indices of the first ``count`` valid candidates of each world (then the invalid ones, in order), and which worlds have enough.
+
+    The numpy reference of :data:`first_valid`.
+    """
     order = np.argsort(~valid, axis=1, kind="stable")[:, :count]
     enough = valid.sum(axis=1) >= count
+    return order, enough
+
+
+def _valid_example(rng: np.random.Generator) -> tuple[Any, ...]:
+    """Random arguments of :data:`first_valid`."""
+    b, c = int(rng.integers(1, 5)), int(rng.integers(1, 70))
+    return rng.random((b, c)) < rng.uniform(0.05, 0.95), int(rng.integers(1, c + 1))
+
+
+@kernel(reference=_first_valid_numpy, example=_valid_example)
+def first_valid(valid: np.ndarray, count: int) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_first_valid_numpy`, which documents it, in one compiled pass (the same indices)."""
+    b, c = valid.shape
+    order = np.empty((b, count), dtype=np.int64)
+    enough = np.empty(b, dtype=np.bool_)
+    for w in range(b):
+        k = 0
+        for j in range(c):  # the valid candidates in order, then the others (a stable sort of ~valid)
+            if valid[w, j] and k < count:
+                order[w, k] = j
+                k += 1
+        enough[w] = k >= count
+        for j in range(c):
+            if k >= count:
+                break
+            if not valid[w, j]:
+                order[w, k] = j
+                k += 1
     return order, enough
 
 
@@ -116,8 +183,8 @@ def generate_static_obstacles(
         r = sub.uniform(lo, hi, size=shape)
         x = r + sub.random(shape) * np.maximum(workspace.width - 2 * r, 0.0)
         y = r + sub.random(shape) * np.maximum(workspace.height - 2 * r, 0.0)
-        valid = _clear_of(x, y, r, keep_x[todo], keep_y[todo], params.clearance)
-        order, enough = _first_valid(valid, m)
+        valid = clear_of(x, y, r, keep_x[todo], keep_y[todo], float(params.clearance))
+        order, enough = first_valid(valid, m)
         done = todo[enough]
         rows = np.arange(order.shape[0])[:, None]
         out_x[done] = x[rows, order][enough]
@@ -241,7 +308,7 @@ def _draw_moving_candidates(
     shape = (batch, count, _MOVING_CANDIDATES)
     # One draw for every parameter; each form then uses the rows it needs.
     # Drawn batch-first (world b's numbers in row b), then parameter-first.
-    u = np.moveaxis(rng.random((batch, 8, *shape[1:])), 1, 0)
+    u = rng.random((batch, 8, *shape[1:])).transpose(1, 0, 2, 3)
     lo, hi = params.speed_range
     speed = lo + u[0] * (hi - lo)
     heading = (2.0 * u[1] - 1.0) * np.pi
@@ -273,7 +340,8 @@ def _draw_moving_candidates(
         phase = np.where(is_orbit, angle, phase)
     valid = (x >= r) & (x <= w - r) & (y >= r) & (y <= h - r)
     flat = (batch, count * _MOVING_CANDIDATES)
-    valid &= _clear_of(x.reshape(flat), y.reshape(flat), r, keep_x, keep_y, params.clearance).reshape(shape)
+    radius = np.full(flat, float(r))
+    valid &= clear_of(x.reshape(flat), y.reshape(flat), radius, keep_x, keep_y, float(params.clearance)).reshape(shape)
     pick = np.argmax(valid, axis=2)
     rows, cols = np.arange(batch)[:, None], np.arange(count)[None, :]
 
