@@ -105,7 +105,8 @@ class Simulator:
         """Initial state of ``batch_size`` worlds, everything random drawn from ``rng``."""
         cfg = self.config
         b, n = batch_size, cfg.auv.count
-        starts = np.broadcast_to(self._default_starts, (b, n, 3)).copy()  # given or default poses
+        starts = np.empty((b, n, 3))  # given or default poses
+        starts[:] = self._default_starts
         if cfg.auv.start_jitter > 0:
             starts[..., :2] += rng.uniform(-cfg.auv.start_jitter, cfg.auv.start_jitter, size=(b, n, 2))
             margin = cfg.auv.body_radius + 1e-6
