@@ -294,6 +294,11 @@ def _form_codes(forms: tuple[str, ...]) -> tuple[np.ndarray, bool, bool]:
     return codes, "orbit" in forms, "patrol" in forms
 
 
+_CANDIDATE_FIELDS = (
+    "x", "y", "speed", "heading", "anchor_x", "anchor_y", "end_x", "end_y", "phase", "direction", "orbit_radius",
+)  # fmt: skip
+
+
 def _draw_moving_candidates(
     params: MovingObstacleParams,
     workspace: WorkspaceParams,
@@ -303,18 +308,61 @@ def _draw_moving_candidates(
 ) -> tuple[MovingObstacleState, np.ndarray]:
     """One round of rejection sampling: the first valid of a few candidates per obstacle, and which succeeded."""
     batch, count = keep_x.shape[0], params.count
-    w, h, r = workspace.width, workspace.height, params.radius
     forms, has_orbit, has_patrol = _form_codes(params.forms)
-    shape = (batch, count, _MOVING_CANDIDATES)
     # One draw for every parameter; each form then uses the rows it needs.
     # Drawn batch-first (world b's numbers in row b), then parameter-first.
-    u = rng.random((batch, 8, *shape[1:])).transpose(1, 0, 2, 3)
-    lo, hi = params.speed_range
-    speed = lo + u[0] * (hi - lo)
+    u = rng.random((batch, 8, count, _MOVING_CANDIDATES)).transpose(1, 0, 2, 3)
+    none = np.empty((0, 0, 0))
+    # The sines and cosines in numpy (the kernel does no trigonometry): of the heading for
+    # patrol ends, of the start angle for orbits.
+    heading = (2.0 * u[1] - 1.0) * np.pi if has_patrol else none
+    angle = (2.0 * u[7] - 1.0) * np.pi if has_orbit else none
+    w, h = float(workspace.width), float(workspace.height)
+    fields, valid = moving_candidates(
+        np.ascontiguousarray(u), np.cos(heading), np.sin(heading), np.cos(angle), np.sin(angle), forms,
+        has_orbit, has_patrol, *map(float, (*params.speed_range, *params.orbit_radius_range, *params.patrol_length_range)),
+        w, h, float(params.radius), keep_x, keep_y, float(params.clearance),
+    )  # fmt: skip
+    values = dict(zip(_CANDIDATE_FIELDS, fields, strict=True))
+    drawn = MovingObstacleState(
+        vx=np.zeros((batch, count)),
+        vy=np.zeros((batch, count)),
+        radius=np.full((batch, count), float(params.radius)),
+        **values,
+    )
+    return drawn, valid
+
+
+def moving_candidates_numpy(
+    u: np.ndarray, cos_h: np.ndarray, sin_h: np.ndarray, cos_a: np.ndarray, sin_a: np.ndarray, forms: np.ndarray,
+    has_orbit: bool, has_patrol: bool, speed_lo: float, speed_hi: float, orbit_lo: float, orbit_hi: float,
+    patrol_lo: float, patrol_hi: float, w: float, h: float, r: float, keep_x: np.ndarray, keep_y: np.ndarray,
+    clearance: float,
+) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """The candidates of one round and the first valid one per obstacle (the numpy reference of :data:`moving_candidates`).
+
+    Args:
+        u: ``(8, B, O, C)`` uniform numbers: speed, heading, direction, orbit
+            radius, anchor x, anchor y, patrol length, patrol fraction or orbit angle.
+        cos_h: ``(B, O, C)`` cosine of the heading ``(2 u[1] - 1) pi``
+            (``sin_h`` its sine); empty without patrols.
+        cos_a: Cosine of the orbit angle ``(2 u[7] - 1) pi`` (``sin_a`` its sine); empty without orbits.
+        forms: ``(O,)`` form codes; ``has_orbit`` and ``has_patrol`` whether any obstacle has that form.
+        speed_lo: Range of the speeds (``speed_hi``), likewise of the orbit radii and patrol lengths.
+        w: Workspace width (``h`` height); ``r`` the obstacles' radius.
+        keep_x: ``(B, P)`` keep-out points (``keep_y``), to be kept ``clearance`` from.
+
+    Returns:
+        ``(fields, valid)``: ``(11, B, O)`` the picked candidate's
+        :data:`_CANDIDATE_FIELDS` (the first valid one, else the first) and
+        ``(B, O)`` whether any candidate was valid.
+    """
+    shape = u.shape[1:]
+    batch, count = shape[0], shape[1]
+    speed = speed_lo + u[0] * (speed_hi - speed_lo)
     heading = (2.0 * u[1] - 1.0) * np.pi
     direction = np.where(u[2] < 0.5, -1.0, 1.0)
-    lo, hi = params.orbit_radius_range
-    orbit_radius = lo + u[3] * (hi - lo)
+    orbit_radius = orbit_lo + u[3] * (orbit_hi - orbit_lo)
     # Orbit centres are drawn so that the whole orbit stays inside when it fits.
     margin = np.minimum(orbit_radius + r, min(w, h) / 2) if has_orbit else np.full(shape, min(r, min(w, h) / 2))
     ax = margin + u[4] * (w - 2 * margin)
@@ -323,10 +371,9 @@ def _draw_moving_candidates(
     ex, ey = ax, ay
     form = forms[None, :, None]
     if has_patrol:
-        lo, hi = params.patrol_length_range
-        length = lo + u[6] * (hi - lo)
-        ex = np.clip(ax + length * np.cos(heading), r, w - r)
-        ey = np.clip(ay + length * np.sin(heading), r, h - r)
+        length = patrol_lo + u[6] * (patrol_hi - patrol_lo)
+        ex = np.clip(ax + length * cos_h, r, w - r)
+        ey = np.clip(ay + length * sin_h, r, h - r)
         is_patrol = form == FORM_CODES["patrol"]
         fraction = u[7]
         x = np.where(is_patrol, ax + fraction * (ex - ax), x)
@@ -335,36 +382,99 @@ def _draw_moving_candidates(
     if has_orbit:
         is_orbit = form == FORM_CODES["orbit"]
         angle = (2.0 * u[7] - 1.0) * np.pi
-        x = np.where(is_orbit, ax + orbit_radius * np.cos(angle), x)
-        y = np.where(is_orbit, ay + orbit_radius * np.sin(angle), y)
+        x = np.where(is_orbit, ax + orbit_radius * cos_a, x)
+        y = np.where(is_orbit, ay + orbit_radius * sin_a, y)
         phase = np.where(is_orbit, angle, phase)
     valid = (x >= r) & (x <= w - r) & (y >= r) & (y <= h - r)
-    flat = (batch, count * _MOVING_CANDIDATES)
-    radius = np.full(flat, float(r))
-    valid &= clear_of(x.reshape(flat), y.reshape(flat), radius, keep_x, keep_y, float(params.clearance)).reshape(shape)
+    flat = (batch, count * shape[2])
+    radius = np.full(flat, r)
+    valid &= _clear_of_numpy(x.reshape(flat), y.reshape(flat), radius, keep_x, keep_y, clearance).reshape(shape)
     pick = np.argmax(valid, axis=2)
     rows, cols = np.arange(batch)[:, None], np.arange(count)[None, :]
+    every = (x, y, speed, heading, ax, ay, ex, ey, phase, direction, orbit_radius)
+    return np.stack([a[rows, cols, pick] for a in every]), valid.any(axis=2)
 
-    def take(a: np.ndarray) -> np.ndarray:
-        return a[rows, cols, pick]
 
-    drawn = MovingObstacleState(
-        x=take(x),
-        y=take(y),
-        vx=np.zeros((batch, count)),
-        vy=np.zeros((batch, count)),
-        radius=np.full((batch, count), float(r)),
-        speed=take(speed),
-        heading=take(heading),
-        anchor_x=take(ax),
-        anchor_y=take(ay),
-        end_x=take(ex),
-        end_y=take(ey),
-        phase=take(phase),
-        direction=take(direction),
-        orbit_radius=take(orbit_radius),
-    )
-    return drawn, valid.any(axis=2)
+def _candidates_example(rng: np.random.Generator) -> tuple[Any, ...]:
+    """Random arguments of :data:`moving_candidates`: mixed forms in a small box, keep-out points among them."""
+    b, o, c, p = int(rng.integers(1, 4)), int(rng.integers(1, 6)), int(rng.integers(1, 9)), int(rng.integers(0, 8))
+    u = rng.random((8, b, o, c))
+    forms = rng.integers(0, 4, o)
+    has_orbit, has_patrol = bool((forms == FORM_CODES["orbit"]).any()), bool((forms == FORM_CODES["patrol"]).any())
+    none = np.empty((0, 0, 0))
+    heading = (2.0 * u[1] - 1.0) * np.pi if has_patrol else none
+    angle = (2.0 * u[7] - 1.0) * np.pi if has_orbit else none
+    w, h = float(rng.uniform(40, 120)), float(rng.uniform(40, 120))
+    return (
+        u, np.cos(heading), np.sin(heading), np.cos(angle), np.sin(angle), forms, has_orbit, has_patrol,
+        1.0, 6.0, 5.0, 40.0, 10.0, 80.0, w, h, float(rng.uniform(1, 8)),
+        rng.uniform(0, w, (b, p)), rng.uniform(0, h, (b, p)), float(rng.uniform(0, 15)),
+    )  # fmt: skip
+
+
+@kernel(reference=moving_candidates_numpy, example=_candidates_example)
+def moving_candidates(
+    u: np.ndarray, cos_h: np.ndarray, sin_h: np.ndarray, cos_a: np.ndarray, sin_a: np.ndarray, forms: np.ndarray,
+    has_orbit: bool, has_patrol: bool, speed_lo: float, speed_hi: float, orbit_lo: float, orbit_hi: float,
+    patrol_lo: float, patrol_hi: float, w: float, h: float, r: float, keep_x: np.ndarray, keep_y: np.ndarray,
+    clearance: float,
+) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+    """:func:`moving_candidates_numpy`, which documents it, in one compiled pass (bit-identical)."""
+    _, batch, count, num = u.shape
+    fields = np.empty((11, batch, count))
+    valid_any = np.zeros((batch, count), dtype=np.bool_)
+    half = min(w, h) / 2
+    fixed_margin = min(r, half)
+    bound = r + clearance
+    bound2 = bound * bound
+    hi_x, hi_y = w - r, h - r
+    value = np.empty(11)
+    for b in range(batch):
+        for o in range(count):
+            for c in range(num):
+                speed = speed_lo + u[0, b, o, c] * (speed_hi - speed_lo)
+                heading = (2.0 * u[1, b, o, c] - 1.0) * np.pi
+                direction = -1.0 if u[2, b, o, c] < 0.5 else 1.0
+                orbit_radius = orbit_lo + u[3, b, o, c] * (orbit_hi - orbit_lo)
+                margin = fixed_margin
+                if has_orbit:
+                    margin = orbit_radius + r
+                    margin = margin if margin <= half else half
+                ax = margin + u[4, b, o, c] * (w - 2 * margin)
+                ay = margin + u[5, b, o, c] * (h - 2 * margin)
+                x, y, phase, ex, ey = ax, ay, 0.0, ax, ay
+                if has_patrol:
+                    length = patrol_lo + u[6, b, o, c] * (patrol_hi - patrol_lo)
+                    ex = ax + length * cos_h[b, o, c]
+                    ex = ex if ex > r else r  # np.clip: max then min
+                    ex = ex if ex < hi_x else hi_x
+                    ey = ay + length * sin_h[b, o, c]
+                    ey = ey if ey > r else r
+                    ey = ey if ey < hi_y else hi_y
+                    if forms[o] == 2:  # patrol
+                        fraction = u[7, b, o, c]
+                        x, y, phase = ax + fraction * (ex - ax), ay + fraction * (ey - ay), fraction
+                if has_orbit and forms[o] == 1:  # orbit
+                    x = ax + orbit_radius * cos_a[b, o, c]
+                    y = ay + orbit_radius * sin_a[b, o, c]
+                    phase = (2.0 * u[7, b, o, c] - 1.0) * np.pi
+                ok = x >= r and x <= hi_x and y >= r and y <= hi_y
+                if ok:
+                    for k in range(keep_x.shape[1]):
+                        dx, dy = x - keep_x[b, k], y - keep_y[b, k]
+                        if not dx * dx + dy * dy >= bound2:
+                            ok = False
+                            break
+                if c == 0 or ok:
+                    value[0], value[1], value[2], value[3] = x, y, speed, heading
+                    value[4], value[5], value[6], value[7] = ax, ay, ex, ey
+                    value[8], value[9], value[10] = phase, direction, orbit_radius
+                if ok:
+                    valid_any[b, o] = True
+                    break
+            for k in range(11):
+                fields[k, b, o] = value[k]
+    return fields, valid_any
 
 
 def _reflect_in_box(
