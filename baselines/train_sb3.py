@@ -371,7 +371,9 @@ def make_model(args: Args, env: VecEnv, tb_dir: str | None) -> BaseAlgorithm:
         "activation_fn": {"tanh": nn.Tanh, "relu": nn.ReLU}[args.activation],
     }
     # SB3 calls the schedule with its progress_remaining (1 at the start, 0 at total_steps, resumed runs included).
-    learning_rate = args.learning_rate if args.lr_schedule == "constant" else LinearSchedule(args.learning_rate, 0.0, 1.0)
+    learning_rate = (
+        args.learning_rate if args.lr_schedule == "constant" else LinearSchedule(args.learning_rate, 0.0, 1.0)
+    )
     common: dict[str, Any] = {
         "learning_rate": learning_rate,
         "gamma": args.gamma,

@@ -270,9 +270,13 @@ def hold_points_numpy(
     ``held_steps`` ``(B, K)``, both in place.
 
     Args:
-        auv_x: ``(B, N)`` AUV positions after the step (``auv_y`` likewise);
-            ``alive``, ``assignment``, ``point_x``, ``point_y`` and
-            ``occupy_distance`` as for :func:`occupancy`.
+        auv_x: ``(B, N)`` AUV x after the step.
+        auv_y: ``(B, N)`` AUV y after the step.
+        alive: ``(B, N)`` live AUVs.
+        assignment: ``(B, N)`` point index per AUV, ``-1`` for none.
+        point_x: ``(B, K)`` capture point x.
+        point_y: ``(B, K)`` capture point y.
+        occupy_distance: An AUV this close to its point occupies it.
         held_steps: ``(B, K)`` int64 steps at whose end each point was occupied.
         first_held: ``(B, K)`` int64 first such step, ``-1`` for never.
         t: ``(B,)`` int64 step count before this step.

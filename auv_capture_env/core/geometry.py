@@ -17,13 +17,16 @@ Circle columns are, in order: the static obstacles (M), the moving obstacles
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from auv_capture_env.core.contacts import pair_reach
+from auv_capture_env.core.jit import kernel
 from auv_capture_env.core.params import EnvConfig
-from auv_capture_env.core.sensors import sonar_cull_bounds
+from auv_capture_env.core.sensors import cull_margin
 from auv_capture_env.core.state import WorldState, _ArrayState
 
 __all__ = ["EpisodeGeometry", "contact_reach", "episode_geometry", "sonar_radii2"]
@@ -61,40 +64,113 @@ class EpisodeGeometry(_ArrayState):
 
 def contact_reach(config: EnvConfig, state: WorldState) -> np.ndarray:
     """Contact distances ``(B, N, C)`` of every AUV to every circle of ``state``."""
-    sob, mob = state.static_obstacles, state.moving_obstacles
-    body = config.auv.body_radius
-    b, n = state.auvs.x.shape
-    m, o = sob.radius.shape[1], mob.radius.shape[1]
-    # Filled by broadcasting assignments (no broadcast_to and concatenate: this runs at every reset).
-    reach = np.empty((b, n, m + o + n))
-    reach[:, :, :m] = (sob.radius + body)[:, None, :]
-    reach[:, :, m : m + o] = (mob.radius + body)[:, None, :]
-    reach[:, :, m + o :] = pair_reach(n, body)
-    return reach
+    return _contact_reach(
+        state.static_obstacles.radius, state.moving_obstacles.radius, config.auv.body_radius, config.auv.count
+    )
 
 
 def sonar_radii2(config: EnvConfig, state: WorldState) -> np.ndarray:
     """Squared radii ``(B, N, C)`` of the circles each AUV's sonar sees, its own body hidden (``-inf``)."""
-    a, s, m = state.auvs, state.static_obstacles, state.moving_obstacles
-    b, n = a.x.shape
-    body = np.full((b, n), config.auv.body_radius)
-    r = np.concatenate([s.radius, m.radius, body], axis=1)
+    return _sonar_radii2(
+        state.static_obstacles.radius, state.moving_obstacles.radius, config.auv.body_radius, config.auv.count
+    )
+
+
+def _contact_reach(static_r: np.ndarray, moving_r: np.ndarray, body: float, n: int) -> np.ndarray:
+    b, m, o = static_r.shape[0], static_r.shape[1], moving_r.shape[1]
+    # Filled by broadcasting assignments (no broadcast_to and concatenate: this runs at every reset).
+    reach = np.empty((b, n, m + o + n))
+    reach[:, :, :m] = (static_r + body)[:, None, :]
+    reach[:, :, m : m + o] = (moving_r + body)[:, None, :]
+    reach[:, :, m + o :] = pair_reach(n, body)
+    return reach
+
+
+def _sonar_radii2(static_r: np.ndarray, moving_r: np.ndarray, body: float, n: int) -> np.ndarray:
+    b, m, o = static_r.shape[0], static_r.shape[1], moving_r.shape[1]
+    r = np.concatenate([static_r, moving_r, np.full((b, n), body)], axis=1)
     r2 = np.repeat((r * r)[:, None, :], n, axis=1)
-    own = s.radius.shape[1] + m.radius.shape[1] + np.arange(n)
-    r2[:, np.arange(n), own] = -np.inf
+    r2[:, np.arange(n), m + o + np.arange(n)] = -np.inf
     return r2
+
+
+def geometry_arrays_numpy(
+    static_r: np.ndarray, moving_r: np.ndarray, body: float, n: int, sonar_range: float, cull_margin: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The arrays of :class:`EpisodeGeometry`, in its field order (the numpy reference of :data:`geometry_arrays`).
+
+    Args:
+        static_r: ``(B, M)`` static obstacle radii.
+        moving_r: ``(B, O)`` moving obstacle radii.
+        body: AUV body radius.
+        n: Number of AUVs N.
+        sonar_range: The sonar's range.
+        cull_margin: The culling slack of :func:`~auv_capture_env.core.sensors.sonar_cull_bounds`.
+    """
+    reach = _contact_reach(static_r, moving_r, body, n)
+    sonar_r2 = _sonar_radii2(static_r, moving_r, body, n)
+    hidden = ~(sonar_r2 >= 0)
+    r = np.sqrt(np.where(hidden, 0.0, sonar_r2)) + cull_margin
+    sonar_reach2 = np.where(hidden, -np.inf, (r + sonar_range) ** 2).astype(np.float32)
+    sonar_side = np.where(hidden, -np.inf, r).astype(np.float32)
+    return reach, reach * reach, reach.astype(np.float32), sonar_r2, sonar_reach2, sonar_side
+
+
+def _geometry_example(rng: np.random.Generator) -> tuple[Any, ...]:
+    """Random arguments of :data:`geometry_arrays`."""
+    b, m, o, n = int(rng.integers(1, 4)), int(rng.integers(0, 21)), int(rng.integers(0, 6)), int(rng.integers(1, 7))
+    return (
+        rng.uniform(2, 12, (b, m)), rng.uniform(2, 12, (b, o)), float(rng.uniform(0.5, 3)), n,
+        float(rng.uniform(10, 120)), float(rng.uniform(0, 0.1)),
+    )  # fmt: skip
+
+
+@kernel(reference=geometry_arrays_numpy, example=_geometry_example)
+def geometry_arrays(
+    static_r: np.ndarray, moving_r: np.ndarray, body: float, n: int, sonar_range: float, cull_margin: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`geometry_arrays_numpy`, which documents it, in one compiled pass (bit-identical)."""
+    b, m, o = static_r.shape[0], static_r.shape[1], moving_r.shape[1]
+    c = m + o + n
+    reach = np.empty((b, n, c))
+    reach2 = np.empty((b, n, c))
+    reach32 = np.empty((b, n, c), dtype=np.float32)
+    sonar_r2 = np.empty((b, n, c))
+    sonar_reach2 = np.empty((b, n, c), dtype=np.float32)
+    sonar_side = np.empty((b, n, c), dtype=np.float32)
+    for w in range(b):
+        for i in range(n):
+            for j in range(c):
+                if j < m:
+                    radius = static_r[w, j]
+                    touch = radius + body
+                elif j < m + o:
+                    radius = moving_r[w, j - m]
+                    touch = radius + body
+                else:
+                    radius = body
+                    touch = math.nan if j - m - o == i else 2 * body  # pair_reach
+                reach[w, i, j] = touch
+                reach2[w, i, j] = touch * touch
+                reach32[w, i, j] = np.float32(touch)
+                r2 = -math.inf if j - m - o == i else radius * radius
+                sonar_r2[w, i, j] = r2
+                if r2 >= 0:
+                    r = math.sqrt(r2) + cull_margin
+                    v = r + sonar_range
+                    sonar_reach2[w, i, j] = np.float32(v * v)
+                    sonar_side[w, i, j] = np.float32(r)
+                else:
+                    sonar_reach2[w, i, j] = -np.inf
+                    sonar_side[w, i, j] = -np.inf
+    return reach, reach2, reach32, sonar_r2, sonar_reach2, sonar_side
 
 
 def episode_geometry(config: EnvConfig, state: WorldState) -> EpisodeGeometry:
     """The :class:`EpisodeGeometry` of the worlds of ``state`` (at any step of their episodes)."""
-    reach = contact_reach(config, state)
-    sonar_r2 = sonar_radii2(config, state)
-    sonar_reach2, sonar_side = sonar_cull_bounds(sonar_r2, config.sensors, config.workspace)
-    return EpisodeGeometry(
-        reach=reach,
-        reach2=reach * reach,
-        reach32=reach.astype(np.float32),
-        sonar_r2=sonar_r2,
-        sonar_reach2=sonar_reach2,
-        sonar_side=sonar_side,
-    )
+    sensors, workspace = config.sensors, config.workspace
+    arrays = geometry_arrays(
+        state.static_obstacles.radius, state.moving_obstacles.radius, float(config.auv.body_radius),
+        config.auv.count, float(sensors.sonar_range), cull_margin(sensors, workspace),
+    )  # fmt: skip
+    return EpisodeGeometry(*arrays)

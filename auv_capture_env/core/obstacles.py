@@ -344,13 +344,25 @@ def moving_candidates_numpy(
     Args:
         u: ``(8, B, O, C)`` uniform numbers: speed, heading, direction, orbit
             radius, anchor x, anchor y, patrol length, patrol fraction or orbit angle.
-        cos_h: ``(B, O, C)`` cosine of the heading ``(2 u[1] - 1) pi``
-            (``sin_h`` its sine); empty without patrols.
-        cos_a: Cosine of the orbit angle ``(2 u[7] - 1) pi`` (``sin_a`` its sine); empty without orbits.
-        forms: ``(O,)`` form codes; ``has_orbit`` and ``has_patrol`` whether any obstacle has that form.
-        speed_lo: Range of the speeds (``speed_hi``), likewise of the orbit radii and patrol lengths.
-        w: Workspace width (``h`` height); ``r`` the obstacles' radius.
-        keep_x: ``(B, P)`` keep-out points (``keep_y``), to be kept ``clearance`` from.
+        cos_h: ``(B, O, C)`` cosine of the heading ``(2 u[1] - 1) pi``; empty without patrols.
+        sin_h: Its sine.
+        cos_a: Cosine of the orbit angle ``(2 u[7] - 1) pi``; empty without orbits.
+        sin_a: Its sine.
+        forms: ``(O,)`` form codes (:data:`FORM_CODES`).
+        has_orbit: Some obstacle orbits.
+        has_patrol: Some obstacle patrols.
+        speed_lo: Lowest speed.
+        speed_hi: Highest speed.
+        orbit_lo: Smallest orbit radius.
+        orbit_hi: Largest orbit radius.
+        patrol_lo: Shortest patrol.
+        patrol_hi: Longest patrol.
+        w: Workspace width.
+        h: Workspace height.
+        r: The obstacles' radius.
+        keep_x: ``(B, P)`` keep-out points x.
+        keep_y: ``(B, P)`` keep-out points y.
+        clearance: Gap kept from the keep-out points.
 
     Returns:
         ``(fields, valid)``: ``(11, B, O)`` the picked candidate's

@@ -45,10 +45,14 @@ def advance_records_numpy(
     """New positions, turn signs and ground velocity; the counters and ``distance`` are added to in place.
 
     Args:
-        x0: ``(B, N)`` positions x before the step (``y0`` likewise).
-        dx: ``(B, N)`` the step's ground displacement x (``dy`` likewise).
-        old_heading: ``(B, N)`` heading before the step; ``heading`` after it.
-        old_speed: ``(B, N)`` speed before the step; ``speed`` after it.
+        x0: ``(B, N)`` positions x before the step.
+        y0: ``(B, N)`` positions y before the step.
+        dx: ``(B, N)`` the step's ground displacement x.
+        dy: ``(B, N)`` the step's ground displacement y.
+        old_heading: ``(B, N)`` heading before the step.
+        heading: ``(B, N)`` heading after it.
+        old_speed: ``(B, N)`` speed before the step.
+        speed: ``(B, N)`` speed after it.
         old_sign: ``(B, N, T)`` int8 last step's turn direction per threshold.
         turns: ``(B, N)`` int64 turns at ``thresholds[0]`` (added to).
         turns_by_threshold: ``(B, N, T - 1)`` int64 turns at the others (added to).

@@ -124,6 +124,7 @@ def pcg64_states(seeds: np.ndarray) -> list[tuple[int, int]]:
         out[i] = _reference_state(int(seeds[i]))
     return out
 
+
 def reseed(generators: Sequence[np.random.Generator], seeds: np.ndarray) -> None:
     """Restart each PCG64-backed generator as ``np.random.default_rng(seed)`` would start, in place.
 

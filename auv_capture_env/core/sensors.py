@@ -21,6 +21,7 @@ from auv_capture_env.core.random import RandomSource
 __all__ = [
     "beam_angles",
     "circle_offsets",
+    "cull_margin",
     "dense_pass",
     "in_field_of_view",
     "sonar_cull_bounds",
@@ -73,6 +74,11 @@ def circle_offsets(
     return gx, gy, gx * gx + gy * gy
 
 
+def cull_margin(params: SensorParams, workspace: WorkspaceParams) -> float:
+    """The slack added to every radius by :func:`sonar_cull_bounds` (far above float32 rounding)."""
+    return _CULL_MARGIN * (workspace.width + workspace.height + params.sonar_range)
+
+
 def sonar_cull_bounds(
     circle_r2: np.ndarray, params: SensorParams, workspace: WorkspaceParams
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -89,7 +95,7 @@ def sonar_cull_bounds(
         its centre lies less than ``side`` outside both edges of the field of
         view; hidden circles get ``-inf`` (never kept).
     """
-    margin = _CULL_MARGIN * (workspace.width + workspace.height + params.sonar_range)
+    margin = cull_margin(params, workspace)
     hidden = ~(circle_r2 >= 0)
     r = np.sqrt(np.where(hidden, 0.0, circle_r2)) + margin
     reach2 = np.where(hidden, -np.inf, (r + params.sonar_range) ** 2).astype(np.float32)
