@@ -15,6 +15,7 @@ importing ``scipy.optimize`` (about 0.5 s) unless the kernels are off.
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Any
 
@@ -28,13 +29,19 @@ __all__ = ["assign_batch", "assign_points", "assignment_cost", "capture_points",
 _DEAD_COST = 1e9
 
 
+@functools.lru_cache(maxsize=64)
+def _point_offsets(params: CaptureParams) -> tuple[np.ndarray, np.ndarray]:
+    """Offsets ``(K,)`` of the capture points from the target (read-only), once per parameter set."""
+    angles = params.angle_offset + 2 * np.pi * np.arange(params.num_points) / params.num_points
+    dx, dy = params.radius * np.cos(angles), params.radius * np.sin(angles)
+    dx.flags.writeable = dy.flags.writeable = False
+    return dx, dy
+
+
 def capture_points(target_x: np.ndarray, target_y: np.ndarray, params: CaptureParams) -> tuple[np.ndarray, np.ndarray]:
     """Capture points ``(B, K)`` around targets ``(B,)``."""
-    angles = params.angle_offset + 2 * np.pi * np.arange(params.num_points) / params.num_points
-    return (
-        target_x[:, None] + params.radius * np.cos(angles),
-        target_y[:, None] + params.radius * np.sin(angles),
-    )
+    dx, dy = _point_offsets(params)
+    return target_x[:, None] + dx, target_y[:, None] + dy
 
 
 def assignment_cost(
