@@ -373,8 +373,7 @@ def _resolve_example(rng: np.random.Generator) -> tuple[Any, ...]:
     dx, dy = rng.normal(0, 12, (2, b, n))
     x0[0, 0], dx[0, 0] = 6.0, -12.0  # at least one contact (the wall), as when the step calls it
     ox, oy = rng.uniform(0, 80, (2, b, m))
-    circle_dx = np.concatenate([rng.normal(0, 6, (b, m)), dx], axis=1)
-    circle_dy = np.concatenate([rng.normal(0, 6, (b, m)), dy], axis=1)
+    half = m // 2  # the first half static, the others moving
     body = float(rng.uniform(0.5, 4))
     reach = np.concatenate(
         [
@@ -385,13 +384,14 @@ def _resolve_example(rng: np.random.Generator) -> tuple[Any, ...]:
     )
     alive = rng.random((b, n)) < 0.85
     alive[0, 0] = True
-    s_all, s_circles, s_wall = swept_dense_numpy(
-        x0, y0, dx, dy, np.concatenate([ox, x0], axis=1), np.concatenate([oy, y0], axis=1), circle_dx, circle_dy,
-        reach, reach * reach, alive, m, np.full((b, n), np.inf), 80.0, 80.0, body,
+    moved_x, moved_y = ox[:, half:] + rng.normal(0, 6, (b, m - half)), oy[:, half:] + rng.normal(0, 6, (b, m - half))
+    s_all, s_circles, s_wall, _, _ = swept_dense_numpy(
+        x0, y0, dx, dy, ox[:, :half], oy[:, :half], ox[:, half:], oy[:, half:], moved_x, moved_y,
+        reach, reach * reach, alive, np.full((b, n), np.inf), 80.0, 80.0, body,
     )  # fmt: skip
     s_first = np.minimum(s_circles, s_wall)
     collided = alive & (s_first <= 1.0)
-    kinds = column_kinds(m // 2, m - m // 2, n)
+    kinds = column_kinds(half, m - half, n)
     return (
         alive, x0, y0, dx, dy, s_circles, s_wall, s_first, collided, np.arange(s_all.size), s_all.reshape(-1),
         m + n, kinds, pair_reach(n, body),
@@ -522,49 +522,69 @@ def swept_dense_numpy(
     y0: np.ndarray,
     dx: np.ndarray,
     dy: np.ndarray,
-    circle_x: np.ndarray,
-    circle_y: np.ndarray,
-    circle_dx: np.ndarray,
-    circle_dy: np.ndarray,
+    static_x: np.ndarray,
+    static_y: np.ndarray,
+    moving_x0: np.ndarray,
+    moving_y0: np.ndarray,
+    moving_x1: np.ndarray,
+    moving_y1: np.ndarray,
     reach: np.ndarray,
     reach2: np.ndarray,
     alive: np.ndarray,
-    num_obstacle_columns: int,
     min_clearance: np.ndarray,
     width: float,
     height: float,
     body_radius: float,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Earliest contact fractions of every pair ``(B, N, C)``, per AUV ``(B, N)`` and of the walls ``(B, N)``.
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The swept test of a step on every pair: contact fractions and who collides.
 
-    The numpy reference of :data:`swept_dense`: :func:`swept_contacts_dense`
-    on every pair and :func:`~auv_capture_env.core.collisions.boundary_contact`;
+    The numpy reference of :data:`swept_dense`. The circles are the static
+    obstacles ``(B, M)``, the moving ones from ``moving_x0`` to ``moving_x1``
+    ``(B, O)`` (relative motion) and the AUVs themselves, columns in that
+    order; :func:`swept_contacts_dense` on every pair and
+    :func:`~auv_capture_env.core.collisions.boundary_contact`;
     ``min_clearance`` is lowered in place.
+
+    Returns:
+        ``(s_all, s_circles, s_wall, s_first, collided)``: every pair
+        ``(B, N, C)``, the earliest circle contact and the wall contact
+        ``(B, N)``, the earlier of the two, and the live AUVs whose first
+        contact falls within the step.
     """
+    zeros = np.zeros(static_x.shape)
+    circle_x = np.concatenate([static_x, moving_x0, x0], axis=1)
+    circle_y = np.concatenate([static_y, moving_y0, y0], axis=1)
+    circle_dx = np.concatenate([zeros, moving_x1 - moving_x0, dx], axis=1)
+    circle_dy = np.concatenate([zeros, moving_y1 - moving_y0, dy], axis=1)
     offsets = circle_offsets(x0, y0, circle_x, circle_y)
+    num_obstacle_columns = static_x.shape[1] + moving_x0.shape[1]
     s_min, s_all = swept_contacts_dense(
         alive, dx, dy, offsets, circle_dx, circle_dy, reach, reach2, num_obstacle_columns, min_clearance
     )
     s_wall = boundary_contact(x0, y0, dx, dy, width, height, body_radius)
-    return s_all.reshape(reach.shape), s_min, s_wall
+    s_first = np.minimum(s_min, s_wall)
+    return s_all.reshape(reach.shape), s_min, s_wall, s_first, alive & (s_first <= 1.0)
 
 
 def _swept_example(rng: np.random.Generator) -> tuple[Any, ...]:
     """Random arguments of :data:`swept_dense`: large steps that may leave the walls, obstacles on some AUVs."""
-    b, n, m = int(rng.integers(1, 4)), int(rng.integers(1, 9)), int(rng.integers(0, 31))
+    b, n, m, o = int(rng.integers(1, 4)), int(rng.integers(1, 9)), int(rng.integers(0, 26)), int(rng.integers(0, 6))
     x0, y0 = rng.uniform(0, 300, (2, b, n))
     dx, dy = rng.normal(0, 15, (2, b, n))
-    ox, oy = rng.uniform(0, 300, (2, b, m))
+    sx, sy = rng.uniform(0, 300, (2, b, m))
+    mx0, my0 = rng.uniform(0, 300, (2, b, o))
     if m:
-        ox[:, 0], oy[:, 0] = x0[:, 0] + rng.normal(0, 4, b), y0[:, 0] + rng.normal(0, 4, b)
-    circle_dx = np.concatenate([rng.normal(0, 10, (b, m)), dx], axis=1)
-    circle_dy = np.concatenate([rng.normal(0, 10, (b, m)), dy], axis=1)
-    radius = rng.uniform(2, 15, (b, 1, m)) + 1.0
-    reach = np.concatenate([np.broadcast_to(radius, (b, n, m)), np.broadcast_to(pair_reach(n, 1.0), (b, n, n))], axis=2)
+        sx[:, 0], sy[:, 0] = x0[:, 0] + rng.normal(0, 4, b), y0[:, 0] + rng.normal(0, 4, b)
+    if o:
+        mx0[:, 0], my0[:, 0] = x0[:, 0] + rng.normal(0, 6, b), y0[:, 0] + rng.normal(0, 6, b)
+    radius = rng.uniform(2, 15, (b, 1, m + o)) + 1.0
+    reach = np.concatenate(
+        [np.broadcast_to(radius, (b, n, m + o)), np.broadcast_to(pair_reach(n, 1.0), (b, n, n))], axis=2
+    )
     clearance = np.where(rng.random((b, n)) < 0.5, np.inf, rng.uniform(0, 60, (b, n)))
     return (
-        x0, y0, dx, dy, np.concatenate([ox, x0], axis=1), np.concatenate([oy, y0], axis=1), circle_dx, circle_dy,
-        reach, reach * reach, rng.random((b, n)) < 0.8, m, clearance, 300.0, 300.0, 1.0,
+        x0, y0, dx, dy, sx, sy, mx0, my0, mx0 + rng.normal(0, 10, (b, o)), my0 + rng.normal(0, 10, (b, o)),
+        reach, reach * reach, rng.random((b, n)) < 0.8, clearance, 300.0, 300.0, 1.0,
     )  # fmt: skip
 
 
@@ -587,51 +607,67 @@ def swept_dense(
     y0: np.ndarray,
     dx: np.ndarray,
     dy: np.ndarray,
-    circle_x: np.ndarray,
-    circle_y: np.ndarray,
-    circle_dx: np.ndarray,
-    circle_dy: np.ndarray,
+    static_x: np.ndarray,
+    static_y: np.ndarray,
+    moving_x0: np.ndarray,
+    moving_y0: np.ndarray,
+    moving_x1: np.ndarray,
+    moving_y1: np.ndarray,
     reach: np.ndarray,
     reach2: np.ndarray,
     alive: np.ndarray,
-    num_obstacle_columns: int,
     min_clearance: np.ndarray,
     width: float,
     height: float,
     body_radius: float,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Earliest contact fractions of a step: every (AUV, circle) pair ``(B, N, C)``, per AUV ``(B, N)``, walls ``(B, N)``.
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The swept test of a step on every (AUV, circle) pair and the walls, in one compiled pass.
 
-    One compiled pass of :func:`swept_dense_numpy`'s arithmetic:
-    :func:`~auv_capture_env.core.collisions.first_contact_offsets` on every
-    pair, then the clearance update of :func:`swept_contacts_dense`
+    :func:`swept_dense_numpy`'s arithmetic (it documents the arguments and
+    results): :func:`~auv_capture_env.core.collisions.first_contact_offsets`
+    on every pair, then the clearance update of :func:`swept_contacts_dense`
     (``min_clearance`` is lowered in place to the surface gap of each live
     AUV to its nearest obstacle); dead AUVs get ``inf``. The walls are
     :func:`~auv_capture_env.core.collisions.boundary_contact`'s test.
     """
     b, n = x0.shape
-    num_circles = circle_x.shape[1]
+    m, o = static_x.shape[1], moving_x0.shape[1]
+    num_obstacle_columns = m + o
+    num_circles = m + o + n
     s_all = np.empty((b, n, num_circles))
     s_min = np.empty((b, n))
     s_wall = np.empty((b, n))
+    s_first = np.empty((b, n))
+    collided = np.zeros((b, n), dtype=np.bool_)
     lo_x, hi_x, lo_y, hi_y = body_radius, width - body_radius, body_radius, height - body_radius
     margin = 1e-9 * (width + height)
     for w in range(b):
         for i in range(n):
-            s_wall[w, i] = _wall_contact(x0[w, i], y0[w, i], dx[w, i], dy[w, i], lo_x, hi_x, lo_y, hi_y)
+            wall = _wall_contact(x0[w, i], y0[w, i], dx[w, i], dy[w, i], lo_x, hi_x, lo_y, hi_y)
+            s_wall[w, i] = wall
             first = math.inf
             if not alive[w, i]:
                 for j in range(num_circles):
                     s_all[w, i, j] = math.inf
                 s_min[w, i] = first
+                s_first[w, i] = first if first <= wall else wall
                 continue
             gap_min = math.inf
             for j in range(num_circles):
-                gx = circle_x[w, j] - x0[w, i]
-                gy = circle_y[w, j] - y0[w, i]
+                if j < m:  # static: no motion
+                    cx, cy, cdx, cdy = static_x[w, j], static_y[w, j], 0.0, 0.0
+                elif j < num_obstacle_columns:  # moving: its chord of the step
+                    k = j - m
+                    cx, cy = moving_x0[w, k], moving_y0[w, k]
+                    cdx, cdy = moving_x1[w, k] - cx, moving_y1[w, k] - cy
+                else:  # the AUVs (wrecks have no displacement)
+                    k = j - num_obstacle_columns
+                    cx, cy, cdx, cdy = x0[w, k], y0[w, k], dx[w, k], dy[w, k]
+                gx = cx - x0[w, i]
+                gy = cy - y0[w, i]
                 c = (gx * gx + gy * gy) - reach2[w, i, j]
-                rdx = dx[w, i] - circle_dx[w, j]
-                rdy = dy[w, i] - circle_dy[w, j]
+                rdx = dx[w, i] - cdx
+                rdy = dy[w, i] - cdy
                 a = rdx * rdx + rdy * rdy
                 bb = gx * rdx + gy * rdy
                 root = bb * bb - a * c
@@ -652,6 +688,9 @@ def swept_dense(
                     if gap < gap_min:
                         gap_min = gap
             s_min[w, i] = first
+            earliest = first if first <= wall else wall
+            s_first[w, i] = earliest
+            collided[w, i] = earliest <= 1.0
             if gap_min < min_clearance[w, i]:
                 min_clearance[w, i] = gap_min
-    return s_all, s_min, s_wall
+    return s_all, s_min, s_wall, s_first, collided

@@ -97,7 +97,6 @@ class Simulator:
         self._turn_thresholds = np.radians(np.asarray([config.turn_threshold_deg, *TURN_SENSITIVITY_DEG]))
         self._num_obstacle_columns = config.static_obstacles.num_obstacles + config.moving_obstacles.num_obstacles
         self._cull_margin = contacts.cull_margin(config.workspace.width, config.workspace.height)
-        self._zeros_m = np.zeros((0, 0))
         self._flat = np.zeros(0, dtype=np.int64)
 
     # ------------------------------------------------------------------ reset
@@ -237,29 +236,26 @@ class Simulator:
         # motion; wrecks have zero displacement). Columns keep that order.
         body = cfg.auv.body_radius
         sob = state.static_obstacles
-        if self._zeros_m.shape != sob.x.shape:
-            self._zeros_m = np.zeros(sob.x.shape)
-        zeros_m = self._zeros_m
-        circle_dx = np.concatenate([zeros_m, mob.x - mob_x0, dx], axis=1)  # (B, C)
-        circle_dy = np.concatenate([zeros_m, mob.y - mob_y0, dy], axis=1)
         reach = geometry.reach
-        circle_x = np.concatenate([sob.x, mob_x0, x0], axis=1)
-        circle_y = np.concatenate([sob.y, mob_y0, y0], axis=1)
         if jit.ENABLED or x0.size * reach.shape[2] <= _DENSE_PAIRS:  # every pair and the walls in one pass
-            s_all, s_circles, s_wall = contacts.swept_dense(
-                x0, y0, dx, dy, circle_x, circle_y, circle_dx, circle_dy, reach, geometry.reach2, alive0,
-                self._num_obstacle_columns, auvs.min_clearance,
-                float(cfg.workspace.width), float(cfg.workspace.height), float(body),
+            s_all, s_circles, s_wall, s_first, collided = contacts.swept_dense(
+                x0, y0, dx, dy, sob.x, sob.y, mob_x0, mob_y0, mob.x, mob.y, reach, geometry.reach2, alive0,
+                auvs.min_clearance, float(cfg.workspace.width), float(cfg.workspace.height), float(body),
             )  # fmt: skip
             pairs = (self._flat_indices(s_all.size), s_all.reshape(-1))
         else:  # many pairs, no compiled kernel: cull first
+            zeros_m = np.zeros(sob.x.shape)
+            circle_dx = np.concatenate([zeros_m, mob.x - mob_x0, dx], axis=1)  # (B, C)
+            circle_dy = np.concatenate([zeros_m, mob.y - mob_y0, dy], axis=1)
+            circle_x = np.concatenate([sob.x, mob_x0, x0], axis=1)
+            circle_y = np.concatenate([sob.y, mob_y0, y0], axis=1)
             s_circles, pairs = contacts.swept_contacts(
                 alive0, x0, y0, dx, dy, circle_x, circle_y, circle_dx, circle_dy, reach, geometry.reach32,
                 self._num_obstacle_columns, self._cull_margin, auvs.min_clearance,
             )  # fmt: skip
             s_wall = boundary_contact(x0, y0, dx, dy, cfg.workspace.width, cfg.workspace.height, body)
-        s_first = np.minimum(s_circles, s_wall)
-        collided = alive0 & (s_first <= 1.0)
+            s_first = np.minimum(s_circles, s_wall)
+            collided = alive0 & (s_first <= 1.0)
         any_collision = bool(np.logical_or.reduce(collided, axis=None))
         if any_collision:
             collided, collision_kind, frac = contacts.resolve_contacts(
