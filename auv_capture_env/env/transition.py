@@ -23,10 +23,11 @@ The rules that live here and nowhere else:
   the sonar);
 * the reward: the named parts of :func:`~auv_capture_env.env.rewards.reward_parts`
   and their weighted sum;
-* the episode end: success (all points occupied) or failure (fewer AUVs than
-  points) terminates every live AUV; a collision terminates the AUV; the
-  world is truncated at ``max_steps`` unless it terminated; AUVs that were
-  not live at the step's start get neither;
+* the episode end (:func:`episode_end_numpy`, compiled as :data:`episode_end`):
+  success (all points occupied) or failure (fewer AUVs than points)
+  terminates every live AUV; a collision terminates the AUV; the world is
+  truncated at ``max_steps`` unless it terminated; AUVs that were not live
+  at the step's start get neither;
 * the episode metrics of the worlds that ended
   (:func:`~auv_capture_env.metrics.episode_metrics_rows`, capture time = the
   step of success);
@@ -40,10 +41,12 @@ else is kept between calls.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from auv_capture_env.core.geometry import EpisodeGeometry, episode_geometry
+from auv_capture_env.core.jit import kernel
 from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.random import RandomSource
 from auv_capture_env.core.state import WorldState
@@ -124,6 +127,102 @@ class StepResult:
     final_metrics: np.ndarray
 
 
+def episode_end_numpy(
+    active: np.ndarray,
+    collided: np.ndarray,
+    kinds: np.ndarray,
+    success: np.ndarray,
+    failed: np.ndarray,
+    t: np.ndarray,
+    max_steps: int,
+    frozen: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, bool]:
+    """The episode rules of one step (the numpy reference of :data:`episode_end`).
+
+    Success or failure terminates the world, ``max_steps`` truncates it
+    unless it terminated; an AUV terminates when it collides or its world
+    terminates, and is truncated with its world unless it terminated; slots
+    not ``active`` get neither. Every event of a ``frozen`` world is dropped.
+
+    Args:
+        active: ``(B, N)`` slots live at the step's start.
+        collided: ``(B, N)`` scrapped in this step.
+        kinds: ``(B, N)`` int8 collision kind codes.
+        success: ``(B,)`` every point occupied.
+        failed: ``(B,)`` fewer live AUVs than points.
+        t: ``(B,)`` step count after the step.
+        max_steps: The episode length limit.
+        frozen: ``(B,)`` worlds that did not take the step.
+
+    Returns:
+        ``(collided, kinds, success, terminated, truncated, done,
+        terminations, truncations, any_done)``: the first three with the
+        frozen worlds' events dropped, then the world flags ``(B,)``, the
+        slot flags ``(B, N)`` and whether any world is done.
+    """
+    terminated = success | failed
+    truncated = ~terminated & (t >= max_steps)
+    if bool(np.logical_or.reduce(frozen, axis=None)):
+        collided = collided & ~frozen[:, None]
+        kinds = np.where(frozen[:, None], 0, kinds).astype(np.int8)
+        success = success & ~frozen
+        terminated = terminated & ~frozen
+        truncated = truncated & ~frozen
+    done = terminated | truncated
+    terminations = active & (collided | terminated[:, None])
+    truncations = active & truncated[:, None] & ~terminations
+    return collided, kinds, success, terminated, truncated, done, terminations, truncations, bool(done.any())
+
+
+def _end_example(rng: np.random.Generator) -> tuple[Any, ...]:
+    """Random arguments of :data:`episode_end`."""
+    b, n = int(rng.integers(1, 6)), int(rng.integers(1, 7))
+    flags = [rng.random((b, n)) < p for p in (0.8, 0.2)]
+    return (
+        flags[0], flags[1], rng.integers(0, 5, (b, n)).astype(np.int8), rng.random(b) < 0.3, rng.random(b) < 0.2,
+        rng.integers(0, 30, b), int(rng.integers(1, 30)), rng.random(b) < rng.choice([0.0, 0.3]),
+    )  # fmt: skip
+
+
+@kernel(reference=episode_end_numpy, example=_end_example)
+def episode_end(
+    active: np.ndarray,
+    collided: np.ndarray,
+    kinds: np.ndarray,
+    success: np.ndarray,
+    failed: np.ndarray,
+    t: np.ndarray,
+    max_steps: int,
+    frozen: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, bool]:
+    """:func:`episode_end_numpy`, which documents it, in one compiled pass (new arrays)."""
+    b, n = active.shape
+    out_collided = np.empty((b, n), dtype=np.bool_)
+    out_kinds = np.empty((b, n), dtype=np.int8)
+    out_success = np.empty(b, dtype=np.bool_)
+    terminated = np.empty(b, dtype=np.bool_)
+    truncated = np.empty(b, dtype=np.bool_)
+    done = np.empty(b, dtype=np.bool_)
+    terminations = np.empty((b, n), dtype=np.bool_)
+    truncations = np.empty((b, n), dtype=np.bool_)
+    any_done = False
+    for w in range(b):
+        keep = not frozen[w]
+        ended = success[w] or failed[w]
+        terminated[w] = ended and keep
+        truncated[w] = (not ended) and t[w] >= max_steps and keep
+        out_success[w] = success[w] and keep
+        done[w] = terminated[w] or truncated[w]
+        any_done = any_done or done[w]
+        for i in range(n):
+            hit = collided[w, i] and keep
+            out_collided[w, i] = hit
+            out_kinds[w, i] = kinds[w, i] if keep else 0
+            terminations[w, i] = active[w, i] and (hit or terminated[w])
+            truncations[w, i] = active[w, i] and truncated[w] and not terminations[w, i]
+    return out_collided, out_kinds, out_success, terminated, truncated, done, terminations, truncations, any_done
+
+
 class Transition:
     """The reset and the step of ``B`` worlds of one config (see the module docstring).
 
@@ -139,6 +238,7 @@ class Transition:
         self.grids: GridBuilder | None = GridBuilder(config) if config.grid.enabled else None
         self._weights = reward_weights(config)
         self._max_steps = config.max_steps
+        self._none_frozen = np.zeros(0, dtype=bool)
 
     # ------------------------------------------------------------ reset
     def reset(self, rng: RandomSource, num_worlds: int) -> Batch:
@@ -182,6 +282,13 @@ class Transition:
             batch.grid = grid
 
     # ------------------------------------------------------------- step
+    def _no_frozen(self, b: int) -> np.ndarray:
+        """``(B,)`` all False, kept between steps of the same batch size (read only)."""
+        if self._none_frozen.shape[0] != b:
+            self._none_frozen = np.zeros(b, dtype=bool)
+            self._none_frozen.flags.writeable = False
+        return self._none_frozen
+
     @staticmethod
     def active_slots(batch: Batch, frozen: np.ndarray | None = None) -> np.ndarray:
         """``(B, N)`` slots the next step acts on: live AUVs of the worlds not ``frozen`` (a new array)."""
@@ -230,20 +337,12 @@ class Transition:
         batch.obs, batch.grid = obs, grid
         parts, rewards = step_rewards(self._weights, cfg, state, events, active, assignment_before)
 
-        collided, kinds, success = events.collided, events.collision_kind, events.success
-        terminated = success | events.failed
-        truncated = ~terminated & (state.t >= self._max_steps)
-        if frozen is not None and bool(np.logical_or.reduce(frozen, axis=None)):
-            collided = collided & ~frozen[:, None]
-            kinds = np.where(frozen[:, None], 0, kinds).astype(np.int8)
-            success = success & ~frozen
-            terminated = terminated & ~frozen
-            truncated = truncated & ~frozen
-        done = terminated | truncated
-        terminations = active & (collided | terminated[:, None])
-        truncations = active & truncated[:, None] & ~terminations
+        collided, kinds, success, terminated, truncated, done, terminations, truncations, any_done = episode_end(
+            active, events.collided, events.collision_kind, events.success, events.failed, state.t,
+            self._max_steps, self._no_frozen(len(state.t)) if frozen is None else frozen,
+        )  # fmt: skip
         final_metrics = np.empty(len(done), dtype=object)  # all None
-        if np.logical_or.reduce(done, axis=None):
+        if any_done:
             rows = np.flatnonzero(done)
             ok = success[rows]
             capture = [int(t) if s else None for t, s in zip(state.t[rows].tolist(), ok.tolist(), strict=True)]
