@@ -126,10 +126,19 @@ def test_every_kernel_module_is_registered():
     expected = {
         "sonar_dense",
         "swept_dense",
+        "resolve_contacts_kernel",
         "assign_batch",
         "hold_points",
+        "advance_records",
+        "steer",
+        "reflect_in_box",
+        "clear_of",
+        "first_valid",
+        "moving_candidates",
+        "geometry_arrays",
         "observation_vectors",
         "reward_parts_kernel",
+        "episode_end",
     }
     assert expected <= names
 

@@ -283,10 +283,13 @@ class Transition:
 
     # ------------------------------------------------------------- step
     def _no_frozen(self, b: int) -> np.ndarray:
-        """``(B,)`` all False, kept between steps of the same batch size (read only)."""
+        """``(B,)`` all False, kept between steps of the same batch size.
+
+        Only read; left writable so that the kernel sees the same array type
+        as a caller's ``frozen`` and is compiled once.
+        """
         if self._none_frozen.shape[0] != b:
             self._none_frozen = np.zeros(b, dtype=bool)
-            self._none_frozen.flags.writeable = False
         return self._none_frozen
 
     @staticmethod
