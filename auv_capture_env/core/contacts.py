@@ -39,6 +39,7 @@ __all__ = [
     "cull_margin",
     "pair_reach",
     "resolve_contacts",
+    "resolve_contacts_kernel",
     "settle_pairs",
     "swept_contacts",
     "swept_contacts_dense",
@@ -215,32 +216,6 @@ def resolve_contacts(
     s_wall: np.ndarray,
     s_first: np.ndarray,
     collided: np.ndarray,
-    pairs: tuple[np.ndarray, np.ndarray],
-    num_circles: int,
-    column_kind: np.ndarray,
-    pair_reach: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Kinds and stopping fractions of this step's contacts (:func:`resolve_contacts_numpy` documents it).
-
-    Runs the compiled :data:`resolve_contacts_kernel` (its reference is
-    :func:`resolve_contacts_numpy`).
-    """
-    return resolve_contacts_kernel(
-        alive0, x0, y0, dx, dy, s_circles, s_wall, s_first, collided, pairs[0], pairs[1], num_circles,
-        column_kind, pair_reach,
-    )  # fmt: skip
-
-
-def resolve_contacts_numpy(
-    alive0: np.ndarray,
-    x0: np.ndarray,
-    y0: np.ndarray,
-    dx: np.ndarray,
-    dy: np.ndarray,
-    s_circles: np.ndarray,
-    s_wall: np.ndarray,
-    s_first: np.ndarray,
-    collided: np.ndarray,
     flat: np.ndarray,
     s_kept: np.ndarray,
     num_circles: int,
@@ -248,6 +223,8 @@ def resolve_contacts_numpy(
     pair_reach: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Kinds and stopping fractions of this step's contacts, worked out in the worlds that have one.
+
+    The numpy reference of :data:`resolve_contacts_kernel`, which the step calls.
 
     Args:
         alive0: ``(B, N)`` AUVs alive at the start of the step.
@@ -398,7 +375,7 @@ def _resolve_example(rng: np.random.Generator) -> tuple[Any, ...]:
     )  # fmt: skip
 
 
-@kernel(reference=resolve_contacts_numpy, example=_resolve_example, helpers=(_pair_contact,))
+@kernel(reference=resolve_contacts, example=_resolve_example, helpers=(_pair_contact,))
 def resolve_contacts_kernel(
     alive0: np.ndarray,
     x0: np.ndarray,
@@ -415,7 +392,7 @@ def resolve_contacts_kernel(
     column_kind: np.ndarray,
     pair_reach: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """:func:`resolve_contacts_numpy` and :func:`settle_pairs` in one compiled pass (bit-identical).
+    """:func:`resolve_contacts` and :func:`settle_pairs` in one compiled pass (bit-identical).
 
     As in the reference, the AUV-AUV iteration runs over all worlds with a
     contact together and stops when none of them changes.

@@ -258,8 +258,8 @@ class Simulator:
             collided = alive0 & (s_first <= 1.0)
         any_collision = bool(np.logical_or.reduce(collided, axis=None))
         if any_collision:
-            collided, collision_kind, frac = contacts.resolve_contacts(
-                alive0, x0, y0, dx, dy, s_circles, s_wall, s_first, collided, pairs, reach.shape[2],
+            collided, collision_kind, frac = contacts.resolve_contacts_kernel(
+                alive0, x0, y0, dx, dy, s_circles, s_wall, s_first, collided, *pairs, reach.shape[2],
                 self._column_kind, self._pair_reach,
             )  # fmt: skip
             dx, dy = dx * frac, dy * frac
