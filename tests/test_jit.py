@@ -251,16 +251,16 @@ def test_missing_numba_falls_back_to_numpy_with_a_warning():
 
 
 # One step of the env in a fresh process (compiles the kernels), then a print of what a test asks.
-ONE_STEP = (
+# One kernel compiled and run through the registry (every kernel goes through the same
+# jit._compile): a whole env step would compile all fifteen, about 10 s with an empty cache.
+ONE_KERNEL = (
     "import numpy as np\n"
-    "from auv_capture_env import auv_capture_v1\n"
-    "from auv_capture_env.core import jit\n"
-    "env = auv_capture_v1.parallel_env()\n"
-    "env.reset(seed=0)\n"
-    "env.step({a: np.zeros(2, np.float32) for a in env.agents})\n"
+    "from auv_capture_env.core import jit, sensors\n"
+    "kernel = jit.KERNELS['auv_capture_env.core.sensors.sonar_dense']\n"
+    "kernel.compiled(*kernel.example(np.random.default_rng(0)))\n"
 )
 SONAR = "jit.KERNELS['auv_capture_env.core.sensors.sonar_dense'].compiled"
-CACHE_PROBE = ONE_STEP + f"print(jit.kernel_cache_dir(), {SONAR}._cache._cache_path)\n"
+CACHE_PROBE = ONE_KERNEL + f"print(jit.kernel_cache_dir(), {SONAR}._cache._cache_path)\n"
 
 
 def test_kernels_compile_without_a_writable_cache():
@@ -268,7 +268,7 @@ def test_kernels_compile_without_a_writable_cache():
     caching = pytest.importorskip("numba.core.caching")
     if not hasattr(getattr(caching, "CacheImpl", None), "_locator_classes"):
         pytest.skip("this numba keeps its cache locators elsewhere")
-    code = "import numba.core.caching as caching\ncaching.CacheImpl._locator_classes = []\n" + ONE_STEP
+    code = "import numba.core.caching as caching\ncaching.CacheImpl._locator_classes = []\n" + ONE_KERNEL
     assert python_output(code + "print(jit.ENABLED)\n") == "True"
 
 
@@ -290,5 +290,5 @@ def test_the_kernel_cache_folder_can_be_chosen(tmp_path):
 def test_a_cache_folder_that_cannot_be_made_compiles_in_memory(tmp_path):
     blocker = tmp_path / "a_file"
     blocker.write_text("")  # a folder cannot be made inside a file, not even by root
-    code = ONE_STEP + f"print(jit.kernel_cache_dir(), jit.ENABLED, type({SONAR}._cache).__name__)\n"
+    code = ONE_KERNEL + f"print(jit.kernel_cache_dir(), jit.ENABLED, type({SONAR}._cache).__name__)\n"
     assert python_output(code, AUV_CAPTURE_CACHE_DIR=str(blocker / "sub")) == "None True NullCache"
