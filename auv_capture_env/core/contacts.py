@@ -362,12 +362,10 @@ def _resolve_example(rng: np.random.Generator) -> tuple[Any, ...]:
     alive = rng.random((b, n)) < 0.85
     alive[0, 0] = True
     moved_x, moved_y = ox[:, half:] + rng.normal(0, 6, (b, m - half)), oy[:, half:] + rng.normal(0, 6, (b, m - half))
-    s_all, s_circles, s_wall, _, _ = swept_dense_numpy(
+    s_all, s_circles, s_wall, s_first, collided = swept_dense_numpy(
         x0, y0, dx, dy, ox[:, :half], oy[:, :half], ox[:, half:], oy[:, half:], moved_x, moved_y,
         reach, reach * reach, alive, np.full((b, n), np.inf), 80.0, 80.0, body,
     )  # fmt: skip
-    s_first = np.minimum(s_circles, s_wall)
-    collided = alive & (s_first <= 1.0)
     kinds = column_kinds(half, m - half, n)
     return (
         alive, x0, y0, dx, dy, s_circles, s_wall, s_first, collided, np.arange(s_all.size), s_all.reshape(-1),

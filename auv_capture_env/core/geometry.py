@@ -26,10 +26,10 @@ import numpy as np
 from auv_capture_env.core.contacts import pair_reach
 from auv_capture_env.core.jit import kernel
 from auv_capture_env.core.params import EnvConfig
-from auv_capture_env.core.sensors import cull_margin
+from auv_capture_env.core.sensors import cull_bounds, cull_margin
 from auv_capture_env.core.state import WorldState, _ArrayState
 
-__all__ = ["EpisodeGeometry", "contact_reach", "episode_geometry", "sonar_radii2"]
+__all__ = ["EpisodeGeometry", "episode_geometry", "geometry_arrays"]
 
 
 @dataclass
@@ -62,20 +62,6 @@ class EpisodeGeometry(_ArrayState):
         return self.sonar_reach2, self.sonar_side
 
 
-def contact_reach(config: EnvConfig, state: WorldState) -> np.ndarray:
-    """Contact distances ``(B, N, C)`` of every AUV to every circle of ``state``."""
-    return _contact_reach(
-        state.static_obstacles.radius, state.moving_obstacles.radius, config.auv.body_radius, config.auv.count
-    )
-
-
-def sonar_radii2(config: EnvConfig, state: WorldState) -> np.ndarray:
-    """Squared radii ``(B, N, C)`` of the circles each AUV's sonar sees, its own body hidden (``-inf``)."""
-    return _sonar_radii2(
-        state.static_obstacles.radius, state.moving_obstacles.radius, config.auv.body_radius, config.auv.count
-    )
-
-
 def _contact_reach(static_r: np.ndarray, moving_r: np.ndarray, body: float, n: int) -> np.ndarray:
     b, m, o = static_r.shape[0], static_r.shape[1], moving_r.shape[1]
     # Filled by broadcasting assignments (no broadcast_to and concatenate: this runs at every reset).
@@ -95,7 +81,7 @@ def _sonar_radii2(static_r: np.ndarray, moving_r: np.ndarray, body: float, n: in
 
 
 def geometry_arrays_numpy(
-    static_r: np.ndarray, moving_r: np.ndarray, body: float, n: int, sonar_range: float, cull_margin: float
+    static_r: np.ndarray, moving_r: np.ndarray, body: float, n: int, sonar_range: float, margin: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The arrays of :class:`EpisodeGeometry`, in its field order (the numpy reference of :data:`geometry_arrays`).
 
@@ -105,14 +91,11 @@ def geometry_arrays_numpy(
         body: AUV body radius.
         n: Number of AUVs N.
         sonar_range: The sonar's range.
-        cull_margin: The culling slack of :func:`~auv_capture_env.core.sensors.sonar_cull_bounds`.
+        margin: The culling slack, :func:`~auv_capture_env.core.sensors.cull_margin`.
     """
     reach = _contact_reach(static_r, moving_r, body, n)
     sonar_r2 = _sonar_radii2(static_r, moving_r, body, n)
-    hidden = ~(sonar_r2 >= 0)
-    r = np.sqrt(np.where(hidden, 0.0, sonar_r2)) + cull_margin
-    sonar_reach2 = np.where(hidden, -np.inf, (r + sonar_range) ** 2).astype(np.float32)
-    sonar_side = np.where(hidden, -np.inf, r).astype(np.float32)
+    sonar_reach2, sonar_side = cull_bounds(sonar_r2, sonar_range, margin)
     return reach, reach * reach, reach.astype(np.float32), sonar_r2, sonar_reach2, sonar_side
 
 
@@ -127,7 +110,7 @@ def _geometry_example(rng: np.random.Generator) -> tuple[Any, ...]:
 
 @kernel(reference=geometry_arrays_numpy, example=_geometry_example)
 def geometry_arrays(
-    static_r: np.ndarray, moving_r: np.ndarray, body: float, n: int, sonar_range: float, cull_margin: float
+    static_r: np.ndarray, moving_r: np.ndarray, body: float, n: int, sonar_range: float, margin: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """:func:`geometry_arrays_numpy`, which documents it, in one compiled pass (bit-identical)."""
     b, m, o = static_r.shape[0], static_r.shape[1], moving_r.shape[1]
@@ -156,7 +139,7 @@ def geometry_arrays(
                 r2 = -math.inf if j - m - o == i else radius * radius
                 sonar_r2[w, i, j] = r2
                 if r2 >= 0:
-                    r = math.sqrt(r2) + cull_margin
+                    r = math.sqrt(r2) + margin
                     v = r + sonar_range
                     sonar_reach2[w, i, j] = np.float32(v * v)
                     sonar_side[w, i, j] = np.float32(r)

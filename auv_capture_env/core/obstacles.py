@@ -80,24 +80,27 @@ def _clear_example(rng: np.random.Generator) -> tuple[Any, ...]:
     return x, y, radius, keep_x, keep_y, gap
 
 
-@kernel(reference=_clear_of_numpy, example=_clear_example)
+def _clear_point(x: float, y: float, keep_x: np.ndarray, keep_y: np.ndarray, w: int, bound2: float) -> bool:
+    """Whether ``(x, y)`` of world ``w`` is at least ``sqrt(bound2)`` from its every keep-out point (the kernels' test)."""
+    for k in range(keep_x.shape[1]):
+        dx = x - keep_x[w, k]
+        dy = y - keep_y[w, k]
+        if not dx * dx + dy * dy >= bound2:
+            return False
+    return True
+
+
+@kernel(reference=_clear_of_numpy, example=_clear_example, helpers=(_clear_point,))
 def clear_of(
     x: np.ndarray, y: np.ndarray, radius: np.ndarray, keep_x: np.ndarray, keep_y: np.ndarray, gap: float
 ) -> np.ndarray:
     """:func:`_clear_of_numpy`, which documents it, in one compiled pass (bit-identical)."""
     b, c = x.shape
-    p = keep_x.shape[1]
-    out = np.ones((b, c), dtype=np.bool_)
+    out = np.empty((b, c), dtype=np.bool_)
     for w in range(b):
         for j in range(c):
             bound = radius[w, j] + gap
-            bound2 = bound * bound
-            for k in range(p):
-                dx = x[w, j] - keep_x[w, k]
-                dy = y[w, j] - keep_y[w, k]
-                if not dx * dx + dy * dy >= bound2:
-                    out[w, j] = False
-                    break
+            out[w, j] = _clear_point(x[w, j], y[w, j], keep_x, keep_y, w, bound * bound)
     return out
 
 
@@ -299,6 +302,19 @@ _CANDIDATE_FIELDS = (
 )  # fmt: skip
 
 
+def _candidate_trig(u: np.ndarray, has_orbit: bool, has_patrol: bool) -> tuple[np.ndarray, ...]:
+    """``(cos_h, sin_h, cos_a, sin_a)`` of :func:`moving_candidates_numpy` from its draws ``u``.
+
+    The sines and cosines are taken in numpy (the kernel does no
+    trigonometry): of the heading for patrol ends, of the start angle for
+    orbits; empty where no obstacle needs them.
+    """
+    none = np.empty((0, 0, 0))
+    heading = (2.0 * u[1] - 1.0) * np.pi if has_patrol else none
+    angle = (2.0 * u[7] - 1.0) * np.pi if has_orbit else none
+    return np.cos(heading), np.sin(heading), np.cos(angle), np.sin(angle)
+
+
 def _draw_moving_candidates(
     params: MovingObstacleParams,
     workspace: WorkspaceParams,
@@ -311,16 +327,10 @@ def _draw_moving_candidates(
     forms, has_orbit, has_patrol = _form_codes(params.forms)
     # One draw for every parameter; each form then uses the rows it needs.
     # Drawn batch-first (world b's numbers in row b), then parameter-first.
-    u = rng.random((batch, 8, count, _MOVING_CANDIDATES)).transpose(1, 0, 2, 3)
-    none = np.empty((0, 0, 0))
-    # The sines and cosines in numpy (the kernel does no trigonometry): of the heading for
-    # patrol ends, of the start angle for orbits.
-    heading = (2.0 * u[1] - 1.0) * np.pi if has_patrol else none
-    angle = (2.0 * u[7] - 1.0) * np.pi if has_orbit else none
+    u = np.ascontiguousarray(rng.random((batch, 8, count, _MOVING_CANDIDATES)).transpose(1, 0, 2, 3))
     w, h = float(workspace.width), float(workspace.height)
     fields, valid = moving_candidates(
-        np.ascontiguousarray(u), np.cos(heading), np.sin(heading), np.cos(angle), np.sin(angle), forms,
-        has_orbit, has_patrol, *map(float, (*params.speed_range, *params.orbit_radius_range, *params.patrol_length_range)),
+        u, *_candidate_trig(u, has_orbit, has_patrol), forms, has_orbit, has_patrol, *map(float, (*params.speed_range, *params.orbit_radius_range, *params.patrol_length_range)),
         w, h, float(params.radius), keep_x, keep_y, float(params.clearance),
     )  # fmt: skip
     values = dict(zip(_CANDIDATE_FIELDS, fields, strict=True))
@@ -413,18 +423,15 @@ def _candidates_example(rng: np.random.Generator) -> tuple[Any, ...]:
     u = rng.random((8, b, o, c))
     forms = rng.integers(0, 4, o)
     has_orbit, has_patrol = bool((forms == FORM_CODES["orbit"]).any()), bool((forms == FORM_CODES["patrol"]).any())
-    none = np.empty((0, 0, 0))
-    heading = (2.0 * u[1] - 1.0) * np.pi if has_patrol else none
-    angle = (2.0 * u[7] - 1.0) * np.pi if has_orbit else none
     w, h = float(rng.uniform(40, 120)), float(rng.uniform(40, 120))
     return (
-        u, np.cos(heading), np.sin(heading), np.cos(angle), np.sin(angle), forms, has_orbit, has_patrol,
+        u, *_candidate_trig(u, has_orbit, has_patrol), forms, has_orbit, has_patrol,
         1.0, 6.0, 5.0, 40.0, 10.0, 80.0, w, h, float(rng.uniform(1, 8)),
         rng.uniform(0, w, (b, p)), rng.uniform(0, h, (b, p)), float(rng.uniform(0, 15)),
     )  # fmt: skip
 
 
-@kernel(reference=moving_candidates_numpy, example=_candidates_example)
+@kernel(reference=moving_candidates_numpy, example=_candidates_example, helpers=(_clear_point,))
 def moving_candidates(
     u: np.ndarray, cos_h: np.ndarray, sin_h: np.ndarray, cos_a: np.ndarray, sin_a: np.ndarray, forms: np.ndarray,
     has_orbit: bool, has_patrol: bool, speed_lo: float, speed_hi: float, orbit_lo: float, orbit_hi: float,
@@ -470,13 +477,7 @@ def moving_candidates(
                     x = ax + orbit_radius * cos_a[b, o, c]
                     y = ay + orbit_radius * sin_a[b, o, c]
                     phase = (2.0 * u[7, b, o, c] - 1.0) * np.pi
-                ok = x >= r and x <= hi_x and y >= r and y <= hi_y
-                if ok:
-                    for k in range(keep_x.shape[1]):
-                        dx, dy = x - keep_x[b, k], y - keep_y[b, k]
-                        if not dx * dx + dy * dy >= bound2:
-                            ok = False
-                            break
+                ok = x >= r and x <= hi_x and y >= r and y <= hi_y and _clear_point(x, y, keep_x, keep_y, b, bound2)
                 if c == 0 or ok:
                     value[0], value[1], value[2], value[3] = x, y, speed, heading
                     value[4], value[5], value[6], value[7] = ax, ay, ex, ey

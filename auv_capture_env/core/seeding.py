@@ -115,8 +115,6 @@ def pcg64_states(seeds: np.ndarray) -> list[tuple[int, int]]:
     if seeds.size and int(seeds.min()) < 0:
         raise ValueError(f"seeds must be non-negative, got {int(seeds.min())}")
     fast = (seeds <= _MASK32) if VERIFIED else np.zeros(seeds.shape, dtype=bool)
-    if bool(fast.all()):
-        return [_pcg64_state(w) for w in _seed_words(seeds).tolist()]
     out: list[tuple[int, int]] = [(0, 0)] * seeds.size
     for i, w in zip(np.flatnonzero(fast).tolist(), _seed_words(seeds[fast]).tolist(), strict=True):
         out[i] = _pcg64_state(w)

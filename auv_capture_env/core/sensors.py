@@ -21,6 +21,7 @@ from auv_capture_env.core.random import RandomSource
 __all__ = [
     "beam_angles",
     "circle_offsets",
+    "cull_bounds",
     "cull_margin",
     "dense_pass",
     "in_field_of_view",
@@ -95,10 +96,14 @@ def sonar_cull_bounds(
         its centre lies less than ``side`` outside both edges of the field of
         view; hidden circles get ``-inf`` (never kept).
     """
-    margin = cull_margin(params, workspace)
+    return cull_bounds(circle_r2, float(params.sonar_range), cull_margin(params, workspace))
+
+
+def cull_bounds(circle_r2: np.ndarray, sonar_range: float, margin: float) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`sonar_cull_bounds` from the sonar's range and the :func:`cull_margin` themselves."""
     hidden = ~(circle_r2 >= 0)
     r = np.sqrt(np.where(hidden, 0.0, circle_r2)) + margin
-    reach2 = np.where(hidden, -np.inf, (r + params.sonar_range) ** 2).astype(np.float32)
+    reach2 = np.where(hidden, -np.inf, (r + sonar_range) ** 2).astype(np.float32)
     side = np.where(hidden, -np.inf, r).astype(np.float32)
     return reach2, side
 

@@ -238,7 +238,6 @@ class Transition:
         self.grids: GridBuilder | None = GridBuilder(config) if config.grid.enabled else None
         self._weights = reward_weights(config)
         self._max_steps = config.max_steps
-        self._none_frozen = np.zeros(0, dtype=bool)
 
     # ------------------------------------------------------------ reset
     def reset(self, rng: RandomSource, num_worlds: int) -> Batch:
@@ -282,16 +281,6 @@ class Transition:
             batch.grid = grid
 
     # ------------------------------------------------------------- step
-    def _no_frozen(self, b: int) -> np.ndarray:
-        """``(B,)`` all False, kept between steps of the same batch size.
-
-        Only read; left writable so that the kernel sees the same array type
-        as a caller's ``frozen`` and is compiled once.
-        """
-        if self._none_frozen.shape[0] != b:
-            self._none_frozen = np.zeros(b, dtype=bool)
-        return self._none_frozen
-
     @staticmethod
     def active_slots(batch: Batch, frozen: np.ndarray | None = None) -> np.ndarray:
         """``(B, N)`` slots the next step acts on: live AUVs of the worlds not ``frozen`` (a new array)."""
@@ -342,7 +331,7 @@ class Transition:
 
         collided, kinds, success, terminated, truncated, done, terminations, truncations, any_done = episode_end(
             active, events.collided, events.collision_kind, events.success, events.failed, state.t,
-            self._max_steps, self._no_frozen(len(state.t)) if frozen is None else frozen,
+            self._max_steps, np.zeros(len(state.t), dtype=bool) if frozen is None else frozen,
         )  # fmt: skip
         final_metrics = np.empty(len(done), dtype=object)  # all None
         if any_done:
