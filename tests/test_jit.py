@@ -160,6 +160,61 @@ def test_registered_kernel_equals_its_numpy_reference(name, seed):
     for got, want in zip(compiled_args, reference_args, strict=True):
         if isinstance(got, np.ndarray):
             assert bits_equal(got, want)
+    if k.parallel:  # the threaded compilation too, on all of numba's threads
+        threaded_args = _copies(args)
+        threaded = _outputs(k.compiled_parallel(*threaded_args))
+        for got, want in zip(threaded, expected, strict=True):
+            assert bits_equal(got, want)
+        for got, want in zip(threaded_args, reference_args, strict=True):
+            if isinstance(got, np.ndarray):
+                assert bits_equal(got, want)
+
+
+def test_the_world_loops_are_parallel_kernels():
+    parallel = {name.rsplit(".", 1)[-1] for name, k in jit.KERNELS.items() if k.parallel}
+    assert parallel == {"swept_dense", "sonar_dense", "advance_records", "observation_vectors"}
+    with pytest.raises(TypeError, match="not a parallel kernel"):
+        _ = jit.KERNELS["auv_capture_env.core.capture.hold_points"].compiled_parallel
+
+
+def test_threads_run_parallel_kernels_threaded_only_on_large_batches():
+    k = jit.KERNELS["auv_capture_env.core.records.advance_records"]
+    calls = []
+    threaded = k.compiled_parallel
+    k._compiled_parallel = lambda *a: calls.append(a[0].shape[0]) or threaded(*a)
+    try:
+        small = k.example(np.random.default_rng(0))
+        large = tuple(np.repeat(a, jit.MIN_PARALLEL_WORLDS, axis=0) if _batched(a, small) else a for a in small)
+        k(*_copies(large))  # outside a threads block: serial
+        with jit.threads(1):
+            k(*_copies(large))
+        assert calls == []
+        if jit.max_threads() > 1:
+            with jit.threads(2):
+                k(*_copies(small))  # fewer worlds than MIN_PARALLEL_WORLDS: serial
+                k(*_copies(large))
+            assert calls == [large[0].shape[0]]
+    finally:
+        k._compiled_parallel = threaded
+
+
+def _batched(a: object, example: tuple) -> bool:
+    """Whether ``a`` is an array whose first axis is the example's world count."""
+    return isinstance(a, np.ndarray) and a.ndim >= 1 and a.shape[0] == example[0].shape[0] and a.ndim >= 2
+
+
+@pytest.mark.parametrize("count", [0, -1, 1.5, True, "2", 10**6])
+def test_threads_refuses_a_bad_count(count):
+    with pytest.raises(ValueError, match="threads must be an int from 1 to"), jit.threads(count):
+        pass
+    with pytest.raises(ValueError, match="threads must be an int from 1 to"):
+        AUVCaptureVectorEnv(2, threads=count)
+
+
+def test_threads_block_restores_the_count():
+    with jit.threads(1):
+        assert jit._local.count == 1
+    assert getattr(jit._local, "count", 1) == 1
 
 
 def test_a_kernel_dispatches_on_enabled(reference):
@@ -212,6 +267,27 @@ def test_rollouts_identical_with_and_without_kernels(name, reference):
         assert deep_equal(a.infos, b.infos), f"record {t}"
         collisions += sum(bool(info.get("collided")) for info in b.infos.values())
     assert collisions > 0  # the contact paths were exercised
+
+
+def _vector_run(num_envs: int, threads: int = 1) -> list[np.ndarray]:
+    venv = AUVCaptureVectorEnv(num_envs, max_steps=60, threads=threads)
+    obs, _ = venv.reset(seed=3)
+    rng = np.random.default_rng(0)
+    out = [obs]
+    for _ in range(120):
+        actions = rng.uniform(-1, 1, (num_envs, venv.num_agents, 2)).astype(np.float32)
+        obs, rew, term, trunc, info = venv.step(actions)
+        out += [obs, rew, term, trunc, info["collided"], info["reward_parts"]["progress"], info["final_observation"]]
+        out += [np.array([repr(m) for m in info["final_metrics"]])]
+    return out
+
+
+@pytest.mark.skipif(jit.max_threads() < 2, reason="numba has a single thread here")
+def test_vector_env_identical_on_any_number_of_threads():
+    num_envs = 2 * jit.MIN_PARALLEL_WORLDS
+    serial = _vector_run(num_envs)
+    threaded = _vector_run(num_envs, threads=2)
+    assert all(bits_equal(np.asarray(a), np.asarray(b)) for a, b in zip(serial, threaded, strict=True))
 
 
 @pytest.mark.parametrize("num_envs", [8, 96])  # every pair tested (8 worlds) and culled (96)

@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 
 from auv_capture_env.core.collisions import boundary_contact, first_contact, first_contact_offsets
-from auv_capture_env.core.jit import kernel
+from auv_capture_env.core.jit import kernel, prange
 from auv_capture_env.core.sensors import circle_offsets
 from auv_capture_env.core.state import COLLISION_AUV, COLLISION_BOUNDARY, COLLISION_MOVING, COLLISION_STATIC
 
@@ -237,7 +237,8 @@ def resolve_contacts(
         s_first: The smaller of the two.
         collided: ``(B, N)`` live AUVs with a contact within the step.
         flat: Flat indices ``b * N * C + i * C + j`` of the pairs kept by
-            :func:`swept_contacts` (or every pair).
+            :func:`swept_contacts` (or every pair), ascending (the compiled
+            version relies on it).
         s_kept: Their contact fractions.
         num_circles: Circles C per world.
         column_kind: Collision kind code of each circle column ``(C,)``.
@@ -412,11 +413,14 @@ def resolve_contacts_kernel(
                 r += 1
                 break
     s_all = np.full((r, n, c), np.inf)
-    for p in range(flat.shape[0]):
-        w = flat[p] // (n * c)
-        if local[w] >= 0:
-            rest = flat[p] % (n * c)
-            s_all[local[w], rest // c, rest % c] = s_kept[p]
+    per_world = n * c
+    for k in range(r):  # each world's kept pairs are one run of the ascending flat indices
+        start = rows[k] * per_world
+        p = np.searchsorted(flat, start)
+        while p < flat.shape[0] and flat[p] < start + per_world:
+            rest = flat[p] - start
+            s_all[k, rest // c, rest % c] = s_kept[p]
+            p += 1
     sub_collided = np.empty((r, n), dtype=np.bool_)
     kind = np.empty((r, n), dtype=np.int8)
     frac = np.empty((r, n))
@@ -576,7 +580,7 @@ def _wall_contact(
     return s if s <= 1.0 else 1.0
 
 
-@kernel(reference=swept_dense_numpy, example=_swept_example, helpers=(_wall_contact,))
+@kernel(reference=swept_dense_numpy, example=_swept_example, helpers=(_wall_contact,), parallel=True)
 def swept_dense(
     x0: np.ndarray,
     y0: np.ndarray,
@@ -616,7 +620,7 @@ def swept_dense(
     collided = np.zeros((b, n), dtype=np.bool_)
     lo_x, hi_x, lo_y, hi_y = body_radius, width - body_radius, body_radius, height - body_radius
     margin = 1e-9 * (width + height)
-    for w in range(b):
+    for w in prange(b):
         for i in range(n):
             wall = _wall_contact(x0[w, i], y0[w, i], dx[w, i], dy[w, i], lo_x, hi_x, lo_y, hi_y)
             s_wall[w, i] = wall

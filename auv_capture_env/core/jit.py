@@ -26,6 +26,17 @@ same results, more slowly. :data:`ENABLED` says which, and is read at every
 call. numba is imported, and each kernel compiled (or loaded from the disk
 cache), at the kernel's first call, not when this package is imported.
 
+A kernel whose outer loop runs over the worlds (``for w in prange(b)``, with
+:data:`prange` from this module: plain ``range`` until numba compiles it) may
+be registered with ``parallel=True``. It is then also compiled with numba's
+``parallel=True``, and that version runs on several threads inside a
+:func:`threads` block (the vector env's ``threads`` argument) for batches of
+at least :data:`MIN_PARALLEL_WORLDS` worlds. Each world's arithmetic is the
+same on any thread, so the results are bit-identical to the serial loop's;
+the bit-equality test checks the threaded version too. Outside such a block
+every kernel runs serially, so the B = 1 env and code that forks never start
+numba's thread pool.
+
 Compiled code is cached on disk, so only the first run on a machine pays
 the compilation (about two seconds). The cache lives outside the installed
 package (:func:`kernel_cache_dir`: ``AUV_CAPTURE_CACHE_DIR``, else
@@ -41,14 +52,43 @@ from __future__ import annotations
 import importlib.util
 import os
 import sys
+import threading
+import types
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-__all__ = ["ENABLED", "KERNELS", "Kernel", "kernel", "kernel_cache_dir"]
+__all__ = [
+    "ENABLED",
+    "KERNELS",
+    "MIN_PARALLEL_WORLDS",
+    "Kernel",
+    "kernel",
+    "kernel_cache_dir",
+    "max_threads",
+    "prange",
+    "threads",
+]
+
+#: The loop of a ``parallel=True`` kernel iterates over the worlds with this; numba's
+#: ``prange`` replaces it in the kernel's module when the kernel is compiled.
+prange = range
+
+MIN_PARALLEL_WORLDS = 128
+"""Smallest batch on which a :func:`threads` block runs a parallel kernel threaded.
+
+Below it, starting the threads costs more than they save (measured with
+``benchmarks/throughput.py``); the serial loop runs instead.
+"""
+
+_local = threading.local()  # the thread count of the innermost threads() block of each Python thread
+# numba's workqueue threading layer (the one that is always there) aborts the process when two
+# Python threads launch parallel code at once; one lock keeps the threaded kernels from doing so.
+_parallel_lock = threading.Lock()
 
 
 def kernel_cache_dir() -> Path | None:
@@ -94,24 +134,71 @@ ENABLED: bool = _numba_available()
 """Whether the compiled kernels are in use (numba present and ``AUV_CAPTURE_JIT != 0``)."""
 
 
-def _compile(function: Callable[..., Any]) -> Callable[..., Any]:
+def _compile(function: Callable[..., Any], parallel: bool = False) -> Callable[..., Any]:
     """``function`` compiled by numba (imported here, at the first compilation), cached in :func:`kernel_cache_dir`."""
-    from numba import njit
+    import numba
     from numba.core import config as numba_config
+
+    module = sys.modules[function.__module__]
+    if getattr(module, "prange", None) is range:  # the loop's world loop: numba's prange (range when serial)
+        setattr(module, "prange", numba.prange)  # noqa: B010
+    if parallel:
+        # A copy under another name: numba's disk cache is keyed by the function's name, and the
+        # serial and the threaded compilation of one loop would overwrite each other's entry.
+        function = types.FunctionType(
+            function.__code__, function.__globals__, function.__name__, function.__defaults__, function.__closure__
+        )
+        function.__qualname__ += "__parallel"
+
+    def compiled(cache: bool) -> Callable[..., Any]:
+        return numba.njit(cache=cache, nogil=True, error_model="numpy", parallel=parallel)(function)
 
     cache_dir = kernel_cache_dir()
     if cache_dir is None:  # nowhere to write: compile in every process rather than beside the package
-        return njit(cache=False, nogil=True, error_model="numpy")(function)
+        return compiled(cache=False)
     # numba picks the folder when the function is decorated; point it at ours only for this
     # call, so that other numba code in the process keeps its own setting.
     saved = getattr(numba_config, "CACHE_DIR", "")
     setattr(numba_config, "CACHE_DIR", str(cache_dir))  # noqa: B010 - set at run time, unknown to the type stubs
     try:
-        return njit(cache=True, nogil=True, error_model="numpy")(function)
+        return compiled(cache=True)
     except RuntimeError:  # no cache locator accepted the folder: compile every run
-        return njit(cache=False, nogil=True, error_model="numpy")(function)
+        return compiled(cache=False)
     finally:
         setattr(numba_config, "CACHE_DIR", saved)  # noqa: B010
+
+
+def max_threads() -> int:
+    """The most threads a :func:`threads` block may ask for (numba's ``NUMBA_NUM_THREADS``; 1 without kernels)."""
+    if not ENABLED:
+        return 1
+    from numba.core import config as numba_config
+
+    return int(getattr(numba_config, "NUMBA_NUM_THREADS"))  # noqa: B009 - unknown to the type stubs
+
+
+@contextmanager
+def threads(count: int) -> Iterator[None]:
+    """Runs the parallel kernels called inside the block on ``count`` threads (1: serially, the default).
+
+    Only this Python thread's calls are affected, and only on batches of at
+    least :data:`MIN_PARALLEL_WORLDS` worlds. The results are the same for
+    every ``count``.
+
+    Raises:
+        ValueError: ``count`` is not an int from 1 to :func:`max_threads`.
+    """
+    if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or not 1 <= count <= max_threads():
+        raise ValueError(
+            f"threads must be an int from 1 to {max_threads()} (numba's NUMBA_NUM_THREADS"
+            f"{'' if ENABLED else '; the kernels are off, so only 1'}), got {count!r}"
+        )
+    previous = getattr(_local, "count", 1)
+    _local.count = int(count)
+    try:
+        yield
+    finally:
+        _local.count = previous
 
 
 class Kernel:
@@ -126,6 +213,12 @@ class Kernel:
         helpers: Plain functions the loop calls; they are compiled first and
             rebound in the loop's module so that the compiled loop calls them
             compiled.
+        parallel: The loop's outer loop is ``for w in prange(b)`` over the
+            worlds, each iteration writing only its world's rows; a second,
+            threaded compilation then serves :func:`threads` blocks.
+        batch_arg: Position of an argument whose first axis is the number
+            of worlds (read to decide whether a batch is large enough to
+            run threaded).
     """
 
     def __init__(
@@ -134,32 +227,71 @@ class Kernel:
         reference: Callable[..., Any],
         example: Callable[[np.random.Generator], tuple[Any, ...]],
         helpers: tuple[Callable[..., Any], ...] = (),
+        parallel: bool = False,
+        batch_arg: int = 0,
     ) -> None:
         self.name = f"{loop.__module__}.{loop.__qualname__}"
         self.loop = loop
         self.reference = reference
         self.example = example
         self.helpers = helpers
+        self.parallel = parallel
+        self.batch_arg = batch_arg
         self._compiled: Callable[..., Any] | None = None
+        self._compiled_parallel: Callable[..., Any] | None = None
         self.__doc__ = loop.__doc__
+
+    def _compile_helpers(self) -> None:
+        module = sys.modules[self.loop.__module__]
+        for helper in self.helpers:
+            if getattr(module, helper.__name__) is helper:
+                setattr(module, helper.__name__, _compile(helper))
 
     @property
     def compiled(self) -> Callable[..., Any]:
         """The compiled loop (numba's dispatcher), compiled or loaded from the cache at the first access."""
         if self._compiled is None:
-            module = sys.modules[self.loop.__module__]
-            for helper in self.helpers:
-                if getattr(module, helper.__name__) is helper:
-                    setattr(module, helper.__name__, _compile(helper))
+            self._compile_helpers()
             self._compiled = _compile(self.loop)
         return self._compiled
 
+    @property
+    def compiled_parallel(self) -> Callable[..., Any]:
+        """The threaded compilation of a ``parallel`` kernel (numba's ``parallel=True``), made at the first access.
+
+        Raises:
+            TypeError: The kernel was not registered with ``parallel=True``.
+        """
+        if not self.parallel:
+            raise TypeError(f"{self.name} is not a parallel kernel")
+        if self._compiled_parallel is None:
+            self._compile_helpers()
+            self._compiled_parallel = _compile(self.loop, parallel=True)
+        return self._compiled_parallel
+
     def __call__(self, *args: Any) -> Any:
-        """The compiled loop's result when :data:`ENABLED`, else the reference's (the same)."""
+        """The compiled loop's result when :data:`ENABLED`, else the reference's (the same).
+
+        Inside a :func:`threads` block with more than one thread, a parallel
+        kernel on at least :data:`MIN_PARALLEL_WORLDS` worlds runs its
+        threaded compilation.
+        """
         if not ENABLED:
             return self.reference(*args)
+        if self.parallel:
+            count = getattr(_local, "count", 1)
+            if count > 1 and args[self.batch_arg].shape[0] >= MIN_PARALLEL_WORLDS:
+                return self._call_threaded(count, args)
         compiled = self._compiled  # the attribute, not the property: this runs several times per step
         return (compiled if compiled is not None else self.compiled)(*args)
+
+    def _call_threaded(self, count: int, args: tuple[Any, ...]) -> Any:
+        import numba
+
+        compiled = self._compiled_parallel if self._compiled_parallel is not None else self.compiled_parallel
+        with _parallel_lock:
+            numba.set_num_threads(count)  # numba's count is per calling thread: set it for this launch
+            return compiled(*args)
 
     def __repr__(self) -> str:
         return f"Kernel({self.name})"
@@ -174,11 +306,13 @@ def kernel(
     reference: Callable[..., Any],
     example: Callable[[np.random.Generator], tuple[Any, ...]],
     helpers: tuple[Callable[..., Any], ...] = (),
+    parallel: bool = False,
+    batch_arg: int = 0,
 ) -> Callable[[Callable[..., Any]], Kernel]:
     """Registers the decorated loop as a :class:`Kernel` of ``reference`` (see the module docstring)."""
 
     def register(loop: Callable[..., Any]) -> Kernel:
-        made = Kernel(loop, reference, example, helpers)
+        made = Kernel(loop, reference, example, helpers, parallel, batch_arg)
         if made.name in KERNELS:
             raise ValueError(f"kernel {made.name} is registered twice")
         KERNELS[made.name] = made

@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from auv_capture_env.core.jit import kernel
+from auv_capture_env.core.jit import kernel, prange
 from auv_capture_env.core.kinematics import wrap_angle
 
 __all__ = ["advance_records", "advance_records_numpy"]
@@ -97,7 +97,7 @@ def _records_example(rng: np.random.Generator) -> tuple[Any, ...]:
     )  # fmt: skip
 
 
-@kernel(reference=advance_records_numpy, example=_records_example)
+@kernel(reference=advance_records_numpy, example=_records_example, parallel=True)
 def advance_records(
     x0: np.ndarray,
     y0: np.ndarray,
@@ -125,7 +125,7 @@ def advance_records(
     ground_vx = np.empty((b, n))
     ground_vy = np.empty((b, n))
     two_pi = 2 * np.pi
-    for w in range(b):
+    for w in prange(b):
         for i in range(n):
             x[w, i] = x0[w, i] + dx[w, i]
             y[w, i] = y0[w, i] + dy[w, i]

@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from auv_capture_env.core import jit
-from auv_capture_env.core.jit import kernel
+from auv_capture_env.core.jit import kernel, prange
 from auv_capture_env.core.params import SensorParams, WorkspaceParams
 from auv_capture_env.core.random import RandomSource
 
@@ -286,7 +286,7 @@ def _sonar_example(rng: np.random.Generator) -> tuple[Any, ...]:
     )  # fmt: skip
 
 
-@kernel(reference=sonar_dense_numpy, example=_sonar_example)
+@kernel(reference=sonar_dense_numpy, example=_sonar_example, parallel=True)
 def sonar_dense(
     x: np.ndarray,
     y: np.ndarray,
@@ -314,11 +314,13 @@ def sonar_dense(
     num_circles = circle_x.shape[1]
     out = np.empty((b, n, num_beams))
     near_wall = (sonar_range, width - sonar_range, height - sonar_range)
-    # The circles in reach of the current AUV, as positions in circle order.
-    gx = np.empty(num_circles)
-    gy = np.empty(num_circles)
-    c = np.empty(num_circles)
-    for w in range(b):
+    # The circles in reach of the current AUV, as positions in circle order (a row per world,
+    # so that worlds on different threads do not share one).
+    scratch_gx = np.empty((b, num_circles))
+    scratch_gy = np.empty((b, num_circles))
+    scratch_c = np.empty((b, num_circles))
+    for w in prange(b):
+        gx, gy, c = scratch_gx[w], scratch_gy[w], scratch_c[w]
         for i in range(n):
             xi, yi = x[w, i], y[w, i]
             inside = False

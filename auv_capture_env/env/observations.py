@@ -16,7 +16,7 @@ import numpy as np
 
 from auv_capture_env.core.currents import max_current_speed
 from auv_capture_env.core.geometry import EpisodeGeometry, episode_geometry
-from auv_capture_env.core.jit import kernel
+from auv_capture_env.core.jit import kernel, prange
 from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.random import RandomSource
 from auv_capture_env.core.sensors import beam_angles, sonar_ranges
@@ -147,7 +147,7 @@ def _observation_example(rng: np.random.Generator) -> tuple[Any, ...]:
     )  # fmt: skip
 
 
-@kernel(reference=observation_vectors_numpy, example=_observation_example)
+@kernel(reference=observation_vectors_numpy, example=_observation_example, parallel=True)
 def observation_vectors(
     x: np.ndarray, y: np.ndarray, cos_h: np.ndarray, sin_h: np.ndarray, speed: np.ndarray,
     ground_vx: np.ndarray, ground_vy: np.ndarray, current_u: np.ndarray, current_v: np.ndarray,
@@ -162,9 +162,10 @@ def observation_vectors(
     beams = sonar.shape[2]
     size = index_a.shape[0]
     s0 = 15 * n + n * beams
-    src = np.empty(s0 + 7)
+    sources = np.empty((b, s0 + 7))  # one source vector per world: worlds may run on different threads
     out = np.empty((b, size), dtype=np.float32)
-    for w in range(b):
+    for w in prange(b):
+        src = sources[w]
         for i in range(n):
             src[i] = x[w, i]
             src[n + i] = y[w, i]

@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 import numpy as np
 from gymnasium import spaces
 
+from auv_capture_env.core import jit
 from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.random import BatchedGenerator
 from auv_capture_env.core.seeding import reseed
@@ -153,7 +154,20 @@ class AUVCaptureVectorEnv:
         normal_buffer: Normal numbers drawn ahead per world (``0``: draw them
             call by call).
         autoreset_mode: ``"same_step"`` or ``"next_step"`` (see Autoreset).
+        threads: Threads for the compiled kernels that loop over the worlds
+            (sonar, swept contacts, records, observations) when B is at
+            least :data:`~auv_capture_env.core.jit.MIN_PARALLEL_WORLDS`; 1
+            (the default) runs everything on the calling thread. Every
+            result is the same for any count. numba's thread pool starts at
+            the first threaded step: with its OpenMP layer (GNU libgomp) a
+            process forked after that cannot use threads itself, so create
+            forked workers first, or use ``"spawn"``/``"forkserver"``.
         **sections: Config sections merged over ``config`` or the scenario.
+
+    Raises:
+        ValueError: ``num_envs``, ``autoreset_mode`` or ``threads`` is not
+            valid (``threads`` is an int from 1 to numba's
+            ``NUMBA_NUM_THREADS``; 1 when the kernels are off).
     """
 
     metadata: ClassVar[dict[str, Any]] = {"name": "auv_capture_vector_v1", "autoreset_modes": AUTORESET_MODES}
@@ -169,6 +183,7 @@ class AUVCaptureVectorEnv:
         scenario: str | None = None,
         normal_buffer: int = 1024,
         autoreset_mode: str | Enum = "same_step",
+        threads: int = 1,
         **sections: Any,
     ) -> None:
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
@@ -179,6 +194,10 @@ class AUVCaptureVectorEnv:
             raise ValueError(f"autoreset_mode must be one of {AUTORESET_MODES}, got {autoreset_mode!r}")
         #: ``"same_step"`` or ``"next_step"`` (see Autoreset).
         self.autoreset_mode: str = mode
+        with jit.threads(threads):  # validates the count, naming the limit
+            pass
+        #: Threads of the kernels that loop over the worlds (see Args).
+        self.threads: int = int(threads)
         cfg = resolve_config(config, scenario, **sections)
         self.config: EnvConfig = cfg
         self.num_envs = int(num_envs)
@@ -258,7 +277,8 @@ class AUVCaptureVectorEnv:
         self._seeds = self._base_seed + self._world_index + self._episode * self.num_envs
         reseed(self._world_generators, self._seeds)
         self._rng = BatchedGenerator(self._world_generators, buffer_size=self._normal_buffer)
-        batch = self._batch = self._transition.reset(self._rng, self.num_envs)
+        with jit.threads(self.threads):
+            batch = self._batch = self._transition.reset(self._rng, self.num_envs)
         self._pending[:] = False
         infos = {
             "alive": batch.world.auvs.alive.copy(),
@@ -302,7 +322,8 @@ class AUVCaptureVectorEnv:
         frozen = pending if restarting else None
         active = transition.active_slots(batch, frozen)  # their actions are ignored and their rewards are 0
         full = self._decode_actions(actions, active, bool(np.logical_and.reduce(active, axis=None)))
-        out = transition.step(batch, full, active, rng, frozen)
+        with jit.threads(self.threads):
+            out = transition.step(batch, full, active, rng, frozen)
         done = out.done
         infos: dict[str, Any] = {
             "active": active,
@@ -347,7 +368,8 @@ class AUVCaptureVectorEnv:
         self._episode[rows] += 1
         self._seeds[rows] = self._base_seed + rows + self._episode[rows] * self.num_envs
         rng.reseed_rows(rows, self._seeds[rows])
-        self._transition.restart(batch, rows, rng.take(rows))
+        with jit.threads(self.threads):
+            self._transition.restart(batch, rows, rng.take(rows))
         rng.refill_rows(rows)
 
     def _decode_actions(self, actions: Any, active: np.ndarray, all_active: bool) -> np.ndarray:
