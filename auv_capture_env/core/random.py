@@ -26,6 +26,18 @@ as slices of it: the loop over worlds runs once per refill.
 
 Rejection sampling at reset redraws only the worlds still missing a valid
 layout; the core narrows the generator to those rows with :func:`rows_of`.
+
+A restart draws only uniform numbers (the layout), in a handful of calls of
+a few dozen numbers per world. :meth:`BatchedGenerator.reseed_rows` therefore
+keeps the new episodes' PCG64 states in one array instead of setting them
+into the generators, and :meth:`~BatchedGenerator.random` draws from that
+array for all the worlds in one compiled loop
+(:func:`~auv_capture_env.core.pcg64.draw_uniform`, numpy's arithmetic). Each
+state is written back into its generator before anything else draws from it
+(a normal number, :meth:`~BatchedGenerator.refill_rows`, the
+:attr:`~BatchedGenerator.generators`), so every stream is the one its
+generator alone would give. Without the compiled kernels the states go into
+the generators at once, as before.
 """
 
 from __future__ import annotations
@@ -35,7 +47,9 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from auv_capture_env.core.seeding import reseed
+from auv_capture_env.core import jit
+from auv_capture_env.core.pcg64 import draw_uniform, state_dict
+from auv_capture_env.core.seeding import check_pcg64, pcg64_words, reseed
 
 __all__ = ["BatchedGenerator", "RandomSource", "rows_of"]
 
@@ -64,6 +78,12 @@ class BatchedGenerator:
         if buffer_size < 0:
             raise ValueError(f"buffer_size must be >= 0, got {buffer_size}")
         self._buffer_size = int(buffer_size)
+        # PCG64 states of reseeded worlds not yet written into their generators: row
+        # self._rows[b] of self._words holds world b's state while self._raw at that row is
+        # set. take() shares both arrays with the narrowed generator.
+        self._words = np.zeros((len(self._gens), 4), dtype=np.uint64)
+        self._raw = np.zeros(len(self._gens), dtype=bool)
+        self._rows = np.arange(len(self._gens), dtype=np.int64)
         # Buffered normals: columns [cursor, filled) of every row are drawn but
         # not yet used; each generator's state is just past its row's column filled - 1.
         self._buf = np.empty((len(self._gens), 0))
@@ -74,7 +94,8 @@ class BatchedGenerator:
 
     @property
     def generators(self) -> list[np.random.Generator]:
-        """The worlds' generators (a copy of the list)."""
+        """The worlds' generators (a copy of the list), each in its world's current state."""
+        self._write_back(np.arange(len(self._gens)))
         return list(self._gens)
 
     @property
@@ -100,7 +121,9 @@ class BatchedGenerator:
         """
         rows = np.asarray(rows, dtype=np.int64).reshape(-1)
         self._check_unbuffered(rows, "take()")
-        return BatchedGenerator([self._gens[i] for i in rows], buffer_size=0)
+        taken = BatchedGenerator([self._gens[i] for i in rows], buffer_size=0)
+        taken._words, taken._raw, taken._rows = self._words, self._raw, self._rows[rows]
+        return taken
 
     def set_generators(self, rows: np.ndarray | Sequence[int], generators: Sequence[np.random.Generator]) -> None:
         """Give the worlds ``rows`` new generators (a new episode's seeds); their buffered normals are dropped.
@@ -113,6 +136,7 @@ class BatchedGenerator:
             raise ValueError(f"{len(rows)} rows but {len(generators)} generators")
         for i, g in zip(rows.tolist(), generators, strict=True):
             self._gens[i] = g
+        self._raw[self._rows[rows]] = False  # the new generators hold their states
         self._stale |= set(rows.tolist())
 
     def reseed_rows(self, rows: np.ndarray | Sequence[int], seeds: np.ndarray) -> None:
@@ -125,16 +149,34 @@ class BatchedGenerator:
         rows = np.asarray(rows, dtype=np.int64).reshape(-1)
         if len(rows) != len(seeds):
             raise ValueError(f"{len(rows)} rows but {len(seeds)} seeds")
-        reseed([self._gens[i] for i in rows.tolist()], seeds)
+        generators = [self._gens[i] for i in rows.tolist()]
+        if jit.ENABLED:  # keep the states in the array until something else than random() draws
+            check_pcg64(generators)
+            self._words[self._rows[rows]] = pcg64_words(seeds)
+            self._raw[self._rows[rows]] = True
+        else:
+            reseed(generators, seeds)
         self._stale |= set(rows.tolist())
 
     def refill_rows(self, rows: np.ndarray | Sequence[int]) -> None:
         """Redraw the unused buffered normals of ``rows`` from their generators' current state."""
         rows = np.asarray(rows, dtype=np.int64).reshape(-1)
+        self._write_back(rows)
         if self._filled > self._cursor:
             for i in rows.tolist():
                 self._gens[i].standard_normal(out=self._buf[i, self._cursor : self._filled])
         self._stale -= set(rows.tolist())
+
+    def _write_back(self, worlds: np.ndarray) -> None:
+        """Put the array-held states of ``worlds`` (indices of this generator's worlds) into their generators."""
+        if not np.logical_or.reduce(self._raw):  # the common case: nothing held (every step's normal draws)
+            return
+        rows = self._rows[worlds]
+        held = self._raw[rows]
+        if held.any():
+            for world, row in zip(worlds[held].tolist(), rows[held].tolist(), strict=True):
+                self._gens[world].bit_generator.state = state_dict(self._words[row])
+            self._raw[rows[held]] = False
 
     def _check_unbuffered(self, rows: np.ndarray | None, what: str) -> None:
         if self._filled <= self._cursor:
@@ -160,6 +202,10 @@ class BatchedGenerator:
         shape, _rest = self._split(size)
         self._check_unbuffered(None, "random()")
         out = np.empty(shape)
+        if len(self._gens) and jit.ENABLED and bool(np.logical_and.reduce(self._raw[self._rows])):
+            draw_uniform(self._words, self._rows, out.reshape(len(self._gens), -1))
+            return out
+        self._write_back(np.arange(len(self._gens)))
         for g, row in zip(self._gens, out.reshape(len(self._gens), -1), strict=True):
             g.random(out=row)
         return out
@@ -174,6 +220,7 @@ class BatchedGenerator:
         """Standard normal numbers, row ``b`` from world ``b``'s stream (served from the buffer)."""
         shape, rest = self._split(size)
         n = math.prod(rest)
+        self._write_back(np.arange(len(self._gens)))
         if self._buffer_size == 0 or len(self._gens) == 0:
             out = np.empty(shape)
             for g, row in zip(self._gens, out.reshape(len(self._gens), n), strict=True):

@@ -12,7 +12,9 @@ and sets their :class:`~numpy.random.PCG64` states to the ones
 ``default_rng(seed)`` starts from. The SeedSequence hash (numpy's
 ``mix_entropy`` and ``generate_state`` on a pool of four 32-bit words) runs
 as array operations over all seeds together, and the PCG64 seeding
-(``pcg_setseq_128_srandom_r``) on Python integers. numpy keeps both
+(``pcg_setseq_128_srandom_r``) in one compiled loop
+(:func:`~auv_capture_env.core.pcg64.seeded_words`), giving each state as
+four uint64 words (:data:`~auv_capture_env.core.pcg64.WORDS`). numpy keeps both
 algorithms fixed across releases (NEP 19: a seeded ``default_rng`` gives the
 same stream in every version); :data:`VERIFIED` checks this module against
 the installed numpy once at import, and when they differ :func:`reseed` falls
@@ -29,18 +31,17 @@ from collections.abc import Sequence
 
 import numpy as np
 
-__all__ = ["VERIFIED", "pcg64_states", "reseed"]
+from auv_capture_env.core.pcg64 import seeded_words, state_dict, words_of
+
+__all__ = ["VERIFIED", "pcg64_words", "reseed"]
 
 _MASK32 = 0xFFFFFFFF
-_MASK128 = (1 << 128) - 1
 # numpy/random/bit_generator.pyx: SeedSequence's hash constants.
 _INIT_A, _MULT_A = 0x43B0D7E5, 0x931E8875
 _INIT_B, _MULT_B = 0x8B51F9DD, 0x58F38DED
 _MIX_MULT_L, _MIX_MULT_R = 0xCA01F9DD, 0x4973F715
 _XSHIFT = np.uint32(16)
 _POOL_SIZE = 4
-# numpy/random/src/pcg64: the 128-bit LCG multiplier.
-_PCG64_MULT = 0x2360ED051FC65DA44385DF649FCCF645
 
 
 def _hash_constants(init: int, mult: int, count: int) -> list[np.uint32]:
@@ -83,30 +84,25 @@ def _seed_words(seeds: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(np.stack(words, axis=1)).view(np.uint64)
 
 
-def _pcg64_state(words: Sequence[int]) -> tuple[int, int]:
-    """``(state, inc)`` of PCG64 seeded with ``words`` = (seed high, seed low, sequence high, sequence low)."""
-    seed = (words[0] << 64) | words[1]
-    inc = ((((words[2] << 64) | words[3]) << 1) | 1) & _MASK128
-    state = (inc + seed) & _MASK128  # srandom: state = 0; step; state += seed
-    return (state * _PCG64_MULT + inc) & _MASK128, inc  # ... step
-
-
-def _reference_state(seed: int) -> tuple[int, int]:
+def _reference_words(seed: int) -> tuple[int, int, int, int]:
     inner = np.random.default_rng(seed).bit_generator.state["state"]
-    return int(inner["state"]), int(inner["inc"])
+    return words_of(int(inner["state"]), int(inner["inc"]))
 
 
 def _check() -> bool:
     seeds = np.array([0, 1, 12345, 2**31 - 1, 2**32 - 1], dtype=np.int64)
-    words = _seed_words(seeds).tolist()
-    return all(_pcg64_state(w) == _reference_state(s) for s, w in zip(seeds.tolist(), words, strict=True))
+    words = seeded_words(_seed_words(seeds)).tolist()
+    return all(tuple(w) == _reference_words(s) for s, w in zip(seeds.tolist(), words, strict=True))
 
 
-def pcg64_states(seeds: np.ndarray) -> list[tuple[int, int]]:
-    """The PCG64 ``(state, inc)`` that ``np.random.default_rng(s)`` starts from, for each seed.
+def pcg64_words(seeds: np.ndarray) -> np.ndarray:
+    """The PCG64 state that ``np.random.default_rng(s)`` starts from, for each seed, as ``(B, 4)`` uint64 words.
 
     Args:
         seeds: ``(B,)`` non-negative integers.
+
+    Returns:
+        One row of :data:`~auv_capture_env.core.pcg64.WORDS` per seed.
 
     Raises:
         ValueError: A seed is negative.
@@ -115,11 +111,10 @@ def pcg64_states(seeds: np.ndarray) -> list[tuple[int, int]]:
     if seeds.size and int(seeds.min()) < 0:
         raise ValueError(f"seeds must be non-negative, got {int(seeds.min())}")
     fast = (seeds <= _MASK32) if VERIFIED else np.zeros(seeds.shape, dtype=bool)
-    out: list[tuple[int, int]] = [(0, 0)] * seeds.size
-    for i, w in zip(np.flatnonzero(fast).tolist(), _seed_words(seeds[fast]).tolist(), strict=True):
-        out[i] = _pcg64_state(w)
+    out = np.empty((seeds.size, 4), dtype=np.uint64)
+    out[fast] = seeded_words(_seed_words(seeds[fast]))
     for i in np.flatnonzero(~fast).tolist():
-        out[i] = _reference_state(int(seeds[i]))
+        out[i] = _reference_words(int(seeds[i]))
     return out
 
 
@@ -136,16 +131,16 @@ def reseed(generators: Sequence[np.random.Generator], seeds: np.ndarray) -> None
     """
     if len(generators) != len(seeds):
         raise ValueError(f"{len(generators)} generators but {len(seeds)} seeds")
-    for g, (state, inc) in zip(generators, pcg64_states(seeds), strict=True):
-        bit_generator = g.bit_generator
-        if not isinstance(bit_generator, np.random.PCG64):
-            raise TypeError(f"reseed needs PCG64 generators, got {type(bit_generator).__name__}")
-        bit_generator.state = {
-            "bit_generator": "PCG64",
-            "state": {"state": state, "inc": inc},
-            "has_uint32": 0,
-            "uinteger": 0,
-        }
+    check_pcg64(generators)
+    for g, words in zip(generators, pcg64_words(seeds), strict=True):
+        g.bit_generator.state = state_dict(words)
+
+
+def check_pcg64(generators: Sequence[np.random.Generator]) -> None:
+    """Raises :class:`TypeError` unless every generator's bit generator is a PCG64."""
+    for g in generators:
+        if not isinstance(g.bit_generator, np.random.PCG64):
+            raise TypeError(f"reseed needs PCG64 generators, got {type(g.bit_generator).__name__}")
 
 
 #: Whether this module's SeedSequence and PCG64 seeding match the installed numpy (checked at import).

@@ -12,7 +12,6 @@ from gymnasium import spaces
 from auv_capture_env.core import jit
 from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.random import BatchedGenerator
-from auv_capture_env.core.seeding import reseed
 from auv_capture_env.core.state import COLLISION_KINDS, WorldState
 from auv_capture_env.env.actions import InvalidActionError
 from auv_capture_env.env.parallel_env import check_reset_arguments, resolve_config
@@ -138,7 +137,7 @@ class AUVCaptureVectorEnv:
     draws ``s`` from entropy on the first reset). Each world's generator is
     Gymnasium's ``seeding.np_random(seed)`` (the generator ``np.random.default_rng(seed)``
     makes), as in ``parallel_env``; each world keeps one generator object
-    whose state is restarted at each episode (:func:`~auv_capture_env.core.seeding.reseed`,
+    whose state is restarted at each episode (:meth:`~auv_capture_env.core.random.BatchedGenerator.reseed_rows`,
     without building a new one); the batch
     holds them in a :class:`~auv_capture_env.core.random.BatchedGenerator`,
     which hands world ``b``'s numbers to row ``b`` of each draw of the core.
@@ -275,10 +274,11 @@ class AUVCaptureVectorEnv:
         else:
             self._episode += 1
         self._seeds = self._base_seed + self._world_index + self._episode * self.num_envs
-        reseed(self._world_generators, self._seeds)
-        self._rng = BatchedGenerator(self._world_generators, buffer_size=self._normal_buffer)
+        self._rng = rng = BatchedGenerator(self._world_generators, buffer_size=self._normal_buffer)
+        rng.reseed_rows(self._world_index, self._seeds)
         with jit.threads(self.threads):
-            batch = self._batch = self._transition.reset(self._rng, self.num_envs)
+            batch = self._batch = self._transition.reset(rng.take(self._world_index), self.num_envs)
+        rng.refill_rows(self._world_index)
         self._pending[:] = False
         infos = {
             "alive": batch.world.auvs.alive.copy(),
