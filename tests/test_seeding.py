@@ -61,8 +61,8 @@ def test_array_held_streams_equal_the_generators_own(seeds, sizes, normals):
     if normals:
         got = held.standard_normal((b, normals))
         np.testing.assert_array_equal(got, np.stack([g.standard_normal(normals) for g in fresh]))
-    for g, f in zip(held.generators, fresh, strict=True):
-        if normals == 0:
+    if held.uses_state_array:  # nothing drawn ahead: the generators end where the fresh ones do
+        for g, f in zip(held.generators, fresh, strict=True):
             assert g.bit_generator.state == f.bit_generator.state
 
 

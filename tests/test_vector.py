@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import subprocess
 import sys
 
@@ -11,6 +12,7 @@ import pytest
 from gymnasium import spaces
 from helpers import STOCHASTIC, deep_equal, make_env, merge
 
+from auv_capture_env.core import jit
 from auv_capture_env.core.random import BatchedGenerator
 from auv_capture_env.env.actions import InvalidActionError
 from auv_capture_env.vector import AUVCaptureGymVectorEnv, AUVCaptureVectorEnv
@@ -304,27 +306,54 @@ def test_state_memory_is_reported():
 
 
 # ---------------------------------------------------------- random streams
-def test_batched_generator_rows_equal_lone_generators():
+@pytest.fixture(params=["state array", "generators"])
+def stream_mode(request, monkeypatch):
+    """Both ways a BatchedGenerator draws: the compiled state array, and the generators with a buffer."""
+    if request.param == "generators":
+        monkeypatch.setattr(jit, "ENABLED", False)
+    elif not jit.ENABLED:
+        pytest.skip("numba missing or AUV_CAPTURE_JIT=0")
+    return request.param
+
+
+def test_batched_generator_rows_equal_lone_generators(stream_mode):
     seeds = [3, 4, 5]
     gens = BatchedGenerator([np.random.default_rng(s) for s in seeds], buffer_size=7)
+    assert gens.uses_state_array == (stream_mode == "state array")
     lone = [np.random.default_rng(s) for s in seeds]
     u = gens.uniform(2.0, 5.0, size=(3, 4))
     r = gens.random((3, 2, 2))
     for b, g in enumerate(lone):
         np.testing.assert_array_equal(u[b], g.uniform(2.0, 5.0, size=(1, 4))[0])
         np.testing.assert_array_equal(r[b], g.random((2, 2)))
-    # Normals through the buffer (several refills, calls of different sizes) equal direct draws.
+    # Normals (through the buffer: several refills, calls of different sizes) equal direct draws.
     for size in (1, 3, 5, 2, 6, 4):
         z = gens.normal(0.0, 0.3, size=(3, size))
         for b, g in enumerate(lone):
             np.testing.assert_array_equal(z[b], g.normal(0.0, 0.3, size=size))
-    with pytest.raises(RuntimeError):
-        gens.uniform(size=(3,))  # numbers are buffered ahead: a uniform draw now would be out of order
+    if stream_mode == "generators":
+        with pytest.raises(RuntimeError):
+            gens.uniform(size=(3,))  # numbers are buffered ahead: a uniform draw now would be out of order
+    else:  # nothing is drawn ahead: a uniform draw continues every stream
+        u = gens.uniform(size=(3,))
+        np.testing.assert_array_equal(u, [g.uniform() for g in lone])
+        for g, mine in zip(lone, gens.generators, strict=True):
+            assert mine.bit_generator.state == g.bit_generator.state
     with pytest.raises(ValueError):
         gens.normal(size=(2, 3))
 
 
-def test_batched_generator_reseeded_rows_continue_their_new_streams():
+def test_batched_generator_without_plain_pcg64_draws_from_the_generators():
+    odd = np.random.default_rng(1)
+    odd.integers(0, 5, dtype=np.uint32)  # a buffered 32-bit half: not four words
+    for generators in ([np.random.Generator(np.random.SFC64(0))], [odd]):
+        gens = BatchedGenerator(generators, buffer_size=3)
+        assert not gens.uses_state_array
+        lone = copy.deepcopy(generators[0])
+        np.testing.assert_array_equal(gens.random((1, 4))[0], lone.random(4))
+
+
+def test_batched_generator_reseeded_rows_continue_their_new_streams(stream_mode):
     gens = BatchedGenerator([np.random.default_rng(s) for s in (0, 1)], buffer_size=5)
     gens.normal(size=(2, 2))
     gens.set_generators([1], [np.random.default_rng(9)])

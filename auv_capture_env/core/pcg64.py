@@ -20,13 +20,15 @@ it). ``tests/test_pcg64.py`` compares the draws and the states with numpy's.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
 
+from auv_capture_env.core import _ziggurat
 from auv_capture_env.core.jit import kernel
 
-__all__ = ["WORDS", "draw_uniform", "seeded_words", "state_dict", "words_of"]
+__all__ = ["WORDS", "draw_normal", "draw_uniform", "seeded_words", "state_dict", "words_of"]
 
 #: The four uint64 words of a state, in column order.
 WORDS = ("state_hi", "state_lo", "inc_hi", "inc_lo")
@@ -40,6 +42,12 @@ _MULT_LO = np.uint64(_MULT & _MASK64)
 _LOW32 = np.uint64(0xFFFFFFFF)
 _S11, _S32, _S58, _S63 = np.uint64(11), np.uint64(32), np.uint64(58), np.uint64(63)
 _TO_DOUBLE = 1.0 / 9007199254740992.0  # 2**-53, numpy's next_double
+_S1, _S8 = np.uint64(1), np.uint64(8)
+_BYTE, _MANTISSA = np.uint64(0xFF), np.uint64(0x000FFFFFFFFFFFFF)
+_KI = np.array(_ziggurat.KI, dtype=np.uint64)
+_WI = np.array(_ziggurat.WI)
+_FI = np.array(_ziggurat.FI)
+_NOR_R, _NOR_INV_R = _ziggurat.NOR_R, _ziggurat.NOR_INV_R
 
 
 def words_of(state: int, inc: int) -> tuple[int, int, int, int]:
@@ -69,6 +77,19 @@ def _step(s_hi: np.uint64, s_lo: np.uint64, i_hi: np.uint64, i_lo: np.uint64) ->
     hi = s_hi * _MULT_LO + s_lo * _MULT_HI + carry_hi
     new_lo = lo + i_lo
     return hi + i_hi + (np.uint64(1) if new_lo < lo else np.uint64(0)), new_lo
+
+
+def _next(s_hi: np.uint64, s_lo: np.uint64, i_hi: np.uint64, i_lo: np.uint64) -> tuple[np.uint64, np.uint64, np.uint64]:
+    """The state after one step and its XSL-RR output (numpy's ``pcg64_next64``)."""
+    s_hi, s_lo = _step(s_hi, s_lo, i_hi, i_lo)
+    x = s_hi ^ s_lo
+    rot = s_hi >> _S58  # rotate hi ^ lo right by the top six bits of hi
+    return s_hi, s_lo, (x >> rot) | (x << ((np.uint64(64) - rot) & _S63))
+
+
+def _double(value: np.uint64) -> float:
+    """What numpy's ``next_double`` makes of a 64-bit output: its top 53 bits times 2**-53."""
+    return float(value >> _S11) * _TO_DOUBLE
 
 
 def seeded_words_numpy(seed_words: np.ndarray) -> np.ndarray:
@@ -142,7 +163,7 @@ def _uniform_example(rng: np.random.Generator) -> tuple[Any, ...]:
     return words, rows, np.empty((rows.size, int(rng.integers(0, 41))))
 
 
-@kernel(reference=draw_uniform_numpy, example=_uniform_example, helpers=(_step,))
+@kernel(reference=draw_uniform_numpy, example=_uniform_example, helpers=(_step, _next, _double))
 def draw_uniform(words: np.ndarray, rows: np.ndarray, out: np.ndarray) -> None:
     """:func:`draw_uniform_numpy`, which documents it, in one compiled loop (bit-identical)."""
     count = out.shape[1]
@@ -150,10 +171,56 @@ def draw_uniform(words: np.ndarray, rows: np.ndarray, out: np.ndarray) -> None:
         row = rows[k]
         s_hi, s_lo, i_hi, i_lo = words[row, 0], words[row, 1], words[row, 2], words[row, 3]
         for j in range(count):
-            s_hi, s_lo = _step(s_hi, s_lo, i_hi, i_lo)
-            # XSL-RR output: (hi ^ lo) rotated right by the top six bits of hi.
-            x = s_hi ^ s_lo
-            rot = s_hi >> _S58
-            value = (x >> rot) | (x << ((np.uint64(64) - rot) & _S63))
-            out[k, j] = np.float64(value >> _S11) * _TO_DOUBLE
-        words[row, 0], words[row, 1], words[row, 2], words[row, 3] = s_hi, s_lo, i_hi, i_lo
+            s_hi, s_lo, value = _next(s_hi, s_lo, i_hi, i_lo)
+            out[k, j] = _double(value)
+        words[row, 0], words[row, 1] = s_hi, s_lo
+
+
+def draw_normal_numpy(words: np.ndarray, rows: np.ndarray, out: np.ndarray) -> None:
+    """Fills ``out[k]`` with standard normal numbers from the state ``words[rows[k]]``, advancing it in place.
+
+    ``Generator.standard_normal`` row by row; the arguments are those of
+    :func:`draw_uniform_numpy`.
+    """
+    bit_generator: np.random.BitGenerator = np.random.PCG64()
+    generator = np.random.Generator(bit_generator)
+    for k, row in enumerate(rows.tolist()):
+        bit_generator.state = state_dict(words[row])
+        generator.standard_normal(out=out[k])
+        inner = bit_generator.state["state"]
+        words[row] = words_of(int(inner["state"]), int(inner["inc"]))
+
+
+@kernel(reference=draw_normal_numpy, example=_uniform_example, helpers=(_step, _next, _double))
+def draw_normal(words: np.ndarray, rows: np.ndarray, out: np.ndarray) -> None:
+    """:func:`draw_normal_numpy` in one compiled loop: numpy's ziggurat (``random_standard_normal``), bit-identical."""
+    count = out.shape[1]
+    for k in range(rows.shape[0]):
+        row = rows[k]
+        s_hi, s_lo, i_hi, i_lo = words[row, 0], words[row, 1], words[row, 2], words[row, 3]
+        for j in range(count):
+            while True:
+                s_hi, s_lo, r = _next(s_hi, s_lo, i_hi, i_lo)
+                idx = r & _BYTE
+                r = r >> _S8
+                rabs = (r >> _S1) & _MANTISSA
+                x = float(rabs) * _WI[idx]
+                if r & _S1:
+                    x = -x
+                if rabs < _KI[idx]:  # the rectangle: most draws end here
+                    break
+                if idx == 0:  # the tail beyond NOR_R
+                    while True:
+                        s_hi, s_lo, u = _next(s_hi, s_lo, i_hi, i_lo)
+                        xx = -_NOR_INV_R * math.log1p(-_double(u))
+                        s_hi, s_lo, u = _next(s_hi, s_lo, i_hi, i_lo)
+                        yy = -math.log1p(-_double(u))
+                        if yy + yy > xx * xx:
+                            x = -(_NOR_R + xx) if (rabs >> _S8) & _S1 else _NOR_R + xx
+                            break
+                    break
+                s_hi, s_lo, u = _next(s_hi, s_lo, i_hi, i_lo)
+                if (_FI[idx - 1] - _FI[idx]) * _double(u) + _FI[idx] < math.exp(-0.5 * x * x):
+                    break
+            out[k, j] = x
+        words[row, 0], words[row, 1] = s_hi, s_lo

@@ -17,27 +17,24 @@ Three stream facts make that hold (``tests/test_vector.py`` checks them):
 * ``Generator.normal(loc, scale, size)`` is ``loc + scale *
   standard_normal(size)``, element by element.
 
-The step draws only normal numbers (random-walk obstacles and target, sonar
-and current noise), a fixed count per world and step. So instead of asking B
-generators for a few numbers each step (a Python loop over worlds in the hot
-path), :class:`BatchedGenerator` draws ``buffer_size`` standard normals per
-world at a time into a ``(B, buffer_size)`` block and serves the step's calls
-as slices of it: the loop over worlds runs once per refill.
+How the worlds' streams are drawn without a Python loop over the worlds:
+
+* **State array** (with the compiled kernels, the default): every world's
+  PCG64 state is a row of one ``(B, 4)`` uint64 array, and each call draws
+  for all the worlds in one compiled loop with numpy's own arithmetic
+  (:mod:`auv_capture_env.core.pcg64`: uniform numbers as ``Generator.random``,
+  normal numbers by numpy's ziggurat). :meth:`BatchedGenerator.reseed_rows`
+  writes new episodes' states into the array. The generator objects are
+  brought up to date only when :attr:`BatchedGenerator.generators` is read.
+* **Generators and a buffer** (without the kernels, or for generators that
+  are not plain PCG64 ones): the step draws only normal numbers, a fixed
+  count per world and step, so ``buffer_size`` standard normals per world are
+  drawn at a time into a ``(B, buffer_size)`` block and the step's calls are
+  served as slices of it; a uniform draw while normals are buffered would
+  come out of stream order and raises instead.
 
 Rejection sampling at reset redraws only the worlds still missing a valid
 layout; the core narrows the generator to those rows with :func:`rows_of`.
-
-A restart draws only uniform numbers (the layout), in a handful of calls of
-a few dozen numbers per world. :meth:`BatchedGenerator.reseed_rows` therefore
-keeps the new episodes' PCG64 states in one array instead of setting them
-into the generators, and :meth:`~BatchedGenerator.random` draws from that
-array for all the worlds in one compiled loop
-(:func:`~auv_capture_env.core.pcg64.draw_uniform`, numpy's arithmetic). Each
-state is written back into its generator before anything else draws from it
-(a normal number, :meth:`~BatchedGenerator.refill_rows`, the
-:attr:`~BatchedGenerator.generators`), so every stream is the one its
-generator alone would give. Without the compiled kernels the states go into
-the generators at once, as before.
 """
 
 from __future__ import annotations
@@ -48,7 +45,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from auv_capture_env.core import jit
-from auv_capture_env.core.pcg64 import draw_uniform, state_dict
+from auv_capture_env.core.pcg64 import draw_normal, draw_uniform, state_dict, words_of
 from auv_capture_env.core.seeding import check_pcg64, pcg64_words, reseed
 
 __all__ = ["BatchedGenerator", "RandomSource", "rows_of"]
@@ -60,17 +57,40 @@ def _shape(size: int | Sequence[int]) -> tuple[int, ...]:
     return (int(size),) if isinstance(size, (int, np.integer)) else tuple(int(s) for s in size)
 
 
+def _plain_pcg64(generators: Sequence[np.random.Generator]) -> bool:
+    """Whether every generator is a PCG64 one with no buffered 32-bit half (so its state is four words)."""
+    for g in generators:
+        bit_generator = g.bit_generator
+        if not isinstance(bit_generator, np.random.PCG64) or bit_generator.state["has_uint32"]:
+            return False
+    return True
+
+
+def _read_words(generators: Sequence[np.random.Generator]) -> np.ndarray:
+    words = np.empty((len(generators), 4), dtype=np.uint64)
+    for b, g in enumerate(generators):
+        inner = g.bit_generator.state["state"]
+        words[b] = words_of(int(inner["state"]), int(inner["inc"]))
+    return words
+
+
 class BatchedGenerator:
-    """One ``np.random.Generator`` per world, drawn batch-first.
+    """One random stream per world, drawn batch-first, each the stream of that world's ``np.random.Generator``.
 
     Implements the methods the core calls on its generator (``random``,
     ``uniform``, ``normal``, ``standard_normal``) for sizes whose first axis
-    is the number of worlds of this generator.
+    is the number of worlds of this generator. See the module docstring for
+    the two ways the streams are drawn; the numbers are the same.
 
     Args:
-        generators: World ``b``'s generator at index ``b``.
-        buffer_size: Standard normals drawn per world and refill; ``0`` draws
-            every call directly from the generators (one call per world).
+        generators: World ``b``'s generator at index ``b``. With the compiled
+            kernels and plain PCG64 generators (``np.random.default_rng``),
+            their states are read into the state array here, and the batch
+            draws from that array: drawing from these objects afterwards does
+            not advance the batch.
+        buffer_size: Standard normals drawn ahead per world when the streams
+            are drawn from the generators (``0``: every call directly, one
+            call per world); unused with the state array.
     """
 
     def __init__(self, generators: Sequence[np.random.Generator], buffer_size: int = _DEFAULT_BUFFER) -> None:
@@ -78,14 +98,13 @@ class BatchedGenerator:
         if buffer_size < 0:
             raise ValueError(f"buffer_size must be >= 0, got {buffer_size}")
         self._buffer_size = int(buffer_size)
-        # PCG64 states of reseeded worlds not yet written into their generators: row
-        # self._rows[b] of self._words holds world b's state while self._raw at that row is
-        # set. take() shares both arrays with the narrowed generator.
-        self._words = np.zeros((len(self._gens), 4), dtype=np.uint64)
-        self._raw = np.zeros(len(self._gens), dtype=bool)
+        # State array: world b's PCG64 state is row self._rows[b] of self._words (take() shares
+        # the array with the narrowed generator, whose rows are a subset).
+        self._array = jit.ENABLED and _plain_pcg64(self._gens)
+        self._words = _read_words(self._gens) if self._array else np.zeros((0, 4), dtype=np.uint64)
         self._rows = np.arange(len(self._gens), dtype=np.int64)
-        # Buffered normals: columns [cursor, filled) of every row are drawn but
-        # not yet used; each generator's state is just past its row's column filled - 1.
+        # Buffered normals (generators only): columns [cursor, filled) of every row are drawn
+        # but not yet used; each generator's state is just past its row's column filled - 1.
         self._buf = np.empty((len(self._gens), 0))
         self._cursor = 0
         self._filled = 0
@@ -94,9 +113,16 @@ class BatchedGenerator:
 
     @property
     def generators(self) -> list[np.random.Generator]:
-        """The worlds' generators (a copy of the list), each in its world's current state."""
-        self._write_back(np.arange(len(self._gens)))
+        """The worlds' generators (a copy of the list), each set to its world's current state."""
+        if self._array:
+            for g, row in zip(self._gens, self._rows.tolist(), strict=True):
+                g.bit_generator.state = state_dict(self._words[row])
         return list(self._gens)
+
+    @property
+    def uses_state_array(self) -> bool:
+        """Whether the streams are drawn from the state array (else from the generators, with a buffer)."""
+        return self._array
 
     @property
     def num_worlds(self) -> int:
@@ -113,7 +139,7 @@ class BatchedGenerator:
 
     # ------------------------------------------------------------ views
     def take(self, rows: np.ndarray | Sequence[int]) -> BatchedGenerator:
-        """An unbuffered generator of the worlds ``rows`` (sharing their generators).
+        """An unbuffered generator of the worlds ``rows`` (sharing their streams).
 
         Raises:
             RuntimeError: Those worlds have buffered normals not yet used:
@@ -121,8 +147,13 @@ class BatchedGenerator:
         """
         rows = np.asarray(rows, dtype=np.int64).reshape(-1)
         self._check_unbuffered(rows, "take()")
-        taken = BatchedGenerator([self._gens[i] for i in rows], buffer_size=0)
-        taken._words, taken._raw, taken._rows = self._words, self._raw, self._rows[rows]
+        taken = BatchedGenerator.__new__(BatchedGenerator)
+        taken._gens = [self._gens[i] for i in rows.tolist()]
+        taken._buffer_size = 0
+        taken._array, taken._words, taken._rows = self._array, self._words, self._rows[rows]
+        taken._buf = np.empty((len(rows), 0))
+        taken._cursor = taken._filled = 0
+        taken._stale = set()
         return taken
 
     def set_generators(self, rows: np.ndarray | Sequence[int], generators: Sequence[np.random.Generator]) -> None:
@@ -130,53 +161,48 @@ class BatchedGenerator:
 
         Call :meth:`refill_rows` once the draws of their reset are done, so the
         buffer continues each new stream where the reset left it.
+
+        Raises:
+            ValueError: Lengths differ.
+            TypeError: The streams are drawn from the state array and a new
+                generator is not a plain PCG64 one.
         """
         rows = np.asarray(rows, dtype=np.int64).reshape(-1)
         if len(rows) != len(generators):
             raise ValueError(f"{len(rows)} rows but {len(generators)} generators")
+        if self._array:
+            if not _plain_pcg64(generators):
+                raise TypeError("this batch draws from PCG64 states: new generators must be default_rng ones")
+            self._words[self._rows[rows]] = _read_words(generators)
         for i, g in zip(rows.tolist(), generators, strict=True):
             self._gens[i] = g
-        self._raw[self._rows[rows]] = False  # the new generators hold their states
         self._stale |= set(rows.tolist())
 
     def reseed_rows(self, rows: np.ndarray | Sequence[int], seeds: np.ndarray) -> None:
-        """Restart the generators of worlds ``rows`` as ``np.random.default_rng(seeds)`` would (a new episode).
+        """Restart the streams of worlds ``rows`` as ``np.random.default_rng(seeds)`` would start (a new episode).
 
         The same as :meth:`set_generators` with new ``default_rng`` generators,
-        without building them (:func:`~auv_capture_env.core.seeding.reseed`);
+        without building them (:func:`~auv_capture_env.core.seeding.pcg64_words`);
         :meth:`refill_rows` must follow as there.
         """
         rows = np.asarray(rows, dtype=np.int64).reshape(-1)
         if len(rows) != len(seeds):
             raise ValueError(f"{len(rows)} rows but {len(seeds)} seeds")
         generators = [self._gens[i] for i in rows.tolist()]
-        if jit.ENABLED:  # keep the states in the array until something else than random() draws
+        if self._array:
             check_pcg64(generators)
             self._words[self._rows[rows]] = pcg64_words(seeds)
-            self._raw[self._rows[rows]] = True
         else:
             reseed(generators, seeds)
         self._stale |= set(rows.tolist())
 
     def refill_rows(self, rows: np.ndarray | Sequence[int]) -> None:
-        """Redraw the unused buffered normals of ``rows`` from their generators' current state."""
+        """Redraw the unused buffered normals of ``rows`` from their streams' current state."""
         rows = np.asarray(rows, dtype=np.int64).reshape(-1)
-        self._write_back(rows)
         if self._filled > self._cursor:
             for i in rows.tolist():
                 self._gens[i].standard_normal(out=self._buf[i, self._cursor : self._filled])
         self._stale -= set(rows.tolist())
-
-    def _write_back(self, worlds: np.ndarray) -> None:
-        """Put the array-held states of ``worlds`` (indices of this generator's worlds) into their generators."""
-        if not np.logical_or.reduce(self._raw):  # the common case: nothing held (every step's normal draws)
-            return
-        rows = self._rows[worlds]
-        held = self._raw[rows]
-        if held.any():
-            for world, row in zip(worlds[held].tolist(), rows[held].tolist(), strict=True):
-                self._gens[world].bit_generator.state = state_dict(self._words[row])
-            self._raw[rows[held]] = False
 
     def _check_unbuffered(self, rows: np.ndarray | None, what: str) -> None:
         if self._filled <= self._cursor:
@@ -198,29 +224,31 @@ class BatchedGenerator:
         return shape, shape[1:]
 
     def random(self, size: int | Sequence[int] | None = None) -> np.ndarray:
-        """Uniform numbers in ``[0, 1)``, row ``b`` from world ``b``'s generator."""
+        """Uniform numbers in ``[0, 1)``, row ``b`` from world ``b``'s stream."""
         shape, _rest = self._split(size)
-        self._check_unbuffered(None, "random()")
         out = np.empty(shape)
-        if len(self._gens) and jit.ENABLED and bool(np.logical_and.reduce(self._raw[self._rows])):
+        if self._array:
             draw_uniform(self._words, self._rows, out.reshape(len(self._gens), -1))
             return out
-        self._write_back(np.arange(len(self._gens)))
+        self._check_unbuffered(None, "random()")
         for g, row in zip(self._gens, out.reshape(len(self._gens), -1), strict=True):
             g.random(out=row)
         return out
 
     def uniform(self, low: float = 0.0, high: float = 1.0, size: int | Sequence[int] | None = None) -> np.ndarray:
-        """Uniform numbers in ``[low, high)`` (scalar bounds), row ``b`` from world ``b``'s generator."""
+        """Uniform numbers in ``[low, high)`` (scalar bounds), row ``b`` from world ``b``'s stream."""
         # Generator.uniform(low, high) is low + (high - low) * random(), number by number.
         u = self.random(size)
         return np.add(low, np.multiply(high - low, u, out=u), out=u)
 
     def standard_normal(self, size: int | Sequence[int] | None = None) -> np.ndarray:
-        """Standard normal numbers, row ``b`` from world ``b``'s stream (served from the buffer)."""
+        """Standard normal numbers, row ``b`` from world ``b``'s stream."""
         shape, rest = self._split(size)
         n = math.prod(rest)
-        self._write_back(np.arange(len(self._gens)))
+        if self._array:
+            out = np.empty(shape)
+            draw_normal(self._words, self._rows, out.reshape(len(self._gens), n))
+            return out
         if self._buffer_size == 0 or len(self._gens) == 0:
             out = np.empty(shape)
             for g, row in zip(self._gens, out.reshape(len(self._gens), n), strict=True):

@@ -134,24 +134,25 @@ class AUVCaptureVectorEnv:
     and so on, so every episode of every world has its own seed and is
     reproducible alone (``infos["episode_seed"]``). ``reset()`` without a
     seed starts the next episode of every world in the same sequence (or
-    draws ``s`` from entropy on the first reset). Each world's generator is
-    Gymnasium's ``seeding.np_random(seed)`` (the generator ``np.random.default_rng(seed)``
-    makes), as in ``parallel_env``; each world keeps one generator object
-    whose state is restarted at each episode (:meth:`~auv_capture_env.core.random.BatchedGenerator.reseed_rows`,
-    without building a new one); the batch
-    holds them in a :class:`~auv_capture_env.core.random.BatchedGenerator`,
-    which hands world ``b``'s numbers to row ``b`` of each draw of the core.
-    Normal numbers drawn during steps (random-walk obstacles or target, sonar
-    and current noise) are drawn ahead in blocks of ``normal_buffer`` per
-    world, so the step has no loop over worlds; the numbers are the ones the
-    lone env would draw, in the same order.
+    draws ``s`` from entropy on the first reset). Each world's stream is
+    the one Gymnasium's ``seeding.np_random(seed)`` gives (the generator
+    ``np.random.default_rng(seed)`` makes), as in ``parallel_env``. The batch
+    keeps the worlds' streams in a :class:`~auv_capture_env.core.random.BatchedGenerator`,
+    which hands world ``b``'s numbers to row ``b`` of each draw of the core
+    and restarts a world's stream at each episode without building a new
+    generator. With the compiled kernels the streams are PCG64 states in one
+    array, drawn for all worlds in one compiled loop with numpy's arithmetic;
+    without them, normal numbers drawn during steps (random-walk obstacles or
+    target, sonar and current noise) are drawn ahead in blocks of
+    ``normal_buffer`` per world, so the step has no loop over worlds. Either
+    way the numbers are the ones the lone env would draw, in the same order.
 
     Args:
         num_envs: Number of worlds B.
         config: An :class:`~auv_capture_env.core.params.EnvConfig` or a mapping.
         scenario: A shipped scenario name or a YAML file (not with ``config``).
-        normal_buffer: Normal numbers drawn ahead per world (``0``: draw them
-            call by call).
+        normal_buffer: Normal numbers drawn ahead per world when the kernels
+            are off (``0``: draw them call by call); unused with them.
         autoreset_mode: ``"same_step"`` or ``"next_step"`` (see Autoreset).
         threads: Threads for the compiled kernels that loop over the worlds
             (sonar, swept contacts, records, observations) when B is at
@@ -245,6 +246,7 @@ class AUVCaptureVectorEnv:
         # parallel_env.reset(seed=s) makes (Gymnasium's seeding.np_random(s) is
         # Generator(PCG64(SeedSequence(s))), the same as default_rng(s)).
         self._world_generators = [np.random.default_rng(0) for _ in range(b)]
+        self._streams = BatchedGenerator(self._world_generators, buffer_size=self._normal_buffer)
         # next_step mode: worlds whose episode ended in the last step and restart in the next.
         self._pending = np.zeros(b, dtype=bool)
 
@@ -274,7 +276,7 @@ class AUVCaptureVectorEnv:
         else:
             self._episode += 1
         self._seeds = self._base_seed + self._world_index + self._episode * self.num_envs
-        self._rng = rng = BatchedGenerator(self._world_generators, buffer_size=self._normal_buffer)
+        self._rng = rng = self._streams
         rng.reseed_rows(self._world_index, self._seeds)
         with jit.threads(self.threads):
             batch = self._batch = self._transition.reset(rng.take(self._world_index), self.num_envs)
