@@ -8,7 +8,9 @@ the figures are the environments' cost alone):
   PettingZoo dict API, episodes reset when they end;
 * ``AUVCaptureVectorEnv`` at each batch size B (default 1, 32, 256, 1024,
   4096) on the same setting, same-step autoreset included (random actions
-  end episodes after a few dozen steps, so many worlds restart every step);
+  end episodes after a few dozen steps, so many worlds restart every step),
+  on one thread and with ``threads=T`` (``--threads``, default: every core
+  numba sees; the threaded kernels run from B = 128);
 * a numpy floor at the same B: the simplest comparable world step, in plain
   numpy with x and y in separate ``(B, N)`` arrays: 4 unicycle agents, 20
   static and 4 moving circles (linear, reflected at the walls), a
@@ -20,8 +22,9 @@ the figures are the environments' cost alone):
   so a batch of B is B calls in a Python loop (measured up to B = 256; its
   rate does not depend on B);
 * VMAS ``simple_tag`` on the CPU (package ``vmas``, the same 4 agents and 2
-  obstacles, batched in torch), when installed; no resets (its episodes do
-  not end).
+  obstacles, batched in torch), when installed, with torch on one thread and
+  on T threads; no resets (its episodes do not end). "vs VMAS" compares with
+  the faster of the two at the same B.
 
 It also reports the bytes of the world state per world and the time of a
 full ``reset`` of the vector env at each B (and of ``parallel_env.reset``).
@@ -31,7 +34,7 @@ separate environment to measure against them (see the README).
 
 Usage::
 
-    python benchmarks/throughput.py [--batch-sizes 1,32,256,1024,4096] [--seconds 2] [--repeats 3] [--out table.md] [--quick]
+    python benchmarks/throughput.py [--batch-sizes 1,32,256,1024,4096] [--threads T] [--seconds 2] [--repeats 3] [--out table.md] [--quick]
 """
 
 from __future__ import annotations
@@ -50,6 +53,7 @@ from _machine import cpu_model  # benchmarks/ is on sys.path when a script runs
 from _mpe import simple_tag
 
 from auv_capture_env import auv_capture_v1
+from auv_capture_env.core import jit
 from auv_capture_env.vector import AUVCaptureVectorEnv
 
 ACTION_POOL = 16  # distinct pre-drawn action arrays per variant, used in turn
@@ -89,9 +93,9 @@ def time_parallel_env(seconds: float, seed: int) -> tuple[float, float]:
     return calls / elapsed, reset_ms
 
 
-def time_vector_env(batch: int, seconds: float, seed: int) -> dict[str, float]:
-    """env-steps/s, reset time and state bytes per world of ``AUVCaptureVectorEnv(batch)``."""
-    venv = AUVCaptureVectorEnv(batch)
+def time_vector_env(batch: int, seconds: float, seed: int, threads: int = 1) -> dict[str, float]:
+    """env-steps/s, reset time and state bytes per world of ``AUVCaptureVectorEnv(batch, threads=threads)``."""
+    venv = AUVCaptureVectorEnv(batch, threads=threads)
     start = time.perf_counter()
     venv.reset(seed=seed)
     reset_s = time.perf_counter() - start
@@ -217,13 +221,22 @@ def time_mpe(batch: int, seconds: float, seed: int) -> float | None:
     return batch * calls / elapsed
 
 
-def time_vmas(batch: int, seconds: float, seed: int) -> float | None:
-    """env-steps/s of VMAS ``simple_tag`` on the CPU with ``batch`` envs, or ``None`` without ``vmas``."""
+def time_vmas(batch: int, seconds: float, seed: int, threads: int = 1) -> float | None:
+    """env-steps/s of VMAS ``simple_tag`` on the CPU with ``batch`` envs and torch on ``threads``, or ``None`` without ``vmas``."""
     try:
         import torch
         import vmas
     except ImportError:
         return None
+    saved = torch.get_num_threads()
+    torch.set_num_threads(threads)
+    try:
+        return _time_vmas(torch, vmas, batch, seconds, seed)
+    finally:
+        torch.set_num_threads(saved)
+
+
+def _time_vmas(torch: Any, vmas: Any, batch: int, seconds: float, seed: int) -> float:
     env = vmas.make_env("simple_tag", num_envs=batch, device="cpu", continuous_actions=True, seed=seed)
     env.reset()
     gen = torch.Generator().manual_seed(seed)
@@ -280,7 +293,7 @@ def _best(measure: Callable[[], Any], repeats: int) -> Any:
     return max(results)
 
 
-def run(batch_sizes: list[int], seconds: float, seed: int, repeats: int = 3) -> str:
+def run(batch_sizes: list[int], seconds: float, seed: int, repeats: int = 3, threads: int = 1) -> str:
     """Measure everything; return the Markdown report.
 
     The numpy variants run first and torch (VMAS) last: torch's worker
@@ -289,13 +302,25 @@ def run(batch_sizes: list[int], seconds: float, seed: int, repeats: int = 3) -> 
     """
     pe_rate, pe_reset_ms = _best(lambda: time_parallel_env(seconds, seed), repeats)
     n = 4
-    vec = {b: _best(lambda b=b: time_vector_env(b, seconds, seed), repeats) for b in batch_sizes}
+    thread_counts = sorted({1, threads})
+    vec = {
+        (b, t): _best(lambda b=b, t=t: time_vector_env(b, seconds, seed, t), repeats)
+        for t in thread_counts
+        for b in batch_sizes
+    }
     floor = {b: _best(lambda b=b: time_numpy_floor(b, seconds, seed), repeats) for b in batch_sizes}
     mpe_sizes = [b for b in batch_sizes if b <= 256]
     mpe = {b: _best(lambda b=b: time_mpe(b, seconds, seed), repeats) for b in mpe_sizes}
     mpe_best = max((r for r in mpe.values() if r is not None), default=None)
-    vmas = {b: _best(lambda b=b: time_vmas(b, seconds, seed), repeats) for b in batch_sizes}
-    rows = [(b, vec[b], floor[b], vmas[b], mpe.get(b)) for b in batch_sizes]
+    vmas_runs = {
+        (b, t): _best(lambda b=b, t=t: time_vmas(b, seconds, seed, t), repeats)
+        for t in thread_counts
+        for b in batch_sizes
+    }
+    vmas = {
+        b: max((vmas_runs[b, t] for t in thread_counts if vmas_runs[b, t] is not None), default=None)
+        for b in batch_sizes
+    }
     lines = [
         f"machine: {machine_line()}",
         "",
@@ -305,32 +330,40 @@ def run(batch_sizes: list[int], seconds: float, seed: int, repeats: int = 3) -> 
         "| vs numpy floor (same B) | resets per step | state bytes / world | reset ms |",
         "|---|---|---|---|---|---|---|---|---|---|",
         f"| auv_capture_v1 parallel_env | 1 | {_fmt(pe_rate)} | {_fmt(pe_rate * n)} | {_ratio(pe_rate, mpe_best)} "
-        f"| {_ratio(pe_rate, rows[0][3] if rows and rows[0][0] == 1 else None)} | | | | {pe_reset_ms:.2f} |",
+        f"| {_ratio(pe_rate, vmas.get(1))} | | | | {pe_reset_ms:.2f} |",
     ]
-    for b, vec, floor, vmas_rate, _ in rows:
+    for t in thread_counts:
+        for b in batch_sizes:
+            v = vec[b, t]
+            lines.append(
+                f"| AUVCaptureVectorEnv, {_threads(t)} | {b} | {_fmt(v['rate'])} | {_fmt(v['rate'] * n)} "
+                f"| {_ratio(v['rate'], mpe_best)} | {_ratio(v['rate'], vmas[b])} | {_ratio(v['rate'], floor[b])} "
+                f"| {v['resets_per_step']:.1f} | {v['state_bytes']:,.0f} | {v['reset_ms']:.1f} |"
+            )
+    for b in batch_sizes:
         lines.append(
-            f"| AUVCaptureVectorEnv | {b} | {_fmt(vec['rate'])} | {_fmt(vec['rate'] * n)} "
-            f"| {_ratio(vec['rate'], mpe_best)} | {_ratio(vec['rate'], vmas_rate)} | {_ratio(vec['rate'], floor)} "
-            f"| {vec['resets_per_step']:.1f} | {vec['state_bytes']:,.0f} | {vec['reset_ms']:.1f} |"
-        )
-    for b, _, floor, _, _ in rows:
-        lines.append(
-            f"| numpy floor | {b} | {_fmt(floor)} | {_fmt(floor * n)} | {_ratio(floor, mpe_best)} | | 1.0x | | | |"
+            f"| numpy floor | {b} | {_fmt(floor[b])} | {_fmt(floor[b] * n)} | {_ratio(floor[b], mpe_best)} | | 1.0x | | | |"
         )
     if mpe_best is None:
         lines.append("| PettingZoo MPE simple_tag | | not installed (pip install mpe2) | | | | | | | |")
     else:
         for b, rate in mpe.items():
             lines.append(f"| PettingZoo MPE simple_tag | {b} | {_fmt(rate)} | {_fmt(rate and rate * n)} | | | | | | |")
-    if all(r[3] is None for r in rows):
+    if all(r is None for r in vmas.values()):
         lines.append("| VMAS simple_tag (CPU) | | not installed (pip install vmas) | | | | | | | |")
     else:
-        for b, _, floor, vmas_rate, _ in rows:
-            lines.append(
-                f"| VMAS simple_tag (CPU) | {b} | {_fmt(vmas_rate)} | {_fmt(vmas_rate and vmas_rate * n)} "
-                f"| {_ratio(vmas_rate, mpe_best)} | 1.0x | {_ratio(vmas_rate, floor)} | | | |"
-            )
+        for t in thread_counts:
+            for b in batch_sizes:
+                rate = vmas_runs[b, t]
+                lines.append(
+                    f"| VMAS simple_tag (CPU), torch on {_threads(t)} | {b} | {_fmt(rate)} | {_fmt(rate and rate * n)} "
+                    f"| {_ratio(rate, mpe_best)} | {_ratio(rate, vmas[b])} | {_ratio(rate, floor[b])} | | | |"
+                )
     return "\n".join(lines) + "\n"
+
+
+def _threads(count: int) -> str:
+    return "1 thread" if count == 1 else f"{count} threads"
 
 
 def main() -> None:
@@ -339,6 +372,9 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=2.0, help="time per measurement")
     parser.add_argument("--repeats", type=int, default=3, help="measurements per variant; the best is reported")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--threads", type=int, default=None, help="threads of the threaded rows (default: every core numba sees)"
+    )
     parser.add_argument("--out", help="also write the table to this Markdown file")
     parser.add_argument("--quick", action="store_true", help="tiny sizes and times (a smoke test)")
     args = parser.parse_args()
@@ -349,7 +385,10 @@ def main() -> None:
         parser.error("--batch-sizes needs positive integers")
     if args.repeats < 1:
         parser.error("--repeats must be at least 1")
-    report = run(sizes, args.seconds, args.seed, args.repeats)
+    threads = jit.max_threads() if args.threads is None else args.threads
+    if not 1 <= threads <= jit.max_threads():
+        parser.error(f"--threads must be from 1 to {jit.max_threads()}")
+    report = run(sizes, args.seconds, args.seed, args.repeats, threads)
     print(report, end="")
     if args.out:
         with open(args.out, "w", encoding="utf-8") as f:

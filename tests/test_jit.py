@@ -139,6 +139,10 @@ def test_every_kernel_module_is_registered():
         "observation_vectors",
         "reward_parts_kernel",
         "episode_end",
+        "seeded_words",
+        "draw_uniform",
+        "draw_normal",
+        "seed_sequence_words",
     }
     assert expected <= names
 

@@ -28,9 +28,11 @@ or more (more than one entropy word) take the ``default_rng`` path.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
+from auv_capture_env.core.jit import kernel
 from auv_capture_env.core.pcg64 import seeded_words, state_dict, words_of
 
 __all__ = ["VERIFIED", "pcg64_words", "reseed"]
@@ -60,7 +62,7 @@ _MULT_A32 = [np.uint32((int(h) * _MULT_A) & _MASK32) for h in _MIX_CONSTANTS]
 _MULT_B32 = [np.uint32((int(h) * _MULT_B) & _MASK32) for h in _STATE_CONSTANTS]
 
 
-def _seed_words(seeds: np.ndarray) -> np.ndarray:
+def seed_sequence_words_numpy(seeds: np.ndarray) -> np.ndarray:
     """``SeedSequence(s).generate_state(4, np.uint64)`` for one-word seeds ``s < 2**32``, as ``(B, 4)`` uint64."""
     entropy = seeds.astype(np.uint32)
     zeros = np.zeros_like(entropy)
@@ -84,6 +86,50 @@ def _seed_words(seeds: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(np.stack(words, axis=1)).view(np.uint64)
 
 
+_MIX_A = np.array(_MIX_CONSTANTS, dtype=np.uint64)
+_MUL_A = np.array(_MULT_A32, dtype=np.uint64)
+_STATE_B = np.array(_STATE_CONSTANTS, dtype=np.uint64)
+_MUL_B = np.array(_MULT_B32, dtype=np.uint64)
+_LOW32 = np.uint64(_MASK32)
+_SHIFT16, _SHIFT32 = np.uint64(16), np.uint64(32)
+_MIX_L, _MIX_R = np.uint64(_MIX_MULT_L), np.uint64(_MIX_MULT_R)
+
+
+def _seed_example(rng: np.random.Generator) -> tuple[Any, ...]:
+    """Random one-word seeds, 0 and 2**32 - 1 among them."""
+    seeds = rng.integers(0, 2**32, int(rng.integers(0, 12)), dtype=np.int64)
+    if seeds.size:
+        seeds[0] = (0, 2**32 - 1)[int(rng.integers(0, 2))]
+    return (seeds,)
+
+
+@kernel(reference=seed_sequence_words_numpy, example=_seed_example)
+def seed_sequence_words(seeds: np.ndarray) -> np.ndarray:
+    """:func:`seed_sequence_words_numpy` in one compiled loop: 32-bit arithmetic in uint64, masked (bit-identical)."""
+    out = np.empty((seeds.shape[0], 4), dtype=np.uint64)
+    mixer = np.empty(_POOL_SIZE, dtype=np.uint64)
+    for k in range(seeds.shape[0]):
+        calls = 0
+        for i in range(_POOL_SIZE):  # hashmix of the entropy word, then of the zero padding
+            value = (np.uint64(seeds[k]) & _LOW32) if i == 0 else np.uint64(0)
+            value = ((value ^ _MIX_A[calls]) * _MUL_A[calls]) & _LOW32
+            mixer[i] = value ^ (value >> _SHIFT16)
+            calls += 1
+        for src in range(_POOL_SIZE):
+            for dst in range(_POOL_SIZE):
+                if src != dst:
+                    value = ((mixer[src] ^ _MIX_A[calls]) * _MUL_A[calls]) & _LOW32
+                    hashed = value ^ (value >> _SHIFT16)
+                    calls += 1
+                    mixed = (_MIX_L * mixer[dst] - _MIX_R * hashed) & _LOW32
+                    mixer[dst] = mixed ^ (mixed >> _SHIFT16)
+        for j in range(_POOL_SIZE):  # generate_state: two 32-bit words per uint64, low word first
+            low = ((mixer[(2 * j) % _POOL_SIZE] ^ _STATE_B[2 * j]) * _MUL_B[2 * j]) & _LOW32
+            high = ((mixer[(2 * j + 1) % _POOL_SIZE] ^ _STATE_B[2 * j + 1]) * _MUL_B[2 * j + 1]) & _LOW32
+            out[k, j] = (low ^ (low >> _SHIFT16)) | ((high ^ (high >> _SHIFT16)) << _SHIFT32)
+    return out
+
+
 def _reference_words(seed: int) -> tuple[int, int, int, int]:
     inner = np.random.default_rng(seed).bit_generator.state["state"]
     return words_of(int(inner["state"]), int(inner["inc"]))
@@ -91,7 +137,7 @@ def _reference_words(seed: int) -> tuple[int, int, int, int]:
 
 def _check() -> bool:
     seeds = np.array([0, 1, 12345, 2**31 - 1, 2**32 - 1], dtype=np.int64)
-    words = seeded_words(_seed_words(seeds)).tolist()
+    words = seeded_words(seed_sequence_words(seeds)).tolist()
     return all(tuple(w) == _reference_words(s) for s, w in zip(seeds.tolist(), words, strict=True))
 
 
@@ -112,7 +158,7 @@ def pcg64_words(seeds: np.ndarray) -> np.ndarray:
         raise ValueError(f"seeds must be non-negative, got {int(seeds.min())}")
     fast = (seeds <= _MASK32) if VERIFIED else np.zeros(seeds.shape, dtype=bool)
     out = np.empty((seeds.size, 4), dtype=np.uint64)
-    out[fast] = seeded_words(_seed_words(seeds[fast]))
+    out[fast] = seeded_words(seed_sequence_words(seeds[fast]))
     for i in np.flatnonzero(~fast).tolist():
         out[i] = _reference_words(int(seeds[i]))
     return out
