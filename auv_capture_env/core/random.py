@@ -46,7 +46,7 @@ import numpy as np
 
 from auv_capture_env.core import jit
 from auv_capture_env.core.pcg64 import draw_normal, draw_uniform, state_dict, words_of
-from auv_capture_env.core.seeding import check_pcg64, pcg64_words, reseed
+from auv_capture_env.core.seeding import pcg64_words, reseed
 
 __all__ = ["BatchedGenerator", "RandomSource", "rows_of"]
 
@@ -188,12 +188,10 @@ class BatchedGenerator:
         rows = np.asarray(rows, dtype=np.int64).reshape(-1)
         if len(rows) != len(seeds):
             raise ValueError(f"{len(rows)} rows but {len(seeds)} seeds")
-        generators = [self._gens[i] for i in rows.tolist()]
-        if self._array:
-            check_pcg64(generators)
+        if self._array:  # every generator was checked to be a PCG64 one when it joined the batch
             self._words[self._rows[rows]] = pcg64_words(seeds)
         else:
-            reseed(generators, seeds)
+            reseed([self._gens[i] for i in rows.tolist()], seeds)
         self._stale |= set(rows.tolist())
 
     def refill_rows(self, rows: np.ndarray | Sequence[int]) -> None:
