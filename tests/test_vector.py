@@ -417,6 +417,12 @@ def test_importing_the_vector_env_imports_no_torch():
     subprocess.run([sys.executable, "-c", code], check=True)
 
 
+def test_importing_the_package_imports_no_numba():
+    # numba loads at the first kernel call (core/jit.py), not at import: importing stays cheap.
+    code = "import sys, auv_capture_env, auv_capture_env.vector; assert 'numba' not in sys.modules"
+    subprocess.run([sys.executable, "-c", code], check=True)
+
+
 # ------------------------------------------- culled and dense paths agree
 def test_culled_sonar_equals_testing_every_circle(monkeypatch):
     from auv_capture_env.core import sensors

@@ -136,8 +136,9 @@ def _reference_words(seed: int) -> tuple[int, int, int, int]:
 
 
 def _check() -> bool:
+    # The numpy references (the kernels equal them bit for bit): checking at import must not import numba.
     seeds = np.array([0, 1, 12345, 2**31 - 1, 2**32 - 1], dtype=np.int64)
-    words = seeded_words(seed_sequence_words(seeds)).tolist()
+    words = seeded_words.reference(seed_sequence_words.reference(seeds)).tolist()
     return all(tuple(w) == _reference_words(s) for s, w in zip(seeds.tolist(), words, strict=True))
 
 
