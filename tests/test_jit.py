@@ -215,6 +215,45 @@ def test_threads_refuses_a_bad_count(count):
         AUVCaptureVectorEnv(2, threads=count)
 
 
+FORK_AFTER_THREADS = """
+import multiprocessing as mp, warnings
+import numpy as np
+from auv_capture_env.vector import AUVCaptureVectorEnv
+
+def run(threads):
+    env = AUVCaptureVectorEnv(160, threads=threads, max_steps=30)
+    obs, _ = env.reset(seed=1)
+    for k in range(12):
+        obs, *_ = env.step(np.full((160, 4, 2), 0.3 * (k % 3 - 1), np.float32))
+    return obs.tobytes()
+
+def child(_):
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        out = run(2)
+    return out, any("forked after numba's OpenMP threads" in str(w.message) for w in caught)
+
+if __name__ == "__main__":
+    parent = run(2)  # starts the thread pool
+    import numba
+    with mp.get_context("fork").Pool(1) as pool:
+        out, warned = pool.apply_async(child, (0,)).get(timeout=120)
+    assert out == parent
+    print(numba.threading_layer(), warned)
+"""
+
+
+@pytest.mark.skipif(jit.max_threads() < 2 or sys.platform == "win32", reason="needs two numba threads and fork")
+def test_a_child_forked_after_threads_started_still_steps(tmp_path):
+    # GNU OpenMP aborts a forked child that starts threads after its parent did; ours falls
+    # back to the serial loop there (same results) and warns, so forked workers keep working.
+    script = tmp_path / "fork_after_threads.py"
+    script.write_text(FORK_AFTER_THREADS)
+    done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=300, check=True)
+    layer, warned = done.stdout.split()
+    assert warned == ("True" if layer == "omp" else "False")
+
+
 def test_threads_block_restores_the_count():
     with jit.threads(1):
         assert jit._local.count == 1

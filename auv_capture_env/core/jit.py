@@ -91,6 +91,26 @@ _local = threading.local()  # the thread count of the innermost threads() block 
 _parallel_lock = threading.Lock()
 
 
+# GNU OpenMP (numba's omp layer on most Linux machines) aborts a forked child that starts
+# threads once the parent's pool was running. A child forked after a threaded kernel ran runs
+# them serially instead (the same results) and says so once.
+class _PoolState:
+    started = False  # this process has launched a threaded kernel
+    forked_after_start = False  # this process was forked from one that had
+    warned = False
+
+
+_pool = _PoolState()
+
+
+def _after_fork_in_child() -> None:
+    _pool.forked_after_start = _pool.forked_after_start or _pool.started
+
+
+if hasattr(os, "register_at_fork"):  # POSIX
+    os.register_at_fork(after_in_child=_after_fork_in_child)
+
+
 def kernel_cache_dir() -> Path | None:
     """The folder for the compiled kernels' cache, created if needed; ``None`` if none is writable.
 
@@ -166,6 +186,28 @@ def _compile(function: Callable[..., Any], parallel: bool = False) -> Callable[.
         return compiled(cache=False)
     finally:
         setattr(numba_config, "CACHE_DIR", saved)  # noqa: B010
+
+
+def _fork_unsafe_layer() -> bool:
+    """Whether this forked child's inherited threading layer is OpenMP (warns once when it is)."""
+    import numba
+
+    try:
+        layer = numba.threading_layer()
+    except ValueError:  # no layer started in the parent after all
+        return False
+    if layer != "omp":
+        return False
+    if not _pool.warned:
+        _pool.warned = True
+        warnings.warn(
+            "this process was forked after numba's OpenMP threads had started; its threaded kernels run on "
+            "one thread (the same results). Create worker processes before the first threaded step, or use "
+            "the 'spawn' or 'forkserver' start method, to keep them threaded.",
+            RuntimeWarning,
+            stacklevel=4,
+        )
+    return True
 
 
 def max_threads() -> int:
@@ -288,9 +330,13 @@ class Kernel:
     def _call_threaded(self, count: int, args: tuple[Any, ...]) -> Any:
         import numba
 
+        if _pool.forked_after_start and _fork_unsafe_layer():
+            compiled = self._compiled if self._compiled is not None else self.compiled
+            return compiled(*args)
         compiled = self._compiled_parallel if self._compiled_parallel is not None else self.compiled_parallel
         with _parallel_lock:
             numba.set_num_threads(count)  # numba's count is per calling thread: set it for this launch
+            _pool.started = True
             return compiled(*args)
 
     def __repr__(self) -> str:

@@ -159,9 +159,10 @@ class AUVCaptureVectorEnv:
             least :data:`~auv_capture_env.core.jit.MIN_PARALLEL_WORLDS`; 1
             (the default) runs everything on the calling thread. Every
             result is the same for any count. numba's thread pool starts at
-            the first threaded step: with its OpenMP layer (GNU libgomp) a
-            process forked after that cannot use threads itself, so create
-            forked workers first, or use ``"spawn"``/``"forkserver"``.
+            the first threaded step; with its OpenMP layer (GNU libgomp) a
+            process forked after that cannot start threads itself, and runs
+            the kernels on one thread (with a warning): create forked
+            workers first, or use ``"spawn"``/``"forkserver"``.
         **sections: Config sections merged over ``config`` or the scenario.
 
     Raises:
