@@ -85,7 +85,17 @@ Below it, starting the threads costs more than they save (measured with
 ``benchmarks/throughput.py``); the serial loop runs instead.
 """
 
-_local = threading.local()  # the thread count of the innermost threads() block of each Python thread
+
+class _ThreadCount(threading.local):
+    """The thread count of the innermost :func:`threads` block, per Python thread.
+
+    A class default, since a missing attribute would cost an exception at every kernel call.
+    """
+
+    count = 1
+
+
+_local = _ThreadCount()
 # numba's workqueue threading layer (the one that is always there) aborts the process when two
 # Python threads launch parallel code at once; one lock keeps the threaded kernels from doing so.
 _parallel_lock = threading.Lock()
@@ -235,7 +245,7 @@ def threads(count: int) -> Iterator[None]:
             f"threads must be an int from 1 to {max_threads()} (numba's NUMBA_NUM_THREADS"
             f"{'' if ENABLED else '; the kernels are off, so only 1'}), got {count!r}"
         )
-    previous = getattr(_local, "count", 1)
+    previous = _local.count
     _local.count = int(count)
     try:
         yield
@@ -321,7 +331,7 @@ class Kernel:
         if not ENABLED:
             return self.reference(*args)
         if self.parallel:
-            count = getattr(_local, "count", 1)
+            count = _local.count
             if count > 1 and args[self.batch_arg].shape[0] >= MIN_PARALLEL_WORLDS:
                 return self._call_threaded(count, args)
         compiled = self._compiled  # the attribute, not the property: this runs several times per step
