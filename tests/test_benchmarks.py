@@ -7,6 +7,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+from auv_capture_env.core import jit
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -25,14 +27,22 @@ def test_throughput_quick_writes_its_table(tmp_path):
     text = out.read_text(encoding="utf-8")
     assert text == proc.stdout
     assert text.startswith("machine: ")
-    for row in ("| auv_capture_v1 parallel_env | 1 |", "| AUVCaptureVectorEnv | 1 |", "| AUVCaptureVectorEnv | 8 |",
-                "| numpy floor | 8 |", "PettingZoo MPE simple_tag", "VMAS simple_tag (CPU)"):  # fmt: skip
+    for row in ("| auv_capture_v1 parallel_env | 1 |", "| AUVCaptureVectorEnv, 1 thread | 1 |",
+                "| AUVCaptureVectorEnv, 1 thread | 8 |", "| numpy floor | 8 |", "PettingZoo MPE simple_tag",
+                "VMAS simple_tag (CPU)"):  # fmt: skip
         assert row in text, row
-    # Every measured rate is a positive number.
-    vector_rows = [line for line in text.splitlines() if line.startswith("| AUVCaptureVectorEnv |")]
+    # Every measured rate is a positive number; with two threads there are threaded rows too.
+    vector_rows = [line for line in text.splitlines() if line.startswith("| AUVCaptureVectorEnv, ")]
+    assert len(vector_rows) == (4 if jit.max_threads() > 1 else 2)
     for line in vector_rows:
         rate = float(line.split("|")[3].replace(",", ""))
         assert rate > 0
+
+
+def test_throughput_rejects_a_bad_thread_count():
+    proc = run_script(str(ROOT / "benchmarks" / "throughput.py"), "--threads", "0")
+    assert proc.returncode == 2
+    assert "--threads" in proc.stderr
 
 
 def test_throughput_rejects_bad_batch_sizes():

@@ -335,20 +335,9 @@ def test_vector_env_identical_on_any_number_of_threads():
 
 @pytest.mark.parametrize("num_envs", [8, 96])  # every pair tested (8 worlds) and culled (96)
 def test_vector_env_identical_with_and_without_kernels(num_envs, reference):
-    def run() -> list[np.ndarray]:
-        venv = AUVCaptureVectorEnv(num_envs, max_steps=60)
-        obs, _ = venv.reset(seed=3)
-        rng = np.random.default_rng(0)
-        out = [obs]
-        for _ in range(120):
-            actions = rng.uniform(-1, 1, (num_envs, venv.num_agents, 2)).astype(np.float32)
-            obs, rew, term, trunc, info = venv.step(actions)
-            out += [obs, rew, term, trunc, info["collided"], info["reward_parts"]["progress"]]
-        return out
-
-    compiled = run()
+    compiled = _vector_run(num_envs)
     with reference():
-        expected = run()
+        expected = _vector_run(num_envs)
     assert all(bits_equal(np.asarray(a), np.asarray(b)) for a, b in zip(compiled, expected, strict=True))
 
 

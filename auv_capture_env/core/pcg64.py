@@ -143,11 +143,17 @@ def draw_uniform_numpy(words: np.ndarray, rows: np.ndarray, out: np.ndarray) -> 
         rows: ``(R,)`` rows of ``words`` to draw from, each at most once.
         out: ``(R, K)`` float64, filled row by row in C order.
     """
+    _draw_with_numpy(words, rows, out, "random")
+
+
+def _draw_with_numpy(words: np.ndarray, rows: np.ndarray, out: np.ndarray, method: str) -> None:
+    """Fills ``out[k]`` by ``Generator.<method>(out=...)`` from the state ``words[rows[k]]``, advancing it."""
     bit_generator: np.random.BitGenerator = np.random.PCG64()
     generator = np.random.Generator(bit_generator)
+    draw = getattr(generator, method)
     for k, row in enumerate(rows.tolist()):
         bit_generator.state = state_dict(words[row])
-        generator.random(out=out[k])
+        draw(out=out[k])
         inner = bit_generator.state["state"]
         words[row] = words_of(int(inner["state"]), int(inner["inc"]))
 
@@ -182,13 +188,7 @@ def draw_normal_numpy(words: np.ndarray, rows: np.ndarray, out: np.ndarray) -> N
     ``Generator.standard_normal`` row by row; the arguments are those of
     :func:`draw_uniform_numpy`.
     """
-    bit_generator: np.random.BitGenerator = np.random.PCG64()
-    generator = np.random.Generator(bit_generator)
-    for k, row in enumerate(rows.tolist()):
-        bit_generator.state = state_dict(words[row])
-        generator.standard_normal(out=out[k])
-        inner = bit_generator.state["state"]
-        words[row] = words_of(int(inner["state"]), int(inner["inc"]))
+    _draw_with_numpy(words, rows, out, "standard_normal")
 
 
 @kernel(reference=draw_normal_numpy, example=_uniform_example, helpers=(_step, _next, _double))
