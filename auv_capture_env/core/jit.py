@@ -81,8 +81,10 @@ prange = range
 MIN_PARALLEL_WORLDS = 128
 """Smallest batch on which a :func:`threads` block runs a parallel kernel threaded.
 
-Below it, starting the threads costs more than they save (measured with
-``benchmarks/throughput.py``); the serial loop runs instead.
+Below it, starting the threads costs more than they save, and the serial
+loop runs instead. On the 2-core machine of the performance page, a vector
+env stepped with two threads was about 3% slower than with one at 64
+worlds, level at 128, and 4-5% faster at 256.
 """
 
 
