@@ -20,7 +20,8 @@ and prints success, collision and DJ figures per scenario and variant:
 * ``all-swept`` / ``all-wall_guard`` / ``all-reflect``: the default without the
   swept distance to moving sources (``swept_moving``), without the wall guard
   (``wall_guard``) or with predicted obstacles passing through the walls
-  (``reflect_walls=False``); ``all-share_sightings``: each AUV knows only
+  (``reflect_walls=False``); ``all-hold_on_threat``: waiting offered only while
+  DJ flags an obstacle, as in the paper; ``all-share_sightings``: each AUV knows only
   the moving obstacles its own sonar saw.
 * ``all+dj_literal``: the default with DJ read literally (``dj_reading="literal"``).
 * ``all+landing_clearance``: the default, but an AUV gives up landing on or
@@ -76,6 +77,7 @@ VARIANTS: dict[str, dict[str, Any]] = {
     "all-wall_guard": {"wall_guard": False},
     "all-reflect": {"reflect_walls": False},
     "all-share_sightings": {"share_sightings": False},
+    "all-hold_on_threat": {"hold_on_threat": False},
     "all+dj_literal": {"dj_reading": "literal"},
     "all+landing_clearance": {"landing_clearance": 8.0},
     "all-dj": {"use_dj": False},
