@@ -417,6 +417,12 @@ def test_importing_the_vector_env_imports_no_torch():
     subprocess.run([sys.executable, "-c", code], check=True)
 
 
+@pytest.mark.skipif(jit.max_threads() < 2, reason="numba has a single thread here")
+def test_threads_reach_the_vector_env_through_make_vec():
+    genv = gymnasium.make_vec("AUVCapture-v0", num_envs=3, vectorization_mode="vector_entry_point", threads=2)
+    assert genv.unwrapped.env.threads == 2
+
+
 def test_importing_the_package_imports_no_numba():
     # numba loads at the first kernel call (core/jit.py), not at import: importing stays cheap.
     code = "import sys, auv_capture_env, auv_capture_env.vector; assert 'numba' not in sys.modules"

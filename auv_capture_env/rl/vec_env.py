@@ -90,6 +90,8 @@ class AUVCaptureSB3VecEnv(VecEnv):
         vector_env: An existing :class:`~auv_capture_env.vector.AUVCaptureVectorEnv`
             to wrap instead of building one (then give no other argument).
         **sections: Config sections merged on top, as in ``parallel_env``.
+            ``threads=T`` goes to :class:`~auv_capture_env.vector.AUVCaptureVectorEnv`
+            (its world-loop kernels on ``T`` threads).
 
     Raises:
         ValueError: ``grid.enabled`` (only the vector observation is supported),

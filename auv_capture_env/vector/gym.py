@@ -141,6 +141,8 @@ def make_gymnasium_vector(
         scenario: A shipped scenario name or a YAML path (not with ``config``).
         autoreset_mode: ``"same_step"`` or ``"next_step"`` (a string or Gymnasium's enum).
         **sections: Config sections merged on top, as in ``parallel_env``.
+            ``threads=T`` goes to :class:`~auv_capture_env.vector.AUVCaptureVectorEnv`
+            (its world-loop kernels on ``T`` threads).
 
     Raises:
         ValueError: A render mode, or an unknown autoreset mode.
