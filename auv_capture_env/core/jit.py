@@ -67,6 +67,7 @@ __all__ = [
     "KERNELS",
     "MIN_PARALLEL_WORLDS",
     "Kernel",
+    "check_thread_count",
     "kernel",
     "kernel_cache_dir",
     "max_threads",
@@ -231,6 +232,15 @@ def max_threads() -> int:
     return int(getattr(numba_config, "NUMBA_NUM_THREADS"))  # noqa: B009 - unknown to the type stubs
 
 
+def check_thread_count(count: int) -> None:
+    """Raises :class:`ValueError` unless ``count`` is an int from 1 to :func:`max_threads`."""
+    if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or not 1 <= count <= max_threads():
+        raise ValueError(
+            f"threads must be an int from 1 to {max_threads()} (numba's NUMBA_NUM_THREADS"
+            f"{'' if ENABLED else '; the kernels are off, so only 1'}), got {count!r}"
+        )
+
+
 @contextmanager
 def threads(count: int) -> Iterator[None]:
     """Runs the parallel kernels called inside the block on ``count`` threads (1: serially, the default).
@@ -242,11 +252,7 @@ def threads(count: int) -> Iterator[None]:
     Raises:
         ValueError: ``count`` is not an int from 1 to :func:`max_threads`.
     """
-    if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or not 1 <= count <= max_threads():
-        raise ValueError(
-            f"threads must be an int from 1 to {max_threads()} (numba's NUMBA_NUM_THREADS"
-            f"{'' if ENABLED else '; the kernels are off, so only 1'}), got {count!r}"
-        )
+    check_thread_count(count)
     previous = _local.count
     _local.count = int(count)
     try:

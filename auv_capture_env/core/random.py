@@ -94,15 +94,24 @@ class BatchedGenerator:
     """
 
     def __init__(self, generators: Sequence[np.random.Generator], buffer_size: int = _DEFAULT_BUFFER) -> None:
-        self._gens = list(generators)
+        gens = list(generators)
         if buffer_size < 0:
             raise ValueError(f"buffer_size must be >= 0, got {buffer_size}")
-        self._buffer_size = int(buffer_size)
+        array = jit.ENABLED and _plain_pcg64(gens)
+        words = _read_words(gens) if array else np.zeros((0, 4), dtype=np.uint64)
+        self._setup(gens, int(buffer_size), array, words, np.arange(len(gens), dtype=np.int64))
+
+    def _setup(
+        self, gens: list[np.random.Generator], buffer_size: int, array: bool, words: np.ndarray, rows: np.ndarray
+    ) -> None:
+        """Every field, for :meth:`__init__` and for the narrowed generators of :meth:`take`."""
+        self._gens = gens
+        self._buffer_size = buffer_size
         # State array: world b's PCG64 state is row self._rows[b] of self._words (take() shares
         # the array with the narrowed generator, whose rows are a subset).
-        self._array = jit.ENABLED and _plain_pcg64(self._gens)
-        self._words = _read_words(self._gens) if self._array else np.zeros((0, 4), dtype=np.uint64)
-        self._rows = np.arange(len(self._gens), dtype=np.int64)
+        self._array = array
+        self._words = words
+        self._rows = rows
         # Buffered normals (generators only): columns [cursor, filled) of every row are drawn
         # but not yet used; each generator's state is just past its row's column filled - 1.
         self._buf = np.empty((len(self._gens), 0))
@@ -148,12 +157,7 @@ class BatchedGenerator:
         rows = np.asarray(rows, dtype=np.int64).reshape(-1)
         self._check_unbuffered(rows, "take()")
         taken = BatchedGenerator.__new__(BatchedGenerator)
-        taken._gens = [self._gens[i] for i in rows.tolist()]
-        taken._buffer_size = 0
-        taken._array, taken._words, taken._rows = self._array, self._words, self._rows[rows]
-        taken._buf = np.empty((len(rows), 0))
-        taken._cursor = taken._filled = 0
-        taken._stale = set()
+        taken._setup([self._gens[i] for i in rows.tolist()], 0, self._array, self._words, self._rows[rows])
         return taken
 
     def set_generators(self, rows: np.ndarray | Sequence[int], generators: Sequence[np.random.Generator]) -> None:

@@ -178,16 +178,11 @@ def reseed(generators: Sequence[np.random.Generator], seeds: np.ndarray) -> None
     """
     if len(generators) != len(seeds):
         raise ValueError(f"{len(generators)} generators but {len(seeds)} seeds")
-    check_pcg64(generators)
-    for g, words in zip(generators, pcg64_words(seeds), strict=True):
-        g.bit_generator.state = state_dict(words)
-
-
-def check_pcg64(generators: Sequence[np.random.Generator]) -> None:
-    """Raises :class:`TypeError` unless every generator's bit generator is a PCG64."""
     for g in generators:
         if not isinstance(g.bit_generator, np.random.PCG64):
             raise TypeError(f"reseed needs PCG64 generators, got {type(g.bit_generator).__name__}")
+    for g, words in zip(generators, pcg64_words(seeds), strict=True):
+        g.bit_generator.state = state_dict(words)
 
 
 #: Whether this module's SeedSequence and PCG64 seeding match the installed numpy (checked at import).

@@ -195,8 +195,7 @@ class AUVCaptureVectorEnv:
             raise ValueError(f"autoreset_mode must be one of {AUTORESET_MODES}, got {autoreset_mode!r}")
         #: ``"same_step"`` or ``"next_step"`` (see Autoreset).
         self.autoreset_mode: str = mode
-        with jit.threads(threads):  # validates the count, naming the limit
-            pass
+        jit.check_thread_count(threads)
         #: Threads of the kernels that loop over the worlds (see Args).
         self.threads: int = int(threads)
         cfg = resolve_config(config, scenario, **sections)
@@ -238,7 +237,6 @@ class AUVCaptureVectorEnv:
             self._num_discrete = 0
             self.action_space = spaces.Box(-1.0, 1.0, shape=(b, n, 2), dtype=np.float32)
         self._batch: Batch | None = None
-        self._rng: BatchedGenerator | None = None
         self._base_seed: int | None = None
         self._episode = np.zeros(b, dtype=np.int64)
         self._seeds = np.zeros(b, dtype=np.int64)
@@ -247,7 +245,7 @@ class AUVCaptureVectorEnv:
         # parallel_env.reset(seed=s) makes (Gymnasium's seeding.np_random(s) is
         # Generator(PCG64(SeedSequence(s))), the same as default_rng(s)).
         self._world_generators = [np.random.default_rng(0) for _ in range(b)]
-        self._streams = BatchedGenerator(self._world_generators, buffer_size=self._normal_buffer)
+        self._rng = BatchedGenerator(self._world_generators, buffer_size=self._normal_buffer)
         # next_step mode: worlds whose episode ended in the last step and restart in the next.
         self._pending = np.zeros(b, dtype=bool)
 
@@ -277,7 +275,7 @@ class AUVCaptureVectorEnv:
         else:
             self._episode += 1
         self._seeds = self._base_seed + self._world_index + self._episode * self.num_envs
-        self._rng = rng = self._streams
+        rng = self._rng
         rng.reseed_rows(self._world_index, self._seeds)
         with jit.threads(self.threads):
             batch = self._batch = self._transition.reset(rng.take(self._world_index), self.num_envs)
@@ -316,7 +314,7 @@ class AUVCaptureVectorEnv:
                 of range value in a live slot.
         """
         batch, rng = self._batch, self._rng
-        if batch is None or rng is None:
+        if batch is None:
             raise RuntimeError("step() called before reset()")
         transition = self._transition
         pending = self._pending
@@ -367,7 +365,7 @@ class AUVCaptureVectorEnv:
     def _restart(self, rows: np.ndarray) -> None:
         """Start the next episode of worlds ``rows`` in place (seeds ``+ B``, fresh generators)."""
         batch, rng = self._batch, self._rng
-        assert batch is not None and rng is not None
+        assert batch is not None
         self._episode[rows] += 1
         self._seeds[rows] = self._base_seed + rows + self._episode[rows] * self.num_envs
         rng.reseed_rows(rows, self._seeds[rows])
