@@ -69,9 +69,9 @@ def test_import_time_prints_its_figures():
     proc = run_script(str(ROOT / "benchmarks" / "import_time.py"), "--runs", "1")
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.startswith("machine: ")
-    for key in ("import", "reset", "total", "process"):
-        line = next(line for line in proc.stdout.splitlines() if line.split()[:1] == [key])
-        assert float(line.split()[1]) > 0, line
+    for key in ("import", "reset", "total", "process", "numba floor"):
+        line = next(line.strip() for line in proc.stdout.splitlines() if line.strip().startswith(key + " "))
+        assert float(line[len(key) :].split()[0]) > 0, line
 
 
 def test_import_time_rejects_zero_runs():
