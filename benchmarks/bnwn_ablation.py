@@ -29,6 +29,14 @@ and prints success, collision and DJ figures per scenario and variant:
   it (``landing_clearance=8.0``; for the pursuit scenarios, where the target
   drags the points across the obstacles' paths).
 * ``all-dj`` and ``paper-dj``: ``use_dj=False``, DJ never fires (``v_b = 0``).
+* ``all+oracle_tracking`` and ``all+oracle_sensing``: diagnostics of the
+  sensing, not planner settings. The default planner gets a view in which
+  every live AUV sees, every step, each moving obstacle that some AUV's sonar
+  has seen once in the episode (``oracle_tracking``: sighted obstacles are
+  never lost or mispredicted afterwards), or every moving obstacle from the
+  first step (``oracle_sensing``). The gap between ``all`` and these rows is
+  what the sonar's field of view costs the planner; the gap left under them
+  is the planner's own.
 
     python benchmarks/bnwn_ablation.py --seeds 100 --out benchmarks/bnwn_ablation.md
     python benchmarks/bnwn_ablation.py --quick   # smoke test
@@ -40,6 +48,7 @@ share of episodes in which DJ flagged an obstacle for some AUV.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 import time
 from pathlib import Path
@@ -51,6 +60,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from _machine import cpu_model
 
+from auv_capture_env.core.views import TeamView
 from auv_capture_env.env.parallel_env import AUVCaptureEnv
 from auv_capture_env.policies import make_policy
 from auv_capture_env.scenarios import load_scenario
@@ -82,7 +92,11 @@ VARIANTS: dict[str, dict[str, Any]] = {
     "all+landing_clearance": {"landing_clearance": 8.0},
     "all-dj": {"use_dj": False},
     "paper-dj": {**PAPER, "use_dj": False},
+    "all+oracle_tracking": {},
+    "all+oracle_sensing": {},
 }
+# The view each variant's planner gets: the env's own (what the sonars see) unless named here.
+SENSING: dict[str, str] = {"all+oracle_tracking": "tracking", "all+oracle_sensing": "oracle"}
 SCENARIOS = (
     "paper_no_current",
     "paper_static_current",
@@ -93,8 +107,31 @@ SCENARIOS = (
 )
 
 
-def run(scenario: str, kwargs: dict[str, Any], seeds: range, max_steps: int | None = None) -> dict[str, float]:
-    """Success, collision and DJ rates of one ``bnwn`` variant over ``seeds`` of ``scenario``."""
+def oracle_view(env: AUVCaptureEnv, known: np.ndarray | None = None) -> TeamView:
+    """The env's team view with moving obstacles shown to every live AUV (a sensing diagnostic).
+
+    Args:
+        env: The parallel env (B = 1).
+        known: ``(O,)`` bool, the obstacles to show; ``None`` shows all of them.
+    """
+    view = env.team_view()
+    mob = env.world_state.moving_obstacles
+    shown = view.alive[..., None] & (True if known is None else known[None, None, :])
+    return dataclasses.replace(
+        view,
+        moving_x=np.where(shown, mob.x[:, None, :], view.moving_x),
+        moving_y=np.where(shown, mob.y[:, None, :], view.moving_y),
+        moving_r=np.where(shown, mob.radius[:, None, :], view.moving_r),
+    )
+
+
+def run(
+    scenario: str, kwargs: dict[str, Any], seeds: range, max_steps: int | None = None, sensing: str = "sonar"
+) -> dict[str, float]:
+    """Success, collision and DJ rates of one ``bnwn`` variant over ``seeds`` of ``scenario``.
+
+    ``sensing`` is ``"sonar"`` (the env's view), ``"tracking"`` or ``"oracle"`` (see :func:`oracle_view`).
+    """
     cfg = load_scenario(scenario) if max_steps is None else load_scenario(scenario, max_steps=max_steps)
     env = AUVCaptureEnv(config=cfg)
     policy = make_policy("bnwn", record=False, **kwargs)
@@ -105,8 +142,14 @@ def run(scenario: str, kwargs: dict[str, Any], seeds: range, max_steps: int | No
         env.reset(seed=seed)
         policy.reset(env.config, np.random.default_rng([seed, 1]))
         dj = False
+        sighted = np.zeros(env.world_state.moving_obstacles.x.shape[1], dtype=bool)
         while env.agents:
             view = env.team_view()
+            if sensing == "tracking":
+                sighted |= np.isfinite(view.moving_x[0]).any(axis=0)
+                view = oracle_view(env, sighted)
+            elif sensing == "oracle":
+                view = oracle_view(env)
             start = time.perf_counter()
             actions = policy.act(view)[0]
             ms.append(1e3 * (time.perf_counter() - start) / max(int(view.alive[0].sum()), 1))
@@ -155,7 +198,7 @@ def main(argv: list[str] | None = None) -> int:
     print("\n".join(lines), flush=True)
     for scenario in scenarios:
         for name in names:
-            r = run(scenario, VARIANTS[name], seeds, max_steps=30 if args.quick else None)
+            r = run(scenario, VARIANTS[name], seeds, 30 if args.quick else None, SENSING.get(name, "sonar"))
             line = (
                 f"| {scenario} | {name} | {r['success']:.0f}% | {r['collision']:.0f}% | {r['dj_fired']:.0f}% "
                 f"| {r['steps']:.1f} | {r['ms_median']:.3f} |"

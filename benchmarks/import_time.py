@@ -106,7 +106,17 @@ def main(argv: list[str] | None = None) -> int:
         runs = [one_run(floor_script) for _ in range(args.runs)]
     print(f"machine: {cpu_model()}, Python {sys.version.split()[0]}")
     print(f"median of {args.runs} fresh interpreters (one warm-up run not counted), seconds:")
-    keys = ("import", "reset", "total", "process", "import_cpu", "reset_cpu", "total_cpu", "numba floor", "numba floor_cpu")
+    keys = (
+        "import",
+        "reset",
+        "total",
+        "process",
+        "import_cpu",
+        "reset_cpu",
+        "total_cpu",
+        "numba floor",
+        "numba floor_cpu",
+    )
     for key in keys:
         values = [r[key] for r in runs]
         print(f"  {key:15s} {statistics.median(values):.3f}  (min {min(values):.3f}, max {max(values):.3f})")

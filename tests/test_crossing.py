@@ -102,6 +102,42 @@ def test_head_on_only_is_not_solvable_by_waiting() -> None:
         env.reset(seed=0)
 
 
+# Seed 440 of random_crossing draws a start, target and static layout for which no aim of the
+# obstacles passes the solvability check; before the whole layout was redrawn, reset raised.
+_UNSOLVABLE_FIRST_LAYOUT = 440
+
+
+def test_a_layout_with_no_solvable_aim_is_drawn_again() -> None:
+    from auv_capture_env.core.step import Simulator
+
+    cfg = load_scenario("random_crossing")
+    first, unsolved = Simulator(cfg)._draw_worlds(np.random.default_rng(_UNSOLVABLE_FIRST_LAYOUT), 1)
+    assert unsolved.all(), "the seed no longer draws an unsolvable first layout; pick another"
+    env = AUVCaptureEnv(config=cfg)
+    env.reset(seed=_UNSOLVABLE_FIRST_LAYOUT)
+    st = env.world_state
+    assert not np.array_equal(st.target.x, first.target.x)  # a new layout, not the failed one
+    assert np.isfinite(st.moving_obstacles.x).all()
+
+
+def test_vector_worlds_redraw_alone_and_replay_in_the_parallel_env() -> None:
+    """The redraw uses the world's own stream: the batch's other worlds are untouched and each world replays."""
+    from auv_capture_env.vector import AUVCaptureVectorEnv
+
+    cfg = load_scenario("random_crossing")
+    seeds = [_UNSOLVABLE_FIRST_LAYOUT - 1, _UNSOLVABLE_FIRST_LAYOUT, _UNSOLVABLE_FIRST_LAYOUT + 1]
+    venv = AUVCaptureVectorEnv(len(seeds), config=cfg)
+    venv.reset(seed=seeds[0])
+    env = AUVCaptureEnv(config=cfg)
+    for b, seed in enumerate(seeds):
+        env.reset(seed=seed)
+        for name in ("x", "y", "speed", "anchor_x", "end_y", "phase"):
+            np.testing.assert_array_equal(
+                getattr(env.world_state.moving_obstacles, name)[0], getattr(venv.world_state.moving_obstacles, name)[b]
+            )
+        np.testing.assert_array_equal(env.world_state.static_obstacles.x[0], venv.world_state.static_obstacles.x[b])
+
+
 def test_static_obstacles_keep_off_the_straight_legs() -> None:
     env = AUVCaptureEnv(scenario="random_crossing")
     cfg = env.config

@@ -11,13 +11,15 @@ times in closed form (the triangle wave the stepper of
 
 Everything is batch-first and vectorized; the only loop is the rejection
 sampling over rounds (at most ``_MAX_ROUNDS``), as in the other generators.
+A world whose obstacles find no solvable aim in those rounds is reported,
+and :meth:`~auv_capture_env.core.step.Simulator.reset` draws its whole layout
+again (some starts, targets and static layouts admit no solvable aim at all).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from auv_capture_env.core.obstacles import LayoutError
 from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.random import RandomSource, rows_of
 from auv_capture_env.core.state import MovingObstacleState
@@ -162,7 +164,7 @@ def init_crossing_obstacles(
     assignment: np.ndarray,
     rng: RandomSource,
     current: tuple[np.ndarray, np.ndarray] | None = None,
-) -> MovingObstacleState:
+) -> tuple[MovingObstacleState, np.ndarray]:
     """Patrols aimed across the AUVs' straight legs, each layout checked solvable by a waiting AUV.
 
     Obstacle ``k`` is aimed at AUV ``i = k mod N`` (see
@@ -177,7 +179,7 @@ def init_crossing_obstacles(
     point. Sampled every quarter step until the last AUV arrives (and, for the
     holding AUVs, against the whole patrol segment), no obstacle may come
     within its radius plus the AUV's body plus ``check_margin`` of any AUV.
-    Worlds that fail draw again.
+    Obstacles that fail draw again, for at most ``_MAX_ROUNDS`` rounds.
 
     Args:
         config: The world configuration (``moving_obstacles.crossing.enabled``).
@@ -189,10 +191,9 @@ def init_crossing_obstacles(
         current: ``(B, N)`` current ``(u, v)`` at each start (``None``: still water).
 
     Returns:
-        ``(B, O)`` patrol obstacles.
-
-    Raises:
-        LayoutError: No solvable layout was found.
+        ``(B, O)`` patrol obstacles, and ``(B,)`` bool: the worlds in which no
+        solvable aim was found (their obstacles are the last candidates
+        drawn; the caller redraws those worlds' layouts).
     """
     mp, cr = config.moving_obstacles, config.moving_obstacles.crossing
     b, n, o = starts.shape[0], starts.shape[1], mp.count
@@ -246,17 +247,12 @@ def init_crossing_obstacles(
             contact,
         )
         redraw[todo] = ~clear | (new & ~ok)
-    if redraw.any() and o:
-        todo = np.flatnonzero(redraw.any(axis=1))
-        raise LayoutError(
-            f"could not aim {o} crossing obstacles solvably in {todo.size} world(s): widen "
-            "moving_obstacles.crossing.contact_steps or bearing_range, or lower moving_obstacles.speed_range"
-        )
+    unsolved = np.asarray(redraw.any(axis=1)) if o else np.zeros(b, dtype=bool)
     zeros = np.zeros((b, o))
     x0, y0 = patrol_positions(
         cand["ax"], cand["ay"], cand["ex"], cand["ey"], cand["phase"], cand["dir"], cand["speed"], np.zeros(1)
     )
-    return MovingObstacleState(
+    moving = MovingObstacleState(
         x=x0[..., 0],
         y=y0[..., 0],
         vx=zeros.copy(),
@@ -272,6 +268,7 @@ def init_crossing_obstacles(
         direction=cand["dir"],
         orbit_radius=np.ones((b, o)),
     )
+    return moving, unsolved
 
 
 def _clear_of_waiting_auvs(

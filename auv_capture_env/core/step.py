@@ -36,6 +36,7 @@ from auv_capture_env.core.geometry import EpisodeGeometry, episode_geometry
 from auv_capture_env.core.kinematics import propose_motion
 from auv_capture_env.core.layout import reachable, start_poses
 from auv_capture_env.core.obstacles import (
+    LayoutError,
     MovingObstacleStepper,
     generate_static_obstacles,
     init_moving_obstacles,
@@ -56,6 +57,9 @@ __all__ = ["TURN_SENSITIVITY_DEG", "Simulator", "StepEvents", "default_starts"]
 # Without the compiled kernels, up to this many (AUV, circle) pairs the swept test runs on every pair (the B = 1
 # env); culling pays off above it.
 _DENSE_PAIRS = 2048
+# Whole layouts a world of the crossing suite draws again when its obstacles find no solvable aim
+# (about 1 world in 1,500 of random_crossing needs one).
+_LAYOUT_ATTEMPTS = 10
 # Turn thresholds [deg] at which turns are also counted, to report the metric's sensitivity.
 TURN_SENSITIVITY_DEG = (1.0, 2.0, 5.0, 10.0, 20.0)
 
@@ -101,7 +105,36 @@ class Simulator:
 
     # ------------------------------------------------------------------ reset
     def reset(self, rng: RandomSource, batch_size: int = 1) -> WorldState:
-        """Initial state of ``batch_size`` worlds, everything random drawn from ``rng``."""
+        """Initial state of ``batch_size`` worlds, everything random drawn from ``rng``.
+
+        A world of the crossing suite whose obstacles cannot be aimed solvably
+        (see :func:`~auv_capture_env.core.crossing.init_crossing_obstacles`)
+        draws its whole layout again from its own stream, after the other
+        worlds' draws, so the worlds that succeed at once are the same as
+        without the redraw.
+
+        Raises:
+            LayoutError: A layout was not found within the generators' rounds
+                (for the crossing suite: after ``_LAYOUT_ATTEMPTS`` whole layouts).
+        """
+        state, unsolved = self._draw_worlds(rng, batch_size)
+        for _ in range(_LAYOUT_ATTEMPTS):
+            if not unsolved.any():
+                return state
+            rows = np.flatnonzero(unsolved)
+            again, unsolved_again = self._draw_worlds(rows_of(rng, rows), rows.size)
+            state.put_rows(rows, again)
+            unsolved[rows] = unsolved_again
+        if unsolved.any():
+            raise LayoutError(
+                f"could not aim {self.config.moving_obstacles.count} crossing obstacles solvably in "
+                f"{int(unsolved.sum())} world(s) after {_LAYOUT_ATTEMPTS + 1} layouts: widen "
+                "moving_obstacles.crossing.contact_steps or bearing_range, or lower moving_obstacles.speed_range"
+            )
+        return state
+
+    def _draw_worlds(self, rng: RandomSource, batch_size: int) -> tuple[WorldState, np.ndarray]:
+        """``batch_size`` initial worlds, and ``(B,)`` bool: those whose crossing obstacles found no solvable aim."""
         cfg = self.config
         b, n = batch_size, cfg.auv.count
         starts = np.empty((b, n, 3))  # given or default poses
@@ -136,9 +169,10 @@ class Simulator:
             start_current = current_velocity(
                 cfg.current, cfg.workspace, current_field, starts[..., 0], starts[..., 1], np.zeros(b, dtype=np.int64)
             )
-            moving = init_crossing_obstacles(cfg, *legs, rng, current=start_current)
+            moving, unsolved = init_crossing_obstacles(cfg, *legs, rng, current=start_current)
         else:
             moving = init_moving_obstacles(cfg.moving_obstacles, cfg.workspace, keep_x, keep_y, rng)
+            unsolved = np.zeros(b, dtype=bool)
             current_field = init_current_field(cfg.current, cfg.workspace, rng, b)
         zeros = np.zeros((b, n))
         auvs = AUVState(
@@ -180,7 +214,7 @@ class Simulator:
                 first_held=np.where(occupied, 0, -1).astype(np.int64),
             ),
             current_field=current_field,
-        )
+        ), unsolved
 
     # ------------------------------------------------------------------- step
     def current_at(self, state: WorldState, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
