@@ -63,17 +63,10 @@ from _machine import cpu_model
 from auv_capture_env.core.views import TeamView
 from auv_capture_env.env.parallel_env import AUVCaptureEnv
 from auv_capture_env.policies import make_policy
+from auv_capture_env.policies.bnwn.params import PAPER_AVOIDANCE
 from auv_capture_env.scenarios import load_scenario
 
-PAPER: dict[str, Any] = {
-    "predict_moving": False,
-    "repel_moving": "dangerous",
-    "hold_on_threat": False,
-    "swept_moving": False,
-    "wall_guard": False,
-    "reflect_walls": False,
-    "share_sightings": False,
-}
+PAPER: dict[str, Any] = dict(PAPER_AVOIDANCE)  # the bnwn-paper policy
 GEOMETRY: dict[str, Any] = {"predict_moving": True, "swept_moving": True, "wall_guard": True, "reflect_walls": True}
 VARIANTS: dict[str, dict[str, Any]] = {
     "paper": PAPER,

@@ -24,6 +24,7 @@ from auv_capture_env.policies.bnwn.dynamic_grid import (
     repulsion_factor,
     select_neuron,
 )
+from auv_capture_env.policies.bnwn.params import PAPER_AVOIDANCE
 from auv_capture_env.policies.bnwn.subtargets import SubtargetParams, plan_red_nodes
 from auv_capture_env.policies.vvs import exact_velocity, synthesize
 from auv_capture_env.rollout import run_episode
@@ -337,6 +338,10 @@ def test_exact_velocity_lands_on_the_waypoint():
 def test_bnwn_is_registered_and_rejects_bad_arguments():
     assert isinstance(make_policy("bnwn"), BNWNPolicy)
     assert make_policy("bnwn-novvs").params.use_vvs is False
+    paper = make_policy("bnwn-paper")
+    assert paper.name == "bnwn-paper"
+    assert {k: getattr(paper.params, k) for k in PAPER_AVOIDANCE} == dict(PAPER_AVOIDANCE)
+    assert make_policy("bnwn-paper", predict_moving=True).params.predict_moving is True
     for bad in (
         {"vvs_mode": "magic"},
         {"psi1": 1.5},

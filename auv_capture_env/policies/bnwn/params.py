@@ -9,7 +9,9 @@ a ``BNWNParams`` or the same names as keyword arguments.
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Mapping
 from dataclasses import dataclass
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -17,7 +19,23 @@ import numpy as np
 from auv_capture_env.policies.bnwn.dynamic_grid import GridParams
 from auv_capture_env.policies.bnwn.subtargets import SubtargetParams
 
-__all__ = ["BNWNParams"]
+__all__ = ["PAPER_AVOIDANCE", "BNWNParams"]
+
+# Our moving-obstacle extras switched off: the avoidance is the paper's alone (DJ, read as
+# ``dj_reading`` says, sets v_b and with it the grid's steps; the centre neuron is offered while DJ
+# flags; only the obstacles DJ flags repel, where they were sighted). The ``bnwn-paper`` policy
+# and the ``paper`` rows of benchmarks/bnwn_ablation.py.
+PAPER_AVOIDANCE: Mapping[str, Any] = MappingProxyType(
+    {
+        "predict_moving": False,
+        "repel_moving": "dangerous",
+        "hold_on_threat": False,
+        "swept_moving": False,
+        "wall_guard": False,
+        "reflect_walls": False,
+        "share_sightings": False,
+    }
+)
 
 _CHOICES = {
     "vvs_mode": ("heading", "exact"),

@@ -126,7 +126,7 @@ from auv_capture_env.policies.bnwn.intercept import (
     predict_points,
     segment_clear,
 )
-from auv_capture_env.policies.bnwn.params import BNWNParams
+from auv_capture_env.policies.bnwn.params import PAPER_AVOIDANCE, BNWNParams
 from auv_capture_env.policies.bnwn.scoring import NeuronScoring
 from auv_capture_env.policies.bnwn.subtargets import RedNodeChain, SubtargetParams
 from auv_capture_env.policies.controller import velocity_to_action
@@ -467,6 +467,19 @@ def _bnwn_without_vvs(**kwargs: Any) -> BNWNPolicy:
 
 register_policy(
     "bnwn-novvs", _bnwn_without_vvs, "BNWN without VVS: the current is not compensated (Fig. 14's comparison)"
+)
+
+
+def _bnwn_paper_avoidance(**kwargs: Any) -> BNWNPolicy:
+    policy = BNWNPolicy(**{**PAPER_AVOIDANCE, **kwargs})
+    policy.name = "bnwn-paper"
+    return policy
+
+
+register_policy(
+    "bnwn-paper",
+    _bnwn_paper_avoidance,
+    "BNWN avoiding moving obstacles by the paper's mechanism alone (DJ-flagged sources as sighted; our extras off)",
 )
 
 
