@@ -36,13 +36,16 @@ min-max band, and the scripted policies (``bnwn``, ``apf``, ``astar``,
 ``greedy``) on the same evaluation seeds as dashed levels. It also prints,
 per recipe and seed, the training wall-clock at which the evaluation success
 first reached ``greedy``'s and ``bnwn``'s level, and writes it with the
-curves to ``OUT.json``.
+curves to ``OUT.json``. ``--speed-figure PATH`` also draws those times: one
+row per recipe, one marker per seed and level, and a hollow marker at the
+run's end for a level the seed never reached.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 from pathlib import Path
@@ -181,6 +184,49 @@ def plot_recipes(
     fig.savefig(path)
 
 
+def plot_speed(
+    speed: dict[str, dict[int, dict[str, float | None]]],
+    ends: dict[str, dict[int, float]],
+    path: Path,
+    machine: str,
+) -> None:
+    """Training wall-clock to ``greedy``'s and ``bnwn``'s level per recipe and seed (hollow: not reached by the end)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    recipes = list(speed)
+    fig = Figure(figsize=(9, 0.8 + 0.5 * len(recipes)), dpi=110)
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot(1, 1, 1)
+    colors = {"greedy": "tab:gray", "bnwn": "tab:red"}
+    offsets = {"greedy": -0.12, "bnwn": 0.12}
+    for row, recipe in enumerate(recipes):
+        for seed, times in sorted(speed[recipe].items()):
+            for level, color in colors.items():
+                key = f"to_{level}_s"
+                if key not in times:
+                    continue
+                reached = times[key] is not None
+                x = (times[key] if reached else ends[recipe][seed]) / 60  # type: ignore[operator]
+                ax.plot(
+                    x, row + offsets[level], "o", ms=6, color=color, mfc=color if reached else "none",
+                    label=f"{level}'s level" + ("" if reached else " not reached (run's end)"),
+                )  # fmt: skip
+                ax.annotate(
+                    f"s{seed}", (x, row + offsets[level]), fontsize=6, xytext=(3, 2), textcoords="offset points"
+                )
+    handles, labels = ax.get_legend_handles_labels()
+    unique = dict(zip(labels, handles, strict=True))
+    ax.legend(unique.values(), unique.keys(), fontsize=7, loc="best")
+    ax.set_yticks(range(len(recipes)), recipes, fontsize=7)
+    ax.invert_yaxis()
+    ax.set_xlabel("training wall-clock to the level on the evaluation seeds (min, evaluations left out)")
+    ax.set_title(f"Speed of learning: first evaluation at the scripted level ({machine})", fontsize=8, loc="left")
+    ax.grid(alpha=0.3, axis="x")
+    fig.tight_layout()
+    fig.savefig(path)
+
+
 def recipe_main(a: argparse.Namespace) -> int:
     """``--recipe`` mode: the multi-seed curves of each recipe (training missing seeds with ``--train``)."""
     from recipe import load_recipe
@@ -227,6 +273,16 @@ def recipe_main(a: argparse.Namespace) -> int:
             )
         print(f"{recipe.name} levels on the eval seeds: {levels[recipe.name]}")
     plot_recipes(curves, levels, titles, out)
+    if a.speed_figure:
+        sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+        from _machine import cpu_model  # the benchmarks' machine name
+
+        ends = {
+            name: {seed: float(r[-1]["wall_s"] - r[-1].get("eval_s", 0.0)) for seed, r in runs.items()}
+            for name, runs in curves.items()
+        }
+        plot_speed(speed, ends, Path(a.speed_figure), f"{cpu_model()}, {os.cpu_count()} cores")
+        print(f"wrote {a.speed_figure}", file=sys.stderr)
     out.with_suffix(".json").write_text(
         json.dumps({"curves": curves, "levels": levels, "time_to_level": speed}, indent=1), encoding="utf-8"
     )
@@ -240,6 +296,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--recipe", action="append", default=[], help="recipe mode: curves of this recipe (repeatable)")
     p.add_argument("--runs", default="runs/recipes", help="recipe mode: folder of the recipe runs")
     p.add_argument("--train", action="store_true", help="recipe mode: train the seeds whose run is missing")
+    p.add_argument(
+        "--speed-figure", default=None, metavar="PATH.png", help="recipe mode: also draw the time to the levels"
+    )
     p.add_argument("--scenario", default="random_easy", help="scenario (default %(default)s)")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="config override (repeatable)")
     p.add_argument("--total-steps", type=int, default=1_500_000, help="environment samples per PPO run")

@@ -126,3 +126,16 @@ def test_checkpoint_curve_scores_every_checkpoint_on_held_out_seeds(tmp_path):
     assert all(0.0 <= value <= 1.0 for _, value in points)
     assert data["seeds"] == [6000, 6001] and 0.0 <= data["bnwn"]["random_easy"] <= 1.0
     assert f"| `{name}` | 0 |" in proc.stdout
+
+
+def test_speed_figure_draws_reached_and_missed_levels(tmp_path):
+    pytest.importorskip("stable_baselines3")
+    import learning_curve
+
+    speed = {
+        "ippo_random_easy": {0: {"to_greedy_s": 60.0, "to_bnwn_s": 300.0}, 1: {"to_greedy_s": 90.0, "to_bnwn_s": None}}
+    }
+    ends = {"ippo_random_easy": {0: 600.0, 1: 620.0}}
+    out = tmp_path / "speed.png"
+    learning_curve.plot_speed(speed, ends, out, "test machine")
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
