@@ -9,6 +9,8 @@ file's metadata), so the other cells of its row measure generalization.
 Episode records are appended to ``--records`` as JSON lines while they
 finish; a (scenario, policy) pair already complete there is not run again,
 so an interrupted run resumes and the table can be redrawn for free.
+``--details`` also writes, per scenario, the table of ``auv-capture
+compare`` (every metric, mean and 95% interval) for the same records.
 
 Usage::
 
@@ -26,7 +28,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from auv_capture_env.compare import compare_policies
+from auv_capture_env.compare import compare_policies, summarize, summary_markdown
 from auv_capture_env.policies import make_policy
 
 
@@ -108,6 +110,19 @@ def success_table(
     return "\n".join(lines)
 
 
+def details_markdown(
+    records: Sequence[dict[str, Any]], policies: Sequence[str], scenarios: Sequence[str], seeds: Sequence[int]
+) -> str:
+    """Per scenario, the metrics table of ``auv-capture compare`` over the same records."""
+    wanted = set(seeds)
+    parts = []
+    for scenario in scenarios:
+        mine = [r for r in records if r["scenario"] == scenario and r["policy"] in policies and r["seed"] in wanted]
+        mine.sort(key=lambda r: policies.index(r["policy"]))
+        parts.append(f"### `{scenario}`, seeds {min(seeds)}-{max(seeds)}\n\n" + summary_markdown(summarize(mine)))
+    return "\n\n".join(parts) + "\n"
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--policies", required=True, help="comma-separated policy names (see auv-capture policies)")
@@ -117,6 +132,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
     parser.add_argument("--records", type=Path, default=None, help="JSON lines of episode records, read and extended")
     parser.add_argument("--out", type=Path, default=None, help="also write the table here")
+    parser.add_argument("--details", type=Path, default=None, help="also write every metric, per scenario, here")
     args = parser.parse_args(argv)
     if args.seeds < 1:
         parser.error("--seeds must be at least 1")
@@ -137,6 +153,8 @@ def main(argv: list[str] | None = None) -> int:
     print(table + "\n\n" + note)
     if args.out is not None:
         args.out.write_text(table + "\n\n" + note + "\n")
+    if args.details is not None:
+        args.details.write_text(details_markdown(records, policies, scenarios, seeds))
     return 0
 
 

@@ -31,7 +31,9 @@ def test_table_marks_the_training_scenario_and_resumes_from_its_records(rl_table
     records, out = tmp_path / "records.jsonl", tmp_path / "table.md"
     args = ["--policies", "greedy,pretrained:ippo_random_easy", "--scenarios", "random_easy,random_medium"]
     args += ["--seeds", "2", "--seed", "6000", "--records", str(records), "--out", str(out)]
-    assert rl_table.main(args) == 0
+    assert rl_table.main([*args, "--details", str(tmp_path / "details.md")]) == 0
+    details = (tmp_path / "details.md").read_text()
+    assert "### `random_medium`, seeds 6000-6001" in details and "| greedy | 2 |" in details
     assert len(records.read_text().splitlines()) == 8  # 2 policies x 2 scenarios x 2 seeds
     text = out.read_text()
     row = next(line for line in text.splitlines() if "pretrained:ippo_random_easy" in line)
