@@ -1,7 +1,7 @@
 description: "IPPO (one PPO actor and critic shared by all AUVs) on random_crossing (the crossing suite, no current)"
 algo: ippo
 scenario: random_crossing
-total_steps: 6000000
+total_steps: 12000000
 seeds: [0, 1, 2]
 n_envs: 64
 ppo:
@@ -17,4 +17,4 @@ ppo:
   activation: tanh
 normalize: {obs: true, reward: true}
 eval: {every: 500000, seeds: 30, seed_start: 5000}
-notes: "Search (random_easy, seed 0, 3M samples, 64 worlds, eval on seeds 5000-5029; success at 1/2/3M): A defaults (lr 3e-4, n_steps 128, batch 512, 5 epochs, ent 0, 64x64) 27/67/70%; B ent_coef 0.01 7/50/80%; C lr 1e-3 33/47/77% (noisy); D net 128x128 0/73/67% and 2x slower per sample; E ent_coef 0.01 + VecNormalize obs and reward 0/63/90% (chosen); F ent_coef 0.01, 10 epochs, batch 2048 17% at 1M (20% less wall-clock per sample than E; stopped at 1M for time). Runs: baselines/recipes/README.md. Settings and budget copied from ippo_random_easy (not searched on this scenario)."
+notes: "Search (random_easy, seed 0, 3M samples, 64 worlds, eval on seeds 5000-5029; success at 1/2/3M): A defaults (lr 3e-4, n_steps 128, batch 512, 5 epochs, ent 0, 64x64) 27/67/70%; B ent_coef 0.01 7/50/80%; C lr 1e-3 33/47/77% (noisy); D net 128x128 0/73/67% and 2x slower per sample; E ent_coef 0.01 + VecNormalize obs and reward 0/63/90% (chosen); F ent_coef 0.01, 10 epochs, batch 2048 17% at 1M (20% less wall-clock per sample than E; stopped at 1M for time). Runs: baselines/recipes/README.md. Settings copied from ippo_random_easy (not searched on this scenario). Budget: 6M at first (as ippo_random_easy); raised to 12M because seed 0 was still climbing at 6M (73% at 4M, 83% at 6M on the eval seeds); the seeds trained to 6M were resumed to 12M (train_sb3.py --resume)."
