@@ -238,6 +238,7 @@ def recipe_main(a: argparse.Namespace) -> int:
     levels: dict[str, dict[str, dict[str, float]]] = {}
     titles: dict[str, str] = {}
     speed: dict[str, dict[int, dict[str, float | None]]] = {}
+    level_cache: dict[tuple[Any, ...], dict[str, dict[str, float]]] = {}
     for name in a.recipe:
         recipe = load_recipe(name)
         curves[recipe.name] = {}
@@ -250,7 +251,10 @@ def recipe_main(a: argparse.Namespace) -> int:
             else:
                 print(f"note: no run {eval_path.parent} (add --train to train it)", file=sys.stderr)
         seeds = list(range(recipe.eval.seed_start, recipe.eval.seed_start + recipe.eval.seeds))
-        levels[recipe.name] = scripted_levels(recipe.scenario, seeds, list(recipe.set))
+        key = (recipe.scenario, tuple(recipe.set), tuple(seeds))  # recipes on the same episodes share their levels
+        if key not in level_cache:
+            level_cache[key] = scripted_levels(recipe.scenario, seeds, list(recipe.set))
+        levels[recipe.name] = level_cache[key]
         budget = max((r[-1]["timesteps"] for r in curves[recipe.name].values()), default=0)
         titles[recipe.name] = (
             f"{recipe.name}: {recipe.algo.upper()} on {recipe.scenario}, {recipe.n_envs} worlds, "
