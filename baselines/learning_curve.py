@@ -247,7 +247,10 @@ def recipe_main(a: argparse.Namespace) -> int:
             if not eval_path.exists() and a.train:
                 train(parse_args(["--recipe", name, "--seed", str(seed), "--out", str(runs_dir), "--no-progress"]))
             if eval_path.exists():
-                curves[recipe.name][seed] = read_eval(eval_path)
+                records = read_eval(eval_path)
+                if a.budget_only:  # a run resumed past its recipe's budget is cut back to it
+                    records = [r for r in records if r["timesteps"] <= 1.01 * recipe.total_steps]
+                curves[recipe.name][seed] = records
             else:
                 print(f"note: no run {eval_path.parent} (add --train to train it)", file=sys.stderr)
         seeds = list(range(recipe.eval.seed_start, recipe.eval.seed_start + recipe.eval.seeds))
