@@ -304,6 +304,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--runs", default="runs/recipes", help="recipe mode: folder of the recipe runs")
     p.add_argument("--train", action="store_true", help="recipe mode: train the seeds whose run is missing")
     p.add_argument(
+        "--budget-only", action="store_true", help="recipe mode: leave out evaluations past the recipe's budget"
+    )
+    p.add_argument(
         "--speed-figure", default=None, metavar="PATH.png", help="recipe mode: also draw the time to the levels"
     )
     p.add_argument("--scenario", default="random_easy", help="scenario (default %(default)s)")
