@@ -38,7 +38,9 @@ per recipe and seed, the training wall-clock at which the evaluation success
 first reached ``greedy``'s and ``bnwn``'s level, and writes it with the
 curves to ``OUT.json``. ``--speed-figure PATH`` also draws those times: one
 row per recipe, one marker per seed and level, and a hollow marker at the
-run's end for a level the seed never reached.
+run's end for a level the seed never reached. ``--budget-only`` leaves
+out the evaluations of a run resumed past its recipe's budget (an
+exploratory extension), so the times are those of the recipe.
 """
 
 from __future__ import annotations
