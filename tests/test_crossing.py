@@ -136,6 +136,18 @@ def test_vector_worlds_redraw_alone_and_replay_in_the_parallel_env() -> None:
                 getattr(env.world_state.moving_obstacles, name)[0], getattr(venv.world_state.moving_obstacles, name)[b]
             )
         np.testing.assert_array_equal(env.world_state.static_obstacles.x[0], venv.world_state.static_obstacles.x[b])
+    # The same world met at a restart (world 0's second episode of a 2-world batch from seed - 2).
+    venv = AUVCaptureVectorEnv(2, config=cfg)
+    venv.reset(seed=_UNSOLVABLE_FIRST_LAYOUT - 2)
+    rng = np.random.default_rng(0)
+    for _ in range(300):
+        infos = venv.step(rng.uniform(-1, 1, (2, 4, 2)))[4]
+        if infos["episode_seed"][0] == _UNSOLVABLE_FIRST_LAYOUT:
+            break
+    assert infos["episode_seed"][0] == _UNSOLVABLE_FIRST_LAYOUT
+    env.reset(seed=_UNSOLVABLE_FIRST_LAYOUT)
+    np.testing.assert_array_equal(env.world_state.moving_obstacles.phase[0], venv.world_state.moving_obstacles.phase[0])
+    np.testing.assert_array_equal(env.world_state.static_obstacles.y[0], venv.world_state.static_obstacles.y[0])
 
 
 def test_static_obstacles_keep_off_the_straight_legs() -> None:
