@@ -77,3 +77,28 @@ def test_import_time_prints_its_figures():
 def test_import_time_rejects_zero_runs():
     proc = run_script(str(ROOT / "benchmarks" / "import_time.py"), "--runs", "0")
     assert proc.returncode == 2 and "--runs" in proc.stderr
+
+
+def test_bnwn_ablation_oracle_view_shows_the_true_obstacles_to_live_auvs():
+    import importlib.util
+
+    import numpy as np
+
+    from auv_capture_env.env.parallel_env import AUVCaptureEnv
+
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    spec = importlib.util.spec_from_file_location("bnwn_ablation", ROOT / "benchmarks" / "bnwn_ablation.py")
+    assert spec is not None and spec.loader is not None
+    ablation = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(ablation)
+    env = AUVCaptureEnv(scenario="paper_no_current")
+    env.reset(seed=0)
+    sonar, every = env.team_view(), ablation.oracle_view(env)
+    mob = env.world_state.moving_obstacles
+    assert np.isnan(sonar.moving_x).any()  # at the start some obstacle is out of every cone
+    np.testing.assert_array_equal(every.moving_x, np.broadcast_to(mob.x[:, None, :], every.moving_x.shape))
+    known = np.zeros(mob.x.shape[1], dtype=bool)
+    known[0] = True
+    some = ablation.oracle_view(env, known)
+    np.testing.assert_array_equal(some.moving_x[0, :, 0], np.full(env.config.auv.count, mob.x[0, 0]))
+    np.testing.assert_array_equal(some.moving_x[..., 1:], sonar.moving_x[..., 1:])
