@@ -507,9 +507,15 @@ class PeriodicEval(BaseCallback):
         return True
 
     def final(self) -> None:
-        """The final policy, unless an evaluation ran less than half an interval before."""
+        """The final policy, unless the last evaluation was of this very step.
+
+        The exported ``model.npz`` records the last evaluation as its ``eval``
+        and the shipped seed is picked by it, so it must be the exported
+        actor's own (PPO's last rollout usually ends past the last periodic
+        evaluation).
+        """
         earlier = read_eval(self.path)
-        if not earlier or self.model.num_timesteps - earlier[-1]["timesteps"] >= max(self.every // 2, 1):
+        if not earlier or earlier[-1]["timesteps"] != self.model.num_timesteps:
             self.evaluate()
 
     def exported(self) -> Any:

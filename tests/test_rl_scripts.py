@@ -60,6 +60,20 @@ def test_train_writes_model_checkpoints_and_evaluations(trained):
     assert 0.0 <= record["success_rate"] <= 1.0 and record["episodes"] == 1
 
 
+def test_the_exported_actor_carries_its_own_evaluation(tmp_path):
+    """The last periodic evaluation (320) falls inside PPO's last rollout: the final actor (384) is evaluated too."""
+    from auv_capture_env.policies.pretrained import load_weights
+
+    run(
+        "baselines/train_sb3.py", *TINY_TRAIN, "--total-steps", "384", "--eval-every", "320",
+        "--checkpoint-every", "0", "--out", str(tmp_path),
+    )  # fmt: skip
+    run_dir = tmp_path / "ppo_random_easy_seed0"
+    assert eval_steps(run_dir) == [0, 320, 384]
+    meta = load_weights(run_dir / "model.npz").metadata
+    assert meta["eval"]["timesteps"] == meta["timesteps"] == 384
+
+
 def test_resume_continues_from_the_last_checkpoint(trained):
     out, run_dir = trained
     # Simulate an interruption after the 256-step checkpoint.
