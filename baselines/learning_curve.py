@@ -250,9 +250,6 @@ def recipe_main(a: argparse.Namespace) -> int:
                 train(parse_args(["--recipe", name, "--seed", str(seed), "--out", str(runs_dir), "--no-progress"]))
             if eval_path.exists():
                 records = read_eval(eval_path)
-                # A resumed run evaluates again at the step it resumed from: keep the first of each step.
-                first = {r["timesteps"]: i for i, r in reversed(list(enumerate(records)))}
-                records = [r for i, r in enumerate(records) if first[r["timesteps"]] == i]
                 if a.budget_only:  # a run resumed past its recipe's budget is cut back to it
                     records = [r for r in records if r["timesteps"] <= 1.01 * recipe.total_steps]
                 curves[recipe.name][seed] = records

@@ -69,6 +69,15 @@ def run_missing(
     """Every (scenario, policy, seed) record, running only the pairs the records file lacks."""
     records = load_records(records_path)
     wanted = set(seeds)
+
+    def line(record: dict[str, Any]) -> str:
+        return json.dumps(record, default=float) + "\n"
+
+    def save(record: dict[str, Any]) -> None:
+        if records_path is not None:
+            with records_path.open("a") as handle:
+                handle.write(line(record))
+
     for scenario in scenarios:
         have = {p: {r["seed"] for r in records if r["scenario"] == scenario and r["policy"] == p} for p in policies}
         todo = [p for p in policies if not wanted <= have[p]]
@@ -76,15 +85,9 @@ def run_missing(
             continue
         # A pair not complete is run again whole; its partial records are dropped.
         records = [r for r in records if not (r["scenario"] == scenario and r["policy"] in todo)]
-
-        def save(record: dict[str, Any]) -> None:
-            if records_path is not None:
-                with records_path.open("a") as handle:
-                    handle.write(json.dumps(record, default=float) + "\n")
-
         if records_path is not None:
             records_path.parent.mkdir(parents=True, exist_ok=True)
-            records_path.write_text("".join(json.dumps(r, default=float) + "\n" for r in records))
+            records_path.write_text("".join(line(r) for r in records))
         print(f"{scenario}: running {', '.join(todo)} on {len(wanted)} seeds", flush=True)
         records += compare_policies(scenario, todo, list(seeds), workers=workers, on_record=save)
     return records

@@ -14,9 +14,10 @@ and the parent times the whole process (``process``: interpreter start and
 exit included). For scale it also times numba's own start in the same way:
 a fresh interpreter that imports numba and calls one ``njit(cache=True)``
 function loaded from numba's cache (``numba floor``), which is what the
-first reset pays before any of this package's kernels run. One warm-up run is made first and not counted, so the figures
-are with warm caches (the file system's and numba's on-disk kernel cache);
-the median of ``--runs`` runs is printed, with the CPU model.
+first reset pays before any of this package's kernels run. One warm-up run
+is made first and not counted, so the figures are with warm caches (the
+file system's and numba's on-disk kernel cache); the median of ``--runs``
+runs is printed, with the CPU model.
 
 For where the import time goes, ``python -X importtime -c "import
 auv_capture_env"`` lists every module with its own and cumulative time.

@@ -120,11 +120,10 @@ class Simulator:
         state, unsolved = self._draw_worlds(rng, batch_size)
         for _ in range(_LAYOUT_ATTEMPTS):
             if not unsolved.any():
-                return state
+                break
             rows = np.flatnonzero(unsolved)
-            again, unsolved_again = self._draw_worlds(rows_of(rng, rows), rows.size)
+            again, unsolved[rows] = self._draw_worlds(rows_of(rng, rows), rows.size)
             state.put_rows(rows, again)
-            unsolved[rows] = unsolved_again
         if unsolved.any():
             raise LayoutError(
                 f"could not aim {self.config.moving_obstacles.count} crossing obstacles solvably in "
