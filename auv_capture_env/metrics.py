@@ -119,33 +119,54 @@ def episode_metrics_rows(
     clearance[~np.isfinite(raw_clearance)] = None
     first_held = raw_first_held.astype(object)
     first_held[raw_first_held < 0] = None
-    kinds, thresholds = _KIND_NAMES, _THRESHOLD_NAMES
+    count = len(worlds)
+    if len(capture_time) != count or len(success) != count:
+        raise ValueError(f"{count} worlds but {len(success)} successes and {len(capture_time)} capture times")
     by_kind = (codes[:, :, None] == _KIND_CODES).sum(axis=1)  # (W, kinds): one comparison for all kinds
-    # Whole columns as Python lists (one tolist each), then one dict per world from a zip of them.
-    columns = {
-        "success": np.asarray(success, dtype=bool).tolist(),
-        "steps": state.t[worlds].tolist(),
-        "capture_time": [None if t is None else int(t) for t in capture_time],
-        "path_length": distance.sum(axis=1).tolist(),
-        "path_length_per_auv": distance.tolist(),
-        "turns_per_auv": a.turns[worlds].tolist(),
-        "turns_by_threshold": [
-            dict(zip(thresholds, row, strict=True)) for row in a.turns_by_threshold[worlds].transpose(0, 2, 1).tolist()
-        ],
-        "speed_jumps_per_auv": a.speed_jumps[worlds].tolist(),
-        "min_clearance_per_auv": clearance.tolist(),
-        "energy": energy.sum(axis=1).tolist(),
-        "energy_per_auv": energy.tolist(),
-        "collisions": by_kind.sum(axis=1).tolist(),
-        "collisions_by_kind": [dict(zip(kinds, row, strict=True)) for row in by_kind.tolist()],
-        "auvs_lost": (~a.alive[worlds]).sum(axis=1).tolist(),
-        "point_held_steps": state.capture.held_steps[worlds].tolist(),
-        "point_first_held": first_held.tolist(),
-        "target_path_length": state.target.distance[worlds].tolist(),
-    }
-    if len(columns["capture_time"]) != len(worlds) or len(columns["success"]) != len(worlds):
-        raise ValueError(
-            f"{len(worlds)} worlds but {len(columns['success'])} successes and {len(capture_time)} capture times"
+    thresholds, kinds = _THRESHOLD_NAMES, _KIND_NAMES
+    # Whole columns as Python lists (one tolist each), then one dict display per world: at a
+    # thousand worlds a step, building the dicts is most of the cost, and a display is the
+    # cheapest way to build a dict with fixed keys.
+    return [
+        {
+            "success": ok,
+            "steps": steps,
+            "capture_time": None if t is None else int(t),
+            "path_length": path,
+            "path_length_per_auv": path_per_auv,
+            "turns_per_auv": turns,
+            "turns_by_threshold": dict(zip(thresholds, by_threshold, strict=True)),
+            "speed_jumps_per_auv": jumps,
+            "min_clearance_per_auv": min_clearance,
+            "energy": energy_sum,
+            "energy_per_auv": energy_per_auv,
+            "collisions": sum(kind_counts),
+            "collisions_by_kind": dict(zip(kinds, kind_counts, strict=True)),
+            "auvs_lost": lost,
+            "point_held_steps": held,
+            "point_first_held": first,
+            "target_path_length": target_path,
+        }
+        for (
+            ok, steps, t, path, path_per_auv, turns, by_threshold, jumps, min_clearance,
+            energy_sum, energy_per_auv, kind_counts, lost, held, first, target_path,
+        ) in zip(
+            np.asarray(success, dtype=bool).tolist(),
+            state.t[worlds].tolist(),
+            capture_time,
+            distance.sum(axis=1).tolist(),
+            distance.tolist(),
+            a.turns[worlds].tolist(),
+            a.turns_by_threshold[worlds].transpose(0, 2, 1).tolist(),
+            a.speed_jumps[worlds].tolist(),
+            clearance.tolist(),
+            energy.sum(axis=1).tolist(),
+            energy.tolist(),
+            by_kind.tolist(),
+            (~a.alive[worlds]).sum(axis=1).tolist(),
+            state.capture.held_steps[worlds].tolist(),
+            first_held.tolist(),
+            state.target.distance[worlds].tolist(),
+            strict=True,
         )
-    keys = list(columns)
-    return [dict(zip(keys, row, strict=True)) for row in zip(*columns.values(), strict=True)]
+    ]  # fmt: skip

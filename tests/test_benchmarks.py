@@ -102,3 +102,11 @@ def test_bnwn_ablation_oracle_view_shows_the_true_obstacles_to_live_auvs():
     some = ablation.oracle_view(env, known)
     np.testing.assert_array_equal(some.moving_x[0, :, 0], np.full(env.config.auv.count, mob.x[0, 0]))
     np.testing.assert_array_equal(some.moving_x[..., 1:], sonar.moving_x[..., 1:])
+
+
+def test_trajectory_hash_quick_prints_both_hashes():
+    proc = run_script(str(ROOT / "benchmarks" / "trajectory_hash.py"), "--quick")
+    assert proc.returncode == 0, proc.stderr
+    lines = proc.stdout.splitlines()
+    assert [line.split()[0] for line in lines] == ["vector", "bnwn"]
+    assert all(len(line.split()[1]) == 8 for line in lines)

@@ -580,7 +580,23 @@ def _wall_contact(
     return s if s <= 1.0 else 1.0
 
 
-@kernel(reference=swept_dense_numpy, example=_swept_example, helpers=(_wall_contact,), parallel=True)
+def _swept_pair(gx: float, gy: float, rdx: float, rdy: float, reach2: float) -> float:
+    """Contact fraction of one pair (offset ``g``, relative motion ``rd``): ``first_contact_offsets``'s arithmetic.
+
+    Branch-free apart from the final choice (the square root of a negative
+    discriminant is NaN and is never chosen), so that the compiled loops
+    over the columns vectorize.
+    """
+    c = (gx * gx + gy * gy) - reach2
+    a = rdx * rdx + rdy * rdy
+    bb = gx * rdx + gy * rdy
+    root = bb * bb - a * c
+    t = (bb - math.sqrt(root)) / a
+    s = t if root >= 0 and a > 0 and t >= 0 and t <= 1 else math.inf
+    return 0.0 if c <= 0 else s
+
+
+@kernel(reference=swept_dense_numpy, example=_swept_example, helpers=(_wall_contact, _swept_pair), parallel=True)
 def swept_dense(
     x0: np.ndarray,
     y0: np.ndarray,
@@ -608,6 +624,13 @@ def swept_dense(
     (``min_clearance`` is lowered in place to the surface gap of each live
     AUV to its nearest obstacle); dead AUVs get ``inf``. The walls are
     :func:`~auv_capture_env.core.collisions.boundary_contact`'s test.
+
+    Each AUV's pairs run as three loops without branches between them
+    (static, moving, AUV columns), which the compiler vectorizes. The
+    clearance record takes ``np.hypot``'s value: the loops also keep
+    ``sqrt(d2) - reach``, within rounding of it, and only the columns within
+    ``margin`` (far above that rounding) of the least of those get the exact
+    ``hypot``, so the least exact gap is always among them.
     """
     b, n = x0.shape
     m, o = static_x.shape[1], moving_x0.shape[1]
@@ -620,50 +643,50 @@ def swept_dense(
     collided = np.zeros((b, n), dtype=np.bool_)
     lo_x, hi_x, lo_y, hi_y = body_radius, width - body_radius, body_radius, height - body_radius
     margin = 1e-9 * (width + height)
+    rough_gaps = np.empty((b, num_obstacle_columns))  # a row per world: worlds may run on different threads
     for w in prange(b):
+        rough = rough_gaps[w]
         for i in range(n):
-            wall = _wall_contact(x0[w, i], y0[w, i], dx[w, i], dy[w, i], lo_x, hi_x, lo_y, hi_y)
+            xi, yi, dxi, dyi = x0[w, i], y0[w, i], dx[w, i], dy[w, i]
+            wall = _wall_contact(xi, yi, dxi, dyi, lo_x, hi_x, lo_y, hi_y)
             s_wall[w, i] = wall
-            first = math.inf
+            row, touch2, touch = s_all[w, i], reach2[w, i], reach[w, i]
             if not alive[w, i]:
                 for j in range(num_circles):
-                    s_all[w, i, j] = math.inf
-                s_min[w, i] = first
-                s_first[w, i] = first if first <= wall else wall
+                    row[j] = math.inf
+                s_min[w, i] = math.inf
+                s_first[w, i] = wall
                 continue
-            gap_min = math.inf
+            for j in range(m):  # static: no motion
+                gx, gy = static_x[w, j] - xi, static_y[w, j] - yi
+                row[j] = _swept_pair(gx, gy, dxi, dyi, touch2[j])
+                rough[j] = math.sqrt(gx * gx + gy * gy) - touch[j]
+            for k in range(o):  # moving: relative to its chord of the step
+                cx, cy = moving_x0[w, k], moving_y0[w, k]
+                gx, gy = cx - xi, cy - yi
+                rdx, rdy = dxi - (moving_x1[w, k] - cx), dyi - (moving_y1[w, k] - cy)
+                row[m + k] = _swept_pair(gx, gy, rdx, rdy, touch2[m + k])
+                rough[m + k] = math.sqrt(gx * gx + gy * gy) - touch[m + k]
+            for k in range(n):  # the AUVs (wrecks have no displacement)
+                gx, gy = x0[w, k] - xi, y0[w, k] - yi
+                row[num_obstacle_columns + k] = _swept_pair(
+                    gx, gy, dxi - dx[w, k], dyi - dy[w, k], touch2[num_obstacle_columns + k]
+                )
+            first = math.inf
             for j in range(num_circles):
-                if j < m:  # static: no motion
-                    cx, cy, cdx, cdy = static_x[w, j], static_y[w, j], 0.0, 0.0
-                elif j < num_obstacle_columns:  # moving: its chord of the step
-                    k = j - m
-                    cx, cy = moving_x0[w, k], moving_y0[w, k]
-                    cdx, cdy = moving_x1[w, k] - cx, moving_y1[w, k] - cy
-                else:  # the AUVs (wrecks have no displacement)
-                    k = j - num_obstacle_columns
-                    cx, cy, cdx, cdy = x0[w, k], y0[w, k], dx[w, k], dy[w, k]
-                gx = cx - x0[w, i]
-                gy = cy - y0[w, i]
-                c = (gx * gx + gy * gy) - reach2[w, i, j]
-                rdx = dx[w, i] - cdx
-                rdy = dy[w, i] - cdy
-                a = rdx * rdx + rdy * rdy
-                bb = gx * rdx + gy * rdy
-                root = bb * bb - a * c
-                s = math.inf
-                if c <= 0:
-                    s = 0.0
-                elif root >= 0 and a > 0:
-                    t = (bb - math.sqrt(root)) / a
-                    if t >= 0 and t <= 1:
-                        s = t
-                s_all[w, i, j] = s
-                if s < first:
-                    first = s
-                # The clearance record uses np.hypot's value; sqrt(d2) (within
-                # rounding of it) decides cheaply which gaps could be the least.
-                if j < num_obstacle_columns and math.sqrt(gx * gx + gy * gy) - reach[w, i, j] <= gap_min + margin:
-                    gap = math.hypot(gx, gy) - reach[w, i, j]
+                if row[j] < first:
+                    first = row[j]
+            least = math.inf
+            for j in range(num_obstacle_columns):
+                if rough[j] < least:
+                    least = rough[j]
+            gap_min = math.inf
+            for j in range(num_obstacle_columns):
+                if rough[j] <= least + margin:
+                    if j < m:
+                        gap = math.hypot(static_x[w, j] - xi, static_y[w, j] - yi) - touch[j]
+                    else:
+                        gap = math.hypot(moving_x0[w, j - m] - xi, moving_y0[w, j - m] - yi) - touch[j]
                     if gap < gap_min:
                         gap_min = gap
             s_min[w, i] = first

@@ -314,13 +314,16 @@ def sonar_dense(
     num_circles = circle_x.shape[1]
     out = np.empty((b, n, num_beams))
     near_wall = (sonar_range, width - sonar_range, height - sonar_range)
-    # The circles in reach of the current AUV, as positions in circle order (a row per world,
-    # so that worlds on different threads do not share one).
+    # The circles in reach of the current AUV, as positions in circle order, and its beams'
+    # directions and nearest hits (rows per world, so that worlds on different threads do not
+    # share one).
     scratch_gx = np.empty((b, num_circles))
     scratch_gy = np.empty((b, num_circles))
     scratch_c = np.empty((b, num_circles))
+    scratch_beams = np.empty((b, 3, num_beams))
     for w in prange(b):
         gx, gy, c = scratch_gx[w], scratch_gy[w], scratch_c[w]
+        ux, uy, best = scratch_beams[w, 0], scratch_beams[w, 1], scratch_beams[w, 2]
         for i in range(n):
             xi, yi = x[w, i], y[w, i]
             inside = False
@@ -338,30 +341,35 @@ def sonar_dense(
                     continue
                 gx[kept], gy[kept], c[kept] = ox, oy, cj
                 kept += 1
+            for k in range(num_beams):
+                ux[k] = ch[w, i] * cb[k] - sh[w, i] * sb[k]
+                uy[k] = sh[w, i] * cb[k] + ch[w, i] * sb[k]
+                best[k] = math.inf
+            # Circles outside, beams inside: the beam loop has no branch the compiler cannot
+            # turn into a select, so it vectorizes; each beam still takes its circles in order.
+            for j in range(kept):
+                gxj, gyj, cj = gx[j], gy[j], c[j]
+                for k in range(num_beams):
+                    q = gxj * ux[k] + gyj * uy[k]
+                    root = q * abs(q) - cj
+                    near = q - math.sqrt(root)  # NaN for a negative root: a miss, never chosen
+                    if root >= 0 and near < best[k]:
+                        best[k] = near
             walls = xi < near_wall[0] or yi < near_wall[0] or xi > near_wall[1] or yi > near_wall[2]
             for k in range(num_beams):
-                ux = ch[w, i] * cb[k] - sh[w, i] * sb[k]
-                uy = sh[w, i] * cb[k] + ch[w, i] * sb[k]
-                best = math.inf
-                for j in range(kept):
-                    q = gx[j] * ux + gy[j] * uy
-                    root = q * abs(q) - c[j]
-                    if root >= 0:  # a negative root is a miss (NaN in the numpy pass)
-                        near = q - math.sqrt(root)
-                        if near < best:
-                            best = near
+                value = best[k]
                 if check_inside and inside:
-                    best = 0.0
+                    value = 0.0
                 if walls:
-                    tx = abs(((width - xi) if ux >= 0 else xi) / ux)
-                    ty = abs(((height - yi) if uy >= 0 else yi) / uy)
-                    if tx < best:
-                        best = tx
-                    if ty < best:
-                        best = ty
-                if best > sonar_range:
-                    best = sonar_range
-                out[w, i, k] = best if best >= 0.0 else 0.0  # np.maximum keeps -0.0
+                    tx = abs(((width - xi) if ux[k] >= 0 else xi) / ux[k])
+                    ty = abs(((height - yi) if uy[k] >= 0 else yi) / uy[k])
+                    if tx < value:
+                        value = tx
+                    if ty < value:
+                        value = ty
+                if value > sonar_range:
+                    value = sonar_range
+                out[w, i, k] = value if value >= 0.0 else 0.0  # np.maximum keeps -0.0
     return out
 
 
