@@ -49,7 +49,7 @@ def test_propose_motion_respects_speed_and_turn_limits(
 ):
     params = AUVParams(max_speed=max_speed, turn_radius=turn_radius, max_speed_change=max_change)
     speed = speed01 * max_speed
-    new_heading, new_speed, dx, dy = propose_motion(
+    new_heading, new_speed, dx, dy, _ = propose_motion(
         heading, speed, alive, speed_fraction, turn_fraction, cu, cv, params, dt
     )
     assert new_heading.shape == new_speed.shape == dx.shape == dy.shape == (B, N)

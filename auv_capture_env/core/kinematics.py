@@ -121,7 +121,7 @@ def propose_motion(
     current_v: np.ndarray,
     params: AUVParams,
     dt: float,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, tuple[np.ndarray, np.ndarray]]:
     """Apply the controls within the speed and turn limits.
 
     Args:
@@ -136,8 +136,9 @@ def propose_motion(
         dt: Time step.
 
     Returns:
-        ``(new_heading, new_speed, dx, dy)``: the ground displacement of the
-        step, zero for scrapped AUVs.
+        ``(new_heading, new_speed, dx, dy, (cos, sin))``: the ground
+        displacement of the step, zero for scrapped AUVs, and the cosine and
+        sine of ``new_heading`` (the step's sensing reuses them).
     """
     limit = -1.0 if params.max_speed_change is None else float(params.max_speed_change * dt)
     new_heading, new_speed = steer(
@@ -146,12 +147,13 @@ def propose_motion(
     )  # fmt: skip
     if not bool(np.logical_and.reduce(alive, axis=None)):
         current_u, current_v = current_u * alive, current_v * alive  # wrecks do not drift
-    dx = new_speed * np.cos(new_heading) + current_u
-    dy = new_speed * np.sin(new_heading) + current_v
+    cos_h, sin_h = np.cos(new_heading), np.sin(new_heading)
+    dx = new_speed * cos_h + current_u
+    dy = new_speed * sin_h + current_v
     if dt != 1.0:  # the paper's iteration is dt = 1; skip two multiplications then
         dx *= dt
         dy *= dt
-    return new_heading, new_speed, dx, dy
+    return new_heading, new_speed, dx, dy, (cos_h, sin_h)
 
 
 def velocity_command_to_controls(

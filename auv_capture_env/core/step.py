@@ -76,6 +76,7 @@ class StepEvents:
     point_occupied: np.ndarray  # (B, K) bool
     success: np.ndarray  # (B,) bool, every point occupied at once
     failed: np.ndarray  # (B,) bool, fewer live AUVs than capture points
+    heading_trig: tuple[np.ndarray, np.ndarray]  # cos and sin (B, N) of the headings after the step
 
 
 def default_starts(config: EnvConfig) -> np.ndarray:
@@ -254,7 +255,7 @@ class Simulator:
         if geometry is None:
             geometry = episode_geometry(cfg, state)
         cu, cv = self.current_at(state, auvs.x, auvs.y)
-        heading, speed, dx, dy = propose_motion(
+        heading, speed, dx, dy, heading_trig = propose_motion(
             auvs.heading, auvs.speed, alive0, speed_fraction, turn_fraction, cu, cv, cfg.auv, dt
         )
         x0, y0 = auvs.x, auvs.y
@@ -350,6 +351,7 @@ class Simulator:
             point_occupied=point_occupied,
             success=success,
             failed=failed,
+            heading_trig=heading_trig,
         )
 
     def _flat_indices(self, size: int) -> np.ndarray:

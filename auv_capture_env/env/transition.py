@@ -245,14 +245,23 @@ class Transition:
         world = self.sim.reset(rng, num_worlds)
         return self._sense(world, episode_geometry(self.config, world), rng)
 
-    def _sense(self, world: WorldState, geometry: EpisodeGeometry, rng: RandomSource) -> Batch:
-        """Current, sonar, observations (and grids) of ``world``, drawing their noise from ``rng`` in that order."""
+    def _sense(
+        self,
+        world: WorldState,
+        geometry: EpisodeGeometry,
+        rng: RandomSource,
+        heading_trig: tuple[np.ndarray, np.ndarray] | None = None,
+    ) -> Batch:
+        """Current, sonar, observations (and grids) of ``world``, drawing their noise from ``rng`` in that order.
+
+        ``heading_trig``: the cosine and sine of the AUVs' headings, when the caller has them.
+        """
         a = world.auvs
         builder = self.observations
         true_current = self.sim.current_at(world, a.x, a.y)
         current = builder.measured_current(*true_current, rng)
         # cos/sin of the headings computed once for the sonar and the observations.
-        trig = (np.cos(a.heading), np.sin(a.heading))
+        trig = (np.cos(a.heading), np.sin(a.heading)) if heading_trig is None else heading_trig
         sonar = builder.sonar(world, rng, geometry, heading_trig=trig)
         obs = builder.observations(world, sonar, *current, heading_trig=trig)
         grid = None if self.grids is None else self.grids.grids(world, *current)
@@ -319,7 +328,7 @@ class Transition:
         assignment_before = state.capture.assignment.copy()
         previous_obs, previous_grid = batch.obs, batch.grid
         events = sim.step(state, speed_fraction, turn_fraction, rng, batch.geometry)
-        sensed = self._sense(state, batch.geometry, rng)
+        sensed = self._sense(state, batch.geometry, rng, events.heading_trig)
         batch.true_current, batch.current, batch.sonar = sensed.true_current, sensed.current, sensed.sonar
         obs, grid = sensed.obs, sensed.grid
         if not all_active:  # rows of AUVs scrapped before this step stay as they were
