@@ -26,6 +26,10 @@ the figures are the environments' cost alone):
   on T threads; no resets (its episodes do not end). "vs VMAS" compares with
   the faster of the two at the same B.
 
+Each variant is measured ``--repeats`` times and its best is reported; the
+numpy variants (ours, the floor, MPE) are taken in turn within each repeat,
+so that a machine whose speed drifts during the run slows them alike.
+
 It also reports the bytes of the world state per world and the time of a
 full ``reset`` of the vector env at each B (and of ``parallel_env.reset``).
 Ratios are env-steps/s over the MPE rate (its best) and over VMAS at the
@@ -281,9 +285,8 @@ def _ratio(a: float | None, b: float | None) -> str:
     return "n/a" if a is None or b is None or b == 0 else f"{a / b:.1f}x"
 
 
-def _best(measure: Callable[[], Any], repeats: int) -> Any:
-    """The best of ``repeats`` measurements (a shared machine only ever slows a run down)."""
-    results = [measure() for _ in range(repeats)]
+def _best_of(results: list[Any]) -> Any:
+    """The best of several measurements of one variant (a shared machine only ever slows a run down)."""
     if results[0] is None:
         return None
     if isinstance(results[0], dict):
@@ -293,27 +296,49 @@ def _best(measure: Callable[[], Any], repeats: int) -> Any:
     return max(results)
 
 
+def _best_interleaved(measures: dict[Any, Callable[[], Any]], repeats: int) -> dict[Any, Any]:
+    """The best of ``repeats`` measurements of each variant, the variants taken in turn in every repeat.
+
+    Round-robin rather than one variant's repeats after another's: the
+    speed of a shared machine drifts over a run (by up to 1.7x within
+    minutes on the 2-core VMs), and taking the variants in turn gives each
+    of them the same chances, so that the ratios of one run compare like
+    with like.
+    """
+    results: dict[Any, list[Any]] = {key: [] for key in measures}
+    for _ in range(repeats):
+        for key, measure in measures.items():
+            results[key].append(measure())
+    return {key: _best_of(found) for key, found in results.items()}
+
+
 def run(batch_sizes: list[int], seconds: float, seed: int, repeats: int = 3, threads: int = 1) -> str:
     """Measure everything; return the Markdown report.
 
-    The numpy variants run first and torch (VMAS) last: torch's worker
+    The numpy variants run first, in turn in every repeat (see
+    :func:`_best_interleaved`), and torch (VMAS) last: torch's worker
     threads keep spinning for a while after each call and would slow down
     whatever runs next on a small machine.
     """
-    pe_rate, pe_reset_ms = _best(lambda: time_parallel_env(seconds, seed), repeats)
     n = 4
     thread_counts = sorted({1, threads})
-    vec = {
-        (b, t): _best(lambda b=b, t=t: time_vector_env(b, seconds, seed, t), repeats)
-        for t in thread_counts
-        for b in batch_sizes
-    }
-    floor = {b: _best(lambda b=b: time_numpy_floor(b, seconds, seed), repeats) for b in batch_sizes}
     mpe_sizes = [b for b in batch_sizes if b <= 256]
-    mpe = {b: _best(lambda b=b: time_mpe(b, seconds, seed), repeats) for b in mpe_sizes}
+    measures: dict[Any, Callable[[], Any]] = {("parallel_env",): lambda: time_parallel_env(seconds, seed)}
+    for t in thread_counts:
+        for b in batch_sizes:
+            measures["vector", b, t] = lambda b=b, t=t: time_vector_env(b, seconds, seed, t)
+    for b in batch_sizes:
+        measures["floor", b] = lambda b=b: time_numpy_floor(b, seconds, seed)
+    for b in mpe_sizes:
+        measures["mpe", b] = lambda b=b: time_mpe(b, seconds, seed)
+    best = _best_interleaved(measures, repeats)
+    pe_rate, pe_reset_ms = best["parallel_env",]
+    vec = {(b, t): best["vector", b, t] for t in thread_counts for b in batch_sizes}
+    floor = {b: best["floor", b] for b in batch_sizes}
+    mpe = {b: best["mpe", b] for b in mpe_sizes}
     mpe_best = max((r for r in mpe.values() if r is not None), default=None)
     vmas_runs = {
-        (b, t): _best(lambda b=b, t=t: time_vmas(b, seconds, seed, t), repeats)
+        (b, t): _best_of([time_vmas(b, seconds, seed, t) for _ in range(repeats)])
         for t in thread_counts
         for b in batch_sizes
     }
