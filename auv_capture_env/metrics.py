@@ -124,9 +124,10 @@ def episode_metrics_rows(
         raise ValueError(f"{count} worlds but {len(success)} successes and {len(capture_time)} capture times")
     by_kind = (codes[:, :, None] == _KIND_CODES).sum(axis=1)  # (W, kinds): one comparison for all kinds
     thresholds, kinds = _THRESHOLD_NAMES, _KIND_NAMES
-    # Whole columns as Python lists (one tolist each), then one dict display per world: at a
-    # thousand worlds a step, building the dicts is most of the cost, and a display is the
-    # cheapest way to build a dict with fixed keys.
+    # Whole columns as Python lists (one tolist each), then one dict display per world: a vector
+    # env of 1,024 worlds ends about 80 episodes a step under random actions, building the dicts
+    # is most of this function's cost, and a display is the cheapest way to build a dict with
+    # fixed keys.
     return [
         {
             "success": ok,
