@@ -82,17 +82,17 @@ def test_linear_learning_rate_falls_to_zero_over_the_run():
 @pytest.mark.parametrize("name", RECIPES)
 def test_recipe_trains_for_a_tiny_budget(name, tmp_path):
     pytest.importorskip("stable_baselines3")
-    from test_rl_scripts import run
+    import train_sb3  # in process: the script's command line runs in a subprocess in test_rl_scripts.py
 
     from auv_capture_env import auv_capture_v1
     from auv_capture_env.cli import parse_overrides
     from auv_capture_env.policies.pretrained import load_weights, spec_mismatches
 
-    run(
-        "baselines/train_sb3.py", "--recipe", name, "--total-steps", "512", "--n-envs", "2", "--n-steps", "32",
+    assert train_sb3.main([
+        "--recipe", name, "--total-steps", "512", "--n-envs", "2", "--n-steps", "32",
         "--batch-size", "64", "--eval-every", "256", "--eval-seeds", "1", "--checkpoint-every", "256",
         "--set", "max_steps=25", "--demo-episodes", "2", "--no-progress", "--out", str(tmp_path),
-    )  # fmt: skip
+    ]) == 0  # fmt: skip
     run_dir = tmp_path / f"{name}_seed{load_recipe(name).seeds[0]}"
     args = json.loads((run_dir / "args.json").read_text())
     assert args["recipe"] == name
