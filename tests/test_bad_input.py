@@ -228,7 +228,7 @@ def test_step_before_reset_raises():
         env.team_view()
 
 
-def test_step_after_the_episode_ended_raises():
+def test_step_after_the_episode_ended_raises_unless_empty():
     env = make_env(OPEN_WATER, {"max_steps": 2})
     env.reset(seed=0)
     env.step({a: GOOD for a in env.agents})
@@ -237,7 +237,11 @@ def test_step_after_the_episode_ended_raises():
     with pytest.raises(RuntimeError, match=r"after the episode ended"):
         env.step({a: GOOD for a in env.possible_agents})
     with pytest.raises(RuntimeError, match=r"after the episode ended"):
-        env.step({})
+        env.step({"auv_0": GOOD})
+    metrics, world_t = env.episode_metrics, int(env.world_state.t[0])
+    # With no agent left, the empty step is PettingZoo's no-op (SuperSuit's black_death_v3 sends it).
+    assert env.step({}) == ({}, {}, {}, {}, {})
+    assert env.episode_metrics is metrics and int(env.world_state.t[0]) == world_t and env.agents == []
 
 
 # ------------------------------------------------------------- seeds, options

@@ -1,15 +1,17 @@
-"""The usual SuperSuit route to Stable-Baselines3 PPO, on ``auv_capture_v1`` unmodified (issue 15).
+"""The usual SuperSuit routes to Stable-Baselines3 PPO, on ``auv_capture_v1`` unmodified (issues 15, 35).
 
 ``pettingzoo_env_to_vec_env_v1`` + ``concat_vec_envs_v1(base_class="stable_baselines3")``
 works whenever no AUV leaves while others go on: with as many AUVs as capture
 points (the default, 4 for 4) one collision ends the mission for every AUV,
 so the set of agents is constant within an episode. With more AUVs than
 points SuperSuit's ``MarkovVectorEnv`` refuses the env (agents leave), and
-SuperSuit 3.11's ``black_death_v3``, its usual answer, cannot be used: it
-reports no end when the env's agents terminate or are truncated (it needs
-every agent terminated *and* truncated, ``supersuit/multiagent_wrappers/black_death.py``
-line 43), so the episode runs on past its end. The project's own
-``AUVCaptureSB3VecEnv`` (``auv_capture_env.rl.vec_env``) is what to use there.
+SuperSuit's usual answer is ``black_death_v3``: it keeps every agent, gives
+the scrapped ones zero observations and rewards, and reports the end of the
+episode one step after the env's (it needs every agent terminated *and*
+truncated, ``supersuit/multiagent_wrappers/black_death.py`` line 43, which
+only the ``all()`` over the empty step after the env's end gives). The
+project's own ``AUVCaptureSB3VecEnv`` (``auv_capture_env.rl.vec_env``)
+reports each AUV's end in its own step.
 """
 
 from __future__ import annotations
@@ -100,13 +102,15 @@ def test_supersuit_refuses_agents_that_leave():
             venv.step(rng.uniform(-1, 1, (6, 2)).astype(np.float32))
 
 
-def test_black_death_v3_never_ends_an_episode_whose_agents_terminate():
-    """SuperSuit 3.11's black_death_v3: the env's episode ends, the wrapper reports nothing and steps on.
+def test_black_death_v3_ends_the_episode_one_step_after_the_env():
+    """SuperSuit 3.11's black_death_v3 with 6 AUVs for 4 points: scrapped AUVs go on as zeros, the end comes a step late.
 
-    Its ``env_is_done = (terminations & truncations).all()`` needs every agent both terminated
-    and truncated, which no env reports; so it keeps all agents, reports terminated = truncated
-    = False for every one of them (the collided AUV's own end is hidden too), and its next step
-    calls ``env.step({})`` on the ended episode, which this env refuses.
+    Its ``env_is_done = (terminations & truncations).all()`` is never true on a
+    step of the env (no agent is both terminated and truncated), so it hides
+    every end, the scrapped AUV's own included; once the env's episode has
+    ended it calls ``env.step({})``, which returns empty dicts, and the
+    ``all()`` over no agent ends the wrapper's episode: every agent is then
+    terminated and truncated, with a zero observation and reward 0.
     """
     env = ss.black_death_v3(auv_capture_v1.parallel_env(auv={"count": 6}, max_steps=200))
     env.reset(seed=0)
@@ -116,21 +120,24 @@ def test_black_death_v3_never_ends_an_episode_whose_agents_terminate():
     for _ in range(200):
         actions = {a: rng.uniform(-1, 1, 2).astype(np.float32) for a in env.agents}
         _, _, terms, truncs, _ = env.step(actions)
-        assert not any(terms.values()) and not any(truncs.values())  # never an end, even for the scrapped
+        assert not any(terms.values()) and not any(truncs.values())
         assert env.agents == env.possible_agents
         saw_leave |= 0 < len(inner.agents) < len(inner.possible_agents)
-        if not inner.agents:  # the env's episode has ended; the wrapper does not know
+        if not inner.agents:
             break
     else:
         pytest.fail("the env's episode should end within 200 steps")
-    assert saw_leave
-    assert inner.episode_metrics is not None  # the env did end it
-    with pytest.raises(RuntimeError, match="after the episode ended"):
-        env.step({a: np.zeros(2, np.float32) for a in env.agents})
+    assert saw_leave and inner.episode_metrics is not None
+    obs, rewards, terms, truncs, _ = env.step({a: np.zeros(2, np.float32) for a in env.agents})
+    assert all(terms.values()) and all(truncs.values()) and set(terms) == set(env.possible_agents)
+    assert all(not o.any() for o in obs.values()) and not any(rewards.values())
+    assert env.agents == []
+    obs, _ = env.reset(seed=1)
+    assert set(obs) == set(env.possible_agents) == set(inner.agents)
 
 
-def test_black_death_v3_hides_truncation():
-    """Truncation at max_steps is not reported by black_death_v3 either (4 AUVs, no obstacles or current, at rest)."""
+def test_black_death_v3_reports_truncation_one_step_late():
+    """Truncation at max_steps: the wrapper reports it on the step after the env's last (4 AUVs, open water, at rest)."""
     env = ss.black_death_v3(
         auv_capture_v1.parallel_env(
             max_steps=10, static_obstacles={"count": 0}, moving_obstacles={"count": 0}, current={"kind": "none"}
@@ -141,6 +148,25 @@ def test_black_death_v3_hides_truncation():
         _, _, terms, truncs, _ = env.step({a: np.array([-1.0, 0.0], np.float32) for a in env.agents})
         assert not any(terms.values()) and not any(truncs.values())
     assert env.unwrapped.agents == []  # the env truncated every AUV at step 10
+    _, _, terms, truncs, _ = env.step({a: np.array([-1.0, 0.0], np.float32) for a in env.agents})
+    assert all(truncs.values()) and len(truncs) == 4
+
+
+def test_ppo_through_supersuit_black_death_six_auvs_four_points():
+    """The SuperSuit route for more AUVs than points: black_death_v3, its vec env, SB3 PPO across episode ends."""
+    env = ss.black_death_v3(auv_capture_v1.parallel_env(auv={"count": 6}, max_steps=40))
+    vec = ss.pettingzoo_env_to_vec_env_v1(env)
+    venv = ss.concat_vec_envs_v1(vec, 2, num_cpus=0, base_class="stable_baselines3")
+    venv.venv.reset(seed=0)
+    venv = VecMonitor(venv)
+    assert venv.num_envs == 12  # 2 worlds x 6 AUVs
+    set_random_seed(0)
+    model = PPO("MlpPolicy", venv, n_steps=32, batch_size=64, n_epochs=1, device="cpu", verbose=0)
+    model.learn(total_timesteps=3 * STEPS)  # 64 steps per world: past the 40-step limit at least once
+    assert model.num_timesteps >= 3 * STEPS
+    assert len(model.ep_info_buffer) > 0
+    assert all(np.isfinite(ep["r"]) for ep in model.ep_info_buffer)
+    venv.close()
 
 
 def test_project_sb3_vec_env_handles_agents_that_leave():

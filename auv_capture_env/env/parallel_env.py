@@ -410,14 +410,24 @@ class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
             ``(observations, rewards, terminations, truncations, infos)``, per
             agent that was live at the start of the step.
 
+        Once the episode has ended (``agents`` is empty), ``step({})`` returns
+        five empty dicts and changes nothing, as PettingZoo's converted envs do;
+        any other call needs :meth:`reset` first.
+
         Raises:
-            RuntimeError: Before :meth:`reset`, or after the episode ended.
+            RuntimeError: Before :meth:`reset`, or after the episode ended with
+                actions for some agent.
             InvalidActionError: A malformed, missing or misaddressed action.
         """
         batch = self._batch
         if batch is None:
             raise RuntimeError("step() called before reset()")
         if not self.agents:
+            if isinstance(actions, Mapping) and not actions:
+                # No agent is left to act: the empty step of PettingZoo's own converters
+                # (aec_to_parallel). SuperSuit's black_death_v3 reads the end of the
+                # episode from it (its all() over no agents is true).
+                return {}, {}, {}, {}, {}
             raise RuntimeError("step() called after the episode ended; call reset() first")
         if type(actions) is not dict and not isinstance(actions, Mapping):
             raise InvalidActionError(f"actions must be a dict of agent -> action, got {type(actions).__name__}")
