@@ -336,26 +336,60 @@ def test_importing_the_package_imports_neither_torch_nor_matplotlib():
     assert out.returncode == 0, out.stdout + out.stderr
 
 
-def test_pettingzoo_max_cycles_test(monkeypatch):
-    """PettingZoo's max_cycles_test on the module: ``parallel_env(max_cycles=4)`` and ``env(max_cycles=4)``.
+def _max_cycles_module(**config):
+    """A stand-in for the ``auv_capture_v1`` module whose ``parallel_env`` and ``env`` build ``config``."""
+    import functools
+    import types
 
-    The test resets without a seed and samples actions from unseeded spaces, so it
-    draws from OS entropy; and with random actions an AUV hits a static obstacle
-    within 4 steps in about 7% of default layouts (obstacles keep only
-    ``static_obstacles.clearance`` = 8 from the starts), which ends the episode
-    early and fails it. Gymnasium's entropy seeding is replaced by a counter
-    here so that the run is the same every time.
+    return types.SimpleNamespace(
+        parallel_env=functools.partial(auv_capture_v1.parallel_env, **config),
+        env=functools.partial(auv_capture_v1.env, **config),
+    )
+
+
+@pytest.mark.slow
+def test_pettingzoo_max_cycles_test_300_of_300():
+    """PettingZoo's max_cycles_test, unmodified and unseeded (OS entropy), 300 times: it passes every time.
+
+    The test needs an episode of ``max_cycles=4`` to last 4 steps under random
+    actions. On the default config that fails in about 6% of runs (18 of 300
+    here; two episodes a run), and not by chance of the test: static
+    obstacles keep only ``static_obstacles.clearance`` = 8 from the starts,
+    an AUV covers up to ``max_speed + current`` = 7 a step, and with as many
+    AUVs as capture points its collision ends the mission for every AUV in
+    step 2 or 3 (see the next test). The layouts here keep every obstacle out
+    of reach for 3 steps: 3 steps of the AUV (static) or of the AUV and the
+    fastest moving obstacle (moving), plus the AUV's body radius; the
+    corner starts are 10 from the walls, out of reach as well.
     """
-    import itertools
-
-    from gymnasium.utils import seeding
     from pettingzoo.test import max_cycles_test
 
-    seeds = itertools.count(0)
-    np_random = seeding.np_random
+    cfg = auv_capture_v1.parallel_env().config
+    step = cfg.auv.max_speed + cfg.current.magnitude
+    static_reach = 3 * step + cfg.auv.body_radius
+    moving_reach = 3 * (step + cfg.moving_obstacles.speed_range[1]) + cfg.auv.body_radius
+    module = _max_cycles_module(
+        static_obstacles={"clearance": math.ceil(static_reach)},
+        moving_obstacles={"clearance": math.ceil(moving_reach)},
+    )
+    for _ in range(300):
+        max_cycles_test(module)
 
-    def counted(seed=None):
-        return np_random(next(seeds) if seed is None else seed)
 
-    monkeypatch.setattr(seeding, "np_random", counted)
-    max_cycles_test(auv_capture_v1)
+def test_default_layouts_can_end_within_four_steps():
+    """Why the default config fails max_cycles_test now and then: a static obstacle 2 steps from a start."""
+    ended_early = []
+    for seed in range(40):
+        env = auv_capture_v1.parallel_env(max_cycles=4)
+        env.reset(seed=seed)
+        actions = np.random.default_rng(seed)
+        for t in range(1, 5):
+            _, _, terms, truncs, infos = env.step({a: actions.uniform(-1, 1, 2) for a in env.agents})
+            if not env.agents:
+                break
+        if t < 4:
+            kinds = {int(info["collision_kind"]) for info in infos.values() if info["collided"]}
+            ended_early.append((seed, t, kinds))
+            assert all(terms.values()) and not any(truncs.values())  # the mission failed: every AUV terminates
+    assert ended_early, "some of 40 default layouts end before step 4 under random actions"
+    assert all(kinds == {1} for _, _, kinds in ended_early), ended_early  # 1 = static_obstacle
