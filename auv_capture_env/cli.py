@@ -7,7 +7,7 @@ Usage::
     auv-capture compare [--scenario NAME] [--set KEY=VALUE ...] [--policies greedy,apf,astar] [--seeds 20] [--seed 0]
                         [--workers 1 | --backend ray [--address ADDR]] [--out DIR]
     auv-capture scenarios
-    auv-capture policies
+    auv-capture policies [--metadata pretrained:NAME|npz:PATH]
     auv-capture config [--scenario NAME|FILE.yaml] [--set KEY=VALUE ...]
     auv-capture --version
 
@@ -415,9 +415,27 @@ def cmd_compare(args: argparse.Namespace) -> int:
     return 1 if failures else 0
 
 
-def cmd_policies(args: argparse.Namespace) -> int:  # noqa: ARG001 - the subcommand takes no options
-    """``auv-capture policies``: registered policy names and prefixes, with descriptions."""
-    return _print_names({**policy_names(), **{f"{p}:ARG": d for p, d in policy_prefixes().items()}})
+def cmd_policies(args: argparse.Namespace) -> int:
+    """``auv-capture policies``: registered policy names and prefixes, with descriptions.
+
+    With ``--metadata pretrained:NAME`` (or ``npz:PATH``): the weight file's
+    metadata as JSON (training scenario and overrides, recipe, seed, commit,
+    evaluation) and the config fields that fix its observation spec.
+    """
+    if args.metadata is None:
+        return _print_names({**policy_names(), **{f"{p}:ARG": d for p, d in policy_prefixes().items()}})
+    from auv_capture_env.policies.pretrained import PRETRAINED_DIR, load_weights
+
+    kind, _, ref = args.metadata.partition(":")
+    if kind not in ("pretrained", "npz") or not ref:
+        raise CLIError(f"--metadata takes pretrained:NAME or npz:PATH, got {args.metadata!r}")
+    path = PRETRAINED_DIR / f"{ref}.npz" if kind == "pretrained" else Path(ref)
+    try:
+        weights = load_weights(path)
+    except (OSError, ValueError) as exc:
+        raise CLIError(f"--metadata {args.metadata}: {' '.join(str(exc).split())}") from None
+    print(json.dumps({"metadata": weights.metadata, "spec": weights.config}, indent=1, sort_keys=True))
+    return 0
 
 
 def _available() -> str:
@@ -540,7 +558,12 @@ def build_parser() -> argparse.ArgumentParser:
     scen = sub.add_parser("scenarios", help="list the shipped scenarios")
     scen.set_defaults(func=cmd_scenarios)
 
-    pol = sub.add_parser("policies", help="list the registered policies")
+    pol = sub.add_parser("policies", help="list the registered policies, or show a weight file's metadata")
+    pol.add_argument(
+        "--metadata",
+        metavar="pretrained:NAME|npz:PATH",
+        help="print the weight file's metadata (training scenario, recipe, seed, evaluation) as JSON",
+    )
     pol.set_defaults(func=cmd_policies)
 
     cfg = sub.add_parser("config", parents=[config_opts], help="print the full resolved config as YAML")

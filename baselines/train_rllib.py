@@ -25,7 +25,8 @@ Everything lands in ``OUT/RUN`` with ``RUN = rllib_ppo_{scenario}_seed{seed}``
   ``--eval-seed-start .. + --eval-seeds - 1`` with the shared metrics of
   :func:`auv_capture_env.rollout.run_episode`;
 * ``final``: the final checkpoint, a policy like any other
-  (``auv-capture compare --policies bnwn,rllib:OUT/RUN/final``).
+  (``auv-capture compare --scenario SCENARIO [--set ...] --policies bnwn,rllib:OUT/RUN/final``,
+  which the script prints at the end with the run's ``--scenario`` and ``--set``).
 
 Each iteration prints one progress line: iteration, env steps so far, env
 steps per second of the iteration, the mean training-episode return and the
@@ -39,6 +40,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import shlex
 import shutil
 import sys
 import time
@@ -143,6 +145,19 @@ def run_name(args: Args) -> str:
 def env_config(args: Args) -> dict[str, Any]:
     """RLlib's ``env_config``: the scenario and the ``--set`` overrides (plain data, shipped to every env runner)."""
     return {"scenario": args.scenario, "overrides": parse_overrides(args.set)}
+
+
+def compare_command(args: Args, final: Path) -> str:
+    """The ``auv-capture compare`` command that scores checkpoint ``final`` on the run's own config.
+
+    It carries the run's ``--scenario`` and every ``--set``, so the policy is
+    evaluated on the observations it was trained on (quoted for a POSIX shell).
+    """
+    words = ["auv-capture", "compare", "--scenario", args.scenario]
+    for item in args.set:
+        words += ["--set", item]
+    words += ["--policies", f"bnwn,rllib:{final}"]
+    return shlex.join(words)
 
 
 def make_algo_config(args: Args, config: EnvConfig) -> PPOConfig:
@@ -268,7 +283,7 @@ def train(args: Args) -> Path:
         algo.save_to_path(str(final.resolve()))
     finally:
         algo.stop()
-    print(f"final checkpoint {final}; compare it with: auv-capture compare --policies bnwn,rllib:{final}")
+    print(f"final checkpoint {final}; compare it with: {compare_command(args, final)}")
     return final
 
 

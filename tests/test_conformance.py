@@ -383,13 +383,13 @@ def test_default_layouts_can_end_within_four_steps():
         env = auv_capture_v1.parallel_env(max_cycles=4)
         env.reset(seed=seed)
         actions = np.random.default_rng(seed)
-        for t in range(1, 5):
+        steps = 0
+        while env.agents and steps < 4:
             _, _, terms, truncs, infos = env.step({a: actions.uniform(-1, 1, 2) for a in env.agents})
-            if not env.agents:
-                break
-        if t < 4:
+            steps += 1
+        if not env.agents and steps < 4:
             kinds = {int(info["collision_kind"]) for info in infos.values() if info["collided"]}
-            ended_early.append((seed, t, kinds))
+            ended_early.append((seed, steps, kinds))
             assert all(terms.values()) and not any(truncs.values())  # the mission failed: every AUV terminates
     assert ended_early, "some of 40 default layouts end before step 4 under random actions"
     assert all(kinds == {1} for _, _, kinds in ended_early), ended_early  # 1 = static_obstacle

@@ -91,10 +91,11 @@ def test_training_saves_each_iteration_and_resumes(trained: Path, train_rllib: M
 
 
 def test_policy_per_agent_checkpoint_drives_each_auv_with_its_module(
-    local_ray: None, train_rllib: ModuleType, tmp_path: Path
+    local_ray: None, train_rllib: ModuleType, tmp_path: Path, capsys: pytest.CaptureFixture
 ) -> None:
     args = [*TINY, "--num-env-runners", "0", "--policy-per-agent", "--iterations", "1", "--out", str(tmp_path)]
     final = train_rllib.train(train_rllib.parse_args(args))
+    assert train_rllib.compare_command(train_rllib.parse_args(args), final) in capsys.readouterr().out
     policy = make_policy(f"rllib:{final}")
     env = auv_capture_v1.parallel_env(scenario="random_easy", max_steps=40)
     result = run_episode(env, policy, seed=5)
@@ -138,3 +139,20 @@ def test_a_failing_task_is_reported_with_its_seed_and_the_others_are_kept(local_
         compare_policies("random_easy", ["greedy"], [4, 5])
     )
     assert "2 of 4 episodes failed" in str(info.value)
+
+
+def test_printed_compare_command_scores_on_the_training_config(train_rllib: ModuleType, tmp_path: Path) -> None:
+    """The follow-up command the script prints carries --scenario and every --set (a 6-AUV run included)."""
+    import shlex
+
+    from auv_capture_env.cli import build_parser, config_from_args
+
+    argv = ["--scenario", "random_easy", "--set", "auv.count=6", "--set", "current.kind=none", "--out", str(tmp_path)]
+    args = train_rllib.parse_args(argv)
+    final = tmp_path / "a run" / "final"  # a space in the path survives the quoting
+    words = shlex.split(train_rllib.compare_command(args, final))
+    assert words[:2] == ["auv-capture", "compare"]
+    parsed = build_parser().parse_args(words[1:])
+    assert config_from_args(parsed) == train_rllib.resolve_env_config(train_rllib.env_config(args))
+    assert config_from_args(parsed).auv.count == 6
+    assert parsed.policies == f"bnwn,rllib:{final}"

@@ -48,6 +48,7 @@ from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.views import TeamView
 from auv_capture_env.policies.base import Policy, register_policy, register_policy_prefix
 from auv_capture_env.policies.observing import ObservingPolicy
+from auv_capture_env.policies.training_spec import warn_if_unlike_training
 
 __all__ = [
     "FORMAT_VERSION",
@@ -345,6 +346,10 @@ class PretrainedPolicy(ObservingPolicy):
     def reset(self, config: EnvConfig, rng: np.random.Generator) -> None:  # noqa: ARG002 - deterministic actions
         """Check that the file fits ``config`` and clear the observations.
 
+        A config unlike the one in the file's metadata (another scenario, or
+        other values) gives a :class:`~auv_capture_env.policies.training_spec.TrainingSpecWarning`
+        naming the differences.
+
         Raises:
             ValueError: The file was exported for another observation layout or action mode (naming the fields).
         """
@@ -357,6 +362,7 @@ class PretrainedPolicy(ObservingPolicy):
                 + "".join(f" --set {o}" for o in self.weights.metadata.get("scenario_overrides", []))
                 + ")"
             )
+        warn_if_unlike_training(self.name, self.weights.metadata, config)
         self._config = config
         self._obs = np.zeros((1, config.auv.count, self.weights.obs_size), dtype=np.float32)
         self._history = None
@@ -417,6 +423,7 @@ for _name in pretrained_names():
     register_policy(
         f"pretrained:{_name}",
         _shipped_factory(PRETRAINED_DIR / f"{_name}.npz", f"pretrained:{_name}"),
-        f"shipped network weights {_name}.npz, numpy forward pass (see its metadata for recipe and seed)",
+        f"shipped network weights {_name}.npz, numpy forward pass (training scenario, recipe, seed: "
+        f"auv-capture policies --metadata pretrained:{_name})",
     )
 register_policy_prefix("npz", _npz_policy, "an exported weight file, npz:PATH.npz (numpy forward pass, no torch)")
