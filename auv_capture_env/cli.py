@@ -32,6 +32,7 @@ Torch is never imported; matplotlib and imageio only when a picture is written.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib.util
 import json
 import math
@@ -219,14 +220,26 @@ def format_summary(results: Sequence[dict[str, Any]]) -> str:
 
 
 def _progress(total: int) -> Any:
-    """A tqdm bar on stderr for more than one episode (``None`` when not wanted or tqdm is missing)."""
-    if total <= 1:
+    """A tqdm bar on stderr for more than one episode (``None`` when not wanted or tqdm is missing).
+
+    Only on a terminal: redirected to a file or a pipe (a CI log, ``2>&1 |
+    tee``), a bar's redraws would be mixed into the printed table. It is
+    closed (and its line cleared) before the table is printed.
+    """
+    if total <= 1 or not sys.stderr.isatty():
         return None
     try:
         from tqdm import tqdm
     except ImportError:  # pragma: no cover - tqdm is a dependency
         return None
     return tqdm(total=total, unit="episode", file=sys.stderr, leave=False)
+
+
+def _above(bar: Any) -> Any:
+    """A context in which printed lines go above the bar (tqdm's external write mode), or none without a bar."""
+    if bar is None:
+        return contextlib.nullcontext()
+    return bar.external_write_mode(file=sys.stderr)
 
 
 def cmd_run(args: argparse.Namespace) -> int:
@@ -260,10 +273,12 @@ def cmd_run(args: argparse.Namespace) -> int:
             )
             frames, states = metrics.pop("frames", None), metrics.pop("states", None)
             if first:
-                _write_pictures(args, env, frames, states, policy)
+                with _above(bar):
+                    _write_pictures(args, env, frames, states, policy)
             record = episode_record(metrics, scenario, args.policy)
             if args.json == "-":
-                print(json.dumps(record), flush=True)
+                with _above(bar):
+                    print(json.dumps(record), flush=True)
             elif json_out is not None:
                 json_out.write(json.dumps(record) + "\n")
             results.append(record)
