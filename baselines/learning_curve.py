@@ -1,6 +1,6 @@
 """Learning benchmark: PPO from scratch and from expert demonstrations, against the scripted policies.
 
-Usage (the README's figure and table; about 20 minutes on a 2-core machine)::
+Usage (the figure and table of docs/training.md, "An earlier, smaller budget"; about 20 minutes on a 2-core machine)::
 
     python baselines/learning_curve.py --scenario random_easy --total-steps 1500000 --seed 0 --out results/learning_curve
 

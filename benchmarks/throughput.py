@@ -34,7 +34,7 @@ It also reports the bytes of the world state per world and the time of a
 full ``reset`` of the vector env at each B (and of ``parallel_env.reset``).
 Ratios are env-steps/s over the MPE rate (its best) and over VMAS at the
 same B. MPE and VMAS are not dependencies of the project: install them in a
-separate environment to measure against them (see the README).
+separate environment to measure against them (see docs/performance.md).
 
 Usage::
 

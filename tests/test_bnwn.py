@@ -494,7 +494,7 @@ def test_missions_on_the_beside_layouts(scenario):
 @pytest.mark.parametrize("scenario", ["paper_no_current", "paper_static_current", "paper_dynamic_current"])
 def test_missions_on_the_crossing_paper_scenarios(scenario):
     # The re-laid paper scenarios (Table 2's crossers): measured 18/20, 19/20 and 20/20 on seeds
-    # 0-19 when they were laid (issue 13's goal is 95 of 100; see the README for the 100-seed
+    # 0-19 when they were laid (issue 13's goal is 95 of 100; see docs/results.md for the 100-seed
     # figures). The bar guards against regressions, it is not the goal.
     env = auv_capture_v1.parallel_env(config=load_scenario(scenario))
     policy = make_policy("bnwn")

@@ -1,7 +1,7 @@
 """AgileRL trains on ``auv_capture_v1`` unmodified (issue 15's client matrix).
 
 AgileRL pins ``tensordict==0.13.0`` and ``pettingzoo<1.27`` while TorchRL 0.11
-needs ``tensordict<0.12``, so it lives in a venv of its own (see the README);
+needs ``tensordict<0.12``, so it lives in a venv of its own (``.ci/run``; docs/training.md, "Other RL libraries");
 in the project's main venv these tests are skipped. Tested with agilerl 2.58.0
 (which imports ``peft`` without declaring it: install ``peft==0.21.0`` too).
 

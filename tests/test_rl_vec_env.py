@@ -164,7 +164,7 @@ def test_supersuit_route_works_without_mid_episode_removal():
 
 
 def test_supersuit_route_fails_when_auvs_leave_mid_episode():
-    # What the README says: SuperSuit's converter needs every agent present at every step.
+    # What docs/training.md ("Adapters") says: SuperSuit's converter needs every agent present at every step.
     ss = pytest.importorskip("supersuit")
     venv = ss.pettingzoo_env_to_vec_env_v1(auv_capture_v1.parallel_env(**CROWDED))
     venv.reset(seed=0)
