@@ -59,7 +59,7 @@ from auv_capture_env.core.config import config_to_dict
 from auv_capture_env.core.obstacles import LayoutError
 from auv_capture_env.core.params import ConfigError, EnvConfig
 from auv_capture_env.env.actions import InvalidActionError
-from auv_capture_env.env.parallel_env import resolve_config
+from auv_capture_env.env.contract import resolve_config
 from auv_capture_env.policies import make_policy, policy_names
 from auv_capture_env.policies.base import is_policy_name, policy_prefixes
 from auv_capture_env.rollout import run_episode

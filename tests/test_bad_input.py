@@ -17,6 +17,7 @@ from auv_capture_env.core.params import (
     EnvConfig,
     StaticObstacleParams,
 )
+from auv_capture_env.core.step import Simulator
 from auv_capture_env.env.infos import COLLISION_KINDS
 from auv_capture_env.env.parallel_env import AUVCaptureEnv
 from auv_capture_env.vector import AUVCaptureVectorEnv
@@ -551,6 +552,16 @@ def test_a_world_that_cannot_be_meant_is_refused_however_it_is_built(sections, k
     assert from_dict.value.key == key
     with pytest.raises(ConfigError, match=reason):  # the same check for a config handed over as a dataclass
         AUVCaptureEnv(config=EnvConfig(**sections))  # sections given as mappings are coerced at construction
+    with pytest.raises(ConfigError, match=reason):  # and for the core's own simulator: no way around it
+        Simulator(EnvConfig(**sections))
+
+
+def test_hand_given_starts_outside_the_workspace_are_refused_by_the_layout_check_alone():
+    """One check of "starts inside the workspace": the dataclass builds, the layout check refuses it."""
+    config = EnvConfig(auv={"count": 1, "starts": [[400.0, 10.0, 0.0]]}, capture={"num_points": 1})
+    with pytest.raises(ConfigError, match=r"auv\.starts\[0\].*does not fit") as caught:
+        Simulator(config)
+    assert caught.value.key == "auv.starts[0]"
 
 
 def test_reachability_on_a_huge_workspace_uses_bounded_memory():

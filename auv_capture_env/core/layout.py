@@ -130,7 +130,7 @@ def _check_inside(config: EnvConfig, starts: np.ndarray, points: np.ndarray | No
             raise ConfigError(
                 "auv.body_radius" if config.auv.starts is None else f"auv.starts[{k}]",
                 f"the start of auv_{k} at ({x:g}, {y:g}) with body radius {room:g} does not fit in the "
-                f"{w:g} x {h:g} workspace",
+                f"{w:g} x {h:g} workspace (it lies outside, or within a body radius of a wall)",
             )
     # Jittered starts are clamped inside the walls; a jitter of a good part of the workspace would put
     # every AUV on a wall (chosen bound: a quarter of the shorter side).

@@ -663,15 +663,8 @@ class EnvConfig:
             "auv.count",
             f"needs at least as many AUVs as capture points ({self.capture.num_points}), got {self.auv.count}",
         )
+        # Starts inside the workspace: the layout check's (core.layout.check_layout), for given and default starts.
         w, h = self.workspace.width, self.workspace.height
-        if self.auv.starts is not None:
-            margin = self.auv.body_radius
-            for i, (x, y, _) in enumerate(self.auv.starts):
-                _require(
-                    margin < x < w - margin and margin < y < h - margin,
-                    f"auv.starts[{i}]",
-                    f"({x}, {y}) is outside the {w} x {h} workspace",
-                )
         if self.target.position is not None:
             x, y = self.target.position
             _require(0 <= x <= w and 0 <= y <= h, "target.position", f"({x}, {y}) is outside the workspace")

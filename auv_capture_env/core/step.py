@@ -34,7 +34,7 @@ from auv_capture_env.core.crossing import init_crossing_obstacles, leg_keepout_p
 from auv_capture_env.core.currents import current_velocity, init_current_field
 from auv_capture_env.core.geometry import EpisodeGeometry, episode_geometry
 from auv_capture_env.core.kinematics import propose_motion
-from auv_capture_env.core.layout import reachable, start_poses
+from auv_capture_env.core.layout import check_layout, reachable, start_poses
 from auv_capture_env.core.obstacles import (
     LayoutError,
     MovingObstacleStepper,
@@ -88,10 +88,16 @@ class Simulator:
     """Steps B worlds of one config. Holds only what is derived from the config, never world state.
 
     Args:
-        config: The world configuration.
+        config: The world configuration. It goes through the layout check
+            (:func:`~auv_capture_env.core.layout.check_layout`) here, so a
+            dataclass built by hand cannot skip it.
+
+    Raises:
+        ConfigError: The layout check failed (naming the key).
     """
 
     def __init__(self, config: EnvConfig) -> None:
+        check_layout(config)
         self.config = config
         self._moving_stepper = MovingObstacleStepper(config.moving_obstacles, config.workspace)
         n = config.auv.count

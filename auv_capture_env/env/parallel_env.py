@@ -10,76 +10,26 @@ from gymnasium import spaces
 from gymnasium.utils import seeding
 from pettingzoo import ParallelEnv
 
-from auv_capture_env.core.config import config_from_dict, config_to_dict
-from auv_capture_env.core.layout import check_layout
-from auv_capture_env.core.params import ConfigError, EnvConfig
+from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.state import WorldState
 from auv_capture_env.core.views import TeamView, build_team_view
 from auv_capture_env.env.actions import InvalidActionError
+from auv_capture_env.env.contract import (
+    MAX_SEED,
+    agent_observation_space,
+    check_reset_arguments,
+    reset_report,
+    resolve_config,
+    state_space,
+)
 from auv_capture_env.env.infos import agent_infos
 from auv_capture_env.env.transition import Batch, Transition
 from auv_capture_env.metrics import agent_metrics
 
 __all__ = ["MAX_SEED", "AUVCaptureEnv", "Observation", "check_reset_arguments", "resolve_config"]
 
-MAX_SEED = 2**62 - 1
-"""Largest ``reset`` seed, in both envs: the vector env's episode seeds ``seed + b + k * B`` stay int64."""
-
 # One agent's observation: the vector, or {"vector": ..., "grid": ...} when grid.enabled.
 Observation = np.ndarray | dict[str, np.ndarray]
-
-
-def check_reset_arguments(seed: Any, options: Any) -> None:
-    """Refuse a ``reset`` seed that is not an int in ``0..MAX_SEED`` (or None) and options that are not a mapping.
-
-    Raises:
-        TypeError: A seed of another type (``bool`` included), or options that are not a mapping.
-        ValueError: A negative seed, or one above :data:`MAX_SEED`.
-    """
-    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, (int, np.integer))):
-        raise TypeError(f"seed must be an int or None, got {type(seed).__name__} {seed!r:.40}")
-    if seed is not None and seed < 0:
-        raise ValueError(f"seed must be non-negative, got {seed}")
-    if seed is not None and seed > MAX_SEED:
-        raise ValueError(f"seed must be at most 2**62 - 1 = {MAX_SEED}, got {seed}")
-    if options is not None and not isinstance(options, Mapping):
-        raise TypeError(f"options must be a dict or None, got {type(options).__name__}")
-
-
-def resolve_config(
-    config: EnvConfig | Mapping[str, Any] | None = None, scenario: str | None = None, **sections: Any
-) -> EnvConfig:
-    """The env's config from the constructor arguments ``config=``, ``scenario=`` and keyword sections.
-
-    ``max_cycles`` (PettingZoo's name for the episode length) is accepted as an
-    alias of ``max_steps``. The layout check (no hand-placed obstacle on a
-    start or a capture point) runs whichever way the config was built.
-
-    Raises:
-        ValueError: Both ``scenario`` and ``config`` were given.
-        ConfigError: An unknown key, a wrong type or an out-of-range value,
-            or ``max_cycles`` and ``max_steps`` with different values.
-    """
-    if "max_cycles" in sections:
-        cycles = sections.pop("max_cycles")
-        if "max_steps" in sections and sections["max_steps"] != cycles:
-            raise ConfigError(
-                "max_cycles",
-                f"is an alias of max_steps; got both, with different values ({cycles!r} and {sections['max_steps']!r})",
-            )
-        sections["max_steps"] = cycles
-    if scenario is not None:
-        if config is not None:
-            raise ValueError("give either scenario= or config=, not both")
-        from auv_capture_env.scenarios import load_scenario
-
-        return load_scenario(scenario, **sections)
-    if isinstance(config, EnvConfig):
-        if sections:
-            return config_from_dict(config_to_dict(config), **sections)
-        check_layout(config)  # config_from_dict runs it; a dataclass built by hand has not been through it
-        return config
-    return config_from_dict(config, **sections)
 
 
 class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
@@ -316,18 +266,13 @@ class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
         self._decoder = transition.decoder
         self.observation_spec = self._obs_builder.layout
         self.state_spec = self._obs_builder.state_layout
-        obs_space: spaces.Space = spaces.Box(self.observation_spec.low, self.observation_spec.high, dtype=np.float32)
-        grids = transition.grids
         #: Names of the grid channels (empty when ``grid.enabled`` is false).
-        self.grid_channels: tuple[str, ...] = ()
-        if grids is not None:
-            self.grid_channels = grids.channels
-            grid_space = spaces.Box(grids.low, grids.high, dtype=np.float32)
-            obs_space = spaces.Dict({"vector": obs_space, "grid": grid_space})
+        self.grid_channels: tuple[str, ...] = () if transition.grids is None else transition.grids.channels
+        obs_space = agent_observation_space(transition)
         # One space object per agent, built once: PettingZoo checks identity across calls.
         self.observation_spaces = {a: obs_space for a in self.possible_agents}
         self.action_spaces = {a: self._decoder.space for a in self.possible_agents}
-        self.state_space = spaces.Box(self.state_spec.low, self.state_spec.high, dtype=np.float32)
+        self.state_space = state_space(transition)
         self.np_random: np.random.Generator | None = None
         self.np_random_seed: int | None = None
         self._batch: Batch | None = None
@@ -375,16 +320,16 @@ class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
         self._live_keys = set(self.agents)
         self.episode_metrics = None
         self.agent_metrics = {}
-        cap, n = batch.world.capture, len(self.possible_agents)
+        report, n = reset_report(batch.world, 0), len(self.possible_agents)
         infos = agent_infos(
             self.agents,
             self._index,
             None,
             [False] * n,
             [0] * n,
-            cap.auv_occupies[0].tolist(),
-            cap.assignment[0].tolist(),
-            cap.distance[0].tolist(),
+            report["occupied"].tolist(),
+            report["assigned_point"].tolist(),
+            report["distance_to_point"].tolist(),
         )
         rows = batch.obs[0]
         obs: dict[str, Observation] = {a: rows[i] for i, a in enumerate(self.agents)}
@@ -440,17 +385,12 @@ class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
             if missing:
                 raise InvalidActionError(f"missing actions for live agents {missing}")
             # What is left are actions for agents that already left: ignored, as PettingZoo's converters do.
-        stacked = self._decoder.stack(live, [actions[a] for a in live])
-        n = self.config.auv.count
-        if len(live) == n:
-            full = stacked[None]
-        else:
-            full = np.zeros((1, n, *stacked.shape[1:]), dtype=stacked.dtype)
-            full[0, [self._index[a] for a in live]] = stacked
+        transition = self._transition
+        active = transition.active_slots(batch)  # the live agents' slots, in agent order
+        full = self._decoder.from_agents(live, [actions[a] for a in live], active)
         rng = self.np_random
         assert rng is not None  # set by reset()
-        transition = self._transition
-        out = transition.step(batch, full, transition.active_slots(batch), rng)
+        out = transition.step(batch, full, active, rng)
 
         # World 0's arrays as per-agent dicts, for the agents live at the step's start.
         state = batch.world

@@ -8,12 +8,20 @@ rewards, reward parts, terminations, truncations and info arrays of the step
 ``step(state, action) -> (state, timestep)``. The faces are thin adapters
 over it:
 
-* :class:`~auv_capture_env.env.parallel_env.AUVCaptureEnv` (B = 1): checks the
-  per-agent action dict, and turns the arrays of world 0 into the per-agent
-  dicts of PettingZoo;
+* :class:`~auv_capture_env.env.parallel_env.AUVCaptureEnv` (B = 1): hands the
+  per-agent action dict to :meth:`ActionDecoder.from_agents
+  <auv_capture_env.env.actions.ActionDecoder.from_agents>`, and turns the
+  arrays of world 0 into the per-agent dicts of PettingZoo;
 * :class:`~auv_capture_env.vector.vector_env.AUVCaptureVectorEnv` (B worlds):
-  checks the action array, restarts the worlds whose episode ended
-  (:meth:`Transition.restart`) and returns the arrays.
+  hands the action array to :meth:`ActionDecoder.from_array
+  <auv_capture_env.env.actions.ActionDecoder.from_array>`, restarts the
+  worlds whose episode ended (:meth:`Transition.restart`) and returns the
+  arrays.
+
+Both take their config, reset-argument checks, spaces and reset report
+from :mod:`auv_capture_env.env.contract`, and their action checks and
+clipping from :attr:`Transition.decoder` (one rule set,
+:meth:`~auv_capture_env.env.actions.ActionDecoder.check_values`).
 
 The rules that live here and nowhere else:
 

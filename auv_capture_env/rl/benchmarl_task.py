@@ -62,8 +62,8 @@ from torchrl.envs import EnvBase
 from torchrl.envs.libs.pettingzoo import PettingZooWrapper
 
 from auv_capture_env import auv_capture_v1
+from auv_capture_env.env.contract import resolve_config
 from auv_capture_env.env.infos import REWARD_PARTS
-from auv_capture_env.env.parallel_env import resolve_config
 
 __all__ = ["AUVCaptureTask", "AUVCaptureTaskClass", "TaskConfig", "auv_capture_task"]
 

@@ -13,8 +13,13 @@ from auv_capture_env.core import jit
 from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.random import BatchedGenerator
 from auv_capture_env.core.state import COLLISION_KINDS, WorldState
-from auv_capture_env.env.actions import InvalidActionError
-from auv_capture_env.env.parallel_env import check_reset_arguments, resolve_config
+from auv_capture_env.env.contract import (
+    agent_observation_space,
+    batched_space,
+    check_reset_arguments,
+    reset_report,
+    resolve_config,
+)
 from auv_capture_env.env.rewards import REWARD_PARTS, parts_as_dict
 from auv_capture_env.env.transition import Batch, Transition
 
@@ -209,33 +214,13 @@ class AUVCaptureVectorEnv:
         self._decoder = transition.decoder
         self.observation_spec = self._obs_builder.layout
         self.state_spec = self._obs_builder.state_layout
-        b, n, d = self.num_envs, self.num_agents, self.observation_spec.size
-        low, high = self.observation_spec.low, self.observation_spec.high
-        vector_space = spaces.Box(low, high, dtype=np.float32)
-        self.single_observation_space: spaces.Space = vector_space
-        self.single_action_space = self._decoder.space
-        self.observation_space: spaces.Space = spaces.Box(
-            np.broadcast_to(low, (b, n, d)), np.broadcast_to(high, (b, n, d)), dtype=np.float32
-        )
-        grids = transition.grids
+        b, n = self.num_envs, self.num_agents
         #: Names of the grid channels (empty when ``grid.enabled`` is false).
-        self.grid_channels: tuple[str, ...] = ()
-        if grids is not None:
-            self.grid_channels = grids.channels
-            self.single_observation_space = spaces.Dict(
-                {"vector": vector_space, "grid": spaces.Box(grids.low, grids.high, dtype=np.float32)}
-            )
-            shape = (b, n, *grids.low.shape)
-            grid_space = spaces.Box(
-                np.broadcast_to(grids.low, shape), np.broadcast_to(grids.high, shape), dtype=np.float32
-            )
-            self.observation_space = spaces.Dict({"vector": self.observation_space, "grid": grid_space})
-        if self._decoder.mode == "discrete":
-            self._num_discrete = int(self._decoder.space.n)  # type: ignore[attr-defined]
-            self.action_space: spaces.Space = spaces.MultiDiscrete(np.full((b, n), self._num_discrete))
-        else:
-            self._num_discrete = 0
-            self.action_space = spaces.Box(-1.0, 1.0, shape=(b, n, 2), dtype=np.float32)
+        self.grid_channels: tuple[str, ...] = () if transition.grids is None else transition.grids.channels
+        self.single_observation_space: spaces.Space = agent_observation_space(transition)
+        self.single_action_space = self._decoder.space
+        self.observation_space: spaces.Space = batched_space(self.single_observation_space, (b, n))
+        self.action_space: spaces.Space = batched_space(self.single_action_space, (b, n))
         self._batch: Batch | None = None
         self._base_seed: int | None = None
         self._episode = np.zeros(b, dtype=np.int64)
@@ -285,7 +270,7 @@ class AUVCaptureVectorEnv:
             "alive": batch.world.auvs.alive.copy(),
             "episode_index": self._episode.copy(),
             "episode_seed": self._seeds.copy(),
-            "assigned_point": batch.world.capture.assignment.copy(),
+            "assigned_point": reset_report(batch.world)["assigned_point"],
         }
         return self._observation(batch.obs, batch.grid), infos
 
@@ -322,7 +307,7 @@ class AUVCaptureVectorEnv:
         restarting = bool(np.logical_or.reduce(pending, axis=None))
         frozen = pending if restarting else None
         active = transition.active_slots(batch, frozen)  # their actions are ignored and their rewards are 0
-        full = self._decode_actions(actions, active, bool(np.logical_and.reduce(active, axis=None)))
+        full = self._decoder.from_array(actions, active, bool(np.logical_and.reduce(active, axis=None)))
         with jit.threads(self.threads):
             out = transition.step(batch, full, active, rng, frozen)
         done = out.done
@@ -351,10 +336,8 @@ class AUVCaptureVectorEnv:
         if self.autoreset_mode == "next_step":
             infos["autoreset"] = pending.copy()
             if restarting:  # the restarted worlds report their reset, as parallel_env.reset does
-                cap = batch.world.capture
-                infos["occupied"][pending] = cap.auv_occupies[pending]
-                infos["distance_to_point"][pending] = cap.distance[pending]
-                infos["assigned_point"][pending] = cap.assignment[pending]
+                for key, value in reset_report(batch.world, pending).items():
+                    infos[key][pending] = value
             self._pending = done.copy()
         infos["alive"] = batch.world.auvs.alive.copy()
         infos["episode_index"] = self._episode.copy()
@@ -372,49 +355,6 @@ class AUVCaptureVectorEnv:
         with jit.threads(self.threads):
             self._transition.restart(batch, rows, rng.take(rows))
         rng.refill_rows(rows)
-
-    def _decode_actions(self, actions: Any, active: np.ndarray, all_active: bool) -> np.ndarray:
-        """Validated actions ``(B, N, 2)`` float64 clipped to ``[-1, 1]``, or ``(B, N)`` int64; dead slots zeroed."""
-        b, n = self.num_envs, self.num_agents
-        try:
-            arr = np.asarray(actions)
-        except ValueError:  # ragged nesting
-            raise InvalidActionError(f"actions must be an array of shape {self._action_shape()}") from None
-        if self._num_discrete:
-            if arr.shape != (b, n) or arr.dtype.kind not in "iu":
-                raise InvalidActionError(
-                    f"actions must be integers of shape {(b, n)} (Discrete({self._num_discrete}) per agent), "
-                    f"got dtype {arr.dtype} shape {arr.shape}"
-                )
-            bad = np.asarray(((arr < 0) | (arr >= self._num_discrete)) & active)
-            if bad.any():
-                raise InvalidActionError(
-                    f"actions must be in 0..{self._num_discrete - 1}; out of range at (world, agent) {self._pairs(bad)}"
-                )
-            out = arr.astype(np.int64)
-            if not all_active:
-                out[~active] = 0
-            return out
-        if arr.shape != (b, n, 2) or arr.dtype.kind not in "fiu":
-            raise InvalidActionError(
-                f"actions must be real numbers of shape {(b, n, 2)}, got dtype {arr.dtype} shape {arr.shape}"
-            )
-        out = np.array(arr, dtype=np.float64)  # a copy: clipped and zeroed in place
-        if not all_active:
-            out[~active] = 0.0
-        if not np.logical_and.reduce(np.isfinite(out), axis=None):
-            bad = np.asarray(~np.isfinite(out).all(axis=2))
-            raise InvalidActionError(f"actions contain NaN or inf at (world, agent) {self._pairs(bad)}")
-        np.minimum(out, 1.0, out=out)
-        return np.maximum(out, -1.0, out=out)
-
-    def _action_shape(self) -> tuple[int, ...]:
-        return (self.num_envs, self.num_agents) if self._num_discrete else (self.num_envs, self.num_agents, 2)
-
-    @staticmethod
-    def _pairs(mask: np.ndarray, limit: int = 8) -> list[tuple[int, int]]:
-        found = np.argwhere(mask)[:limit]
-        return [(int(w), int(a)) for w, a in found]
 
     # ---------------------------------------------------------- extras
     def state(self) -> np.ndarray:
