@@ -22,6 +22,8 @@ from typing import Any
 
 import numpy as np
 
+from auv_capture_env.core.agents import agent_name
+
 __all__ = [
     "BACKENDS",
     "WALL_CLOCK_FIELDS",
@@ -370,7 +372,7 @@ def write_figures(
         speeds = np.array([s.auvs.speed[0] for s in states])  # (T + 1, N)
         ax = speed_fig.add_subplot(len(policies), 1, k + 1)
         for i in range(speeds.shape[1]):
-            ax.plot(speeds[:, i], label=f"auv_{i}")
+            ax.plot(speeds[:, i], label=agent_name(i))
         ax.set_ylabel("speed")
         ax.set_title(policy, fontsize=9)
         ax.grid(alpha=0.3)

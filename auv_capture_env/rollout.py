@@ -9,7 +9,7 @@ import numpy as np
 
 from auv_capture_env.env.parallel_env import AUVCaptureEnv
 from auv_capture_env.metrics import distance_to_polyline
-from auv_capture_env.policies.base import Policy
+from auv_capture_env.policies.base import Policy, policy_rng
 
 __all__ = ["run_episode"]
 
@@ -19,7 +19,7 @@ def run_episode(
 ) -> dict[str, Any]:
     """One episode of ``policy`` on ``env`` from ``reset(seed=seed)``.
 
-    The policy gets its own generator, ``default_rng([seed, 1])``, so that its
+    The policy gets its own generator, :func:`~auv_capture_env.policies.base.policy_rng`, so that its
     randomness never shifts the env's stream: the same seed gives the same
     world for every policy.
 
@@ -46,7 +46,7 @@ def run_episode(
         and, if asked, ``frames`` and ``states``.
     """
     observations, _ = env.reset(seed=seed)
-    policy.reset(env.config, np.random.default_rng([seed, 1]))
+    policy.reset(env.config, policy_rng(seed))
     observe = getattr(policy, "observe", None)  # policies that read the observation vectors (learned ones)
     if observe is not None:
         observe(observations)

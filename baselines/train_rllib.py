@@ -55,6 +55,7 @@ from ray.rllib.core.rl_module.multi_rl_module import MultiRLModuleSpec
 from ray.rllib.core.rl_module.rl_module import RLModuleSpec
 
 from auv_capture_env.cli import parse_overrides
+from auv_capture_env.core.agents import agent_names
 from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.rl.records import read_jsonl, summarize_episodes
 from auv_capture_env.rl.rllib_env import (
@@ -162,7 +163,7 @@ def compare_command(args: Args, final: Path) -> str:
 
 def make_algo_config(args: Args, config: EnvConfig) -> PPOConfig:
     """PPO on the new API stack (RL modules, learners, env runners) for ``args``."""
-    agents = [f"auv_{i}" for i in range(config.auv.count)]
+    agents = agent_names(config.auv.count)
     module_ids = agents if args.policy_per_agent else [SHARED]
     model = {"fcnet_hiddens": [int(h) for h in args.hidden.split(",")], "vf_share_layers": False}
     return (

@@ -63,6 +63,7 @@ from _machine import cpu_model
 from auv_capture_env.core.views import TeamView
 from auv_capture_env.env.parallel_env import AUVCaptureEnv
 from auv_capture_env.policies import make_policy
+from auv_capture_env.policies.base import policy_rng
 from auv_capture_env.policies.bnwn.params import PAPER_AVOIDANCE
 from auv_capture_env.scenarios import load_scenario
 
@@ -133,7 +134,7 @@ def run(
     ms: list[float] = []
     for seed in seeds:
         env.reset(seed=seed)
-        policy.reset(env.config, np.random.default_rng([seed, 1]))
+        policy.reset(env.config, policy_rng(seed))
         dj = False
         sighted = np.zeros(env.world_state.moving_obstacles.x.shape[1], dtype=bool)
         while env.agents:

@@ -26,6 +26,7 @@ from _machine import cpu_model
 
 from auv_capture_env import auv_capture_v1
 from auv_capture_env.policies import make_policy
+from auv_capture_env.policies.base import policy_rng
 from auv_capture_env.scenarios import load_scenario
 
 
@@ -41,7 +42,7 @@ def time_policy(scenario: str, policy_name: str, episodes: int, seed: int, clock
     samples: list[float] = []
     for k in range(episodes):
         env.reset(seed=seed + k)
-        policy.reset(env.config, np.random.default_rng([seed + k, 1]))
+        policy.reset(env.config, policy_rng(seed + k))
         while env.agents:
             view = env.team_view()
             start = timer()

@@ -15,11 +15,11 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-import numpy as np
 from matplotlib import image
 
 from auv_capture_env import auv_capture_v1
 from auv_capture_env.policies import make_policy
+from auv_capture_env.policies.base import policy_rng
 
 
 def main() -> None:
@@ -33,7 +33,7 @@ def main() -> None:
     env = auv_capture_v1.parallel_env(scenario=args.scenario, render_mode="rgb_array")
     env.reset(seed=args.seed)
     policy = make_policy("bnwn")
-    policy.reset(env.config, np.random.default_rng([args.seed, 1]))
+    policy.reset(env.config, policy_rng(args.seed))
     frame = env.render()
     for _ in range(args.step):
         if not env.agents:

@@ -10,6 +10,7 @@ from gymnasium import spaces
 from gymnasium.utils import seeding
 from pettingzoo import ParallelEnv
 
+from auv_capture_env.core.agents import agent_names
 from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.state import WorldState
 from auv_capture_env.core.views import TeamView, build_team_view
@@ -258,7 +259,7 @@ class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
         self.config: EnvConfig = config
         self.render_mode = render_mode
         n = config.auv.count
-        self.possible_agents = [f"auv_{i}" for i in range(n)]
+        self.possible_agents = agent_names(n)
         self.agents: list[str] = []
         self._index = {a: i for i, a in enumerate(self.possible_agents)}
         self._transition = transition = Transition(config)

@@ -31,9 +31,21 @@ __all__ = [
     "make_policy",
     "policy_names",
     "policy_prefixes",
+    "policy_rng",
     "register_policy",
     "register_policy_prefix",
 ]
+
+
+def policy_rng(seed: int) -> np.random.Generator:
+    """The generator a policy gets for the episode of env seed ``seed``: ``default_rng([seed, 1])``.
+
+    Its own stream, apart from the env's (``default_rng(seed)``), so that a
+    policy's randomness never shifts the world: the same seed gives the same
+    world for every policy. :func:`~auv_capture_env.rollout.run_episode`, the
+    demonstrations, the single-AUV Gymnasium env and the benchmarks all use it.
+    """
+    return np.random.default_rng([int(seed), 1])
 
 
 @runtime_checkable

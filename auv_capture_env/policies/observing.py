@@ -12,6 +12,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
+from auv_capture_env.core.agents import agent_name
 from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.views import TeamView
 
@@ -37,7 +38,7 @@ class ObservingPolicy:
             self._obs = np.asarray(observations, dtype=np.float32).reshape(-1, *self._obs.shape[1:]).copy()
             return
         for i in range(self._config.auv.count):  # at the API edge
-            obs = observations.get(f"auv_{i}")
+            obs = observations.get(agent_name(i))
             if obs is not None:
                 self._obs[0, i] = obs
 

@@ -53,6 +53,7 @@ from typing import Any
 
 import numpy as np
 
+from auv_capture_env.core.agents import agent_name
 from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.state import WorldState
 from auv_capture_env.render import style
@@ -688,7 +689,7 @@ class FrameRenderer:
         pt = ax.figure.dpi / 72.0
         placed: list[tuple[float, float, float, float]] = []  # label boxes (left, bottom, right, top) in pixels
         for x, y, i, is_alive in labelled:
-            text = f"auv_{i}" if is_alive else f"auv_{i} (scrapped)"
+            text = agent_name(i) if is_alive else f"{agent_name(i)} (scrapped)"
             width, height = 0.58 * fontsize * len(text) * pt, 1.2 * fontsize * pt
             px, py = to_px((x, y))
             # Pushed away from the target, so AUVs around the capture circle get labels on their outside.

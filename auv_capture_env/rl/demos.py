@@ -41,6 +41,7 @@ import yaml
 
 from auv_capture_env.core.config import config_from_dict, config_to_dict
 from auv_capture_env.core.params import EnvConfig
+from auv_capture_env.policies.base import policy_rng
 
 __all__ = ["SCHEMA_VERSION", "Demos", "collect_demos", "load_demos", "save_demos"]
 
@@ -97,7 +98,7 @@ def collect_demos(
 ) -> Demos:
     """Run ``policy_name`` on each seed through the parallel env and record every AUV's samples.
 
-    The policy is reset with ``default_rng([seed, 1])`` as in
+    The policy is reset with :func:`~auv_capture_env.policies.base.policy_rng` as in
     :func:`~auv_capture_env.rollout.run_episode`, so the episodes are the
     ones ``auv-capture run`` shows for the same seeds.
 
@@ -129,7 +130,7 @@ def collect_demos(
         for seed in seeds:
             rows: dict[str, list[Any]] = {k: [] for k in columns}
             observations, _ = env.reset(seed=int(seed))
-            policy.reset(env.config, np.random.default_rng([int(seed), 1]))
+            policy.reset(env.config, policy_rng(int(seed)))
             observe = getattr(policy, "observe", None)
             if observe is not None:
                 observe(observations)

@@ -52,7 +52,7 @@ from gymnasium import spaces
 
 from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.env.parallel_env import AUVCaptureEnv
-from auv_capture_env.policies.base import make_policy
+from auv_capture_env.policies.base import make_policy, policy_rng
 
 __all__ = ["CENTRALIZED_ID", "SINGLE_ID", "CentralizedAUVCaptureEnv", "SingleAUVCaptureEnv", "register_envs"]
 
@@ -213,7 +213,7 @@ class SingleAUVCaptureEnv(_ParallelView):
         super().reset(seed=seed)
         observations, _ = self.parallel_env.reset(seed=seed, options=options)
         policy_seed = seed if seed is not None else int(self.np_random.integers(2**62))
-        self.others.reset(self.config, np.random.default_rng([policy_seed, 1]))
+        self.others.reset(self.config, policy_rng(policy_seed))
         self._observe_others(observations)
         self._store(observations)
         return self._obs[self.agent_index].copy(), {"alive": self._alive()}

@@ -34,6 +34,7 @@ import numpy as np
 import torch
 from ray.rllib.core.rl_module.multi_rl_module import MultiRLModule
 
+from auv_capture_env.core.agents import agent_names
 from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.views import TeamView
 from auv_capture_env.env.observations import observation_layout
@@ -100,7 +101,7 @@ class RLlibPolicy(ObservingPolicy):
             raise ValueError("rllib policies read the vector observation only; leave grid.enabled off")
         n, d = config.auv.count, observation_layout(config).size
         ids = sorted(self.modules.keys())
-        agents = [f"auv_{i}" for i in range(n)]
+        agents = agent_names(n)
         if len(ids) == 1:
             self._module_of = [ids[0]] * n
         elif set(agents) <= set(ids):

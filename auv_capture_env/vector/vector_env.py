@@ -10,6 +10,7 @@ import numpy as np
 from gymnasium import spaces
 
 from auv_capture_env.core import jit
+from auv_capture_env.core.agents import agent_names
 from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.random import BatchedGenerator
 from auv_capture_env.core.state import COLLISION_KINDS, WorldState
@@ -207,7 +208,7 @@ class AUVCaptureVectorEnv:
         self.config: EnvConfig = cfg
         self.num_envs = int(num_envs)
         self.num_agents = cfg.auv.count
-        self.possible_agents = [f"auv_{i}" for i in range(self.num_agents)]
+        self.possible_agents = agent_names(self.num_agents)
         self._normal_buffer = int(normal_buffer)
         self._transition = transition = Transition(cfg)
         self._obs_builder = transition.observations
