@@ -40,7 +40,7 @@ from typing import Any
 
 import numpy as np
 
-from auv_capture_env.core.params import EnvConfig
+from auv_capture_env.core.params import ConfigError, EnvConfig
 from auv_capture_env.core.views import TeamView
 from auv_capture_env.policies.base import register_policy
 from auv_capture_env.policies.controller import ground_velocity_to_action
@@ -211,10 +211,14 @@ class APFPolicy:
         anticipate: bool = True,
         block_distance: float | None = None,
     ) -> None:
-        if k_att <= 0 or eta < 0:
-            raise ValueError(f"need k_att > 0 and eta >= 0, got k_att={k_att}, eta={eta}")
-        if stall_steps < 1 or kick_steps < 1:
-            raise ValueError("stall_steps and kick_steps must be at least 1")
+        for name, value, ok, rule in (
+            ("k_att", k_att, k_att > 0, "> 0"),
+            ("eta", eta, eta >= 0, ">= 0"),
+            ("stall_steps", stall_steps, stall_steps >= 1, ">= 1"),
+            ("kick_steps", kick_steps, kick_steps >= 1, ">= 1"),
+        ):
+            if not ok:
+                raise ConfigError(name, f"must be {rule}, got {value!r}")
         self.k_att = float(k_att)
         self.eta = float(eta)
         self.n = float(n)

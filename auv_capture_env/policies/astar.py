@@ -38,7 +38,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from auv_capture_env.core.params import EnvConfig
+from auv_capture_env.core.params import ConfigError, EnvConfig
 from auv_capture_env.core.views import TeamView
 from auv_capture_env.policies.base import register_policy
 from auv_capture_env.policies.controller import compensate, velocity_to_action
@@ -148,13 +148,13 @@ class AStarPolicy:
         compensate_current: bool | str = True,
     ) -> None:
         if connectivity not in (4, 8):
-            raise ValueError(f"connectivity must be 4 or 8, got {connectivity}")
+            raise ConfigError("connectivity", f"must be 4 or 8, got {connectivity!r}")
         if not (cell_size > 0 and math.isfinite(cell_size)):
-            raise ValueError(f"cell_size must be positive and finite, got {cell_size}")
+            raise ConfigError("cell_size", f"must be positive and finite, got {cell_size!r}")
         if turn_penalty < 0:
-            raise ValueError(f"turn_penalty must be >= 0, got {turn_penalty}")
+            raise ConfigError("turn_penalty", f"must be >= 0, got {turn_penalty!r}")
         if safety_margin is not None and not safety_margin >= 0:
-            raise ValueError(f"safety_margin must be >= 0 or None, got {safety_margin}")
+            raise ConfigError("safety_margin", f"must be >= 0 or None, got {safety_margin!r}")
         self.cell_size = float(cell_size)
         self.inflation = inflation
         self.safety_margin = None if safety_margin is None else float(safety_margin)

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from auv_capture_env.core.kinematics import DISCRETE_SPEEDS, DISCRETE_TURNS, velocity_command_to_controls
-from auv_capture_env.core.params import EnvConfig
+from auv_capture_env.core.params import ConfigError, EnvConfig
 from auv_capture_env.core.views import TeamView
 from auv_capture_env.policies.vvs import synthesize
 
@@ -64,7 +64,7 @@ def compensate(
         speed = np.minimum(np.hypot(vx, vy), config.auv.max_speed)
         result = synthesize(vx, vy, speed, view.current_u, view.current_v)
         return result.vx, result.vy
-    raise ValueError(f"current compensation must be 'none', 'subtract' or 'vvs', got {mode!r}")
+    raise ConfigError("compensate_current", f"must be 'none', 'subtract', 'vvs' or a bool, got {mode!r}")
 
 
 def ground_velocity_to_action(

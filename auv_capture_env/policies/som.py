@@ -75,7 +75,7 @@ import dataclasses
 import numpy as np
 
 from auv_capture_env.core.kinematics import wrap_angle
-from auv_capture_env.core.params import EnvConfig
+from auv_capture_env.core.params import ConfigError, EnvConfig
 from auv_capture_env.core.views import TeamView
 from auv_capture_env.policies.apf import APFPolicy
 from auv_capture_env.policies.base import register_policy
@@ -181,14 +181,16 @@ class SOMPolicy:
         repulsion_gain: float = 1.0,
         compensate_current: bool = True,
     ) -> None:
-        if not (0.0 < eta_min <= eta0 <= 1.0):
-            raise ValueError(f"need 0 < eta_min <= eta0 <= 1, got eta0={eta0}, eta_min={eta_min}")
-        if not (0.0 < sigma_min <= sigma0):
-            raise ValueError(f"need 0 < sigma_min <= sigma0, got sigma0={sigma0}, sigma_min={sigma_min}")
-        if not (0.0 < eta_decay <= 1.0 and 0.0 < sigma_decay <= 1.0):
-            raise ValueError("eta_decay and sigma_decay must lie in (0, 1]")
-        if heading_weight < 0:
-            raise ValueError(f"heading_weight must be >= 0, got {heading_weight}")
+        for name, value, ok, rule in (
+            ("eta_min", eta_min, 0.0 < eta_min <= eta0, f"in (0, eta0 = {eta0!r}]"),
+            ("eta0", eta0, 0.0 < eta0 <= 1.0, "in (0, 1]"),
+            ("sigma_min", sigma_min, 0.0 < sigma_min <= sigma0, f"in (0, sigma0 = {sigma0!r}]"),
+            ("eta_decay", eta_decay, 0.0 < eta_decay <= 1.0, "in (0, 1]"),
+            ("sigma_decay", sigma_decay, 0.0 < sigma_decay <= 1.0, "in (0, 1]"),
+            ("heading_weight", heading_weight, heading_weight >= 0, ">= 0"),
+        ):
+            if not ok:
+                raise ConfigError(name, f"must be {rule}, got {value!r}")
         self.eta0 = float(eta0)
         self.eta_decay = float(eta_decay)
         self.eta_min = float(eta_min)

@@ -53,6 +53,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from auv_capture_env.core.params import ConfigError
+
 __all__ = [
     "Ellipse",
     "GridParams",
@@ -103,7 +105,7 @@ class GridParams:
         }
         bad = [k for k, ok in checks.items() if not ok]
         if bad:
-            raise ValueError(f"invalid BNWN grid parameter(s) {bad}: {self}")
+            raise ConfigError(bad[0], f"invalid BNWN grid parameter (all invalid: {bad}): {self}")
 
 
 @dataclass(frozen=True)

@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from auv_capture_env.core.params import ConfigError
 from auv_capture_env.policies.bnwn.dynamic_grid import GridParams
 from auv_capture_env.policies.bnwn.subtargets import SubtargetParams
 
@@ -240,20 +241,20 @@ class BNWNParams:
         for name, allowed in _CHOICES.items():
             value = getattr(self, name)
             if value not in allowed:
-                raise ValueError(f"{name} must be one of {allowed}, got {value!r}")
+                raise ConfigError(name, f"must be one of {allowed}, got {value!r}")
         for name in _AT_LEAST_ONE:
             if getattr(self, name) < 1:
-                raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
+                raise ConfigError(name, f"must be >= 1, got {getattr(self, name)!r}")
         for name in _NON_NEGATIVE:
             if not getattr(self, name) >= 0:
-                raise ValueError(f"{name} must be >= 0, got {getattr(self, name)}")
+                raise ConfigError(name, f"must be >= 0, got {getattr(self, name)!r}")
         for name in _POSITIVE:
             if not getattr(self, name) > 0:
-                raise ValueError(f"{name} must be positive, got {getattr(self, name)}")
+                raise ConfigError(name, f"must be positive, got {getattr(self, name)!r}")
         if not 1 <= self.teammate_lookahead <= self.lookahead:
-            raise ValueError(f"teammate_lookahead must be in [1, lookahead], got {self.teammate_lookahead}")
+            raise ConfigError("teammate_lookahead", f"must be in [1, lookahead], got {self.teammate_lookahead!r}")
         if not 0 < self.intercept_speed <= 1:
-            raise ValueError(f"intercept_speed must be in (0, 1], got {self.intercept_speed}")
+            raise ConfigError("intercept_speed", f"must be in (0, 1], got {self.intercept_speed!r}")
         for name in _FLOATS:
             object.__setattr__(self, name, float(getattr(self, name)))
         self.grid()  # GridParams checks the grid's own fields
