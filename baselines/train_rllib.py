@@ -57,7 +57,7 @@ from ray.rllib.core.rl_module.rl_module import RLModuleSpec
 from auv_capture_env.cli import parse_overrides
 from auv_capture_env.core.agents import agent_names
 from auv_capture_env.core.params import EnvConfig
-from auv_capture_env.rl.records import read_jsonl, summarize_episodes
+from auv_capture_env.rl.eval_records import read_jsonl, summarize_episodes
 from auv_capture_env.rl.rllib_env import (
     SHARED,
     per_agent_mapping,

@@ -85,8 +85,8 @@ from auv_capture_env.policies.pretrained import PretrainedPolicy, save_weights
 from auv_capture_env.rl.bc import behaviour_cloning
 from auv_capture_env.rl.buffers import GhostMaskCallback, MaskedRolloutBuffer
 from auv_capture_env.rl.demos import Demos, collect_demos, load_demos, save_demos
+from auv_capture_env.rl.eval_records import read_jsonl, summarize_episodes
 from auv_capture_env.rl.export import git_commit, weights_from_model
-from auv_capture_env.rl.records import read_jsonl, summarize_episodes
 from auv_capture_env.rl.sb3_policy import evaluate_model
 from auv_capture_env.rl.vec_env import AUVCaptureSB3VecEnv
 from auv_capture_env.rollout import run_episode

@@ -40,7 +40,7 @@ import numpy as np
 from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.sensors import in_field_of_view
 from auv_capture_env.core.state import WorldState
-from auv_capture_env.env.layout import Field
+from auv_capture_env.env.vector_layout import Field
 
 __all__ = ["knowledge_fields", "knowledge_observations"]
 

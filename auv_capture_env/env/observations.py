@@ -22,7 +22,7 @@ from auv_capture_env.core.random import RandomSource
 from auv_capture_env.core.sensors import beam_angles, sonar_ranges
 from auv_capture_env.core.state import WorldState
 from auv_capture_env.env.knowledge import knowledge_fields, knowledge_observations
-from auv_capture_env.env.layout import Field, VectorLayout
+from auv_capture_env.env.vector_layout import Field, VectorLayout
 
 __all__ = ["ObservationBuilder", "observation_layout", "state_layout"]
 

@@ -72,7 +72,7 @@ class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
     By default one float32 vector per agent, ``Box(low, high, (D,))`` with
     finite bounds (with ``grid.enabled``, a dict of this vector and a raster,
     below). Its layout is :attr:`observation_spec`, a
-    :class:`~auv_capture_env.env.layout.VectorLayout` of named slices (for the
+    :class:`~auv_capture_env.env.vector_layout.VectorLayout` of named slices (for the
     default config, ``D = 38``):
 
     | Field | Size | Meaning |

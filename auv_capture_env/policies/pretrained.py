@@ -221,7 +221,7 @@ def spec_mismatches(weights: PretrainedWeights, config: EnvConfig, layout: Any =
         weights: The loaded file.
         config: The env's config.
         layout: Optionally the env's ``observation_spec`` (a
-            :class:`~auv_capture_env.env.layout.VectorLayout`, or any iterable of
+            :class:`~auv_capture_env.env.vector_layout.VectorLayout`, or any iterable of
             fields with ``name`` and ``size``), compared field by field.
 
     Returns:
