@@ -258,6 +258,7 @@ def occupancy(
     return np.logical_or.reduce(onehot, axis=1), auv_occupies, distance
 
 
+# The numpy reference of a compiled kernel (below): kept alike by design, checked by tests/test_jit.py.
 def hold_points_numpy(
     auv_x: np.ndarray,
     auv_y: np.ndarray,
@@ -318,6 +319,8 @@ def _hold_example(rng: np.random.Generator) -> tuple[Any, ...]:
     )  # fmt: skip
 
 
+# Kernel/reference pair with hold_points_numpy: alike by design (AGENTS.md, "Kernels mirror numpy");
+# tests/test_jit.py checks hold_points against it bit for bit.
 @kernel(reference=hold_points_numpy, example=_hold_example)
 def hold_points(
     auv_x: np.ndarray,

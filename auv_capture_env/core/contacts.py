@@ -496,6 +496,7 @@ def resolve_contacts_kernel(
     return out_collided, out_kind, out_frac
 
 
+# The numpy reference of a compiled kernel (below): kept alike by design, checked by tests/test_jit.py.
 def swept_dense_numpy(
     x0: np.ndarray,
     y0: np.ndarray,
@@ -596,6 +597,8 @@ def _swept_pair(gx: float, gy: float, rdx: float, rdy: float, reach2: float) -> 
     return 0.0 if c <= 0 else s
 
 
+# Kernel/reference pair with swept_dense_numpy: alike by design (AGENTS.md, "Kernels mirror numpy");
+# tests/test_jit.py checks swept_dense against it bit for bit.
 @kernel(reference=swept_dense_numpy, example=_swept_example, helpers=(_wall_contact, _swept_pair), parallel=True)
 def swept_dense(
     x0: np.ndarray,

@@ -36,6 +36,7 @@ def wrap_angle(angle: np.ndarray) -> np.ndarray:
     return (angle + np.pi) % (2 * np.pi) - np.pi
 
 
+# The numpy reference of a compiled kernel (below): kept alike by design, checked by tests/test_jit.py.
 def steer_numpy(
     heading: np.ndarray,
     speed: np.ndarray,
@@ -75,6 +76,8 @@ def _steer_example(rng: np.random.Generator) -> tuple[Any, ...]:
     )  # fmt: skip
 
 
+# Kernel/reference pair with steer_numpy: alike by design (AGENTS.md, "Kernels mirror numpy");
+# tests/test_jit.py checks steer against it bit for bit.
 @kernel(reference=steer_numpy, example=_steer_example)
 def steer(
     heading: np.ndarray,

@@ -135,6 +135,7 @@ def seeded_words(seed_words: np.ndarray) -> np.ndarray:
     return out
 
 
+# The numpy reference of a compiled kernel (below): kept alike by design, checked by tests/test_jit.py.
 def draw_uniform_numpy(words: np.ndarray, rows: np.ndarray, out: np.ndarray) -> None:
     """Fills ``out[k]`` with uniform numbers in ``[0, 1)`` from the state ``words[rows[k]]``, advancing it in place.
 
@@ -169,6 +170,8 @@ def _uniform_example(rng: np.random.Generator) -> tuple[Any, ...]:
     return words, rows, np.empty((rows.size, int(rng.integers(0, 41))))
 
 
+# Kernel/reference pair with draw_uniform_numpy: alike by design (AGENTS.md, "Kernels mirror numpy");
+# tests/test_jit.py checks draw_uniform against it bit for bit.
 @kernel(reference=draw_uniform_numpy, example=_uniform_example, helpers=(_step, _next, _double))
 def draw_uniform(words: np.ndarray, rows: np.ndarray, out: np.ndarray) -> None:
     """:func:`draw_uniform_numpy`, which documents it, in one compiled loop (bit-identical)."""
@@ -182,6 +185,7 @@ def draw_uniform(words: np.ndarray, rows: np.ndarray, out: np.ndarray) -> None:
         words[row, 0], words[row, 1] = s_hi, s_lo
 
 
+# The numpy reference of a compiled kernel (below): kept alike by design, checked by tests/test_jit.py.
 def draw_normal_numpy(words: np.ndarray, rows: np.ndarray, out: np.ndarray) -> None:
     """Fills ``out[k]`` with standard normal numbers from the state ``words[rows[k]]``, advancing it in place.
 
@@ -191,6 +195,8 @@ def draw_normal_numpy(words: np.ndarray, rows: np.ndarray, out: np.ndarray) -> N
     _draw_with_numpy(words, rows, out, "standard_normal")
 
 
+# Kernel/reference pair with draw_normal_numpy: alike by design (AGENTS.md, "Kernels mirror numpy");
+# tests/test_jit.py checks draw_normal against it bit for bit.
 @kernel(reference=draw_normal_numpy, example=_uniform_example, helpers=(_step, _next, _double))
 def draw_normal(words: np.ndarray, rows: np.ndarray, out: np.ndarray) -> None:
     """:func:`draw_normal_numpy` in one compiled loop: numpy's ziggurat (``random_standard_normal``), bit-identical."""

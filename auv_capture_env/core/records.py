@@ -24,6 +24,7 @@ from auv_capture_env.core.kinematics import wrap_angle
 __all__ = ["advance_records", "advance_records_numpy"]
 
 
+# The numpy reference of a compiled kernel (below): kept alike by design, checked by tests/test_jit.py.
 def advance_records_numpy(
     x0: np.ndarray,
     y0: np.ndarray,
@@ -97,6 +98,8 @@ def _records_example(rng: np.random.Generator) -> tuple[Any, ...]:
     )  # fmt: skip
 
 
+# Kernel/reference pair with advance_records_numpy: alike by design (AGENTS.md, "Kernels mirror numpy");
+# tests/test_jit.py checks advance_records against it bit for bit.
 @kernel(reference=advance_records_numpy, example=_records_example, parallel=True)
 def advance_records(
     x0: np.ndarray,

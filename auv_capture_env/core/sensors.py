@@ -217,6 +217,7 @@ def _walls_and_cap(
     return np.maximum(np.fmin(ranges, sonar_range), 0.0)
 
 
+# The numpy reference of a compiled kernel (below): kept alike by design, checked by tests/test_jit.py.
 def sonar_dense_numpy(
     x: np.ndarray,
     y: np.ndarray,
@@ -286,6 +287,8 @@ def _sonar_example(rng: np.random.Generator) -> tuple[Any, ...]:
     )  # fmt: skip
 
 
+# Kernel/reference pair with sonar_dense_numpy: alike by design (AGENTS.md, "Kernels mirror numpy");
+# tests/test_jit.py checks sonar_dense against it bit for bit.
 @kernel(reference=sonar_dense_numpy, example=_sonar_example, parallel=True)
 def sonar_dense(
     x: np.ndarray,

@@ -85,6 +85,7 @@ def state_layout(config: EnvConfig) -> VectorLayout:
     )  # fmt: skip
 
 
+# The numpy reference of a compiled kernel (below): kept alike by design, checked by tests/test_jit.py.
 def observation_vectors_numpy(
     x: np.ndarray, y: np.ndarray, cos_h: np.ndarray, sin_h: np.ndarray, speed: np.ndarray,
     ground_vx: np.ndarray, ground_vy: np.ndarray, current_u: np.ndarray, current_v: np.ndarray,
@@ -147,6 +148,8 @@ def _observation_example(rng: np.random.Generator) -> tuple[Any, ...]:
     )  # fmt: skip
 
 
+# Kernel/reference pair with observation_vectors_numpy: alike by design (AGENTS.md, "Kernels mirror numpy");
+# tests/test_jit.py checks observation_vectors against it bit for bit.
 @kernel(reference=observation_vectors_numpy, example=_observation_example, parallel=True)
 def observation_vectors(
     x: np.ndarray, y: np.ndarray, cos_h: np.ndarray, sin_h: np.ndarray, speed: np.ndarray,

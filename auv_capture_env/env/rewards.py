@@ -85,6 +85,7 @@ def step_rewards(
     )  # fmt: skip
 
 
+# The numpy reference of a compiled kernel (below): kept alike by design, checked by tests/test_jit.py.
 def reward_parts_numpy(
     alive_before: np.ndarray,
     assignment_before: np.ndarray,
@@ -127,6 +128,8 @@ def _reward_example(rng: np.random.Generator) -> tuple[Any, ...]:
     )  # fmt: skip
 
 
+# Kernel/reference pair with reward_parts_numpy: alike by design (AGENTS.md, "Kernels mirror numpy");
+# tests/test_jit.py checks reward_parts_kernel against it bit for bit.
 @kernel(reference=reward_parts_numpy, example=_reward_example)
 def reward_parts_kernel(
     alive_before: np.ndarray,

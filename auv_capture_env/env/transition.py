@@ -135,6 +135,7 @@ class StepResult:
     final_metrics: np.ndarray
 
 
+# The numpy reference of a compiled kernel (below): kept alike by design, checked by tests/test_jit.py.
 def episode_end_numpy(
     active: np.ndarray,
     collided: np.ndarray,
@@ -192,6 +193,8 @@ def _end_example(rng: np.random.Generator) -> tuple[Any, ...]:
     )  # fmt: skip
 
 
+# Kernel/reference pair with episode_end_numpy: alike by design (AGENTS.md, "Kernels mirror numpy");
+# tests/test_jit.py checks episode_end against it bit for bit.
 @kernel(reference=episode_end_numpy, example=_end_example)
 def episode_end(
     active: np.ndarray,
