@@ -22,10 +22,9 @@ training runs. Runs on the CPU unless ``--device`` says otherwise.
 
 from __future__ import annotations
 
-import argparse
 import sys
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 from benchmarl.algorithms import IppoConfig, MappoConfig, MasacConfig
@@ -35,85 +34,47 @@ from benchmarl.models import MlpConfig
 from auv_capture_env.cli import parse_overrides
 from auv_capture_env.rl.benchmarl_task import auv_capture_task
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from options import SCENARIO, SET, option, parse_into
+
 ALGORITHMS = {"mappo": MappoConfig, "ippo": IppoConfig, "masac": MasacConfig}
 ON_POLICY = ("mappo", "ippo")
 
 
 @dataclass
 class Args:
-    """Command-line arguments (see ``--help``)."""
+    """Command-line arguments (see ``--help``): each field declares its option once (``options.option``)."""
 
-    algorithm: str = "mappo"
-    scenario: str = "random_easy"
-    set: list[str] = field(default_factory=list)
-    max_frames: int = 1_000_000
-    seed: int = 0
-    n_envs: int = 4
-    frames_per_batch: int = 6000
-    minibatch_size: int = 400
-    minibatch_iters: int = 10
-    optimizer_steps: int = 1000
-    train_batch_size: int = 128
-    memory_size: int = 1_000_000
-    lr: float = 5e-5
-    gamma: float = 0.99
-    hidden: str = "256,256"
-    discrete: bool = False
-    done_on_all: bool = False
-    eval_every: int = 0
-    eval_episodes: int = 10
-    device: str = "cpu"
-    out: str = "runs/benchmarl"
-    loggers: str = "csv"
+    algorithm: str = option("mappo", "default %(default)s", choices=sorted(ALGORITHMS))
+    scenario: str = option("random_easy", SCENARIO)
+    set: list[str] = option([], SET, metavar="KEY=VALUE")
+    max_frames: int = option(1_000_000, "world steps in all (default %(default)s)", minimum=1)
+    seed: int = option(0, "seed of torch and the worlds (default %(default)s)", minimum=0)
+    n_envs: int = option(4, "worlds stepped in turn (default %(default)s)", minimum=1)
+    frames_per_batch: int = option(6000, "world steps per iteration (%(default)s)", minimum=1)
+    minibatch_size: int = option(400, "on-policy minibatch (%(default)s)", minimum=1)
+    minibatch_iters: int = option(10, "on-policy epochs (%(default)s)", minimum=1)
+    optimizer_steps: int = option(1000, "off-policy updates per iteration (%(default)s)", minimum=1)
+    train_batch_size: int = option(128, "off-policy batch (%(default)s)", minimum=1)
+    memory_size: int = option(1_000_000, "off-policy replay size (%(default)s)", minimum=1)
+    lr: float = option(5e-5, "Adam step size (default %(default)s)")
+    gamma: float = option(0.99, "discount (default %(default)s)")
+    hidden: str = option("256,256", "hidden layer sizes of every network (default %(default)s)")
+    discrete: bool = option(False, "discrete actions (action_mode=discrete)")
+    done_on_all: bool = option(
+        False,
+        "reset a world when all AUVs are done (TorchRL use_mask=True, done_on_any=False), not at the first one",
+    )
+    eval_every: int = option(0, "iterations between evaluations (0: only the first)", minimum=0)
+    eval_episodes: int = option(10, "episodes per evaluation", minimum=1)
+    device: str = option("cpu", "torch device of sampling and training (default %(default)s)")
+    out: str = option("runs/benchmarl", "BenchMARL's save folder (default %(default)s)")
+    loggers: str = option("csv", "comma-separated BenchMARL loggers: csv, wandb, ... or ''")
 
 
 def parse_args(argv: list[str] | None = None) -> Args:
     """Parse the command line into :class:`Args`."""
-    d = Args()
-    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawTextHelpFormatter)
-    p.add_argument("--algorithm", choices=sorted(ALGORITHMS), default=d.algorithm, help="default %(default)s")
-    p.add_argument("--scenario", default=d.scenario, help="shipped scenario name or YAML file (default %(default)s)")
-    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="config override (repeatable)")
-    p.add_argument("--max-frames", type=int, default=d.max_frames, help="world steps in all (default %(default)s)")
-    p.add_argument("--seed", type=int, default=d.seed, help="seed of torch and the worlds (default %(default)s)")
-    p.add_argument("--n-envs", type=int, default=d.n_envs, help="worlds stepped in turn (default %(default)s)")
-    p.add_argument(
-        "--frames-per-batch", type=int, default=d.frames_per_batch, help="world steps per iteration (%(default)s)"
-    )
-    p.add_argument("--minibatch-size", type=int, default=d.minibatch_size, help="on-policy minibatch (%(default)s)")
-    p.add_argument("--minibatch-iters", type=int, default=d.minibatch_iters, help="on-policy epochs (%(default)s)")
-    p.add_argument(
-        "--optimizer-steps", type=int, default=d.optimizer_steps, help="off-policy updates per iteration (%(default)s)"
-    )
-    p.add_argument("--train-batch-size", type=int, default=d.train_batch_size, help="off-policy batch (%(default)s)")
-    p.add_argument("--memory-size", type=int, default=d.memory_size, help="off-policy replay size (%(default)s)")
-    p.add_argument("--lr", type=float, default=d.lr, help="Adam step size (default %(default)s)")
-    p.add_argument("--gamma", type=float, default=d.gamma, help="discount (default %(default)s)")
-    p.add_argument("--hidden", default=d.hidden, help="hidden layer sizes of every network (default %(default)s)")
-    p.add_argument("--discrete", action="store_true", help="discrete actions (action_mode=discrete)")
-    p.add_argument(
-        "--done-on-all",
-        action="store_true",
-        help="reset a world when all AUVs are done (TorchRL use_mask=True, done_on_any=False), not at the first one",
-    )
-    p.add_argument(
-        "--eval-every", type=int, default=d.eval_every, help="iterations between evaluations (0: only the first)"
-    )
-    p.add_argument("--eval-episodes", type=int, default=d.eval_episodes, help="episodes per evaluation")
-    p.add_argument("--device", default=d.device, help="torch device of sampling and training (default %(default)s)")
-    p.add_argument("--out", default=d.out, help="BenchMARL's save folder (default %(default)s)")
-    p.add_argument("--loggers", default=d.loggers, help="comma-separated BenchMARL loggers: csv, wandb, ... or ''")
-    args = Args(**vars(p.parse_args(argv)))
-    for name in ("max_frames", "n_envs", "frames_per_batch", "minibatch_size", "minibatch_iters", "optimizer_steps"):
-        if getattr(args, name) < 1:
-            p.error(f"--{name.replace('_', '-')} must be at least 1")
-    for name in ("train_batch_size", "memory_size", "eval_episodes"):
-        if getattr(args, name) < 1:
-            p.error(f"--{name.replace('_', '-')} must be at least 1")
-    for name in ("seed", "eval_every"):
-        if getattr(args, name) < 0:
-            p.error(f"--{name.replace('_', '-')} must be non-negative")
-    return args
+    return parse_into(Args, argv, __doc__.split("\n\n")[0])
 
 
 def experiment_config(args: Args) -> ExperimentConfig:

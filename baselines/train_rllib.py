@@ -38,13 +38,12 @@ runners the sampled batches depend on timing, so runs are not bit-identical.
 
 from __future__ import annotations
 
-import argparse
 import json
 import shlex
 import shutil
 import sys
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
@@ -67,74 +66,42 @@ from auv_capture_env.rl.rllib_env import (
 )
 from auv_capture_env.rl.rllib_policy import evaluate_modules
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from options import OUT, SCENARIO, SET, build_parser, option, parse_into
+
 
 @dataclass
 class Args:
-    """Command-line arguments (see ``--help``)."""
+    """Command-line arguments (see ``--help``): each field declares its option once (``options.option``)."""
 
-    scenario: str = "random_easy"
-    set: list[str] = field(default_factory=list)
-    policy_per_agent: bool = False
-    iterations: int = 20
-    address: str | None = None
-    num_cpus: int | None = None
-    num_env_runners: int = 1
-    seed: int = 0
-    out: str = "runs"
-    resume: bool = False
-    eval_every: int = 5
-    eval_seeds: int = 10
-    eval_seed_start: int = 1000
-    keep_checkpoints: int = 2
-    train_batch_size: int = 4000
-    minibatch_size: int = 512
-    num_epochs: int = 10
-    lr: float = 3e-4
-    gamma: float = 0.99
-    entropy_coeff: float = 0.0
-    hidden: str = "64,64"
+    scenario: str = option("random_easy", SCENARIO)
+    set: list[str] = option([], SET, metavar="KEY=VALUE")
+    policy_per_agent: bool = option(False, "one policy per AUV instead of one shared")
+    iterations: int = option(20, "training iterations in all (default %(default)s)", minimum=1)
+    address: str | None = option(None, "Ray cluster to join (e.g. auto or HOST:6379; default: start a local Ray)")
+    num_cpus: int | None = option(None, "CPUs of the local Ray (default: all; not with --address)", minimum=1)
+    num_env_runners: int = option(1, "RLlib env runners (0: sample in the driver)", minimum=0)
+    seed: int = option(0, "seed of RLlib and the worlds (default %(default)s)", minimum=0)
+    out: str = option("runs", OUT)
+    resume: bool = option(False, "continue from the newest checkpoint of the run")
+    eval_every: int = option(5, "iterations between evaluations (0: start, end)", minimum=0)
+    eval_seeds: int = option(10, "episodes per evaluation (default %(default)s)", minimum=1)
+    eval_seed_start: int = option(1000, "first evaluation seed", minimum=0)
+    keep_checkpoints: int = option(2, "iteration checkpoints kept", minimum=1)
+    train_batch_size: int = option(4000, "env steps per iteration", minimum=1)
+    minibatch_size: int = option(512, "PPO minibatch size", minimum=1)
+    num_epochs: int = option(10, "PPO epochs per iteration", minimum=1)
+    lr: float = option(3e-4, "Adam step size")
+    gamma: float = option(0.99, "discount")
+    entropy_coeff: float = option(0.0, "entropy bonus")
+    hidden: str = option("64,64", "hidden layer sizes of every network (default %(default)s)")
 
 
 def parse_args(argv: list[str] | None = None) -> Args:
     """Parse the command line into :class:`Args`."""
-    d = Args()
-    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawTextHelpFormatter)
-    p.add_argument("--scenario", default=d.scenario, help="shipped scenario name or YAML file (default %(default)s)")
-    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="config override (repeatable)")
-    p.add_argument("--policy-per-agent", action="store_true", help="one policy per AUV instead of one shared")
-    p.add_argument(
-        "--iterations", type=int, default=d.iterations, help="training iterations in all (default %(default)s)"
-    )
-    p.add_argument("--address", help="Ray cluster to join (e.g. auto or HOST:6379; default: start a local Ray)")
-    p.add_argument("--num-cpus", type=int, help="CPUs of the local Ray (default: all; not with --address)")
-    p.add_argument(
-        "--num-env-runners", type=int, default=d.num_env_runners, help="RLlib env runners (0: sample in the driver)"
-    )
-    p.add_argument("--seed", type=int, default=d.seed, help="seed of RLlib and the worlds (default %(default)s)")
-    p.add_argument("--out", default=d.out, help="output folder; the run goes into OUT/RUN (default %(default)s)")
-    p.add_argument("--resume", action="store_true", help="continue from the newest checkpoint of the run")
-    p.add_argument(
-        "--eval-every", type=int, default=d.eval_every, help="iterations between evaluations (0: start, end)"
-    )
-    p.add_argument("--eval-seeds", type=int, default=d.eval_seeds, help="episodes per evaluation (default %(default)s)")
-    p.add_argument("--eval-seed-start", type=int, default=d.eval_seed_start, help="first evaluation seed")
-    p.add_argument("--keep-checkpoints", type=int, default=d.keep_checkpoints, help="iteration checkpoints kept")
-    p.add_argument("--train-batch-size", type=int, default=d.train_batch_size, help="env steps per iteration")
-    p.add_argument("--minibatch-size", type=int, default=d.minibatch_size, help="PPO minibatch size")
-    p.add_argument("--num-epochs", type=int, default=d.num_epochs, help="PPO epochs per iteration")
-    p.add_argument("--lr", type=float, default=d.lr, help="Adam step size")
-    p.add_argument("--gamma", type=float, default=d.gamma, help="discount")
-    p.add_argument("--entropy-coeff", type=float, default=d.entropy_coeff, help="entropy bonus")
-    p.add_argument("--hidden", default=d.hidden, help="hidden layer sizes of every network (default %(default)s)")
-    args = Args(**vars(p.parse_args(argv)))
-    for name in ("iterations", "train_batch_size", "minibatch_size", "num_epochs", "eval_seeds", "keep_checkpoints"):
-        if getattr(args, name) < 1:
-            p.error(f"--{name.replace('_', '-')} must be at least 1")
-    for name in ("num_env_runners", "eval_every", "seed", "eval_seed_start"):
-        if getattr(args, name) < 0:
-            p.error(f"--{name.replace('_', '-')} must be non-negative")
+    args = parse_into(Args, argv, __doc__.split("\n\n")[0])
     if args.num_cpus is not None and args.address:
-        p.error("--num-cpus sizes a local Ray; leave it out with --address")
+        build_parser(Args).error("--num-cpus sizes a local Ray; leave it out with --address")
     return args
 
 

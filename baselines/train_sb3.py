@@ -56,14 +56,13 @@ own work (rollout inference and the PPO update).
 
 from __future__ import annotations
 
-import argparse
 import hashlib
 import importlib.util
 import json
 import os
 import sys
 import time
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -93,6 +92,7 @@ from auv_capture_env.rollout import run_episode
 from auv_capture_env.scenarios import load_scenario
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from options import OUT, SCENARIO, SET, build_parser, check_bounds, option
 from recipe import Recipe, RecipeError, load_recipe
 
 ALGOS: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "sac": SAC, "td3": TD3}
@@ -100,46 +100,52 @@ ALGOS: dict[str, type[BaseAlgorithm]] = {"ppo": PPO, "sac": SAC, "td3": TD3}
 
 @dataclass
 class Args:
-    """Command-line arguments (see ``--help``)."""
+    """Command-line arguments (see ``--help``): each field declares its option once (``options.option``)."""
 
-    scenario: str = "random_easy"
-    algo: str = "ppo"
-    total_steps: int = 200_000
-    n_envs: int = 8
-    seed: int = 0
-    out: str = "runs"
-    init_from_demos: str | None = None
-    resume: bool = False
-    eval_every: int = 50_000
-    eval_seeds: int = 20
-    eval_seed_start: int = 1000
-    checkpoint_every: int = 50_000
-    n_steps: int = 128
-    batch_size: int = 512
-    learning_rate: float = 3e-4
-    lr_schedule: str = "constant"
-    gamma: float = 0.99
-    ent_coef: float = 0.0
-    bc_epochs: int = 30
-    buffer_size: int = 200_000
-    net_arch: str = "64,64"
-    device: str = "cpu"
-    progress: bool = True
-    set: list[str] = field(default_factory=list)
-    n_epochs: int = 5
-    gae_lambda: float = 0.95
-    clip_range: float = 0.2
-    vf_coef: float = 0.5
-    max_grad_norm: float = 0.5
-    activation: str = "tanh"
-    norm_obs: bool = False
-    norm_reward: bool = False
-    central_critic: bool = False
-    curriculum: list[list[Any]] = field(default_factory=list)  # [[scenario, steps], ...]
-    recipe: str | None = None
-    torch_threads: int = 1
-    frame_stack: int = 1
-    demos: dict[str, Any] | None = None  # a recipe's demos section (DemoSettings fields), recorded by the run
+    scenario: str = option("random_easy", SCENARIO)
+    algo: str = option("ppo", "algorithm (default %(default)s)", choices=sorted(ALGOS))
+    total_steps: int = option(200_000, "environment samples (AUV steps) in all", minimum=1)
+    n_envs: int = option(8, "worlds stepped together (SB3 sees n_envs * N slots)", minimum=1)
+    seed: int = option(0, "seed of everything (default %(default)s)", minimum=0)
+    out: str = option("runs", OUT)
+    init_from_demos: str | None = option(None, "behaviour-clone these demonstrations first (PPO)", metavar="FILE.npz")
+    resume: bool = option(False, "continue from the newest checkpoint of the run")
+    eval_every: int = option(50_000, "steps between evaluations (0: start, end)", minimum=0)
+    eval_seeds: int = option(20, "episodes per evaluation (default %(default)s)", minimum=1)
+    eval_seed_start: int = option(1000, "first evaluation seed", minimum=0)
+    checkpoint_every: int = option(50_000, "steps between checkpoints", minimum=0)
+    n_steps: int = option(128, "PPO: rollout steps per slot", minimum=1)
+    batch_size: int = option(512, "minibatch size", minimum=1)
+    learning_rate: float = option(3e-4, "Adam step size")
+    lr_schedule: str = option(
+        "constant",
+        "constant, or linear from --learning-rate to 0 over the run (SB3's progress; default %(default)s)",
+        choices=("constant", "linear"),
+    )
+    gamma: float = option(0.99, "discount")
+    ent_coef: float = option(0.0, "PPO: entropy bonus")
+    bc_epochs: int = option(30, "behaviour-cloning epochs over the demos", minimum=1)
+    buffer_size: int = option(200_000, "SAC/TD3: replay buffer size", minimum=1)
+    net_arch: str = option("64,64", "hidden layer sizes of every network (default %(default)s)")
+    device: str = option("cpu", "torch device (default %(default)s)")
+    progress: bool = option(True, "no progress bar", flag="--no-progress")
+    set: list[str] = option([], SET, metavar="KEY=VALUE")
+    n_epochs: int = option(5, "PPO: epochs over each rollout")
+    gae_lambda: float = option(0.95, "PPO: GAE lambda")
+    clip_range: float = option(0.2, "PPO: clip range")
+    vf_coef: float = option(0.5, "PPO: value-loss weight")
+    max_grad_norm: float = option(0.5, "PPO: gradient clipping")
+    activation: str = option("tanh", "hidden activation", choices=["tanh", "relu"])
+    norm_obs: bool = option(False, "VecNormalize obs", negatable=True)
+    norm_reward: bool = option(False, "... rewards", negatable=True)
+    central_critic: bool = option(
+        False, "MAPPO: the critic also reads env.state() (auv_capture_env.rl.mappo)", negatable=True
+    )
+    curriculum: list[list[Any]] = option([], "[[scenario, steps], ...], from a recipe", cli=False)
+    recipe: str | None = option(None, "baselines/recipes/NAME.yaml (or a path); flags override it")
+    torch_threads: int = option(1, "torch.set_num_threads (default 1)", minimum=1)
+    frame_stack: int = option(1, "PPO: the actor reads the last K observations", minimum=1)
+    demos: dict[str, Any] | None = option(None, "a recipe's demos section (DemoSettings fields)", cli=False)
 
 
 def recipe_defaults(recipe: Recipe) -> dict[str, Any]:
@@ -180,57 +186,8 @@ def recipe_defaults(recipe: Recipe) -> dict[str, Any]:
 
 
 def parse_args(argv: list[str] | None = None) -> Args:
-    """Parse the command line into :class:`Args`."""
-    d = Args()
-    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawTextHelpFormatter)
-    p.add_argument("--scenario", default=d.scenario, help="shipped scenario name or YAML file (default %(default)s)")
-    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="config override (repeatable)")
-    p.add_argument("--algo", choices=sorted(ALGOS), default=d.algo, help="algorithm (default %(default)s)")
-    p.add_argument("--total-steps", type=int, default=d.total_steps, help="environment samples (AUV steps) in all")
-    p.add_argument("--n-envs", type=int, default=d.n_envs, help="worlds stepped together (SB3 sees n_envs * N slots)")
-    p.add_argument("--seed", type=int, default=d.seed, help="seed of everything (default %(default)s)")
-    p.add_argument("--out", default=d.out, help="output folder; the run goes into OUT/RUN (default %(default)s)")
-    p.add_argument("--init-from-demos", metavar="FILE.npz", help="behaviour-clone these demonstrations first (PPO)")
-    p.add_argument("--resume", action="store_true", help="continue from the newest checkpoint of the run")
-    p.add_argument("--eval-every", type=int, default=d.eval_every, help="steps between evaluations (0: start, end)")
-    p.add_argument("--eval-seeds", type=int, default=d.eval_seeds, help="episodes per evaluation (default %(default)s)")
-    p.add_argument("--eval-seed-start", type=int, default=d.eval_seed_start, help="first evaluation seed")
-    p.add_argument("--checkpoint-every", type=int, default=d.checkpoint_every, help="steps between checkpoints")
-    p.add_argument("--n-steps", type=int, default=d.n_steps, help="PPO: rollout steps per slot")
-    p.add_argument("--batch-size", type=int, default=d.batch_size, help="minibatch size")
-    p.add_argument("--learning-rate", type=float, default=d.learning_rate, help="Adam step size")
-    p.add_argument(
-        "--lr-schedule",
-        choices=("constant", "linear"),
-        default=d.lr_schedule,
-        help="constant, or linear from --learning-rate to 0 over the run (SB3's progress; default %(default)s)",
-    )
-    p.add_argument("--gamma", type=float, default=d.gamma, help="discount")
-    p.add_argument("--ent-coef", type=float, default=d.ent_coef, help="PPO: entropy bonus")
-    p.add_argument("--bc-epochs", type=int, default=d.bc_epochs, help="behaviour-cloning epochs over the demos")
-    p.add_argument("--buffer-size", type=int, default=d.buffer_size, help="SAC/TD3: replay buffer size")
-    p.add_argument("--net-arch", default=d.net_arch, help="hidden layer sizes of every network (default %(default)s)")
-    p.add_argument("--device", default=d.device, help="torch device (default %(default)s)")
-    p.add_argument("--no-progress", dest="progress", action="store_false", help="no progress bar")
-    p.add_argument("--n-epochs", type=int, default=d.n_epochs, help="PPO: epochs over each rollout")
-    p.add_argument("--gae-lambda", type=float, default=d.gae_lambda, help="PPO: GAE lambda")
-    p.add_argument("--clip-range", type=float, default=d.clip_range, help="PPO: clip range")
-    p.add_argument("--vf-coef", type=float, default=d.vf_coef, help="PPO: value-loss weight")
-    p.add_argument("--max-grad-norm", type=float, default=d.max_grad_norm, help="PPO: gradient clipping")
-    p.add_argument("--activation", choices=["tanh", "relu"], default=d.activation, help="hidden activation")
-    p.add_argument("--norm-obs", action=argparse.BooleanOptionalAction, default=d.norm_obs, help="VecNormalize obs")
-    p.add_argument("--norm-reward", action=argparse.BooleanOptionalAction, default=d.norm_reward, help="... rewards")
-    p.add_argument(
-        "--central-critic",
-        action=argparse.BooleanOptionalAction,
-        default=d.central_critic,
-        help="MAPPO: the critic also reads env.state() (auv_capture_env.rl.mappo)",
-    )
-    p.add_argument(
-        "--frame-stack", type=int, default=d.frame_stack, help="PPO: the actor reads the last K observations"
-    )
-    p.add_argument("--torch-threads", type=int, default=d.torch_threads, help="torch.set_num_threads (default 1)")
-    p.add_argument("--recipe", default=None, help="baselines/recipes/NAME.yaml (or a path); flags override it")
+    """Parse the command line into :class:`Args` (a recipe's values under the flags)."""
+    p = build_parser(Args, __doc__.split("\n\n")[0])
     p.add_argument("--all-seeds", action="store_true", help="with --recipe: train every seed of the recipe in turn")
     p.add_argument(
         "--demo-episodes", type=int, default=None, help="with a recipe that clones an expert: record this many episodes"
@@ -248,28 +205,13 @@ def parse_args(argv: list[str] | None = None) -> Args:
     if demo_episodes is not None:
         if demo_episodes <= 0:
             p.error("--demo-episodes must be positive")
-        if ns["demos"] is not None:
+        if ns.get("demos") is not None:
             ns["demos"] = {**ns["demos"], "episodes": demo_episodes}
     if all_seeds and not ns["recipe"]:
         p.error("--all-seeds needs --recipe")
     args = Args(**ns)
     args.all_seeds = all_seeds  # type: ignore[attr-defined]
-    positive = (
-        "total_steps",
-        "n_envs",
-        "n_steps",
-        "batch_size",
-        "eval_seeds",
-        "bc_epochs",
-        "buffer_size",
-        "frame_stack",
-    )
-    for name in positive:
-        if getattr(args, name) <= 0:
-            p.error(f"--{name.replace('_', '-')} must be positive")
-    for name in ("eval_every", "checkpoint_every", "seed", "eval_seed_start"):
-        if getattr(args, name) < 0:
-            p.error(f"--{name.replace('_', '-')} must be non-negative")
+    check_bounds(p, args)
     if args.init_from_demos and args.algo != "ppo":
         p.error("--init-from-demos clones into PPO's actor-critic policy; use --algo ppo")
     if args.central_critic and (args.algo != "ppo" or args.init_from_demos):
