@@ -213,6 +213,10 @@ class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
 
     ## Version History
 
+    * v1, later addition (issue 35): once the episode has ended, ``step({})``
+      returns five empty dicts instead of raising (PettingZoo's converted envs
+      do the same; SuperSuit's ``black_death_v3`` relies on it); any other
+      action dict still raises. Trajectories are unchanged, bit for bit.
     * v1, later addition (issue 14): the ``observation`` section
       (``nearest_static``, ``team_sightings``) can append the fields
       ``static_map`` and ``team_sightings``; both are off by default, so the
