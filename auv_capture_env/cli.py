@@ -7,7 +7,7 @@ Usage::
     auv-capture compare [--scenario NAME] [--set KEY=VALUE ...] [--policies greedy,apf,astar] [--seeds 20] [--seed 0]
                         [--workers 1 | --backend ray [--address ADDR]] [--out DIR]
     auv-capture scenarios
-    auv-capture policies
+    auv-capture policies [--metadata pretrained:NAME|npz:PATH]
     auv-capture config [--scenario NAME|FILE.yaml] [--set KEY=VALUE ...]
     auv-capture --version
 
@@ -32,6 +32,7 @@ Torch is never imported; matplotlib and imageio only when a picture is written.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib.util
 import json
 import math
@@ -58,7 +59,7 @@ from auv_capture_env.core.config import config_to_dict
 from auv_capture_env.core.obstacles import LayoutError
 from auv_capture_env.core.params import ConfigError, EnvConfig
 from auv_capture_env.env.actions import InvalidActionError
-from auv_capture_env.env.parallel_env import resolve_config
+from auv_capture_env.env.contract import resolve_config
 from auv_capture_env.policies import make_policy, policy_names
 from auv_capture_env.policies.base import is_policy_name, policy_prefixes
 from auv_capture_env.rollout import run_episode
@@ -219,14 +220,26 @@ def format_summary(results: Sequence[dict[str, Any]]) -> str:
 
 
 def _progress(total: int) -> Any:
-    """A tqdm bar on stderr for more than one episode (``None`` when not wanted or tqdm is missing)."""
-    if total <= 1:
+    """A tqdm bar on stderr for more than one episode (``None`` when not wanted or tqdm is missing).
+
+    Only on a terminal: redirected to a file or a pipe (a CI log, ``2>&1 |
+    tee``), a bar's redraws would be mixed into the printed table. It is
+    closed (and its line cleared) before the table is printed.
+    """
+    if total <= 1 or not sys.stderr.isatty():
         return None
     try:
         from tqdm import tqdm
     except ImportError:  # pragma: no cover - tqdm is a dependency
         return None
     return tqdm(total=total, unit="episode", file=sys.stderr, leave=False)
+
+
+def _above(bar: Any) -> Any:
+    """A context in which printed lines go above the bar (tqdm's external write mode), or none without a bar."""
+    if bar is None:
+        return contextlib.nullcontext()
+    return bar.external_write_mode(file=sys.stderr)
 
 
 def cmd_run(args: argparse.Namespace) -> int:
@@ -260,10 +273,12 @@ def cmd_run(args: argparse.Namespace) -> int:
             )
             frames, states = metrics.pop("frames", None), metrics.pop("states", None)
             if first:
-                _write_pictures(args, env, frames, states, policy)
+                with _above(bar):
+                    _write_pictures(args, env, frames, states, policy)
             record = episode_record(metrics, scenario, args.policy)
             if args.json == "-":
-                print(json.dumps(record), flush=True)
+                with _above(bar):
+                    print(json.dumps(record), flush=True)
             elif json_out is not None:
                 json_out.write(json.dumps(record) + "\n")
             results.append(record)
@@ -415,9 +430,27 @@ def cmd_compare(args: argparse.Namespace) -> int:
     return 1 if failures else 0
 
 
-def cmd_policies(args: argparse.Namespace) -> int:  # noqa: ARG001 - the subcommand takes no options
-    """``auv-capture policies``: registered policy names and prefixes, with descriptions."""
-    return _print_names({**policy_names(), **{f"{p}:ARG": d for p, d in policy_prefixes().items()}})
+def cmd_policies(args: argparse.Namespace) -> int:
+    """``auv-capture policies``: registered policy names and prefixes, with descriptions.
+
+    With ``--metadata pretrained:NAME`` (or ``npz:PATH``): the weight file's
+    metadata as JSON (training scenario and overrides, recipe, seed, commit,
+    evaluation) and the config fields that fix its observation spec.
+    """
+    if args.metadata is None:
+        return _print_names({**policy_names(), **{f"{p}:ARG": d for p, d in policy_prefixes().items()}})
+    from auv_capture_env.policies.pretrained import PRETRAINED_DIR, load_weights
+
+    kind, _, ref = args.metadata.partition(":")
+    if kind not in ("pretrained", "npz") or not ref:
+        raise CLIError(f"--metadata takes pretrained:NAME or npz:PATH, got {args.metadata!r}")
+    path = PRETRAINED_DIR / f"{ref}.npz" if kind == "pretrained" else Path(ref)
+    try:
+        weights = load_weights(path)
+    except (OSError, ValueError) as exc:
+        raise CLIError(f"--metadata {args.metadata}: {' '.join(str(exc).split())}") from None
+    print(json.dumps({"metadata": weights.metadata, "spec": weights.config}, indent=1, sort_keys=True))
+    return 0
 
 
 def _available() -> str:
@@ -540,7 +573,12 @@ def build_parser() -> argparse.ArgumentParser:
     scen = sub.add_parser("scenarios", help="list the shipped scenarios")
     scen.set_defaults(func=cmd_scenarios)
 
-    pol = sub.add_parser("policies", help="list the registered policies")
+    pol = sub.add_parser("policies", help="list the registered policies, or show a weight file's metadata")
+    pol.add_argument(
+        "--metadata",
+        metavar="pretrained:NAME|npz:PATH",
+        help="print the weight file's metadata (training scenario, recipe, seed, evaluation) as JSON",
+    )
     pol.set_defaults(func=cmd_policies)
 
     cfg = sub.add_parser("config", parents=[config_opts], help="print the full resolved config as YAML")

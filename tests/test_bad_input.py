@@ -17,6 +17,7 @@ from auv_capture_env.core.params import (
     EnvConfig,
     StaticObstacleParams,
 )
+from auv_capture_env.core.step import Simulator
 from auv_capture_env.env.infos import COLLISION_KINDS
 from auv_capture_env.env.parallel_env import AUVCaptureEnv
 from auv_capture_env.vector import AUVCaptureVectorEnv
@@ -228,7 +229,7 @@ def test_step_before_reset_raises():
         env.team_view()
 
 
-def test_step_after_the_episode_ended_raises():
+def test_step_after_the_episode_ended_raises_unless_empty():
     env = make_env(OPEN_WATER, {"max_steps": 2})
     env.reset(seed=0)
     env.step({a: GOOD for a in env.agents})
@@ -237,7 +238,11 @@ def test_step_after_the_episode_ended_raises():
     with pytest.raises(RuntimeError, match=r"after the episode ended"):
         env.step({a: GOOD for a in env.possible_agents})
     with pytest.raises(RuntimeError, match=r"after the episode ended"):
-        env.step({})
+        env.step({"auv_0": GOOD})
+    metrics, world_t = env.episode_metrics, int(env.world_state.t[0])
+    # With no agent left, the empty step is PettingZoo's no-op (SuperSuit's black_death_v3 sends it).
+    assert env.step({}) == ({}, {}, {}, {}, {})
+    assert env.episode_metrics is metrics and int(env.world_state.t[0]) == world_t and env.agents == []
 
 
 # ------------------------------------------------------------- seeds, options
@@ -547,6 +552,16 @@ def test_a_world_that_cannot_be_meant_is_refused_however_it_is_built(sections, k
     assert from_dict.value.key == key
     with pytest.raises(ConfigError, match=reason):  # the same check for a config handed over as a dataclass
         AUVCaptureEnv(config=EnvConfig(**sections))  # sections given as mappings are coerced at construction
+    with pytest.raises(ConfigError, match=reason):  # and for the core's own simulator: no way around it
+        Simulator(EnvConfig(**sections))
+
+
+def test_hand_given_starts_outside_the_workspace_are_refused_by_the_layout_check_alone():
+    """One check of "starts inside the workspace": the dataclass builds, the layout check refuses it."""
+    config = EnvConfig(auv={"count": 1, "starts": [[400.0, 10.0, 0.0]]}, capture={"num_points": 1})
+    with pytest.raises(ConfigError, match=r"auv\.starts\[0\].*does not fit") as caught:
+        Simulator(config)
+    assert caught.value.key == "auv.starts[0]"
 
 
 def test_reachability_on_a_huge_workspace_uses_bounded_memory():
