@@ -29,12 +29,15 @@ from typing import Any, Literal, Union, get_args, get_origin
 
 __all__ = [
     "FLOAT32_MAX",
+    "Bound",
     "ConfigError",
     "build_dataclass",
     "check_types",
     "coerce_value",
     "config_to_dict",
     "require",
+    "require_range",
+    "require_within",
 ]
 
 
@@ -89,6 +92,43 @@ def require(condition: bool, key: str, reason: str) -> None:
     """Raise :class:`ConfigError` ``(key, reason)`` unless ``condition`` holds."""
     if not condition:
         raise ConfigError(key, reason)
+
+
+@dataclasses.dataclass(frozen=True)
+class Bound:
+    """A closed range ``[low, high]`` that a finite config number must lie in, with its unit.
+
+    Attributes:
+        low: Smallest value accepted.
+        high: Largest value accepted.
+        unit: What the number measures, for messages and the config reference (e.g. ``"units/step"``).
+    """
+
+    low: float
+    high: float
+    unit: str
+
+    @property
+    def rule(self) -> str:
+        """The range as the config reference and error messages state it, e.g. ``must be in [0.001, 1e+06] units``."""
+        return f"must be in [{self.low:g}, {self.high:g}] {self.unit}"
+
+    def contains(self, value: float) -> bool:
+        """Whether ``value`` is finite and inside the range."""
+        return math.isfinite(value) and self.low <= value <= self.high
+
+
+def require_within(value: float, key: str, bound: Bound) -> None:
+    """Raise :class:`ConfigError` ``(key, ...)`` unless ``value`` is finite and inside ``bound``."""
+    if not bound.contains(value):
+        raise ConfigError(key, f"{bound.rule}, got {value:g}")
+
+
+def require_range(pair: tuple[float, float], key: str, bound: Bound) -> None:
+    """Raise :class:`ConfigError` unless both ends of ``(low, high)`` are inside ``bound`` and ``low <= high``."""
+    require_within(pair[0], f"{key}[0]", bound)
+    require_within(pair[1], f"{key}[1]", bound)
+    require(pair[0] <= pair[1], key, f"needs low <= high, got {list(pair)}")
 
 
 def _type_name(hint: Any) -> str:

@@ -13,6 +13,17 @@ unknown keys and checks the layout.
 
 Units: lengths in the paper's workspace units, speeds in units per step
 (``dt = 1`` is one waypoint iteration of the paper), angles in radians.
+
+Bounds by physics, not by sign: every length, speed, period and circulation
+lies in a closed range (:data:`LENGTH`, :data:`SPEED`, :data:`PERIOD`,
+:data:`CIRCULATION` and their ``_OR_ZERO`` twins). The floors keep every
+quotient of the step and of the observation (a heading change
+``speed dt / turn_radius``, a vortex ``circulation / core_radius``, an
+observed ``current / max_speed``) finite; the ceilings keep the largest of
+those quotients, a floor divided into a ceiling, well inside float32, so
+that every declared observation bound is finite. Both are far outside any
+meaningful world (the paper's workspace is 300 units, its speeds 1-14 units
+per step): they refuse only values that would make NaN or infinite bounds.
 """
 
 from __future__ import annotations
@@ -23,11 +34,20 @@ import math
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
-from auv_capture_env.core.coerce import ConfigError
+from auv_capture_env.core.coerce import Bound, ConfigError
 from auv_capture_env.core.coerce import check_types as _check_types
 from auv_capture_env.core.coerce import require as _require
+from auv_capture_env.core.coerce import require_range as _within_range
+from auv_capture_env.core.coerce import require_within as _within
 
 __all__ = [
+    "ANGLE",
+    "CIRCULATION",
+    "LENGTH",
+    "LENGTH_OR_ZERO",
+    "PERIOD",
+    "SPEED",
+    "SPEED_OR_ZERO",
     "AUVParams",
     "CaptureParams",
     "ConfigError",
@@ -50,6 +70,22 @@ def _finite(value: float) -> bool:
     return math.isfinite(value)
 
 
+LENGTH = Bound(1e-3, 1e7, "units")
+"""A positive length: a radius, a range, a workspace side, a cell (chosen floor and ceiling)."""
+LENGTH_OR_ZERO = Bound(0.0, 1e7, "units")
+"""A length that may be 0 (a clearance, a jitter, a body radius, a noise)."""
+SPEED = Bound(1e-3, 1e6, "units/step")
+"""A positive speed (the AUVs' top speed, their speed change per step)."""
+SPEED_OR_ZERO = Bound(0.0, 1e6, "units/step")
+"""A speed that may be 0 (the target, the obstacles, the current)."""
+PERIOD = Bound(1e-3, 1e7, "steps")
+"""A positive duration: the time step, a gyre period."""
+CIRCULATION = Bound(0.0, 1e12, "units^2/step")
+"""The circulation of a vortex."""
+ANGLE = Bound(1e-3, math.pi, "rad")
+"""A positive half-angle of the sonar's field of view."""
+
+
 MotionForm = Literal["linear", "orbit", "patrol", "random_walk"]
 TargetMotion = Literal["static", "constant_velocity", "random_walk", "evasive"]
 TargetEvasion = Literal["weighted", "nearest", "centroid", "gap"]
@@ -67,8 +103,8 @@ class WorkspaceParams:
 
     def __post_init__(self) -> None:
         _check_types(self)
-        _require(_finite(self.width) and self.width > 0, "width", "must be a positive finite number")
-        _require(_finite(self.height) and self.height > 0, "height", "must be a positive finite number")
+        _within(self.width, "width", LENGTH)
+        _within(self.height, "height", LENGTH)
 
 
 @dataclass(frozen=True)
@@ -103,16 +139,12 @@ class AUVParams:
     def __post_init__(self) -> None:
         _check_types(self)
         _require(1 <= self.count <= 16, "count", f"must be in 1..16, got {self.count}")
-        _require(_finite(self.max_speed) and self.max_speed > 0, "max_speed", "must be positive and finite")
-        _require(_finite(self.turn_radius) and self.turn_radius > 0, "turn_radius", "must be positive and finite")
-        _require(_finite(self.body_radius) and self.body_radius >= 0, "body_radius", "must be >= 0")
+        _within(self.max_speed, "max_speed", SPEED)
+        _within(self.turn_radius, "turn_radius", LENGTH)
+        _within(self.body_radius, "body_radius", LENGTH_OR_ZERO)
         if self.max_speed_change is not None:
-            _require(
-                _finite(self.max_speed_change) and self.max_speed_change > 0,
-                "max_speed_change",
-                "must be positive (or null for no limit)",
-            )
-        _require(_finite(self.start_jitter) and self.start_jitter >= 0, "start_jitter", "must be >= 0")
+            _within(self.max_speed_change, "max_speed_change", SPEED)
+        _within(self.start_jitter, "start_jitter", LENGTH_OR_ZERO)
         if self.starts is not None:
             _require(
                 len(self.starts) == self.count,
@@ -165,10 +197,10 @@ class TargetParams:
         _check_types(self)
         if self.position is not None:
             _require(all(_finite(v) for v in self.position), "position", "must be finite")
-        _require(_finite(self.speed) and self.speed >= 0, "speed", "must be >= 0")
+        _within(self.speed, "speed", SPEED_OR_ZERO)
         _require(_finite(self.turn_std) and self.turn_std >= 0, "turn_std", "must be >= 0")
-        _require(_finite(self.flee_radius) and self.flee_radius > 0, "flee_radius", "must be positive")
-        _require(_finite(self.radius) and self.radius >= 0, "radius", "must be >= 0")
+        _within(self.flee_radius, "flee_radius", LENGTH)
+        _within(self.radius, "radius", LENGTH_OR_ZERO)
         if self.heading is not None:
             _require(_finite(self.heading), "heading", "must be finite")
 
@@ -201,9 +233,9 @@ class CaptureParams:
     def __post_init__(self) -> None:
         _check_types(self)
         _require(1 <= self.num_points <= 16, "num_points", f"must be in 1..16, got {self.num_points}")
-        _require(_finite(self.radius) and self.radius > 0, "radius", "must be positive")
+        _within(self.radius, "radius", LENGTH)
         _require(_finite(self.angle_offset), "angle_offset", "must be finite")
-        _require(_finite(self.occupy_distance) and self.occupy_distance > 0, "occupy_distance", "must be positive")
+        _within(self.occupy_distance, "occupy_distance", LENGTH)
 
 
 @dataclass(frozen=True)
@@ -232,13 +264,12 @@ class StaticObstacleParams:
     def __post_init__(self) -> None:
         _check_types(self)
         _require(0 <= self.count <= 512, "count", f"must be in 0..512, got {self.count}")
-        lo, hi = self.radius_range
-        _require(_finite(lo) and _finite(hi) and 0 < lo <= hi, "radius_range", "needs 0 < low <= high")
-        _require(_finite(self.clearance) and self.clearance >= 0, "clearance", "must be >= 0")
+        _within_range(self.radius_range, "radius_range", LENGTH)
+        _within(self.clearance, "clearance", LENGTH_OR_ZERO)
         if self.circles is not None:
             for i, (x, y, r) in enumerate(self.circles):
                 _require(_finite(x) and _finite(y), f"circles[{i}]", "centre must be finite")
-                _require(_finite(r) and r > 0, f"circles[{i}]", f"radius must be positive, got {r}")
+                _within(r, f"circles[{i}][2]", LENGTH)
 
     @property
     def num_obstacles(self) -> int:
@@ -278,10 +309,10 @@ class MovingObstacleSpec:
     def __post_init__(self) -> None:
         _check_types(self)
         _require(all(_finite(v) for v in self.position), "position", "must be finite")
-        _require(_finite(self.speed) and self.speed >= 0, "speed", "must be >= 0")
+        _within(self.speed, "speed", SPEED_OR_ZERO)
         _require(_finite(self.heading), "heading", "must be finite")
-        _require(_finite(self.radius) and self.radius > 0, "radius", "must be positive")
-        _require(_finite(self.orbit_radius) and self.orbit_radius > 0, "orbit_radius", "must be positive")
+        _within(self.radius, "radius", LENGTH)
+        _within(self.orbit_radius, "orbit_radius", LENGTH)
         _require(_finite(self.phase), "phase", "must be finite")
         if self.motion == "patrol":
             _require(self.end is not None, "end", "a patrol obstacle needs an end point")
@@ -335,9 +366,10 @@ class CrossingParams:
             "bearing_range",
             "needs 0 <= low <= high < pi/2",
         )
-        _require(_finite(self.half_length) and self.half_length > 0, "half_length", "must be positive")
-        _require(self.wait_lead >= 1, "wait_lead", "must be >= 1")
-        _require(_finite(self.check_margin) and self.check_margin >= 0, "check_margin", "must be >= 0")
+        _require(hi <= PERIOD.high, "contact_steps", "needs high <= 1e7")
+        _within(self.half_length, "half_length", LENGTH)
+        _require(1 <= self.wait_lead <= 1_000_000, "wait_lead", "must be in 1..1000000")
+        _within(self.check_margin, "check_margin", LENGTH_OR_ZERO)
 
 
 @dataclass(frozen=True)
@@ -392,13 +424,12 @@ class MovingObstacleParams:
                 "motion",
                 f"needs one form per obstacle: got {len(self.motion)} for count={self.count}",
             )
-        for key in ("speed_range", "orbit_radius_range", "patrol_length_range"):
-            lo, hi = getattr(self, key)
-            _require(_finite(lo) and _finite(hi) and 0 <= lo <= hi, key, "needs 0 <= low <= high")
-        _require(self.orbit_radius_range[0] > 0, "orbit_radius_range", "orbit radii must be positive")
-        _require(_finite(self.radius) and self.radius > 0, "radius", "must be positive")
+        _within_range(self.speed_range, "speed_range", SPEED_OR_ZERO)
+        _within_range(self.orbit_radius_range, "orbit_radius_range", LENGTH)
+        _within_range(self.patrol_length_range, "patrol_length_range", LENGTH_OR_ZERO)
+        _within(self.radius, "radius", LENGTH)
         _require(_finite(self.turn_std) and self.turn_std >= 0, "turn_std", "must be >= 0")
-        _require(_finite(self.clearance) and self.clearance >= 0, "clearance", "must be >= 0")
+        _within(self.clearance, "clearance", LENGTH_OR_ZERO)
 
     @property
     def num_obstacles(self) -> int:
@@ -462,7 +493,7 @@ class CurrentParams:
 
     def __post_init__(self) -> None:
         _check_types(self)
-        _require(_finite(self.magnitude) and self.magnitude >= 0, "magnitude", "must be >= 0")
+        _within(self.magnitude, "magnitude", SPEED_OR_ZERO)
         _require(_finite(self.angle), "angle", "must be finite")
         n = len(self.times)
         _require(n >= 1, "times", "needs at least one breakpoint")
@@ -473,17 +504,17 @@ class CurrentParams:
         )
         _require(all(_finite(t) for t in self.times), "times", "must be finite")
         _require(all(b > a for a, b in itertools.pairwise(self.times)), "times", "must be strictly increasing")
-        _require(all(_finite(m) and m >= 0 for m in self.magnitudes), "magnitudes", "must be finite and >= 0")
+        for i, m in enumerate(self.magnitudes):
+            _within(m, f"magnitudes[{i}]", SPEED_OR_ZERO)
         _require(all(_finite(a) for a in self.angles), "angles", "must be finite")
-        _require(self.update_interval >= 1, "update_interval", "must be >= 1")
+        _require(1 <= self.update_interval <= 1_000_000, "update_interval", "must be in 1..1000000")
         _require(_finite(self.jitter) and 0 <= self.jitter < 1, "jitter", "must be in [0, 1)")
         _require(0 <= self.num_vortices <= 64, "num_vortices", "must be in 0..64")
-        lo, hi = self.circulation_range
-        _require(_finite(lo) and _finite(hi) and 0 <= lo <= hi, "circulation_range", "needs 0 <= low <= high")
-        _require(_finite(self.core_radius) and self.core_radius > 0, "core_radius", "must be positive")
-        _require(_finite(self.gyre_amplitude) and self.gyre_amplitude >= 0, "gyre_amplitude", "must be >= 0")
-        _require(_finite(self.gyre_epsilon) and self.gyre_epsilon >= 0, "gyre_epsilon", "must be >= 0")
-        _require(_finite(self.gyre_period) and self.gyre_period > 0, "gyre_period", "must be positive")
+        _within_range(self.circulation_range, "circulation_range", CIRCULATION)
+        _within(self.core_radius, "core_radius", LENGTH)
+        _within(self.gyre_amplitude, "gyre_amplitude", SPEED_OR_ZERO)
+        _require(_finite(self.gyre_epsilon) and 0 <= self.gyre_epsilon <= 1e3, "gyre_epsilon", "must be in [0, 1000]")
+        _within(self.gyre_period, "gyre_period", PERIOD)
 
 
 @dataclass(frozen=True)
@@ -507,11 +538,11 @@ class SensorParams:
 
     def __post_init__(self) -> None:
         _check_types(self)
-        _require(_finite(self.sonar_range) and self.sonar_range > 0, "sonar_range", "must be positive")
-        _require(_finite(self.half_angle) and 0 < self.half_angle <= math.pi, "half_angle", "must be in (0, pi]")
+        _within(self.sonar_range, "sonar_range", LENGTH)
+        _within(self.half_angle, "half_angle", ANGLE)
         _require(1 <= self.num_beams <= 256, "num_beams", "must be in 1..256")
-        _require(_finite(self.range_noise_std) and self.range_noise_std >= 0, "range_noise_std", "must be >= 0")
-        _require(_finite(self.current_noise_std) and self.current_noise_std >= 0, "current_noise_std", "must be >= 0")
+        _within(self.range_noise_std, "range_noise_std", LENGTH_OR_ZERO)
+        _within(self.current_noise_std, "current_noise_std", SPEED_OR_ZERO)
 
 
 @dataclass(frozen=True)
@@ -535,7 +566,7 @@ class GridObservationParams:
     def __post_init__(self) -> None:
         _check_types(self)
         _require(3 <= self.size <= 129 and self.size % 2 == 1, "size", f"must be odd, in 3..129, got {self.size}")
-        _require(_finite(self.cell_size) and self.cell_size > 0, "cell_size", "must be positive")
+        _within(self.cell_size, "cell_size", LENGTH)
 
 
 @dataclass(frozen=True)
@@ -647,7 +678,7 @@ class EnvConfig:
     def __post_init__(self) -> None:
         _check_types(self)
         _require(1 <= self.max_steps <= 1_000_000, "max_steps", "must be in 1..1000000")
-        _require(_finite(self.dt) and self.dt > 0, "dt", "must be positive")
+        _within(self.dt, "dt", PERIOD)
         _require(
             _finite(self.turn_threshold_deg) and 0 <= self.turn_threshold_deg < 180,
             "turn_threshold_deg",

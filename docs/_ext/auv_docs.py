@@ -161,18 +161,25 @@ def _literal_text(node: ast.expr) -> str | None:
 
 
 def checked_rules(cls: type) -> dict[str, list[str]]:
-    """What ``cls.__post_init__`` requires of each field, read from its ``_require(cond, key, reason)`` calls."""
+    """What ``cls.__post_init__`` requires of each field, read from its ``_require(cond, key, reason)`` calls.
+
+    A ``_within(value, key, BOUND)`` or ``_within_range(pair, key, BOUND)`` call states the rule of the module's named
+    :class:`~auv_capture_env.core.coerce.Bound`.
+    """
     try:
         source = textwrap.dedent(inspect.getsource(cls))
     except (OSError, TypeError):
         return {}
     rules: dict[str, list[str]] = {}
+    module = inspect.getmodule(cls)
     for node in ast.walk(ast.parse(source)):
-        if not (isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == "_require"):
+        if not (isinstance(node, ast.Call) and isinstance(node.func, ast.Name)):
             continue
-        if len(node.args) != 3:
+        if node.func.id not in ("_require", "_within", "_within_range") or len(node.args) != 3:
             continue
         key, reason = _literal_text(node.args[1]), _literal_text(node.args[2])
+        if node.func.id != "_require" and isinstance(node.args[2], ast.Name):  # a named Bound of the module
+            reason = getattr(getattr(module, node.args[2].id, None), "rule", None)
         if key is None or reason is None:
             continue
         field_name = re.split(r"[\[.]", key)[0]
