@@ -272,7 +272,26 @@ def test_the_largest_seed_works_in_both_envs():
     assert infos["episode_seed"].tolist() == [MAX_SEED - 1, MAX_SEED]
     for _ in range(2):
         _, _, _, _, infos = venv.step(np.zeros((2, venv.num_agents, 2), np.float32))
-    assert infos["episode_seed"].tolist() == [MAX_SEED + 1, MAX_SEED + 2]  # int64 holds them
+    assert infos["episode_seed"].tolist() == [0, 1]  # past MAX_SEED, episode seeds wrap around (mod 2**62)
+
+
+def test_vector_episode_seeds_from_the_largest_seed_always_replay_in_the_parallel_env():
+    from auv_capture_env.env.parallel_env import MAX_SEED
+
+    venv = AUVCaptureVectorEnv(4, max_steps=2)
+    _, infos = venv.reset(seed=MAX_SEED)
+    seen = [infos["episode_seed"].copy()]
+    obs = []
+    for _ in range(6):  # three autoresets of every world
+        o, _, _, _, infos = venv.step(np.zeros((4, venv.num_agents, 2), np.float32))
+        seen.append(infos["episode_seed"].copy())
+        obs.append(o)
+    assert seen[0].tolist() == [MAX_SEED, 0, 1, 2]
+    assert seen[-1].tolist() == [11, 12, 13, 14]
+    lone = make_env({"max_steps": 2})
+    for b, s in enumerate(seen[-1]):  # each world's episode replays alone from its reported seed
+        first, _ = lone.reset(seed=int(s))
+        assert np.array_equal(first["auv_0"], obs[-1][b, 0])
 
 
 def test_reset_options_are_accepted_and_ignored_but_must_be_a_mapping():

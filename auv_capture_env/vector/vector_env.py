@@ -14,7 +14,7 @@ from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.random import BatchedGenerator
 from auv_capture_env.core.state import COLLISION_KINDS, WorldState
 from auv_capture_env.env.actions import InvalidActionError
-from auv_capture_env.env.parallel_env import check_reset_arguments, resolve_config
+from auv_capture_env.env.parallel_env import MAX_SEED, check_reset_arguments, resolve_config
 from auv_capture_env.env.rewards import REWARD_PARTS, parts_as_dict
 from auv_capture_env.env.transition import Batch, Transition
 
@@ -128,11 +128,15 @@ class AUVCaptureVectorEnv:
 
     ## Seeding
 
-    Episode ``k`` of world ``b`` is seeded with ``seed + b + k * B``: after
-    ``reset(seed=s)``, world ``b`` runs the episode of ``parallel_env`` reset
-    with ``seed=s + b``, then, after its autoreset, the one of ``s + b + B``,
-    and so on, so every episode of every world has its own seed and is
-    reproducible alone (``infos["episode_seed"]``). ``reset()`` without a
+    Episode ``k`` of world ``b`` is seeded with ``(seed + b + k * B) mod
+    2**62``: after ``reset(seed=s)``, world ``b`` runs the episode of
+    ``parallel_env`` reset with ``seed=s + b``, then, after its autoreset, the
+    one of ``s + b + B``, and so on, so every episode of every world has its
+    own seed and is reproducible alone (``infos["episode_seed"]``). The
+    modulus is one past the largest seed ``reset`` accepts (``MAX_SEED =
+    2**62 - 1``): seeds that would pass it wrap around to 0, 1, ..., so an
+    episode seed can always be handed to ``reset``, whatever the first seed.
+    ``reset()`` without a
     seed starts the next episode of every world in the same sequence (or
     draws ``s`` from entropy on the first reset). Each world's stream is
     the one Gymnasium's ``seeding.np_random(seed)`` gives (the generator
@@ -274,7 +278,7 @@ class AUVCaptureVectorEnv:
             self._episode[:] = 0
         else:
             self._episode += 1
-        self._seeds = self._base_seed + self._world_index + self._episode * self.num_envs
+        self._seeds = self._episode_seeds(self._world_index)
         rng = self._rng
         rng.reseed_rows(self._world_index, self._seeds)
         with jit.threads(self.threads):
@@ -367,11 +371,21 @@ class AUVCaptureVectorEnv:
         batch, rng = self._batch, self._rng
         assert batch is not None
         self._episode[rows] += 1
-        self._seeds[rows] = self._base_seed + rows + self._episode[rows] * self.num_envs
+        self._seeds[rows] = self._episode_seeds(rows)
         rng.reseed_rows(rows, self._seeds[rows])
         with jit.threads(self.threads):
             self._transition.restart(batch, rows, rng.take(rows))
         rng.refill_rows(rows)
+
+    def _episode_seeds(self, rows: np.ndarray) -> np.ndarray:
+        """Seeds of the running episodes of worlds ``rows``: ``(seed + b + k B) mod 2**62`` (see Seeding).
+
+        Both terms of the sum are below ``2**62``, so it cannot overflow int64.
+        """
+        assert self._base_seed is not None
+        span = MAX_SEED + 1
+        offset = (rows + self._episode[rows] * self.num_envs) % span
+        return (self._base_seed + offset) % span
 
     def _decode_actions(self, actions: Any, active: np.ndarray, all_active: bool) -> np.ndarray:
         """Validated actions ``(B, N, 2)`` float64 clipped to ``[-1, 1]``, or ``(B, N)`` int64; dead slots zeroed."""
