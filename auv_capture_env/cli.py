@@ -58,6 +58,7 @@ from auv_capture_env.core.config import config_to_dict
 from auv_capture_env.core.obstacles import LayoutError
 from auv_capture_env.core.params import ConfigError, EnvConfig
 from auv_capture_env.env.actions import InvalidActionError
+from auv_capture_env.env.observations import observation_layout
 from auv_capture_env.env.parallel_env import resolve_config
 from auv_capture_env.policies import make_policy, policy_names
 from auv_capture_env.policies.base import is_policy_name, policy_prefixes
@@ -436,6 +437,9 @@ def _make_policy(name: str, config: EnvConfig) -> Any:
         policy = make_policy(name)
         if ":" in name:
             policy.reset(config, np.random.default_rng(0))
+            check_spec = getattr(policy, "check_observation_spec", None)
+            if check_spec is not None:
+                check_spec(observation_layout(config))
     except (ValueError, OSError, ImportError) as exc:
         raise CLIError(f"policy {name!r}: {' '.join(str(exc).split())}") from None
     return policy

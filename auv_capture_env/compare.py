@@ -161,8 +161,24 @@ def compare_policies(
         raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
     if address is not None and backend != "ray":
         raise ValueError("address is for backend='ray'")
+    from auv_capture_env.policies.pretrained import reading_once
+
     extra = dict(overrides or {})
     tasks: list[Task] = [(scenario, p, int(s), extra) for p in policies for s in seeds]
+    with reading_once(policies if backend == "local" else ()) as weight_files:  # each weight file read once
+        return _run_tasks(tasks, workers, weight_files, backend, address, on_record, progress)
+
+
+def _run_tasks(
+    tasks: list[Task],
+    workers: int,
+    weight_files: dict[str, Any],
+    backend: str,
+    address: str | None,
+    on_record: Callable[[dict[str, Any]], None] | None,
+    progress: Callable[[int], None] | None,
+) -> list[dict[str, Any]]:
+    """:func:`compare_policies`' episodes, in its order; the workers start with the weight files already read."""
 
     def done(record: dict[str, Any] | None) -> None:
         if record is not None and on_record is not None:
@@ -178,12 +194,19 @@ def compare_policies(
             out.append(_run_one(task))
             done(out[-1])
         return out
-    with ProcessPoolExecutor(max_workers=workers) as pool:
+    with ProcessPoolExecutor(max_workers=workers, initializer=_start_worker, initargs=(weight_files,)) as pool:
         out = []
         for record in pool.map(_run_one, tasks, chunksize=max(1, len(tasks) // (4 * workers))):
             out.append(record)
             done(record)
         return out
+
+
+def _start_worker(weight_files: dict[str, Any]) -> None:
+    """A local worker's start: the weight files the parent read (so none is read again)."""
+    from auv_capture_env.policies.pretrained import join_session
+
+    join_session(weight_files)
 
 
 def _compare_ray(

@@ -47,6 +47,9 @@ def run_episode(
     """
     observations, _ = env.reset(seed=seed)
     policy.reset(env.config, np.random.default_rng([seed, 1]))
+    check_spec = getattr(policy, "check_observation_spec", None)  # a weight file's field names against the env's
+    if check_spec is not None:
+        check_spec(env.observation_spec)
     observe = getattr(policy, "observe", None)  # policies that read the observation vectors (learned ones)
     if observe is not None:
         observe(observations)

@@ -23,6 +23,12 @@ Stable-Baselines3 PPO actor. It holds
 * ``metadata_json``: how the file was made (recipe, seed, commit, training
   steps, evaluation results).
 
+:func:`load_weights` reads a file strictly (:mod:`~auv_capture_env.policies.npz_format`:
+a schema line per member, checked before any weight is used, and a size
+bound read from the zip header before anything is decompressed). Inside
+:func:`reading_once` (``auv-capture compare`` runs in one) each file is read
+once, and a file changed since is reported and not read again.
+
 The action is deterministic: the network's output (the Gaussian mean)
 clipped to the Box ``[-1, 1]`` as SB3's ``predict(deterministic=True)``
 does, or the arg-max for ``discrete``.
@@ -38,6 +44,10 @@ and step.
 from __future__ import annotations
 
 import json
+import os
+import warnings
+from collections.abc import Iterable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -47,6 +57,7 @@ import numpy as np
 from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.views import TeamView
 from auv_capture_env.policies.base import Policy, register_policy, register_policy_prefix
+from auv_capture_env.policies.npz_format import ACTIVATIONS, FORMAT_VERSION, WeightFileError, read_members
 from auv_capture_env.policies.observing import ObservingPolicy
 
 __all__ = [
@@ -54,15 +65,18 @@ __all__ = [
     "PRETRAINED_DIR",
     "PretrainedPolicy",
     "PretrainedWeights",
+    "WeightFileError",
+    "join_session",
     "load_weights",
+    "policy_file",
     "pretrained_names",
+    "reading_once",
     "save_weights",
+    "session_weights",
     "spec_mismatches",
 ]
 
-FORMAT_VERSION = 1
 PRETRAINED_DIR = Path(__file__).resolve().parent.parent / "pretrained"
-ACTIVATIONS = ("tanh", "relu", "identity")
 
 
 @dataclass
@@ -130,6 +144,12 @@ class PretrainedWeights:
                 raise ValueError(f"{source}: {name} has shape {arr.shape}, expected ({self.obs_size},)")
         if (self.obs_mean is None) != (self.obs_var is None):
             raise ValueError(f"{source}: obs_mean and obs_var come together")
+        if not (np.isfinite(self.obs_clip) and self.obs_clip > 0):
+            raise ValueError(f"{source}: obs_clip must be positive and finite, got {self.obs_clip}")
+        if not (np.isfinite(self.obs_epsilon) and self.obs_epsilon >= 0):
+            raise ValueError(f"{source}: obs_epsilon must be >= 0 and finite, got {self.obs_epsilon}")
+        if self.obs_var is not None and not float(np.min(self.obs_var, initial=np.inf)) + self.obs_epsilon > 0:
+            raise ValueError(f"{source}: obs_var + obs_epsilon must be positive for every input")
         for key in ("auv.count", "sensors.num_beams", "action_mode", "grid.enabled"):
             if key not in self.config:
                 raise ValueError(f"{source}: config_json lacks {key!r}")
@@ -276,51 +296,129 @@ def save_weights(path: str | Path, weights: PretrainedWeights) -> Path:
 
 
 def load_weights(path: str | Path) -> PretrainedWeights:
-    """Read an exported weight file (``allow_pickle=False``).
+    """Read an exported weight file strictly (see :mod:`~auv_capture_env.policies.npz_format`).
 
     Raises:
         FileNotFoundError: No such file.
-        ValueError: The file is not a weight file of this format, naming what is missing or wrong.
+        WeightFileError: (a ``ValueError``) The file is not a weight file of this format:
+            one line naming the file and the member that is missing or wrong.
     """
     file = Path(path)
-    if not file.is_file():
-        raise FileNotFoundError(f"no weight file {str(path)!r}")
-    try:
-        with np.load(file, allow_pickle=False) as data:
-            arrays = {k: data[k] for k in data.files}
-    except Exception as exc:  # zip and format errors of a file that is not an .npz
-        raise ValueError(f"{file} is not a numpy .npz weight file: {exc}") from None
-    needed = ("format_version", "n_layers", "activation", "obs_field_names", "obs_field_sizes", "config_json")
-    missing = [k for k in needed if k not in arrays]
-    if missing:
-        raise ValueError(f"{file} is not a pretrained weight file: missing {missing}")
-    version = int(arrays["format_version"])
-    if version != FORMAT_VERSION:
-        raise ValueError(f"{file}: weight-file format {version}, this version reads {FORMAT_VERSION}")
-    n_layers = int(arrays["n_layers"])
-    try:
-        ws = [arrays[f"layer_{i}_weight"].astype(np.float32) for i in range(n_layers)]
-        bs = [arrays[f"layer_{i}_bias"].astype(np.float32) for i in range(n_layers)]
-    except KeyError as exc:
-        raise ValueError(f"{file}: missing layer array {exc}") from None
-    has_norm = "obs_mean" in arrays
+    m = read_members(file)
+    n_layers = m["n_layers"]
+    layers = {name for name in m if name.startswith("layer_")}
+    expected = {f"layer_{i}_{part}" for i in range(n_layers) for part in ("weight", "bias")}
+    if layers != expected:
+        name = sorted(expected - layers or layers - expected)[0]
+        raise WeightFileError(file, name, f"{'is missing' if name in expected else 'is beyond'} n_layers = {n_layers}")
+    names, sizes = m["obs_field_names"], m["obs_field_sizes"]
+    if len(names) != len(sizes):
+        raise WeightFileError(file, "obs_field_sizes", f"has {len(sizes)} entries for {len(names)} field names")
+    has_norm = "obs_mean" in m or "obs_var" in m
+    for name in ("obs_mean", "obs_var", "obs_clip", "obs_epsilon"):
+        if has_norm and name in ("obs_mean", "obs_var") and name not in m:
+            raise WeightFileError(file, name, "is missing: obs_mean and obs_var come together")
+        if not has_norm and name in m:
+            raise WeightFileError(file, name, "is given without obs_mean and obs_var")
     weights = PretrainedWeights(
-        weights=ws,
-        biases=bs,
-        activation=str(arrays["activation"]),
-        obs_fields=[
-            (str(n), int(s)) for n, s in zip(arrays["obs_field_names"], arrays["obs_field_sizes"], strict=True)
-        ],
-        config=json.loads(str(arrays["config_json"])),
-        obs_mean=arrays["obs_mean"].astype(np.float32) if has_norm else None,
-        obs_var=arrays["obs_var"].astype(np.float32) if has_norm and "obs_var" in arrays else None,
-        obs_clip=float(arrays["obs_clip"]) if "obs_clip" in arrays else 10.0,
-        obs_epsilon=float(arrays["obs_epsilon"]) if "obs_epsilon" in arrays else 1e-8,
-        metadata=json.loads(str(arrays["metadata_json"])) if "metadata_json" in arrays else {},
-        frames=int(arrays["frames"]) if "frames" in arrays else 1,
+        weights=[m[f"layer_{i}_weight"] for i in range(n_layers)],
+        biases=[m[f"layer_{i}_bias"] for i in range(n_layers)],
+        activation=m["activation"],
+        obs_fields=list(zip(names, sizes, strict=True)),
+        config=m["config_json"],
+        obs_mean=m.get("obs_mean"),
+        obs_var=m.get("obs_var"),
+        obs_clip=m.get("obs_clip", 10.0),
+        obs_epsilon=m.get("obs_epsilon", 1e-8),
+        metadata=m.get("metadata_json", {}),
+        frames=m.get("frames", 1),
     )
-    weights.validate(str(file))
+    try:
+        weights.validate(str(file))
+    except ValueError as exc:
+        raise WeightFileError(file, "", str(exc).removeprefix(f"{file}: ")) from None
     return weights
+
+
+_Signature = tuple[int, int, int]  # st_ino, st_size, st_mtime_ns
+_Table = dict[str, tuple[_Signature, PretrainedWeights]]
+_sessions: list[_Table] = []  # the open session's table, or empty outside one
+_reported: set[str] = set()
+
+
+def _signature(file: Path) -> _Signature | None:
+    try:
+        st = os.stat(file)
+    except OSError:
+        return None
+    return (st.st_ino, st.st_size, st.st_mtime_ns)
+
+
+def session_weights(path: str | Path) -> PretrainedWeights:
+    """The weights of ``path``: read once per :func:`reading_once` session, else read now.
+
+    Inside a session a file read before is not read again; if it has
+    changed (or gone) since, a warning says so once and the weights read
+    first are kept, so that every episode of a run uses the same network.
+    """
+    file = Path(path)
+    if not _sessions:
+        return load_weights(file)
+    table = _sessions[-1]
+    key = str(file.resolve())
+    entry = table.get(key)
+    if entry is None:
+        weights = load_weights(file)
+        table[key] = (_signature(file) or (0, 0, 0), weights)
+        return weights
+    signature, weights = entry
+    if _signature(file) != signature and key not in _reported:
+        _reported.add(key)
+        warnings.warn(
+            f"{file} changed since it was read at the start of this run; the run keeps the weights read then",
+            RuntimeWarning,
+            stacklevel=2,
+        )
+    return weights
+
+
+@contextmanager
+def reading_once(preloaded: Iterable[str] = ()) -> Iterator[_Table]:
+    """A session in which every weight file is read once (nested sessions share the outer one).
+
+    Args:
+        preloaded: Policy names; the files of those that are ``npz:PATH`` or
+            ``pretrained:NAME`` are read now, so that a bad file fails here.
+
+    Yields:
+        The session's table, for :func:`join_session` in worker processes.
+    """
+    opened = not _sessions
+    if opened:
+        _sessions.append({})
+    try:
+        for name in preloaded:
+            path = policy_file(name)
+            if path is not None:
+                session_weights(path)
+        yield _sessions[-1]
+    finally:
+        if opened:
+            _sessions.clear()
+
+
+def join_session(table: _Table) -> None:
+    """Start this process's session with a parent's table (a worker's initializer): no file is read again."""
+    _sessions[:] = [dict(table)]
+
+
+def policy_file(name: str) -> Path | None:
+    """The weight file of a policy name ``npz:PATH`` or ``pretrained:NAME``; ``None`` for other policies."""
+    if name.startswith("npz:"):
+        return Path(name[4:])
+    if name.startswith("pretrained:") and name[11:] in pretrained_names():
+        return PRETRAINED_DIR / f"{name[11:]}.npz"
+    return None
 
 
 class PretrainedPolicy(ObservingPolicy):
@@ -334,7 +432,7 @@ class PretrainedPolicy(ObservingPolicy):
     def __init__(self, weights: PretrainedWeights | str | Path, name: str | None = None) -> None:
         if isinstance(weights, (str, Path)):
             self.name = name or f"npz:{weights}"
-            weights = load_weights(weights)
+            weights = session_weights(weights)
         else:
             self.name = name or "pretrained"
         self.weights: PretrainedWeights = weights
@@ -360,6 +458,21 @@ class PretrainedPolicy(ObservingPolicy):
         self._config = config
         self._obs = np.zeros((1, config.auv.count, self.weights.obs_size), dtype=np.float32)
         self._history = None
+
+    def check_observation_spec(self, layout: Any) -> None:
+        """Check the file's observation fields, name by name and size by size, against the env's layout.
+
+        :func:`~auv_capture_env.rollout.run_episode` calls it after every reset
+        with ``env.observation_spec`` (a policy does not import the env).
+
+        Raises:
+            ValueError: Naming each field that differs.
+        """
+        problems = spec_mismatches(self.weights, self._config, layout) if self._config is not None else []
+        if problems:
+            raise ValueError(
+                f"{self.name}: the weight file's observation fields do not match this env: " + "; ".join(problems)
+            )
 
     def observe(self, observations: Any) -> None:
         """The env's observations (see :class:`ObservingPolicy`), checked for the file's length D.
