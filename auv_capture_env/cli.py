@@ -24,7 +24,17 @@ JSON lines) with the keys ``scenario``, ``policy``, ``seed``, ``success``,
 takes a shipped scenario name (``auv-capture scenarios`` lists them) or a YAML
 file (read by :func:`auv_capture_env.scenarios.load_scenario`); ``--set``
 wins over ``--scenario``, which wins over the defaults. Errors print one line to stderr and exit with
-status 2.
+status 2 (a failed write too); Ctrl-C exits with status 130.
+
+Output files are complete or absent: results, tables and pictures are
+written to a temporary file beside their name and renamed when whole;
+journals (``compare --out``'s ``results.jsonl``, ``run --json PATH``) grow
+one whole record per write, so a killed run keeps what it finished.
+``compare --out DIR`` resumes when ``DIR/results.jsonl`` is the journal of
+the same comparison (same resolved config, policies, seeds and weight
+files): the episodes it holds are not run again, and ``results.json`` comes
+out byte for byte as an uninterrupted run's, apart from the wall-clock
+fields each record names (``wall_clock_fields``). ``--fresh`` starts over.
 
 Torch is never imported; matplotlib and imageio only when a picture is written.
 """
@@ -32,6 +42,7 @@ Torch is never imported; matplotlib and imageio only when a picture is written.
 from __future__ import annotations
 
 import argparse
+import hashlib
 import importlib.util
 import json
 import math
@@ -46,6 +57,8 @@ import yaml
 
 from auv_capture_env import __version__, auv_capture_v1
 from auv_capture_env.compare import (
+    MAX_SEEDS,
+    MAX_WORKERS,
     CompareError,
     compare_policies,
     episode_record,
@@ -55,6 +68,7 @@ from auv_capture_env.compare import (
     write_outputs,
 )
 from auv_capture_env.core.config import config_to_dict
+from auv_capture_env.core.files import Journal, JournalError, read_journal, write_text_atomic
 from auv_capture_env.core.obstacles import LayoutError
 from auv_capture_env.core.params import ConfigError, EnvConfig
 from auv_capture_env.env.actions import InvalidActionError
@@ -62,6 +76,7 @@ from auv_capture_env.env.observations import observation_layout
 from auv_capture_env.env.parallel_env import resolve_config
 from auv_capture_env.policies import make_policy, policy_names
 from auv_capture_env.policies.base import is_policy_name, policy_prefixes
+from auv_capture_env.policies.pretrained import policy_file
 from auv_capture_env.rollout import run_episode
 from auv_capture_env.scenarios import ScenarioError, list_scenarios
 from auv_capture_env.scenarios.yaml_io import YAMLInputError, one_line, parse_yaml
@@ -242,34 +257,21 @@ def cmd_run(args: argparse.Namespace) -> int:
     json_out = None
     if args.json not in (None, "-"):
         _check_writable_folder(Path(args.json).parent, "--json")
+        if Path(args.json).is_dir():
+            raise CLIError(f"--json: {args.json} is a folder; give a file path")
     scenario = str(args.scenario or "default")
     policy = _make_policy(args.policy, config)
-    if args.json not in (None, "-"):  # opened (and an old file truncated) only once the policy has loaded
-        json_out = open(args.json, "w", encoding="utf-8")  # noqa: SIM115 - closed in finally
+    if args.json not in (None, "-"):  # opened (and an old file emptied) only once the policy has loaded
+        json_out = _open_journal(Path(args.json), "--json")
     env = auv_capture_v1.parallel_env(render_mode="rgb_array" if args.render else None, config=config)
-    results = []
+    results: list[dict[str, Any]] = []
     bar = _progress(args.episodes)
     try:
-        for k in range(args.episodes):
-            first = k == 0
-            metrics = run_episode(
-                env,
-                policy,
-                seed=args.seed + k,
-                render=bool(args.render) and first,
-                keep_states=bool(args.plot) and first,
-            )
-            frames, states = metrics.pop("frames", None), metrics.pop("states", None)
-            if first:
-                _write_pictures(args, env, frames, states, policy)
-            record = episode_record(metrics, scenario, args.policy)
-            if args.json == "-":
-                print(json.dumps(record), flush=True)
-            elif json_out is not None:
-                json_out.write(json.dumps(record) + "\n")
-            results.append(record)
-            if bar is not None:
-                bar.update(1)
+        _run_episodes(args, env, policy, scenario, json_out, results, bar)
+    except KeyboardInterrupt:
+        where = f"; the {len(results)} finished episode(s) are in {args.json}" if json_out is not None else ""
+        print(f"{PROG}: interrupted{where}", file=sys.stderr)
+        return 130
     finally:
         if bar is not None:
             bar.close()
@@ -283,6 +285,52 @@ def cmd_run(args: argparse.Namespace) -> int:
         if json_out is not None:
             print(f"wrote {args.json} ({len(results)} records)")
     return 0
+
+
+def _open_journal(path: Path, option: str, keep: int = 0, header: dict[str, Any] | None = None) -> Journal:
+    """:class:`~auv_capture_env.core.files.Journal`, with a failure to open it as a usage error."""
+    try:
+        return Journal(path, keep=keep, header=header)
+    except OSError as exc:
+        raise CLIError(f"{option}: cannot write {path}: {exc.strerror or exc}") from None
+
+
+def _run_episodes(
+    args: argparse.Namespace,
+    env: Any,
+    policy: Any,
+    scenario: str,
+    json_out: Journal | None,
+    results: list[dict[str, Any]],
+    bar: Any,
+) -> None:
+    """``run``'s episodes: each record printed or appended to the journal as soon as it is made."""
+    for k in range(args.episodes):
+        first = k == 0
+        metrics = run_episode(
+            env,
+            policy,
+            seed=args.seed + k,
+            render=bool(args.render) and first,
+            keep_states=bool(args.plot) and first,
+        )
+        frames, states = metrics.pop("frames", None), metrics.pop("states", None)
+        if first:
+            _write_pictures(args, env, frames, states, policy)
+        record = episode_record(metrics, scenario, args.policy)
+        if args.json == "-":
+            print(json.dumps(record), flush=True)
+        elif json_out is not None:
+            try:
+                json_out.append(record)
+            except OSError as exc:
+                raise CLIError(
+                    f"--json: cannot write {args.json}: {exc.strerror or exc} "
+                    f"(it ends on the last whole record, {len(results)} of them)"
+                ) from None
+        results.append(record)
+        if bar is not None:
+            bar.update(1)
 
 
 def _write_pictures(
@@ -356,22 +404,23 @@ def cmd_compare(args: argparse.Namespace) -> int:
         raise CLIError("--workers is for --backend local; Ray runs as many episodes at once as it has CPUs")
     if args.backend == "ray" and importlib.util.find_spec("ray") is None:
         raise CLIError("--backend ray needs Ray: pip install 'auv-capture-env[ray]'")
+    if args.seeds > MAX_SEEDS:
+        raise CLIError(f"--seeds: at most {MAX_SEEDS} episodes per policy, got {args.seeds}")
+    if args.workers > MAX_WORKERS:
+        raise CLIError(f"--workers: at most {MAX_WORKERS}, got {args.workers}")
     for p in policies:
         if ":" in p:  # a PREFIX:ARGUMENT policy (sb3:model.zip): load it once here so a bad file is a usage error
             _make_policy(p, config)
-    seeds = list(range(args.seed, args.seed + args.seeds))
-    journal = None
-    if args.out:  # checked before any episode; each record is appended to results.jsonl as it finishes
-        _check_writable_folder(Path(args.out), "--out", create=True)
-        journal_path = Path(args.out) / "results.jsonl"
-        journal = open(journal_path, "w", encoding="utf-8")  # noqa: SIM115 - closed in finally
+    seeds = range(args.seed, args.seed + args.seeds)
+    journal, done = _compare_journal(args, config, scenario, policies) if args.out else (None, {})
     bar = _progress(len(policies) * len(seeds))
+    if bar is not None and done:
+        bar.update(len(done))
     failures: list[dict[str, Any]] = []
 
     def finished(record: dict[str, Any]) -> None:
         if journal is not None:
-            journal.write(json.dumps(record) + "\n")
-            journal.flush()
+            journal.append(record)
         if bar is not None:
             bar.update(1)
 
@@ -385,35 +434,98 @@ def cmd_compare(args: argparse.Namespace) -> int:
             backend=args.backend,
             address=args.address,
             overrides=overrides,
+            done=done,
         )
     except CompareError as exc:  # some Ray tasks failed: report them, keep the others' results
         records, failures = exc.records, exc.failures
     except KeyboardInterrupt:
         if journal is not None:
-            journal.close()
-            print(f"auv-capture: interrupted; the finished episodes are in {journal_path}", file=sys.stderr)
+            print(
+                f"{PROG}: interrupted; the finished episodes are in {journal.path}: run the same command to resume",
+                file=sys.stderr,
+            )
         return 130
+    except OSError as exc:
+        if journal is None:
+            raise
+        raise CLIError(
+            f"--out: cannot write {journal.path}: {exc.strerror or exc} (it ends on the last whole record; "
+            "run the same command again to resume)"
+        ) from None
     finally:
         if bar is not None:
             bar.close()
         if journal is not None:
             journal.close()
     for f in failures:
-        print(f"auv-capture: episode failed: policy {f['policy']}, seed {f['seed']}: {f['error']}", file=sys.stderr)
+        print(f"{PROG}: episode failed: policy {f['policy']}, seed {f['seed']}: {f['error']}", file=sys.stderr)
     if not records:
         raise CLIError(f"all {len(failures)} episodes failed")
     rows = summarize(records)
     print(f"scenario {scenario}, seeds {seeds[0]}..{seeds[-1]} ({len(seeds)} per policy), mean ± 95% CI")
     print(summary_markdown(rows))
     if args.out:
-        written = write_outputs(records, rows, args.out)
-        if failures:  # the figures rerun each policy's first seed, which may be an episode that failed
-            (Path(args.out) / "failures.json").write_text(json.dumps(failures, indent=1), encoding="utf-8")
-            print("auv-capture: figures skipped because episodes failed", file=sys.stderr)
-        elif not args.no_figures:
-            written += write_figures(records, scenario, policies, seeds[0], args.out, overrides)
+        try:
+            written = write_outputs(records, rows, args.out)
+            if failures:  # the figures rerun each policy's first seed, which may be an episode that failed
+                write_text_atomic(Path(args.out) / "failures.json", json.dumps(failures, indent=1))
+                print(f"{PROG}: figures skipped because episodes failed", file=sys.stderr)
+            elif not args.no_figures:
+                written += write_figures(records, scenario, policies, seeds[0], args.out, overrides)
+        except OSError as exc:
+            raise CLIError(f"--out: cannot write into {args.out}: {exc.strerror or exc}") from None
         print(f"wrote {', '.join(str(p) for p in written)}", file=sys.stderr)
     return 1 if failures else 0
+
+
+JOURNAL_KEY = "journal"
+"""The key of a journal's header line (its value names the command)."""
+
+
+def _compare_identity(config: EnvConfig, scenario: str, policies: Sequence[str], seeds: range) -> dict[str, Any]:
+    """What makes two comparisons the same: the resolved config, the policies, the seeds and the weight files."""
+    weights = {}
+    for p in policies:
+        path = policy_file(p)
+        if path is not None:
+            weights[p] = hashlib.sha256(path.read_bytes()).hexdigest()
+    identity = {
+        JOURNAL_KEY: "auv-capture compare",
+        "version": 1,
+        "scenario": scenario,
+        "config": config_to_dict(config),
+        "policies": list(policies),
+        "seeds": [seeds.start, len(seeds)],
+        "weight_files": weights,
+    }
+    return dict(json.loads(json.dumps(identity)))  # as it reads back from the journal
+
+
+def _compare_journal(
+    args: argparse.Namespace, config: EnvConfig, scenario: str, policies: Sequence[str]
+) -> tuple[Journal, dict[tuple[str, int], dict[str, Any]]]:
+    """``--out``'s journal, continued when it is of the same comparison (and the episodes it holds), else new.
+
+    Checked before any episode runs: the folder, the journal's lines (a
+    truncated last line is skipped and reported; another bad line is an
+    error), and whether it can be written.
+    """
+    folder = Path(args.out)
+    _check_writable_folder(folder, "--out", create=True)
+    path = folder / "results.jsonl"
+    header = _compare_identity(config, scenario, policies, range(args.seed, args.seed + args.seeds))
+    try:
+        old = read_journal(path, header_key=JOURNAL_KEY) if not args.fresh else None
+    except (JournalError, OSError) as exc:
+        raise CLIError(f"--out: {exc}; move it away or pass --fresh to start over") from None
+    if old is not None and old.header == header:
+        done = {(r["policy"], int(r["seed"])): r for r in old.records}
+        skipped = " (a truncated last record was skipped and runs again)" if old.truncated else ""
+        print(f"{PROG}: resuming: {len(done)} finished episode(s) in {path}{skipped}", file=sys.stderr)
+        return _open_journal(path, "--out", keep=old.size), done
+    if old is not None and (old.header is not None or old.records):
+        print(f"{PROG}: {path} is the journal of another comparison: starting over", file=sys.stderr)
+    return _open_journal(path, "--out", header=header), {}
 
 
 def cmd_policies(args: argparse.Namespace) -> int:  # noqa: ARG001 - the subcommand takes no options
@@ -539,6 +651,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     comp.add_argument("--out", metavar="DIR", help="write results.json, summary.csv, summary.md and figures here")
     comp.add_argument("--no-figures", action="store_true", help="with --out, skip the figures")
+    comp.add_argument(
+        "--fresh", action="store_true", help="with --out, start over instead of resuming the journal there"
+    )
     comp.set_defaults(func=cmd_compare)
 
     scen = sub.add_parser("scenarios", help="list the shipped scenarios")

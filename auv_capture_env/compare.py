@@ -5,25 +5,39 @@ row of the table is measured on identical worlds. Episodes are independent,
 so they can run in worker processes, or as Ray tasks on a local Ray or a
 cluster (``backend="ray"``); the records are the same whatever the number of
 workers or the backend (each episode is seeded on its own), except the
-wall-clock field ``decision_time_ms``.
+wall-clock field ``decision_time_ms`` (each record names it in
+``wall_clock_fields``).
+
+Tasks are made one at a time and at most two per worker are in flight, so
+memory does not grow with the number of seeds (at most :data:`MAX_SEEDS`
+per policy, :data:`MAX_WORKERS` workers); the workers die with the parent
+(:func:`~auv_capture_env.workers.die_with_parent`). Episodes already done
+(``done``) are not run again: their records come back in their places, which
+is how ``auv-capture compare`` resumes an interrupted run.
 """
 
 from __future__ import annotations
 
+import collections
 import csv
+import io
 import json
 import math
 import os
 import re
-from collections.abc import Callable, Mapping, Sequence
-from concurrent.futures import ProcessPoolExecutor
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from concurrent.futures import Future, ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from auv_capture_env.core.files import atomic_path, write_text_atomic
+
 __all__ = [
     "BACKENDS",
+    "MAX_SEEDS",
+    "MAX_WORKERS",
     "WALL_CLOCK_FIELDS",
     "CompareError",
     "compare_policies",
@@ -54,6 +68,10 @@ BACKENDS = ("local", "ray")
 
 WALL_CLOCK_FIELDS = ("decision_time_ms",)
 """Record fields measured in wall-clock time: they differ between runs, machines and backends."""
+MAX_SEEDS = 100_000
+"""Most seeds per policy in one comparison."""
+MAX_WORKERS = 64
+"""Most worker processes of the local backend (never more than there are episodes to run)."""
 
 
 class CompareError(RuntimeError):
@@ -101,6 +119,7 @@ def episode_record(metrics: dict[str, Any], scenario: str, policy: str) -> dict[
         "decision_time_ms": metrics["decision_time_ms_mean"],
         "cross_track_mean": metrics["cross_track_mean_per_auv"],
         "return": metrics["return"],
+        "wall_clock_fields": list(WALL_CLOCK_FIELDS),
     }
 
 
@@ -130,6 +149,7 @@ def compare_policies(
     address: str | None = None,
     on_record: Callable[[dict[str, Any]], None] | None = None,
     overrides: Mapping[str, Any] | None = None,
+    done: Mapping[tuple[str, int], dict[str, Any]] | None = None,
 ) -> list[dict[str, Any]]:
     """Run every policy on every seed of ``scenario``.
 
@@ -140,7 +160,8 @@ def compare_policies(
         workers: Worker processes of the local backend (1 runs in this process).
         progress: Called with 1 after each finished episode.
         on_record: Called with each finished episode's record as it arrives (in
-            the order they finish), e.g. to save it before the run is over.
+            the order of the result, policy then seed; with Ray in the order they
+            finish), e.g. to save it before the run is over; not for ``done`` ones.
         backend: ``"local"`` or ``"ray"``: every (policy, seed) episode is a
             Ray task, on the Ray this process already joined, or else on the
             one ``ray.init(address=address)`` finds or starts.
@@ -149,11 +170,15 @@ def compare_policies(
         overrides: Config sections merged over the scenario (as
             ``auv_capture_v1.parallel_env(scenario=..., **overrides)``), e.g.
             the observation options a weight file needs.
+        done: Records already made, by ``(policy, seed)``: those episodes are
+            not run again, and their records take their places in the result.
 
     Returns:
         One record per (policy, seed), ordered by policy then seed.
 
     Raises:
+        ValueError: A bad backend, more than :data:`MAX_SEEDS` seeds or
+            :data:`MAX_WORKERS` workers (checked before anything runs).
         CompareError: With the Ray backend, when some episodes failed: it
             holds the other episodes' records and each failure with its seed.
     """
@@ -161,59 +186,85 @@ def compare_policies(
         raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
     if address is not None and backend != "ray":
         raise ValueError("address is for backend='ray'")
+    if len(seeds) > MAX_SEEDS:
+        raise ValueError(f"at most {MAX_SEEDS} seeds per policy, got {len(seeds)}")
+    if not 1 <= workers <= MAX_WORKERS:
+        raise ValueError(f"workers must be in 1..{MAX_WORKERS}, got {workers}")
     from auv_capture_env.policies.pretrained import reading_once
 
     extra = dict(overrides or {})
-    tasks: list[Task] = [(scenario, p, int(s), extra) for p in policies for s in seeds]
-    with reading_once(policies if backend == "local" else ()) as weight_files:  # each weight file read once
-        return _run_tasks(tasks, workers, weight_files, backend, address, on_record, progress)
+    finished = dict(done or {})
+    tasks: Iterator[Task | dict[str, Any]] = (
+        finished.get((p, int(s))) or (scenario, p, int(s), extra) for p in policies for s in seeds
+    )
+    todo = sum((p, int(s)) not in finished for p in policies for s in seeds)
 
-
-def _run_tasks(
-    tasks: list[Task],
-    workers: int,
-    weight_files: dict[str, Any],
-    backend: str,
-    address: str | None,
-    on_record: Callable[[dict[str, Any]], None] | None,
-    progress: Callable[[int], None] | None,
-) -> list[dict[str, Any]]:
-    """:func:`compare_policies`' episodes, in its order; the workers start with the weight files already read."""
-
-    def done(record: dict[str, Any] | None) -> None:
-        if record is not None and on_record is not None:
+    def report(record: dict[str, Any] | None, new: bool = True) -> None:
+        if record is not None and new and on_record is not None:
             on_record(record)
         if progress is not None:
             progress(1)
 
-    if backend == "ray":
-        return _compare_ray(tasks, address, done)
-    if workers <= 1:
+    with reading_once(policies if backend == "local" else ()) as weight_files:  # each weight file read once
+        if backend == "ray":
+            return _compare_ray(tasks, address, report)
         out = []
-        for task in tasks:
-            out.append(_run_one(task))
-            done(out[-1])
-        return out
-    with ProcessPoolExecutor(max_workers=workers, initializer=_start_worker, initargs=(weight_files,)) as pool:
-        out = []
-        for record in pool.map(_run_one, tasks, chunksize=max(1, len(tasks) // (4 * workers))):
+        for record, new in _run_local(tasks, min(workers, max(todo, 1)), weight_files):
             out.append(record)
-            done(record)
+            report(record, new)
         return out
 
 
-def _start_worker(weight_files: dict[str, Any]) -> None:
-    """A local worker's start: the weight files the parent read (so none is read again)."""
-    from auv_capture_env.policies.pretrained import join_session
+def _run_local(
+    tasks: Iterable[Task | dict[str, Any]], workers: int, weight_files: dict[str, Any]
+) -> Iterator[tuple[dict[str, Any], bool]]:
+    """``(record, newly run)`` per task, in order; a record given in place of a task comes back as it is.
 
+    With workers, at most ``2 * workers`` episodes are in flight: the tasks
+    are drawn from the iterator as results come back, never listed whole.
+    """
+    if workers <= 1:
+        for task in tasks:
+            yield (task, False) if isinstance(task, dict) else (_run_one(task), True)
+        return
+    parent = os.getpid()
+    pool = ProcessPoolExecutor(max_workers=workers, initializer=_start_worker, initargs=(weight_files, parent))
+    window: collections.deque[Future[dict[str, Any]] | dict[str, Any]] = collections.deque()
+    try:
+        for task in tasks:
+            window.append(task if isinstance(task, dict) else pool.submit(_run_one, task))
+            while len(window) > 2 * workers or (window and isinstance(window[0], dict)):
+                yield _settle(window.popleft())
+        while window:
+            yield _settle(window.popleft())
+    finally:
+        for item in window:
+            if isinstance(item, Future):
+                item.cancel()
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _settle(item: Future[dict[str, Any]] | dict[str, Any]) -> tuple[dict[str, Any], bool]:
+    return (item, False) if isinstance(item, dict) else (item.result(), True)
+
+
+def _start_worker(weight_files: dict[str, Any], parent: int) -> None:
+    """A local worker's start: die with the parent, and take the weight files it read (none is read again)."""
+    from auv_capture_env.policies.pretrained import join_session
+    from auv_capture_env.workers import die_with_parent
+
+    die_with_parent(parent)
     join_session(weight_files)
 
 
 def _compare_ray(
-    tasks: list[Task], address: str | None, done: Callable[[dict[str, Any] | None], None]
+    given: Iterable[Task | dict[str, Any]], address: str | None, done: Callable[..., None]
 ) -> list[dict[str, Any]]:
     """The tasks as Ray tasks, one episode each (one CPU each); failures collected, not raised one by one."""
     import ray
+
+    items = list(given)
+    tasks: list[Task] = [t for t in items if not isinstance(t, dict)]
 
     started = not ray.is_initialized()
     if started:
@@ -239,7 +290,12 @@ def _compare_ray(
     finally:
         if started:
             ray.shutdown()
-    records = [r for r in results if r is not None]
+    new = iter(results)
+    merged = [item if isinstance(item, dict) else next(new) for item in items]
+    records = [r for r in merged if r is not None]
+    for item in items:
+        if isinstance(item, dict):
+            done(item, False)
     if failed:
         raise CompareError(records, [failed[k] for k in sorted(failed)])
     return records
@@ -296,24 +352,27 @@ def summary_markdown(rows: Sequence[dict[str, Any]]) -> str:
 def write_outputs(records: Sequence[dict[str, Any]], rows: Sequence[dict[str, Any]], out: str | Path) -> list[Path]:
     """Write ``results.json`` (every record), ``summary.csv`` and ``summary.md`` into ``out``.
 
+    Each file is written whole to a temporary file beside it and renamed
+    (:func:`~auv_capture_env.core.files.atomic_path`): a failure leaves the
+    previous file, never a part of one.
+
     Returns:
         The written paths.
+
+    Raises:
+        OSError: A file could not be written (nothing partial is left).
     """
     folder = Path(out)
     folder.mkdir(parents=True, exist_ok=True)
-    results = folder / "results.json"
-    # Atomically: a failure while writing leaves the previous file, never half of one.
-    partial = folder / f".results.json.{os.getpid()}.tmp"
-    partial.write_text(json.dumps(list(records), indent=1), encoding="utf-8")
-    os.replace(partial, results)
-    summary = folder / "summary.csv"
-    with summary.open("w", newline="", encoding="utf-8") as f:
-        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
-    markdown = folder / "summary.md"
-    markdown.write_text(summary_markdown(rows) + "\n", encoding="utf-8")
-    return [results, summary, markdown]
+    table = io.StringIO(newline="")
+    writer = csv.DictWriter(table, fieldnames=list(rows[0]))
+    writer.writeheader()
+    writer.writerows(rows)
+    return [
+        write_text_atomic(folder / "results.json", json.dumps(list(records), indent=1)),
+        write_text_atomic(folder / "summary.csv", table.getvalue()),
+        write_text_atomic(folder / "summary.md", summary_markdown(rows) + "\n"),
+    ]
 
 
 def _file_stem(policy: str) -> str:
@@ -328,7 +387,8 @@ def _side_by_side(paths: Sequence[Path], out: Path) -> Path:
     images = [iio.imread(p)[..., :3] for p in paths]
     height = max(im.shape[0] for im in images)
     padded = [np.pad(im, ((0, height - im.shape[0]), (0, 0), (0, 0)), constant_values=255) for im in images]
-    iio.imwrite(out, np.concatenate(padded, axis=1))
+    with atomic_path(out) as partial:
+        iio.imwrite(partial, np.concatenate(padded, axis=1))
     return out
 
 
@@ -378,7 +438,8 @@ def write_figures(
     fig.suptitle(f"{scenario}: {len(records) // max(len(policies), 1)} seeds per policy")
     fig.tight_layout()
     path = folder / "boxplots.png"
-    fig.savefig(path)
+    with atomic_path(path) as partial:
+        fig.savefig(partial)
     written.append(path)
 
     speed_fig = Figure(figsize=(10, 2.6 * len(policies)), dpi=100)
@@ -404,6 +465,7 @@ def write_figures(
     speed_fig.axes[0].legend(fontsize=7, ncol=4)
     speed_fig.tight_layout()
     path = folder / "speed.png"
-    speed_fig.savefig(path)
+    with atomic_path(path) as partial:
+        speed_fig.savefig(partial)
     written.append(path)
     return written

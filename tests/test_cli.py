@@ -15,6 +15,7 @@ import yaml
 
 from auv_capture_env.cli import main
 from auv_capture_env.core.config import config_from_dict, config_to_dict
+from auv_capture_env.core.files import read_journal
 from auv_capture_env.scenarios import list_scenarios, load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -342,7 +343,8 @@ def test_compare_journals_each_record_and_keeps_them_when_interrupted(tmp_path, 
     out = tmp_path / "out"
     assert cli_module.main(["compare", "--policies", "greedy", "--seeds", "3", "--out", str(out)]) == 130
     lines = (out / "results.jsonl").read_text(encoding="utf-8").splitlines()
-    assert [json.loads(line)["seed"] for line in lines] == [0, 1]
+    assert json.loads(lines[0])["journal"] == "auv-capture compare"  # the header: what the journal is of
+    assert [json.loads(line)["seed"] for line in lines[1:]] == [0, 1]
     assert "results.jsonl" in capsys.readouterr().err
 
 
@@ -350,9 +352,10 @@ def test_compare_out_writes_results_json_and_the_journal(tmp_path):
     out = tmp_path / "out"
     assert_ok(cli("compare", "--policies", "greedy", "--seeds", "2", "--out", str(out), "--no-figures"))
     records = json.loads((out / "results.json").read_text(encoding="utf-8"))
-    journal = [json.loads(line) for line in (out / "results.jsonl").read_text(encoding="utf-8").splitlines()]
-    assert sorted(r["seed"] for r in journal) == sorted(r["seed"] for r in records) == [0, 1]
-    assert not list(out.glob(".results.json.*.tmp"))
+    journal = read_journal(out / "results.jsonl", header_key="journal")
+    assert journal.header is not None and not journal.truncated
+    assert sorted(r["seed"] for r in journal.records) == sorted(r["seed"] for r in records) == [0, 1]
+    assert not list(out.glob(".*partial*"))
 
 
 def test_compare_set_overrides_the_scenario_for_every_episode(tmp_path):

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from auv_capture_env.core.files import atomic_path
 from auv_capture_env.render.style import auv_colour
 
 __all__ = ["save_grid_series_plot"]
@@ -78,6 +79,9 @@ def save_grid_series_plot(series: Mapping[str, np.ndarray], path: str | Path, ti
     axes[0, 0].legend(fontsize=8, ncol=2, title="black-edged: DJ dangerous", title_fontsize=8)
     fig.suptitle(title or "dynamic grid over time (cf. the paper's Fig. 13)")
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    try:
+        with atomic_path(path) as partial:
+            fig.savefig(partial, dpi=110)
+    finally:
+        plt.close(fig)
     return path

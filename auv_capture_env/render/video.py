@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from auv_capture_env.core.files import atomic_path
 from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.state import WorldState
 
@@ -90,25 +91,26 @@ def save_video(frames: Iterable[np.ndarray], path: str | Path, fps: float = 10, 
     path.parent.mkdir(parents=True, exist_ok=True)
     import imageio.v3 as iio
 
-    if suffix == ".gif":
-        # Pillow keeps the frames until the file closes, then writes them as one animation.
-        with iio.imopen(path, "w", plugin="pillow", extension=".gif") as file:
-            for frame in _progress(checked, path, progress):
-                file.write(frame, is_batch=False, duration=1000.0 / fps, loop=0)  # type: ignore[call-arg]
-    else:
-        import imageio.v2 as iio2
+    with atomic_path(path) as partial:  # renamed onto path only once the file is whole
+        if suffix == ".gif":
+            # Pillow keeps the frames until the file closes, then writes them as one animation.
+            with iio.imopen(partial, "w", plugin="pillow", extension=".gif") as file:
+                for frame in _progress(checked, path, progress):
+                    file.write(frame, is_batch=False, duration=1000.0 / fps, loop=0)  # type: ignore[call-arg]
+        else:
+            import imageio.v2 as iio2
 
-        # H.264 in yuv420p needs even sizes: pad an odd row or column instead of letting ffmpeg rescale.
-        h, w = checked[0].shape[:2]
-        pad = ((0, h % 2), (0, w % 2), (0, 0))
-        writer = iio2.get_writer(
-            path, format="FFMPEG", mode="I", fps=fps, codec="libx264", pixelformat="yuv420p", macro_block_size=1
-        )
-        try:
-            for frame in _progress(checked, path, progress):
-                writer.append_data(np.pad(frame, pad, mode="edge") if (h % 2 or w % 2) else frame)
-        finally:
-            writer.close()
+            # H.264 in yuv420p needs even sizes: pad an odd row or column instead of letting ffmpeg rescale.
+            h, w = checked[0].shape[:2]
+            pad = ((0, h % 2), (0, w % 2), (0, 0))
+            writer = iio2.get_writer(
+                partial, format="FFMPEG", mode="I", fps=fps, codec="libx264", pixelformat="yuv420p", macro_block_size=1
+            )
+            try:
+                for frame in _progress(checked, path, progress):
+                    writer.append_data(np.pad(frame, pad, mode="edge") if (h % 2 or w % 2) else frame)
+            finally:
+                writer.close()
     return path
 
 
@@ -164,5 +166,6 @@ def save_trajectory_plot(
     path.parent.mkdir(parents=True, exist_ok=True)
     import imageio.v3 as iio
 
-    iio.imwrite(path, frame, extension=".png")
+    with atomic_path(path) as partial:
+        iio.imwrite(partial, frame, extension=".png")
     return path
