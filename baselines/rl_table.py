@@ -7,8 +7,11 @@ per scenario, the success rate with its 95% Wilson interval; a cell is marked
 file's metadata), so the other cells of its row measure generalization.
 
 Episode records are appended to ``--records`` as JSON lines while they
-finish; a (scenario, policy) pair already complete there is not run again,
-so an interrupted run resumes and the table can be redrawn for free.
+finish, one whole line per write (the file is never rewritten); an episode
+already there is not run again, so an interrupted run resumes where it
+stopped (a truncated last line, from a kill in the middle of a write, is
+skipped, reported and run again) and the table can be redrawn for free. The
+table and the details are written whole and renamed into place.
 ``--details`` also writes, per scenario, the table of ``auv-capture
 compare`` (every metric, mean and 95% interval) for the same records.
 
@@ -22,13 +25,14 @@ Usage::
 from __future__ import annotations
 
 import argparse
-import json
 import math
+import sys
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from auv_capture_env.compare import compare_policies, summarize, summary_markdown
+from auv_capture_env.compare import MAX_SEEDS, MAX_WORKERS, compare_policies, summarize, summary_markdown
+from auv_capture_env.core.files import Journal, JournalError, read_journal, write_text_atomic
 from auv_capture_env.policies import make_policy
 
 
@@ -53,10 +57,14 @@ def training_scenario(policy: str) -> str | None:
 
 
 def load_records(path: Path | None) -> list[dict[str, Any]]:
-    """The records saved so far (none without a file)."""
-    if path is None or not path.exists():
+    """The whole records saved so far (none without a file), one per (scenario, policy, seed), the last kept."""
+    if path is None:
         return []
-    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+    contents = read_journal(path)
+    if contents.truncated:
+        print(f"{path}: a truncated last record was skipped (it runs again)", file=sys.stderr)
+    unique = {(r["scenario"], r["policy"], r["seed"]): r for r in contents.records}
+    return list(unique.values())
 
 
 def run_missing(
@@ -66,30 +74,25 @@ def run_missing(
     workers: int,
     records_path: Path | None,
 ) -> list[dict[str, Any]]:
-    """Every (scenario, policy, seed) record, running only the pairs the records file lacks."""
+    """Every (scenario, policy, seed) record, running only the episodes the records file lacks (appended to it)."""
     records = load_records(records_path)
-    wanted = set(seeds)
-
-    def line(record: dict[str, Any]) -> str:
-        return json.dumps(record, default=float) + "\n"
-
-    def save(record: dict[str, Any]) -> None:
-        if records_path is not None:
-            with records_path.open("a") as handle:
-                handle.write(line(record))
-
-    for scenario in scenarios:
-        have = {p: {r["seed"] for r in records if r["scenario"] == scenario and r["policy"] == p} for p in policies}
-        todo = [p for p in policies if not wanted <= have[p]]
-        if not todo:
-            continue
-        # A pair not complete is run again whole; its partial records are dropped.
-        records = [r for r in records if not (r["scenario"] == scenario and r["policy"] in todo)]
-        if records_path is not None:
-            records_path.parent.mkdir(parents=True, exist_ok=True)
-            records_path.write_text("".join(line(r) for r in records))
-        print(f"{scenario}: running {', '.join(todo)} on {len(wanted)} seeds", flush=True)
-        records += compare_policies(scenario, todo, list(seeds), workers=workers, on_record=save)
+    journal = None
+    if records_path is not None:
+        records_path.parent.mkdir(parents=True, exist_ok=True)
+        journal = Journal(records_path, keep=read_journal(records_path).size)  # cut a truncated last line
+    try:
+        for scenario in scenarios:
+            done = {(r["policy"], r["seed"]): r for r in records if r["scenario"] == scenario}
+            missing = sum((p, s) not in done for p in policies for s in seeds)
+            if not missing:
+                continue
+            print(f"{scenario}: running {missing} episodes of {', '.join(policies)} on {len(seeds)} seeds", flush=True)
+            save = journal.append if journal is not None else None
+            result = compare_policies(scenario, policies, list(seeds), workers=workers, on_record=save, done=done)
+            records += [r for r in result if (r["policy"], r["seed"]) not in done]
+    finally:
+        if journal is not None:
+            journal.close()
     return records
 
 
@@ -137,8 +140,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", type=Path, default=None, help="also write the table here")
     parser.add_argument("--details", type=Path, default=None, help="also write every metric, per scenario, here")
     args = parser.parse_args(argv)
-    if args.seeds < 1:
-        parser.error("--seeds must be at least 1")
+    if not 1 <= args.seeds <= MAX_SEEDS:
+        parser.error(f"--seeds must be in 1..{MAX_SEEDS}")
+    if not 1 <= args.workers <= MAX_WORKERS:
+        parser.error(f"--workers must be in 1..{MAX_WORKERS}")
     policies = [p for p in args.policies.split(",") if p]
     scenarios = [s for s in args.scenarios.split(",") if s]
     for policy in policies:
@@ -147,17 +152,36 @@ def main(argv: list[str] | None = None) -> int:
         except (KeyError, ValueError, FileNotFoundError) as exc:
             parser.error(f"--policies: {policy!r}: {exc}")
     seeds = range(args.seed, args.seed + args.seeds)
-    records = run_missing(policies, scenarios, seeds, args.workers, args.records)
+    try:
+        records = run_missing(policies, scenarios, seeds, args.workers, args.records)
+    except JournalError as exc:
+        print(f"rl_table.py: error: --records: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        print(
+            f"rl_table.py: error: cannot write {exc.filename or args.records}: {exc.strerror or exc}", file=sys.stderr
+        )
+        return 2
+    except KeyboardInterrupt:
+        print(
+            f"rl_table.py: interrupted; the finished episodes are in {args.records}: run again to resume",
+            file=sys.stderr,
+        )
+        return 130
     table = success_table(records, policies, scenarios, seeds)
     note = (
         f"Success on seeds {seeds.start}-{seeds.stop - 1} ({len(seeds)} episodes per cell; 95% Wilson interval); "
         "* marks the scenario the policy was trained on."
     )
     print(table + "\n\n" + note)
-    if args.out is not None:
-        args.out.write_text(table + "\n\n" + note + "\n")
-    if args.details is not None:
-        args.details.write_text(details_markdown(records, policies, scenarios, seeds))
+    try:
+        if args.out is not None:
+            write_text_atomic(args.out, table + "\n\n" + note + "\n")
+        if args.details is not None:
+            write_text_atomic(args.details, details_markdown(records, policies, scenarios, seeds))
+    except OSError as exc:
+        print(f"rl_table.py: error: cannot write {exc.filename}: {exc.strerror or exc}", file=sys.stderr)
+        return 2
     return 0
 
 
