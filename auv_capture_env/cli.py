@@ -13,7 +13,8 @@ Usage::
 
 Episode ``k`` of a run uses seed ``seed + k``. ``--render`` writes the first
 episode as a video, ``--plot`` its final state with the trajectories as a
-PNG. ``--json`` prints one JSON record per episode (or writes them to PATH as
+PNG; both keep a bounded history (at most 400 frames and 5000 states: an
+episode longer than that is filmed and traced every k-th step). ``--json`` prints one JSON record per episode (or writes them to PATH as
 JSON lines) with the keys ``scenario``, ``policy``, ``seed``, ``success``,
 ``steps``, ``capture_time``, ``collisions``, ``path_length``, ``turns`` and
 ``energy`` (the last three are lists, one value per AUV), and more.
@@ -96,6 +97,12 @@ _COLUMNS: tuple[tuple[str, str, str], ...] = (
     ("energy_total", "energy", "{:.0f}"),
     ("collisions", "collisions", "{:d}"),
 )
+
+
+MAX_KEPT_FRAMES = 400
+"""Most frames ``--render`` keeps (about 1.6 MB each): a longer episode is filmed every k-th step."""
+MAX_KEPT_STATES = 5000
+"""Most world states ``--plot`` keeps for the trajectories: a longer episode is drawn every k-th step."""
 
 
 class CLIError(Exception):
@@ -305,6 +312,9 @@ def _run_episodes(
     bar: Any,
 ) -> None:
     """``run``'s episodes: each record printed or appended to the journal as soon as it is made."""
+    # --render and --plot keep at most MAX_KEPT_FRAMES frames and MAX_KEPT_STATES states of the first episode.
+    render_every = math.ceil((env.config.max_steps + 1) / MAX_KEPT_FRAMES) if args.render else 1
+    plot_every = math.ceil((env.config.max_steps + 1) / MAX_KEPT_STATES) if args.plot else 1
     for k in range(args.episodes):
         first = k == 0
         metrics = run_episode(
@@ -313,6 +323,7 @@ def _run_episodes(
             seed=args.seed + k,
             render=bool(args.render) and first,
             keep_states=bool(args.plot) and first,
+            keep_every=max(render_every, plot_every) if first else 1,
         )
         frames, states = metrics.pop("frames", None), metrics.pop("states", None)
         if first:

@@ -15,7 +15,12 @@ __all__ = ["run_episode"]
 
 
 def run_episode(
-    env: AUVCaptureEnv, policy: Policy, seed: int, render: bool = False, keep_states: bool = False
+    env: AUVCaptureEnv,
+    policy: Policy,
+    seed: int,
+    render: bool = False,
+    keep_states: bool = False,
+    keep_every: int = 1,
 ) -> dict[str, Any]:
     """One episode of ``policy`` on ``env`` from ``reset(seed=seed)``.
 
@@ -35,6 +40,9 @@ def run_episode(
             before each frame.
         keep_states: Also return ``states``, a copy of the world state after
             reset and after every step (for trajectory plots).
+        keep_every: Keep the frames and states of every ``keep_every``-th
+            step only (and always the last), so that a long episode's history
+            stays bounded; 1 keeps them all.
 
     Returns:
         The env's :attr:`~auv_capture_env.env.parallel_env.AUVCaptureEnv.episode_metrics` plus ``seed``, ``policy``, ``return``
@@ -64,6 +72,8 @@ def run_episode(
     planned = getattr(policy, "planned_paths", None)
     n = len(env.possible_agents)
     deviation: list[list[float]] = [[] for _ in range(n)]
+    if isinstance(keep_every, bool) or not isinstance(keep_every, int) or keep_every < 1:
+        raise ValueError(f"keep_every must be a positive int, got {keep_every!r}")
     while env.agents:
         view = env.team_view()
         start = time.perf_counter()
@@ -75,9 +85,10 @@ def run_episode(
         if observe is not None and env.agents:
             observe(observations)
         total += sum(rewards.values())
-        if render:
+        kept = len(decision_s) % keep_every == 0 or not env.agents  # the step's index, and the last step
+        if render and kept:
             frames.append(_frame(env, overlays))
-        if keep_states:
+        if keep_states and kept:
             states.append(env.world_state.copy())
     metrics = env.episode_metrics
     assert metrics is not None, "the env ended an episode without episode_metrics"

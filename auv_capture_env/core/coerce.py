@@ -29,6 +29,7 @@ from typing import Any, Literal, Union, get_args, get_origin
 
 __all__ = [
     "FLOAT32_MAX",
+    "MAX_LIST_ENTRIES",
     "Bound",
     "ConfigError",
     "build_dataclass",
@@ -57,6 +58,8 @@ class ConfigError(ValueError):
 
 FLOAT32_MAX = 3.4028234663852886e38
 """Largest finite float32: config numbers beyond it are refused (observations are float32)."""
+MAX_LIST_ENTRIES = 4096
+"""Longest list a config value may be, checked before its entries are (the sections bound each list further)."""
 
 
 def check_types(section: Any) -> None:
@@ -172,6 +175,7 @@ def coerce_value(value: Any, hint: Any, key: str) -> Any:
         require(isinstance(value, (list, tuple)), key, f"must be a list, got {type(value).__name__} {_shown(value)}")
         args = get_args(hint)
         if len(args) == 2 and args[1] is Ellipsis:
+            require(len(value) <= MAX_LIST_ENTRIES, key, f"at most {MAX_LIST_ENTRIES} entries, got {len(value)}")
             return tuple(coerce_value(v, args[0], f"{key}[{i}]") for i, v in enumerate(value))
         require(len(value) == len(args), key, f"must have {len(args)} entries, got {len(value)}")
         return tuple(coerce_value(v, a, f"{key}[{i}]") for i, (v, a) in enumerate(zip(value, args, strict=True)))

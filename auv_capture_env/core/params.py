@@ -267,6 +267,7 @@ class StaticObstacleParams:
         _within_range(self.radius_range, "radius_range", LENGTH)
         _within(self.clearance, "clearance", LENGTH_OR_ZERO)
         if self.circles is not None:
+            _require(len(self.circles) <= 512, "circles", f"at most 512 obstacles, as count, got {len(self.circles)}")
             for i, (x, y, r) in enumerate(self.circles):
                 _require(_finite(x) and _finite(y), f"circles[{i}]", "centre must be finite")
                 _within(r, f"circles[{i}][2]", LENGTH)

@@ -21,10 +21,31 @@ from auv_capture_env.env.transition import Batch, Transition
 if TYPE_CHECKING:
     from auv_capture_env.vector.gym import AUVCaptureGymVectorEnv
 
-__all__ = ["AUTORESET_MODES", "AUVCaptureVectorEnv"]
+__all__ = ["AUTORESET_MODES", "MAX_BATCH_ELEMENTS", "MAX_NUM_ENVS", "AUVCaptureVectorEnv", "elements_per_world"]
 
 AUTORESET_MODES = ("same_step", "next_step")
 """The autoreset modes the vector env offers (Gymnasium's names)."""
+MAX_NUM_ENVS = 65_536
+"""Most worlds in one vector env."""
+MAX_BATCH_ELEMENTS = 2**27
+"""Most array elements the step's largest temporaries may hold over all worlds (about 1 GB of float64)."""
+
+
+def elements_per_world(config: EnvConfig) -> int:
+    """An upper estimate of the array elements of one world's largest step temporaries.
+
+    The sonar's beams against every obstacle and wall, the grid's cells (each
+    against every vortex of a ``vortex`` current) and the contact pairs: the
+    terms that grow with the config's counts and the grid's size.
+    """
+    n = config.auv.count
+    m = config.static_obstacles.num_obstacles + config.moving_obstacles.num_obstacles
+    sonar = n * config.sensors.num_beams * (m + 4)
+    grid = 0
+    if config.grid.enabled:
+        vortices = config.current.num_vortices if config.current.kind == "vortex" else 0
+        grid = n * config.grid.size**2 * (1 + vortices)
+    return sonar + grid + n * (n + m)
 
 
 class AUVCaptureVectorEnv:
@@ -172,7 +193,11 @@ class AUVCaptureVectorEnv:
     Raises:
         ValueError: ``num_envs``, ``autoreset_mode`` or ``threads`` is not
             valid (``threads`` is an int from 1 to numba's
-            ``NUMBA_NUM_THREADS``; 1 when the kernels are off).
+            ``NUMBA_NUM_THREADS``; 1 when the kernels are off), or the batch
+            is too large: at most :data:`MAX_NUM_ENVS` worlds, and at most
+            :data:`MAX_BATCH_ELEMENTS` elements of step temporaries over all
+            worlds (:func:`elements_per_world`), both checked before anything
+            is allocated.
     """
 
     metadata: ClassVar[dict[str, Any]] = {"name": "auv_capture_vector_v1", "autoreset_modes": AUTORESET_MODES}
@@ -193,6 +218,8 @@ class AUVCaptureVectorEnv:
     ) -> None:
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
             raise ValueError(f"num_envs must be a positive int, got {num_envs!r}")
+        if num_envs > MAX_NUM_ENVS:
+            raise ValueError(f"num_envs must be at most {MAX_NUM_ENVS}, got {num_envs}")
         mode = getattr(autoreset_mode, "name", autoreset_mode)  # also Gymnasium's AutoresetMode enum
         mode = mode.lower() if isinstance(mode, str) else mode
         if mode not in AUTORESET_MODES:
@@ -203,6 +230,12 @@ class AUVCaptureVectorEnv:
         #: Threads of the kernels that loop over the worlds (see Args).
         self.threads: int = int(threads)
         cfg = resolve_config(config, scenario, **sections)
+        per_world = elements_per_world(cfg)
+        if num_envs * per_world > MAX_BATCH_ELEMENTS:
+            raise ValueError(
+                f"num_envs={num_envs} with this config needs about {num_envs * per_world:.3g} array elements a step, "
+                f"more than the {MAX_BATCH_ELEMENTS:.3g} allowed: use at most {MAX_BATCH_ELEMENTS // per_world} worlds"
+            )
         self.config: EnvConfig = cfg
         self.num_envs = int(num_envs)
         self.num_agents = cfg.auv.count
