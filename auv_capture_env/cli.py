@@ -274,7 +274,10 @@ def cmd_run(args: argparse.Namespace) -> int:
     results: list[dict[str, Any]] = []
     bar = _progress(args.episodes)
     try:
-        _run_episodes(args, env, policy, scenario, json_out, results, bar)
+        try:
+            _run_episodes(args, env, policy, scenario, json_out, results, bar)
+        except SystemError as exc:
+            raise _interrupt_or(exc) from None
     except KeyboardInterrupt:
         where = f"; the {len(results)} finished episode(s) are in {args.json}" if json_out is not None else ""
         print(f"{PROG}: interrupted{where}", file=sys.stderr)
@@ -292,6 +295,12 @@ def cmd_run(args: argparse.Namespace) -> int:
         if json_out is not None:
             print(f"wrote {args.json} ({len(results)} records)")
     return 0
+
+
+def _interrupt_or(exc: SystemError) -> BaseException:
+    """The ``KeyboardInterrupt`` behind a ``SystemError`` (Ctrl-C during a compiled call makes one), else ``exc``."""
+    context = exc.__context__ or exc.__cause__
+    return context if isinstance(context, KeyboardInterrupt) else exc
 
 
 def _open_journal(path: Path, option: str, keep: int = 0, header: dict[str, Any] | None = None) -> Journal:
@@ -436,17 +445,20 @@ def cmd_compare(args: argparse.Namespace) -> int:
             bar.update(1)
 
     try:
-        records = compare_policies(
-            scenario,
-            policies,
-            seeds,
-            workers=args.workers,
-            on_record=finished,
-            backend=args.backend,
-            address=args.address,
-            overrides=overrides,
-            done=done,
-        )
+        try:
+            records = compare_policies(
+                scenario,
+                policies,
+                seeds,
+                workers=args.workers,
+                on_record=finished,
+                backend=args.backend,
+                address=args.address,
+                overrides=overrides,
+                done=done,
+            )
+        except SystemError as exc:
+            raise _interrupt_or(exc) from None
     except CompareError as exc:  # some Ray tasks failed: report them, keep the others' results
         records, failures = exc.records, exc.failures
     except KeyboardInterrupt:

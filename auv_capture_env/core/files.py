@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
+import secrets
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -53,9 +53,13 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
         OSError: The folder does not exist or is not writable, or the disk is full.
     """
     target = Path(path)
-    fd, name = tempfile.mkstemp(prefix=f".{target.stem}.", suffix=f".partial{target.suffix}", dir=target.parent)
-    os.close(fd)
-    partial = Path(name)
+    while True:  # a fresh name, made with the umask's permissions (as the final file would be)
+        partial = target.with_name(f".{target.stem}.{secrets.token_hex(4)}.partial{target.suffix}")
+        try:
+            os.close(os.open(partial, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
+            break
+        except FileExistsError:
+            continue
     try:
         yield partial
         _fsync(partial)
