@@ -109,6 +109,14 @@ def test_a_file_size_limit_on_results_json_leaves_no_partial_file(uninterrupted,
     assert (out / "results.jsonl").read_bytes() == journal
 
 
+@pytest.mark.skipif(not LINUX, reason="RLIMIT_FSIZE behaviour is Linux's")
+@pytest.mark.parametrize(("option", "name"), [("--render", "episode.gif"), ("--plot", "final.png")])
+def test_a_picture_beyond_a_file_size_limit_is_one_line_and_leaves_nothing(tmp_path, option, name):
+    proc = cli("run", "--set", "max_steps=10", option, str(tmp_path / name), limit_bytes=100_000)
+    assert_one_line_error(proc, "cannot write picture")
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_unwritable_targets_are_one_line_errors(tmp_path):
     assert_one_line_error(cli("run", "--json", "/dev/full", "--set", "max_steps=5"), "--json")
     assert_one_line_error(cli("run", "--json", str(tmp_path), "--set", "max_steps=5"), "is a folder")

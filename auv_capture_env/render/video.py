@@ -8,6 +8,7 @@ extra). A tqdm progress bar is shown while writing when tqdm is installed.
 
 from __future__ import annotations
 
+import io
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
@@ -93,10 +94,13 @@ def save_video(frames: Iterable[np.ndarray], path: str | Path, fps: float = 10, 
 
     with atomic_path(path) as partial:  # renamed onto path only once the file is whole
         if suffix == ".gif":
-            # Pillow keeps the frames until the file closes, then writes them as one animation.
-            with iio.imopen(partial, "w", plugin="pillow", extension=".gif") as file:
+            # Pillow keeps the frames until the file closes, then writes them as one animation: into memory
+            # first, so that a failed write to disk is one OSError (not a second one from the plugin's __del__).
+            encoded = io.BytesIO()
+            with iio.imopen(encoded, "w", plugin="pillow", extension=".gif") as file:
                 for frame in _progress(checked, path, progress):
                     file.write(frame, is_batch=False, duration=1000.0 / fps, loop=0)  # type: ignore[call-arg]
+            partial.write_bytes(encoded.getvalue())
         else:
             import imageio.v2 as iio2
 
