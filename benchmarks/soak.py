@@ -15,9 +15,17 @@ Not part of CI (the default million steps take minutes). It steps
 The run exits with status 1 when RSS grew by more than ``--max-growth-mib``
 (default 50) between the end of the warm-up (the first 10%) and the end.
 
+With ``--num-envs B`` it soaks the vector env instead: ``B`` worlds of
+``--scenario`` stepped together (``--steps`` counts world-steps, B per
+call), every observation checked finite and inside the declared space. The
+acceptance run of issue 36 is 256 worlds of ``random_crossing_dynamic_current``
+for 10M world-steps (about 8-10 minutes on a free core)::
+
+    python benchmarks/soak.py --num-envs 256 --scenario random_crossing_dynamic_current --steps 10000000
+
 Usage::
 
-    python benchmarks/soak.py [--steps 1000000] [--seed 0] [--max-growth-mib 50]
+    python benchmarks/soak.py [--steps 1000000] [--seed 0] [--max-growth-mib 50] [--num-envs B --scenario NAME]
 """
 
 from __future__ import annotations
@@ -31,9 +39,10 @@ import time
 from typing import Any
 
 import numpy as np
+from _machine import cpu_model  # benchmarks/ is on sys.path when a script runs
 from gymnasium import spaces
 
-from auv_capture_env import auv_capture_v1
+from auv_capture_env import AUVCaptureVectorEnv, auv_capture_v1
 
 MIB = 1024 * 1024
 CHECKPOINTS = 10
@@ -109,12 +118,53 @@ def soak(steps: int, seed: int, progress: Any = None) -> dict[str, Any]:
     return {"steps": steps, "episodes": episode, "wall_s": wall, "rss": rss, "peak_rss": peak_rss_bytes()}
 
 
+def soak_vector(num_envs: int, world_steps: int, seed: int, scenario: str, progress: Any = None) -> dict[str, Any]:
+    """The soak on ``num_envs`` worlds of ``scenario``; ``world_steps`` in all (``num_envs`` per call)."""
+    env = AUVCaptureVectorEnv(num_envs, scenario=scenario)
+    space = env.single_observation_space
+    assert isinstance(space, spaces.Box)
+    low, high = space.low, space.high
+    rng = np.random.default_rng(seed)
+    calls = max(CHECKPOINTS, world_steps // num_envs)
+    checkpoints = {max(1, calls * k // CHECKPOINTS) for k in range(1, CHECKPOINTS + 1)}
+    rss = {"start": rss_bytes()}
+    obs, _ = env.reset(seed=seed)
+    episodes = num_envs
+    shape = env.action_space.shape
+    assert shape is not None
+    start = time.perf_counter()
+    for call in range(1, calls + 1):
+        obs, rewards, _, _, infos = env.step(rng.uniform(-1.0, 1.0, size=shape).astype(np.float32))
+        episodes += int(infos["episode_done"].sum())
+        if not (np.isfinite(obs).all() and np.isfinite(rewards).all()):
+            raise FloatingPointError(f"call {call}: a non-finite observation or reward")
+        if not ((obs >= low) & (obs <= high)).all():
+            raise FloatingPointError(f"call {call}: an observation outside the declared space")
+        if progress is not None and call % max(1, calls // 1000) == 0:
+            progress.update(call * num_envs - progress.n)
+        if call in checkpoints:
+            now = rss_bytes()
+            rss.setdefault("warmup", now)
+            rate = call * num_envs / (time.perf_counter() - start)
+            line = (
+                f"world-step {call * num_envs:>11,}  episodes {episodes:>8,}  {rate:>8,.0f}/s  RSS {now / MIB:7.1f} MiB"
+            )
+            (progress.write if progress is not None else print)(line)
+    wall = time.perf_counter() - start
+    rss["end"] = rss_bytes()
+    return {"steps": calls * num_envs, "episodes": episodes, "wall_s": wall, "rss": rss, "peak_rss": peak_rss_bytes()}
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=1_000_000, help="env steps in all (default 1,000,000)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the env's first reset and of the actions")
     parser.add_argument(
         "--max-growth-mib", type=float, default=50.0, help="largest RSS growth after the warm-up (default 50 MiB)"
+    )
+    parser.add_argument("--num-envs", type=int, default=0, help="soak the vector env with this many worlds")
+    parser.add_argument(
+        "--scenario", default="paper_default", help="with --num-envs: the scenario (default %(default)s)"
     )
     args = parser.parse_args()
     if args.steps < CHECKPOINTS:
@@ -123,11 +173,15 @@ def main() -> int:
         from tqdm import tqdm
     except ImportError:
         tqdm = None
-    print(f"soak: {args.steps:,} random-action steps, seed {args.seed}, default config")
-    print(f"machine: {platform.machine()}, python {platform.python_version()}, numpy {np.__version__}")
+    what = f"{args.num_envs} worlds of {args.scenario}" if args.num_envs else "default config"
+    print(f"soak: {args.steps:,} random-action steps, seed {args.seed}, {what}")
+    print(f"machine: {cpu_model()}, python {platform.python_version()}, numpy {np.__version__}")
     bar = tqdm(total=args.steps, unit="step", mininterval=1.0) if tqdm is not None else None
     try:
-        result = soak(args.steps, args.seed, bar)
+        if args.num_envs:
+            result = soak_vector(args.num_envs, args.steps, args.seed, args.scenario, bar)
+        else:
+            result = soak(args.steps, args.seed, bar)
     finally:
         if bar is not None:
             bar.close()
