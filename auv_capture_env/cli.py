@@ -43,7 +43,6 @@ Torch is never imported; matplotlib and imageio only when a picture is written.
 from __future__ import annotations
 
 import argparse
-import hashlib
 import importlib.util
 import json
 import math
@@ -77,7 +76,7 @@ from auv_capture_env.env.observations import observation_layout
 from auv_capture_env.env.parallel_env import resolve_config
 from auv_capture_env.policies import make_policy, policy_names
 from auv_capture_env.policies.base import is_policy_name, policy_prefixes
-from auv_capture_env.policies.pretrained import policy_file
+from auv_capture_env.policies.pretrained import policy_file, reading_once, session_weights
 from auv_capture_env.rollout import run_episode
 from auv_capture_env.scenarios import ScenarioError, list_scenarios
 from auv_capture_env.scenarios.yaml_io import YAMLInputError, one_line, parse_yaml
@@ -410,7 +409,17 @@ def cmd_scenarios(args: argparse.Namespace) -> int:  # noqa: ARG001 - the subcom
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
-    """``auv-capture compare``: every policy on the same seeded episodes, a table, files and figures."""
+    """``auv-capture compare``: every policy on the same seeded episodes, a table, files and figures.
+
+    Runs in one weight-file session: each ``npz:``/``pretrained:`` file is read once, for the usage
+    checks, the journal's identity and every episode alike.
+    """
+    with reading_once():
+        return _compare(args)
+
+
+def _compare(args: argparse.Namespace) -> int:
+    """:func:`cmd_compare` inside its session."""
     policies = [p.strip() for p in args.policies.split(",") if p.strip()]
     unknown = [p for p in policies if not is_policy_name(p)]
     if not policies or unknown:
@@ -510,8 +519,8 @@ def _compare_identity(config: EnvConfig, scenario: str, policies: Sequence[str],
     weights = {}
     for p in policies:
         path = policy_file(p)
-        if path is not None:
-            weights[p] = hashlib.sha256(path.read_bytes()).hexdigest()
+        if path is not None:  # read in this run's session: the same bytes the episodes use
+            weights[p] = session_weights(path).sha256
     identity = {
         JOURNAL_KEY: "auv-capture compare",
         "version": 1,

@@ -142,7 +142,7 @@ def test_an_unused_huge_member_is_refused_from_the_zip_header_without_decompress
 def test_a_session_reads_each_file_once_and_reports_a_changed_file(good, tmp_path, monkeypatch):
     reads = []
     real = npz_format.read_members
-    monkeypatch.setattr("auv_capture_env.policies.pretrained.read_members", lambda p: reads.append(p) or real(p))
+    monkeypatch.setattr("auv_capture_env.policies.pretrained.read_members", lambda *a: reads.append(a) or real(*a))
     with reading_once([f"npz:{good}"]):
         first = session_weights(good)
         assert session_weights(good) is first and len(reads) == 1
@@ -164,3 +164,15 @@ def test_the_command_line_reports_a_bad_file_in_one_line(good, tmp_path):
     assert out.returncode == 2, out.stderr
     assert "Traceback" not in out.stderr and len(out.stderr.strip().splitlines()) == 1
     assert "obs_clip" in out.stderr and str(bad) in out.stderr
+
+
+def test_a_compare_run_reads_its_weight_file_once(good, tmp_path, monkeypatch):
+    from auv_capture_env.cli import main
+    from auv_capture_env.policies import pretrained
+
+    reads = []
+    real = pretrained.read_bounded
+    monkeypatch.setattr(pretrained, "read_bounded", lambda p: reads.append(p) or real(p))
+    args = ["compare", "--scenario", "random_easy", "--policies", f"npz:{good}", "--seeds", "3"]
+    assert main([*args, "--set", "max_steps=5", "--out", str(tmp_path / "out"), "--no-figures"]) == 0
+    assert len(reads) == 1  # the usage check, the journal's digest and the three episodes share one read

@@ -24,8 +24,10 @@ A new member is one line in :data:`SCHEMA`.
 
 from __future__ import annotations
 
+import io
 import json
 import math
+import os
 import re
 import zipfile
 from collections.abc import Callable
@@ -43,6 +45,7 @@ __all__ = [
     "SCHEMA",
     "Member",
     "WeightFileError",
+    "read_bounded",
     "read_members",
 ]
 
@@ -254,11 +257,32 @@ def _read_array(zf: zipfile.ZipFile, info: zipfile.ZipInfo, member: Member) -> n
     return np.frombuffer(data, dtype=dtype).reshape(shape, order="F" if fortran else "C")
 
 
-def read_members(path: str | Path) -> dict[str, Any]:
+def read_bounded(path: str | Path) -> bytes:
+    """The bytes of a weight file, read once, refused unread above :data:`MAX_FILE_BYTES`.
+
+    Raises:
+        FileNotFoundError: No such file.
+        WeightFileError: The file is larger than the bound, or cannot be read.
+    """
+    file = Path(path)
+    if not file.is_file():
+        raise FileNotFoundError(f"no weight file {str(path)!r}")
+    try:
+        with file.open("rb") as f:
+            size = os.fstat(f.fileno()).st_size
+            if size > MAX_FILE_BYTES:
+                raise WeightFileError(file, "", f"is {size} bytes, more than the {MAX_FILE_BYTES} allowed")
+            return f.read(MAX_FILE_BYTES + 1)
+    except OSError as exc:
+        raise WeightFileError(file, "", f"cannot be read ({exc.strerror or exc})") from None
+
+
+def read_members(path: str | Path, data: bytes | None = None) -> dict[str, Any]:
     """Every member of a weight file, each checked by its schema line, as values (ints, strings, dicts, arrays).
 
     Args:
-        path: The ``.npz`` file.
+        path: The ``.npz`` file (named in errors).
+        data: Its bytes, if already read (:func:`read_bounded`); else it is read now.
 
     Returns:
         ``{member name: value}``; only members the file holds.
@@ -270,10 +294,12 @@ def read_members(path: str | Path) -> dict[str, Any]:
             breaking its rule, or more than :data:`MAX_FILE_BYTES` in all.
     """
     file = Path(path)
-    if not file.is_file():
-        raise FileNotFoundError(f"no weight file {str(path)!r}")
+    if data is None:
+        data = read_bounded(file)
+    if len(data) > MAX_FILE_BYTES:
+        raise WeightFileError(file, "", f"is more than the {MAX_FILE_BYTES} bytes allowed")
     try:
-        zf = zipfile.ZipFile(file)
+        zf = zipfile.ZipFile(io.BytesIO(data))
     except (zipfile.BadZipFile, OSError) as exc:
         raise WeightFileError(file, "", f"is not a numpy .npz weight file ({exc})") from None
     with zf:

@@ -43,6 +43,7 @@ and step.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import warnings
@@ -57,7 +58,13 @@ import numpy as np
 from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.views import TeamView
 from auv_capture_env.policies.base import Policy, register_policy, register_policy_prefix
-from auv_capture_env.policies.npz_format import ACTIVATIONS, FORMAT_VERSION, WeightFileError, read_members
+from auv_capture_env.policies.npz_format import (
+    ACTIVATIONS,
+    FORMAT_VERSION,
+    WeightFileError,
+    read_bounded,
+    read_members,
+)
 from auv_capture_env.policies.observing import ObservingPolicy
 
 __all__ = [
@@ -96,6 +103,7 @@ class PretrainedWeights:
         obs_epsilon: ``VecNormalize``'s ``epsilon``.
         metadata: Free-form provenance (recipe, seed, commit, steps, evaluation).
         frames: K, the number of stacked observations the first layer reads (``K * D`` inputs).
+        sha256: Digest of the file the weights were read from (``""`` for weights made in memory).
     """
 
     weights: list[np.ndarray]
@@ -109,6 +117,7 @@ class PretrainedWeights:
     obs_epsilon: float = 1e-8
     metadata: dict[str, Any] = field(default_factory=dict)
     frames: int = 1
+    sha256: str = ""
 
     @property
     def obs_size(self) -> int:
@@ -304,7 +313,8 @@ def load_weights(path: str | Path) -> PretrainedWeights:
             one line naming the file and the member that is missing or wrong.
     """
     file = Path(path)
-    m = read_members(file)
+    data = read_bounded(file)  # the file is read once: the digest and the members come from these bytes
+    m = read_members(file, data)
     n_layers = m["n_layers"]
     layers = {name for name in m if name.startswith("layer_")}
     expected = {f"layer_{i}_{part}" for i in range(n_layers) for part in ("weight", "bias")}
@@ -332,6 +342,7 @@ def load_weights(path: str | Path) -> PretrainedWeights:
         obs_epsilon=m.get("obs_epsilon", 1e-8),
         metadata=m.get("metadata_json", {}),
         frames=m.get("frames", 1),
+        sha256=hashlib.sha256(data).hexdigest(),
     )
     try:
         weights.validate(str(file))
