@@ -303,3 +303,29 @@ def test_a_long_episode_keeps_a_bounded_history():
     steps = result["steps"]
     assert len(result["states"]) == 1 + steps // 10 + (steps % 10 != 0)  # the reset, every 10th step, the last
     assert result["states"][-1].t[0] == steps
+
+
+def test_rl_table_resumes_a_killed_run_to_the_same_table_and_records(tmp_path):
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("rl_table_hostile", ROOT / "baselines" / "rl_table.py")
+    assert spec is not None and spec.loader is not None
+    rl_table = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(rl_table)
+
+    def run(folder: Path) -> tuple[str, list[dict]]:
+        args = ["--policies", "greedy,apf", "--scenarios", "random_easy,paper_no_current", "--seeds", "2"]
+        assert rl_table.main([*args, "--records", str(folder / "r.jsonl"), "--out", str(folder / "t.md")]) == 0
+        records = read_journal(folder / "r.jsonl").records
+        for r in records:
+            for key in r["wall_clock_fields"]:
+                r[key] = None
+        return (folder / "t.md").read_text(encoding="utf-8"), records
+
+    (tmp_path / "full").mkdir()
+    (tmp_path / "cut").mkdir()
+    table, records = run(tmp_path / "full")
+    lines = (tmp_path / "full" / "r.jsonl").read_bytes().splitlines(keepends=True)
+    assert len(lines) == 8
+    (tmp_path / "cut" / "r.jsonl").write_bytes(b"".join(lines[:5]) + lines[5][:30])  # killed mid-write
+    assert run(tmp_path / "cut") == (table, records)  # appended, not rewritten: the same records in order
