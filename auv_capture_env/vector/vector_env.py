@@ -14,38 +14,18 @@ from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.random import BatchedGenerator
 from auv_capture_env.core.state import COLLISION_KINDS, WorldState
 from auv_capture_env.env.actions import InvalidActionError
-from auv_capture_env.env.parallel_env import MAX_SEED, check_reset_arguments, resolve_config
+from auv_capture_env.env.parallel_env import check_reset_arguments, resolve_config
 from auv_capture_env.env.rewards import REWARD_PARTS, parts_as_dict
 from auv_capture_env.env.transition import Batch, Transition
+from auv_capture_env.vector.limits import check_batch, episode_seeds
 
 if TYPE_CHECKING:
     from auv_capture_env.vector.gym import AUVCaptureGymVectorEnv
 
-__all__ = ["AUTORESET_MODES", "MAX_BATCH_ELEMENTS", "MAX_NUM_ENVS", "AUVCaptureVectorEnv", "elements_per_world"]
+__all__ = ["AUTORESET_MODES", "AUVCaptureVectorEnv"]
 
 AUTORESET_MODES = ("same_step", "next_step")
 """The autoreset modes the vector env offers (Gymnasium's names)."""
-MAX_NUM_ENVS = 65_536
-"""Most worlds in one vector env."""
-MAX_BATCH_ELEMENTS = 2**27
-"""Most array elements the step's largest temporaries may hold over all worlds (about 1 GB of float64)."""
-
-
-def elements_per_world(config: EnvConfig) -> int:
-    """An upper estimate of the array elements of one world's largest step temporaries.
-
-    The sonar's beams against every obstacle and wall, the grid's cells (each
-    against every vortex of a ``vortex`` current) and the contact pairs: the
-    terms that grow with the config's counts and the grid's size.
-    """
-    n = config.auv.count
-    m = config.static_obstacles.num_obstacles + config.moving_obstacles.num_obstacles
-    sonar = n * config.sensors.num_beams * (m + 4)
-    grid = 0
-    if config.grid.enabled:
-        vortices = config.current.num_vortices if config.current.kind == "vortex" else 0
-        grid = n * config.grid.size**2 * (1 + vortices)
-    return sonar + grid + n * (n + m)
 
 
 class AUVCaptureVectorEnv:
@@ -194,10 +174,8 @@ class AUVCaptureVectorEnv:
         ValueError: ``num_envs``, ``autoreset_mode`` or ``threads`` is not
             valid (``threads`` is an int from 1 to numba's
             ``NUMBA_NUM_THREADS``; 1 when the kernels are off), or the batch
-            is too large: at most :data:`MAX_NUM_ENVS` worlds, and at most
-            :data:`MAX_BATCH_ELEMENTS` elements of step temporaries over all
-            worlds (:func:`elements_per_world`), both checked before anything
-            is allocated.
+            is too large (:func:`~auv_capture_env.vector.limits.check_batch`,
+            checked before anything is allocated).
     """
 
     metadata: ClassVar[dict[str, Any]] = {"name": "auv_capture_vector_v1", "autoreset_modes": AUTORESET_MODES}
@@ -218,8 +196,7 @@ class AUVCaptureVectorEnv:
     ) -> None:
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
             raise ValueError(f"num_envs must be a positive int, got {num_envs!r}")
-        if num_envs > MAX_NUM_ENVS:
-            raise ValueError(f"num_envs must be at most {MAX_NUM_ENVS}, got {num_envs}")
+        check_batch(num_envs)
         mode = getattr(autoreset_mode, "name", autoreset_mode)  # also Gymnasium's AutoresetMode enum
         mode = mode.lower() if isinstance(mode, str) else mode
         if mode not in AUTORESET_MODES:
@@ -230,12 +207,7 @@ class AUVCaptureVectorEnv:
         #: Threads of the kernels that loop over the worlds (see Args).
         self.threads: int = int(threads)
         cfg = resolve_config(config, scenario, **sections)
-        per_world = elements_per_world(cfg)
-        if num_envs * per_world > MAX_BATCH_ELEMENTS:
-            raise ValueError(
-                f"num_envs={num_envs} with this config needs about {num_envs * per_world:.3g} array elements a step, "
-                f"more than the {MAX_BATCH_ELEMENTS:.3g} allowed: use at most {MAX_BATCH_ELEMENTS // per_world} worlds"
-            )
+        check_batch(num_envs, cfg)
         self.config: EnvConfig = cfg
         self.num_envs = int(num_envs)
         self.num_agents = cfg.auv.count
@@ -311,7 +283,7 @@ class AUVCaptureVectorEnv:
             self._episode[:] = 0
         else:
             self._episode += 1
-        self._seeds = self._episode_seeds(self._world_index)
+        self._seeds = episode_seeds(self._base_seed, self._world_index, self._episode, self.num_envs)
         rng = self._rng
         rng.reseed_rows(self._world_index, self._seeds)
         with jit.threads(self.threads):
@@ -402,23 +374,13 @@ class AUVCaptureVectorEnv:
     def _restart(self, rows: np.ndarray) -> None:
         """Start the next episode of worlds ``rows`` in place (seeds ``+ B``, fresh generators)."""
         batch, rng = self._batch, self._rng
-        assert batch is not None
+        assert batch is not None and self._base_seed is not None
         self._episode[rows] += 1
-        self._seeds[rows] = self._episode_seeds(rows)
+        self._seeds[rows] = episode_seeds(self._base_seed, rows, self._episode, self.num_envs)
         rng.reseed_rows(rows, self._seeds[rows])
         with jit.threads(self.threads):
             self._transition.restart(batch, rows, rng.take(rows))
         rng.refill_rows(rows)
-
-    def _episode_seeds(self, rows: np.ndarray) -> np.ndarray:
-        """Seeds of the running episodes of worlds ``rows``: ``(seed + b + k B) mod 2**62`` (see Seeding).
-
-        Both terms of the sum are below ``2**62``, so it cannot overflow int64.
-        """
-        assert self._base_seed is not None
-        span = MAX_SEED + 1
-        offset = (rows + self._episode[rows] * self.num_envs) % span
-        return (self._base_seed + offset) % span
 
     def _decode_actions(self, actions: Any, active: np.ndarray, all_active: bool) -> np.ndarray:
         """Validated actions ``(B, N, 2)`` float64 clipped to ``[-1, 1]``, or ``(B, N)`` int64; dead slots zeroed."""
