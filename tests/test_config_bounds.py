@@ -164,3 +164,11 @@ def test_configs_at_their_bounds_keep_observations_finite_and_inside_finite_spac
             break
         obs, rewards, _, _, _ = env.step({a: rng.uniform(-1, 1, 2).astype(np.float32) for a in env.agents})
         assert all(math.isfinite(r) for r in rewards.values())
+
+
+def test_a_hand_placed_circle_states_the_length_bound():
+    for radius in (1e-4, 2e7):
+        with pytest.raises(ConfigError) as info:
+            config_from_dict({"static_obstacles": {"circles": [[150.0, 50.0, radius]]}})
+        assert info.value.key == "static_obstacles.circles[0][2]"
+        assert f"radius {P.LENGTH.rule}" in str(info.value)  # the message's literal is the bound's rule

@@ -270,7 +270,7 @@ class StaticObstacleParams:
             _require(len(self.circles) <= 512, "circles", f"at most 512 obstacles, as count, got {len(self.circles)}")
             for i, (x, y, r) in enumerate(self.circles):
                 _require(_finite(x) and _finite(y), f"circles[{i}]", "centre must be finite")
-                _within(r, f"circles[{i}][2]", LENGTH)
+                _require(LENGTH.contains(r), f"circles[{i}][2]", f"radius must be in [0.001, 1e+07] units, got {r:g}")
 
     @property
     def num_obstacles(self) -> int:
