@@ -73,7 +73,7 @@ from auv_capture_env.core.obstacles import LayoutError
 from auv_capture_env.core.params import ConfigError, EnvConfig
 from auv_capture_env.env.actions import InvalidActionError
 from auv_capture_env.env.observations import observation_layout
-from auv_capture_env.env.parallel_env import resolve_config
+from auv_capture_env.env.parallel_env import MAX_SEED, resolve_config
 from auv_capture_env.policies import make_policy, policy_names
 from auv_capture_env.policies.base import is_policy_name, policy_prefixes
 from auv_capture_env.policies.pretrained import policy_file, reading_once, session_weights
@@ -253,6 +253,9 @@ def _progress(total: int) -> Any:
 
 def cmd_run(args: argparse.Namespace) -> int:
     """``auv-capture run``: episodes of one policy, as a table or JSON records."""
+    if args.episodes > MAX_SEEDS:
+        raise CLIError(f"--episodes: at most {MAX_SEEDS}, got {args.episodes}")
+    _check_seed_range(args.seed, args.episodes, "--episodes")
     if not is_policy_name(args.policy):
         raise CLIError(f"unknown policy {args.policy!r}; available: {_available()}")
     config = config_from_args(args)
@@ -294,6 +297,12 @@ def cmd_run(args: argparse.Namespace) -> int:
         if json_out is not None:
             print(f"wrote {args.json} ({len(results)} records)")
     return 0
+
+
+def _check_seed_range(first: int, count: int, option: str) -> None:
+    """Refuse seeds ``first .. first + count - 1`` that pass the largest seed ``reset`` accepts."""
+    if first + count - 1 > MAX_SEED:
+        raise CLIError(f"--seed {first} with {option} {count}: the seeds must be at most 2**62 - 1 = {MAX_SEED}")
 
 
 def _interrupt_or(exc: SystemError) -> BaseException:
@@ -435,6 +444,7 @@ def _compare(args: argparse.Namespace) -> int:
         raise CLIError("--backend ray needs Ray: pip install 'auv-capture-env[ray]'")
     if args.seeds > MAX_SEEDS:
         raise CLIError(f"--seeds: at most {MAX_SEEDS} episodes per policy, got {args.seeds}")
+    _check_seed_range(args.seed, args.seeds, "--seeds")
     if args.workers > MAX_WORKERS:
         raise CLIError(f"--workers: at most {MAX_WORKERS}, got {args.workers}")
     for p in policies:

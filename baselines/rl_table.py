@@ -33,6 +33,7 @@ from typing import Any
 
 from auv_capture_env.compare import MAX_SEEDS, MAX_WORKERS, compare_policies, summarize, summary_markdown
 from auv_capture_env.core.files import Journal, JournalError, read_journal, write_text_atomic
+from auv_capture_env.env.parallel_env import MAX_SEED
 from auv_capture_env.policies import make_policy
 
 
@@ -144,6 +145,8 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(f"--seeds must be in 1..{MAX_SEEDS}")
     if not 1 <= args.workers <= MAX_WORKERS:
         parser.error(f"--workers must be in 1..{MAX_WORKERS}")
+    if not 0 <= args.seed <= MAX_SEED - args.seeds + 1:
+        parser.error(f"--seed: the seeds must be in 0..2**62 - 1 = {MAX_SEED}")
     policies = [p for p in args.policies.split(",") if p]
     scenarios = [s for s in args.scenarios.split(",") if s]
     for policy in policies:

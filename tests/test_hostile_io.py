@@ -261,6 +261,10 @@ def test_huge_requests_are_refused_with_the_limit_before_allocating():
     before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
     assert_one_line_error(cli("compare", "--policies", "greedy", "--seeds", "1000000000"), "at most 100000")
     assert_one_line_error(cli("compare", "--policies", "greedy", "--workers", "200"), "at most 64")
+    assert_one_line_error(cli("run", "--episodes", "1000000000"), "at most 100000")
+    last = str(2**62 - 1)
+    assert_one_line_error(cli("compare", "--policies", "greedy", "--seed", last, "--seeds", "2"), "2**62 - 1")
+    assert_one_line_error(cli("run", "--seed", str(2**62), "--set", "max_steps=3"), "2**62 - 1")
     peak_mb = max(before, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss) / 1024
     assert peak_mb < 400, f"{peak_mb:.0f} MB"  # a Python with the package imported is about 50-150 MB
     with pytest.raises(ValueError, match="at most 65536"):
