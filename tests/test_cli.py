@@ -265,6 +265,9 @@ def test_soak_runs():
     proc = run(str(ROOT / "benchmarks" / "soak.py"), "--steps", "500")
     assert_ok(proc)
     assert "growth after warm-up" in proc.stdout
+    vector = run(str(ROOT / "benchmarks" / "soak.py"), "--num-envs", "4", "--scenario", "random_easy", "--steps", "200")
+    assert_ok(vector)
+    assert "4 worlds of random_easy" in vector.stdout and "steps:       200" in vector.stdout
 
 
 @pytest.mark.slow
