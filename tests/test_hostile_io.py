@@ -257,16 +257,38 @@ def test_workers_die_when_their_parent_is_killed(tmp_path, how):
 
 
 # --------------------------------------------------------------- huge requests
+PEAK = """
+import resource, runpy, sys
+sys.argv = ["auv-capture", *sys.argv[1:]]
+try:
+    runpy.run_module("auv_capture_env.cli", run_name="__main__")
+except SystemExit as exc:
+    print("peak-kib", resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, file=sys.stderr)
+    raise
+"""
+
+
+def peak_mib_of_a_refusal(*args: str) -> float:
+    """The peak RSS of ``auv-capture ARGS`` refused with a usage error, in MiB (Linux reports KiB)."""
+    proc = subprocess.run(
+        [sys.executable, "-c", PEAK, *args], capture_output=True, text=True, timeout=120, check=False,
+        env=dict(os.environ, PYTHONPATH=str(ROOT)),
+    )  # fmt: skip
+    assert proc.returncode == 2 and "at most" in proc.stderr, proc.stderr
+    return int(proc.stderr.split("peak-kib")[-1]) / 1024
+
+
 def test_huge_requests_are_refused_with_the_limit_before_allocating():
-    before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
     assert_one_line_error(cli("compare", "--policies", "greedy", "--seeds", "1000000000"), "at most 100000")
     assert_one_line_error(cli("compare", "--policies", "greedy", "--workers", "200"), "at most 64")
     assert_one_line_error(cli("run", "--episodes", "1000000000"), "at most 100000")
     last = str(2**62 - 1)
     assert_one_line_error(cli("compare", "--policies", "greedy", "--seed", last, "--seeds", "2"), "2**62 - 1")
     assert_one_line_error(cli("run", "--seed", str(2**62), "--set", "max_steps=3"), "2**62 - 1")
-    peak_mb = max(before, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss) / 1024
-    assert peak_mb < 400, f"{peak_mb:.0f} MB"  # a Python with the package imported is about 50-150 MB
+    if LINUX:
+        small = peak_mib_of_a_refusal("compare", "--policies", "greedy", "--seeds", "100001")
+        huge = peak_mib_of_a_refusal("compare", "--policies", "greedy", "--seeds", "1000000000")
+        assert huge < small + 100, f"{huge:.0f} MiB against {small:.0f} MiB"  # nothing sized by the request
     with pytest.raises(ValueError, match="at most 65536"):
         AUVCaptureVectorEnv(10**6)
     biggest = {
