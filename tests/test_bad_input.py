@@ -277,7 +277,26 @@ def test_the_largest_seed_works_in_both_envs():
     assert infos["episode_seed"].tolist() == [MAX_SEED - 1, MAX_SEED]
     for _ in range(2):
         _, _, _, _, infos = venv.step(np.zeros((2, venv.num_agents, 2), np.float32))
-    assert infos["episode_seed"].tolist() == [MAX_SEED + 1, MAX_SEED + 2]  # int64 holds them
+    assert infos["episode_seed"].tolist() == [0, 1]  # past MAX_SEED, episode seeds wrap around (mod 2**62)
+
+
+def test_vector_episode_seeds_from_the_largest_seed_always_replay_in_the_parallel_env():
+    from auv_capture_env.env.parallel_env import MAX_SEED
+
+    venv = AUVCaptureVectorEnv(4, max_steps=2)
+    _, infos = venv.reset(seed=MAX_SEED)
+    seen = [infos["episode_seed"].copy()]
+    obs = []
+    for _ in range(6):  # three autoresets of every world
+        o, _, _, _, infos = venv.step(np.zeros((4, venv.num_agents, 2), np.float32))
+        seen.append(infos["episode_seed"].copy())
+        obs.append(o)
+    assert seen[0].tolist() == [MAX_SEED, 0, 1, 2]
+    assert seen[-1].tolist() == [11, 12, 13, 14]
+    lone = make_env({"max_steps": 2})
+    for b, s in enumerate(seen[-1]):  # each world's episode replays alone from its reported seed
+        first, _ = lone.reset(seed=int(s))
+        assert np.array_equal(first["auv_0"], obs[-1][b, 0])
 
 
 def test_reset_options_are_accepted_and_ignored_but_must_be_a_mapping():
@@ -355,10 +374,10 @@ def test_never_a_nan_in_observations_or_rewards_during_random_rollouts():
         ({"auv": {"count": True}}, "auv.count", "must be an integer, got True"),
         ({"auv": {"count": 0}}, "auv.count", r"1\.\.16, got 0"),
         ({"auv": {"count": 17}}, "auv.count", r"1\.\.16, got 17"),
-        ({"auv": {"max_speed": -1.0}}, "auv.max_speed", "positive"),
-        ({"auv": {"max_speed": float("nan")}}, "auv.max_speed", "positive and finite"),
+        ({"auv": {"max_speed": -1.0}}, "auv.max_speed", r"must be in \[0.001"),
+        ({"auv": {"max_speed": float("nan")}}, "auv.max_speed", r"must be in \[0.001, 1e\+06\] units/step"),
         ({"auv": {"max_speed": "fast"}}, "auv.max_speed", "must be a number"),
-        ({"sensors": {"half_angle": 4.0}}, "sensors.half_angle", r"\(0, pi\]"),
+        ({"sensors": {"half_angle": 4.0}}, "sensors.half_angle", r"must be in \[0.001, 3.14159\] rad"),
         ({"sensors": {"num_beams": 0}}, "sensors.num_beams", r"1\.\.256"),
         ({"auv": {"count": 3}}, "auv.count", "at least as many AUVs as capture points"),
         ({"auv": {"count": 6}, "capture": {"num_points": 7}}, "auv.count", r"capture points \(7\)"),
@@ -381,7 +400,7 @@ def test_never_a_nan_in_observations_or_rewards_during_random_rollouts():
         ({"max_steps": True}, "max_steps", "must be an integer"),
         ({"moving_obstacles": {"count": 2, "motion": ["orbit"]}}, "moving_obstacles.motion", "one form per"),
         ({"moving_obstacles": {"motion": "teleport"}}, "moving_obstacles.motion", "must be one of"),
-        ({"static_obstacles": {"circles": [[10, 10, -1]]}}, "static_obstacles.circles[0]", "radius must be positive"),
+        ({"static_obstacles": {"circles": [[10, 10, -1]]}}, "static_obstacles.circles[0][2]", r"must be in \[0.001"),
         ({"target": {"position": [500, 10]}}, "target.position", "outside"),
         ({"capture": {"reassign_every_step": 1}}, "capture.reassign_every_step", "true or false"),
         ({"auv": 5}, "auv", "must be a mapping"),

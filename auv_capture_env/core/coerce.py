@@ -29,12 +29,16 @@ from typing import Any, Literal, Union, get_args, get_origin
 
 __all__ = [
     "FLOAT32_MAX",
+    "MAX_LIST_ENTRIES",
+    "Bound",
     "ConfigError",
     "build_dataclass",
     "check_types",
     "coerce_value",
     "config_to_dict",
     "require",
+    "require_range",
+    "require_within",
 ]
 
 
@@ -54,6 +58,8 @@ class ConfigError(ValueError):
 
 FLOAT32_MAX = 3.4028234663852886e38
 """Largest finite float32: config numbers beyond it are refused (observations are float32)."""
+MAX_LIST_ENTRIES = 4096
+"""Longest list a config value may be, checked before its entries are (the sections bound each list further)."""
 
 
 def check_types(section: Any) -> None:
@@ -89,6 +95,43 @@ def require(condition: bool, key: str, reason: str) -> None:
     """Raise :class:`ConfigError` ``(key, reason)`` unless ``condition`` holds."""
     if not condition:
         raise ConfigError(key, reason)
+
+
+@dataclasses.dataclass(frozen=True)
+class Bound:
+    """A closed range ``[low, high]`` that a finite config number must lie in, with its unit.
+
+    Attributes:
+        low: Smallest value accepted.
+        high: Largest value accepted.
+        unit: What the number measures, for messages and the config reference (e.g. ``"units/step"``).
+    """
+
+    low: float
+    high: float
+    unit: str
+
+    @property
+    def rule(self) -> str:
+        """The range as the config reference and error messages state it, e.g. ``must be in [0.001, 1e+06] units``."""
+        return f"must be in [{self.low:g}, {self.high:g}] {self.unit}"
+
+    def contains(self, value: float) -> bool:
+        """Whether ``value`` is finite and inside the range."""
+        return math.isfinite(value) and self.low <= value <= self.high
+
+
+def require_within(value: float, key: str, bound: Bound) -> None:
+    """Raise :class:`ConfigError` ``(key, ...)`` unless ``value`` is finite and inside ``bound``."""
+    if not bound.contains(value):
+        raise ConfigError(key, f"{bound.rule}, got {value:g}")
+
+
+def require_range(pair: tuple[float, float], key: str, bound: Bound) -> None:
+    """Raise :class:`ConfigError` unless both ends of ``(low, high)`` are inside ``bound`` and ``low <= high``."""
+    require_within(pair[0], f"{key}[0]", bound)
+    require_within(pair[1], f"{key}[1]", bound)
+    require(pair[0] <= pair[1], key, f"needs low <= high, got {list(pair)}")
 
 
 def _type_name(hint: Any) -> str:
@@ -132,6 +175,7 @@ def coerce_value(value: Any, hint: Any, key: str) -> Any:
         require(isinstance(value, (list, tuple)), key, f"must be a list, got {type(value).__name__} {_shown(value)}")
         args = get_args(hint)
         if len(args) == 2 and args[1] is Ellipsis:
+            require(len(value) <= MAX_LIST_ENTRIES, key, f"at most {MAX_LIST_ENTRIES} entries, got {len(value)}")
             return tuple(coerce_value(v, args[0], f"{key}[{i}]") for i, v in enumerate(value))
         require(len(value) == len(args), key, f"must have {len(args)} entries, got {len(value)}")
         return tuple(coerce_value(v, a, f"{key}[{i}]") for i, (v, a) in enumerate(zip(value, args, strict=True)))

@@ -23,6 +23,7 @@ from auv_capture_env.env.contract import (
 )
 from auv_capture_env.env.rewards import REWARD_PARTS, parts_as_dict
 from auv_capture_env.env.transition import Batch, Transition
+from auv_capture_env.vector.limits import check_batch, episode_seeds
 
 if TYPE_CHECKING:
     from auv_capture_env.vector.gym import AUVCaptureGymVectorEnv
@@ -134,11 +135,15 @@ class AUVCaptureVectorEnv:
 
     ## Seeding
 
-    Episode ``k`` of world ``b`` is seeded with ``seed + b + k * B``: after
-    ``reset(seed=s)``, world ``b`` runs the episode of ``parallel_env`` reset
-    with ``seed=s + b``, then, after its autoreset, the one of ``s + b + B``,
-    and so on, so every episode of every world has its own seed and is
-    reproducible alone (``infos["episode_seed"]``). ``reset()`` without a
+    Episode ``k`` of world ``b`` is seeded with ``(seed + b + k * B) mod
+    2**62``: after ``reset(seed=s)``, world ``b`` runs the episode of
+    ``parallel_env`` reset with ``seed=s + b``, then, after its autoreset, the
+    one of ``s + b + B``, and so on, so every episode of every world has its
+    own seed and is reproducible alone (``infos["episode_seed"]``). The
+    modulus is one past the largest seed ``reset`` accepts (``MAX_SEED =
+    2**62 - 1``): seeds that would pass it wrap around to 0, 1, ..., so an
+    episode seed can always be handed to ``reset``, whatever the first seed.
+    ``reset()`` without a
     seed starts the next episode of every world in the same sequence (or
     draws ``s`` from entropy on the first reset). Each world's stream is
     the one Gymnasium's ``seeding.np_random(seed)`` gives (the generator
@@ -174,7 +179,9 @@ class AUVCaptureVectorEnv:
     Raises:
         ValueError: ``num_envs``, ``autoreset_mode`` or ``threads`` is not
             valid (``threads`` is an int from 1 to numba's
-            ``NUMBA_NUM_THREADS``; 1 when the kernels are off).
+            ``NUMBA_NUM_THREADS``; 1 when the kernels are off), or the batch
+            is too large (:func:`~auv_capture_env.vector.limits.check_batch`,
+            checked before anything is allocated).
     """
 
     metadata: ClassVar[dict[str, Any]] = {"name": "auv_capture_vector_v1", "autoreset_modes": AUTORESET_MODES}
@@ -195,6 +202,7 @@ class AUVCaptureVectorEnv:
     ) -> None:
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
             raise ValueError(f"num_envs must be a positive int, got {num_envs!r}")
+        check_batch(num_envs)
         mode = getattr(autoreset_mode, "name", autoreset_mode)  # also Gymnasium's AutoresetMode enum
         mode = mode.lower() if isinstance(mode, str) else mode
         if mode not in AUTORESET_MODES:
@@ -205,6 +213,7 @@ class AUVCaptureVectorEnv:
         #: Threads of the kernels that loop over the worlds (see Args).
         self.threads: int = int(threads)
         cfg = resolve_config(config, scenario, **sections)
+        check_batch(num_envs, cfg)
         self.config: EnvConfig = cfg
         self.num_envs = int(num_envs)
         self.num_agents = cfg.auv.count
@@ -260,7 +269,7 @@ class AUVCaptureVectorEnv:
             self._episode[:] = 0
         else:
             self._episode += 1
-        self._seeds = self._base_seed + self._world_index + self._episode * self.num_envs
+        self._seeds = episode_seeds(self._base_seed, self._world_index, self._episode, self.num_envs)
         rng = self._rng
         rng.reseed_rows(self._world_index, self._seeds)
         with jit.threads(self.threads):
@@ -349,9 +358,9 @@ class AUVCaptureVectorEnv:
     def _restart(self, rows: np.ndarray) -> None:
         """Start the next episode of worlds ``rows`` in place (seeds ``+ B``, fresh generators)."""
         batch, rng = self._batch, self._rng
-        assert batch is not None
+        assert batch is not None and self._base_seed is not None
         self._episode[rows] += 1
-        self._seeds[rows] = self._base_seed + rows + self._episode[rows] * self.num_envs
+        self._seeds[rows] = episode_seeds(self._base_seed, rows, self._episode, self.num_envs)
         rng.reseed_rows(rows, self._seeds[rows])
         with jit.threads(self.threads):
             self._transition.restart(batch, rows, rng.take(rows))
