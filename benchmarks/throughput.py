@@ -30,6 +30,14 @@ Each variant is measured ``--repeats`` times and its best is reported; the
 numpy variants (ours, the floor, MPE) are taken in turn within each repeat,
 so that a machine whose speed drifts during the run slows them alike.
 
+With ``--busy-core`` it also measures the vector env at the batch sizes of
+at least ``jit.MIN_PARALLEL_WORLDS`` (that size alone if none is) on one thread and on T while another
+process spins on one core (a Python busy loop, started before and stopped
+after these rows, the two thread counts taken in turn): the case of a
+training process whose other work holds a core, in which kernel threads
+must not make a step slower than one thread (see the threading layer in
+``auv_capture_env.core.jit``).
+
 It also reports the bytes of the world state per world and the time of a
 full ``reset`` of the vector env at each B (and of ``parallel_env.reset``).
 Ratios are env-steps/s over the MPE rate (its best) and over VMAS at the
@@ -38,18 +46,20 @@ separate environment to measure against them (see the README).
 
 Usage::
 
-    python benchmarks/throughput.py [--batch-sizes 1,32,256,1024,4096] [--threads T] [--seconds 2] [--repeats 3] [--out table.md] [--quick]
+    python benchmarks/throughput.py [--batch-sizes 1,32,256,1024,4096] [--threads T] [--seconds 2] [--repeats 3] [--busy-core] [--out table.md] [--quick]
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib.metadata
 import os
 import platform
+import subprocess
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from typing import Any
 
 import numpy as np
@@ -312,7 +322,43 @@ def _best_interleaved(measures: dict[Any, Callable[[], Any]], repeats: int) -> d
     return {key: _best_of(found) for key, found in results.items()}
 
 
-def run(batch_sizes: list[int], seconds: float, seed: int, repeats: int = 3, threads: int = 1) -> str:
+@contextlib.contextmanager
+def busy_core() -> Iterator[None]:
+    """Another process spinning on one core for the duration of the block (a Python busy loop)."""
+    spinner = subprocess.Popen([sys.executable, "-c", "while True: pass"])
+    try:
+        time.sleep(0.2)  # let it start spinning
+        yield
+    finally:
+        spinner.kill()
+        spinner.wait()
+
+
+def busy_core_rows(batch_sizes: list[int], seconds: float, seed: int, repeats: int, threads: int) -> list[str]:
+    """Table rows of the vector env on 1 and ``threads`` threads beside a busy core (B >= MIN_PARALLEL_WORLDS)."""
+    sizes = [b for b in batch_sizes if b >= jit.MIN_PARALLEL_WORLDS] or [jit.MIN_PARALLEL_WORLDS]
+    if threads < 2:
+        return []
+    measures: dict[Any, Callable[[], Any]] = {
+        (b, t): (lambda b=b, t=t: time_vector_env(b, seconds, seed, t)) for b in sizes for t in (1, threads)
+    }
+    with busy_core():
+        best = _best_interleaved(measures, repeats)
+    rows = []
+    for b in sizes:
+        one = best[b, 1]["rate"]
+        for t in (1, threads):
+            rate = best[b, t]["rate"]
+            rows.append(
+                f"| AUVCaptureVectorEnv, {_threads(t)}, one core busy | {b} | {_fmt(rate)} | {_fmt(rate * 4)} "
+                f"| {best[b, t]['resets_per_step']:.1f} | {rate / one:.2f}x |"
+            )
+    return rows
+
+
+def run(
+    batch_sizes: list[int], seconds: float, seed: int, repeats: int = 3, threads: int = 1, busy: bool = False
+) -> str:
     """Measure everything; return the Markdown report.
 
     The numpy variants run first, in turn in every repeat (see
@@ -337,6 +383,7 @@ def run(batch_sizes: list[int], seconds: float, seed: int, repeats: int = 3, thr
     floor = {b: best["floor", b] for b in batch_sizes}
     mpe = {b: best["mpe", b] for b in mpe_sizes}
     mpe_best = max((r for r in mpe.values() if r is not None), default=None)
+    busy_rows = busy_core_rows(batch_sizes, seconds, seed, repeats, threads) if busy else []
     vmas_runs = {
         (b, t): _best_of([time_vmas(b, seconds, seed, t) for _ in range(repeats)])
         for t in thread_counts
@@ -384,6 +431,15 @@ def run(batch_sizes: list[int], seconds: float, seed: int, repeats: int = 3, thr
                     f"| VMAS simple_tag (CPU), torch on {_threads(t)} | {b} | {_fmt(rate)} | {_fmt(rate and rate * n)} "
                     f"| {_ratio(rate, mpe_best)} | {_ratio(rate, vmas[b])} | {_ratio(rate, floor[b])} | | | |"
                 )
+    if busy_rows:
+        lines += [
+            "",
+            "With another process busy on one core:",
+            "",
+            "| variant | B | env-steps/s | agent-steps/s | resets per step | vs 1 thread (same B) |",
+            "|---|---|---|---|---|---|",
+            *busy_rows,
+        ]
     return "\n".join(lines) + "\n"
 
 
@@ -400,6 +456,9 @@ def main() -> None:
     parser.add_argument(
         "--threads", type=int, default=None, help="threads of the threaded rows (default: every core numba sees)"
     )
+    parser.add_argument(
+        "--busy-core", action="store_true", help="also measure the vector env beside a process busy on one core"
+    )
     parser.add_argument("--out", help="also write the table to this Markdown file")
     parser.add_argument("--quick", action="store_true", help="tiny sizes and times (a smoke test)")
     args = parser.parse_args()
@@ -413,7 +472,7 @@ def main() -> None:
     threads = jit.max_threads() if args.threads is None else args.threads
     if not 1 <= threads <= jit.max_threads():
         parser.error(f"--threads must be from 1 to {jit.max_threads()}")
-    report = run(sizes, args.seconds, args.seed, args.repeats, threads)
+    report = run(sizes, args.seconds, args.seed, args.repeats, threads, args.busy_core)
     print(report, end="")
     if args.out:
         with open(args.out, "w", encoding="utf-8") as f:

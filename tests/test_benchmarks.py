@@ -7,6 +7,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from auv_capture_env.core import jit
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -37,6 +39,18 @@ def test_throughput_quick_writes_its_table(tmp_path):
     for line in vector_rows:
         rate = float(line.split("|")[3].replace(",", ""))
         assert rate > 0
+
+
+@pytest.mark.skipif(jit.max_threads() < 2, reason="numba has a single thread here")
+def test_throughput_busy_core_rows_compare_the_thread_counts():
+    proc = run_script(str(ROOT / "benchmarks" / "throughput.py"), "--quick", "--busy-core", "--threads", "2")
+    assert proc.returncode == 0, proc.stderr
+    rows = [line for line in proc.stdout.splitlines() if "one core busy" in line]
+    assert [row.split("|")[1].strip() for row in rows] == [
+        "AUVCaptureVectorEnv, 1 thread, one core busy",
+        "AUVCaptureVectorEnv, 2 threads, one core busy",
+    ]
+    assert rows[0].endswith("| 1.00x |") and float(rows[1].split("|")[-2].strip().rstrip("x")) > 0
 
 
 def test_throughput_rejects_a_bad_thread_count():

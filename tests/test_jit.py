@@ -244,14 +244,49 @@ if __name__ == "__main__":
 
 
 @pytest.mark.skipif(jit.max_threads() < 2 or sys.platform == "win32", reason="needs two numba threads and fork")
-def test_a_child_forked_after_threads_started_still_steps(tmp_path):
-    # GNU OpenMP aborts a forked child that starts threads after its parent did; ours falls
-    # back to the serial loop there (same results) and warns, so forked workers keep working.
+@pytest.mark.parametrize("layer", ["", "omp"])
+def test_a_child_forked_after_threads_started_still_steps(tmp_path, layer):
+    # workqueue (our default) is fork-safe. GNU OpenMP aborts a forked child that starts threads
+    # after its parent did; ours falls back to the serial loop there (same results) and warns.
     script = tmp_path / "fork_after_threads.py"
     script.write_text(FORK_AFTER_THREADS)
-    done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=300, check=True)
-    layer, warned = done.stdout.split()
-    assert warned == ("True" if layer == "omp" else "False")
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_THREADING_LAYER"}
+    if layer:
+        env["NUMBA_THREADING_LAYER"] = layer
+    done = subprocess.run(
+        [sys.executable, str(script)], capture_output=True, text=True, timeout=300, check=False, env=env
+    )
+    if layer == "omp" and done.returncode != 0 and "No threading layer could be loaded" in done.stderr:
+        pytest.skip("numba has no OpenMP layer here")
+    assert done.returncode == 0, done.stderr
+    used, warned = done.stdout.split()
+    assert used == (layer or jit.THREADING_LAYER)
+    assert warned == ("True" if used == "omp" else "False")
+
+
+LAYER_OF_A_THREADED_STEP = """
+import numpy as np
+import numba
+from auv_capture_env.vector import AUVCaptureVectorEnv
+env = AUVCaptureVectorEnv(128, threads=2)
+env.reset(seed=0)
+env.step(np.zeros((128, env.num_agents, 2)))
+print(numba.threading_layer())
+"""
+
+
+@pytest.mark.skipif(jit.max_threads() < 2, reason="needs two numba threads")
+def test_the_threaded_kernels_use_workqueue_unless_numba_is_told_otherwise():
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_THREADING_LAYER"}
+    run = subprocess.run([sys.executable, "-c", LAYER_OF_A_THREADED_STEP], env=env, capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.strip() == "workqueue" == jit.THREADING_LAYER
+    # A layer set in numba's own config before the first threaded step is left alone.
+    code = "from numba.core import config; config.THREADING_LAYER = 'omp'\n" + LAYER_OF_A_THREADED_STEP
+    run = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+    if "No threading layer could be loaded" not in run.stderr:
+        assert run.returncode == 0, run.stderr
+        assert run.stdout.strip() == "omp"
 
 
 def test_threads_block_restores_the_count():

@@ -37,6 +37,22 @@ the bit-equality test checks the threaded version too. Outside such a block
 every kernel runs serially, so the B = 1 env and code that forks never start
 numba's thread pool.
 
+The threads come from numba's ``workqueue`` threading layer, chosen here at
+the first threaded call (:data:`THREADING_LAYER`) unless numba's layer is
+set by the user (``NUMBA_THREADING_LAYER``) or already running. Its
+workers sleep on a condition variable between calls. numba's default on
+Linux is its OpenMP layer, whose GNU libgomp threads spin after each call
+(``OMP_WAIT_POLICY`` unset): with another process busy on one of two cores
+the spinning workers and the calling thread fight for the free one, and
+``threads=2`` ran 14x slower than one thread. libgomp reads its wait policy
+once, when it is loaded, and torch loads its own copy (the same ``soname``,
+so numba would share torch's pool and torch's policy): only a layer picked
+at run time is the same whatever the process imported first. ``workqueue``
+is also fork-safe. It is not thread-safe (two Python threads launching at
+once abort the process), so the threaded kernels take a lock. To use
+OpenMP anyway, set ``NUMBA_THREADING_LAYER=omp`` and
+``OMP_WAIT_POLICY=PASSIVE`` before numba or torch is imported.
+
 Compiled code is cached on disk, so only the first run on a machine pays
 the compilation (about two seconds). The cache lives outside the installed
 package (:func:`kernel_cache_dir`: ``AUV_CAPTURE_CACHE_DIR``, else
@@ -66,6 +82,7 @@ __all__ = [
     "ENABLED",
     "KERNELS",
     "MIN_PARALLEL_WORLDS",
+    "THREADING_LAYER",
     "Kernel",
     "check_thread_count",
     "kernel",
@@ -89,6 +106,10 @@ worlds, level at 128, and 4-5% faster at 256.
 """
 
 
+THREADING_LAYER = "workqueue"
+"""numba's threading layer for the threaded kernels, unless the user chose one (see the module docstring)."""
+
+
 class _ThreadCount(threading.local):
     """The thread count of the innermost :func:`threads` block, per Python thread.
 
@@ -109,6 +130,7 @@ _parallel_lock = threading.Lock()
 # them serially instead (the same results) and says so once.
 class _PoolState:
     started = False  # this process has launched a threaded kernel
+    layer_chosen = False  # _choose_threading_layer has run in this process
     forked_after_start = False  # this process was forked from one that had
     warned = False
 
@@ -172,6 +194,8 @@ def _compile(function: Callable[..., Any], parallel: bool = False) -> Callable[.
     import numba
     from numba.core import config as numba_config
 
+    if parallel and not _pool.layer_chosen:  # before numba can start its pool (compiling may)
+        _choose_threading_layer()
     module = sys.modules[function.__module__]
     if getattr(module, "prange", None) is range:  # the loop's world loop: numba's prange (range when serial)
         setattr(module, "prange", numba.prange)  # noqa: B010
@@ -199,6 +223,19 @@ def _compile(function: Callable[..., Any], parallel: bool = False) -> Callable[.
         return compiled(cache=False)
     finally:
         setattr(numba_config, "CACHE_DIR", saved)  # noqa: B010
+
+
+def _choose_threading_layer() -> None:
+    """Ask numba for :data:`THREADING_LAYER` before its first threaded launch, unless the user chose a layer."""
+    _pool.layer_chosen = True
+    if os.environ.get("NUMBA_THREADING_LAYER"):
+        return
+    from numba.core import config as numba_config
+    from numba.np.ufunc import parallel
+
+    if getattr(parallel, "_is_initialized", True) or str(getattr(numba_config, "THREADING_LAYER", "")) != "default":
+        return  # numba's pool runs already, or numba's layer was set in code: leave it
+    setattr(numba_config, "THREADING_LAYER", THREADING_LAYER)  # noqa: B010 - unknown to the type stubs
 
 
 def _fork_unsafe_layer() -> bool:

@@ -159,10 +159,13 @@ class AUVCaptureVectorEnv:
             least :data:`~auv_capture_env.core.jit.MIN_PARALLEL_WORLDS`; 1
             (the default) runs everything on the calling thread. Every
             result is the same for any count. numba's thread pool starts at
-            the first threaded step; with its OpenMP layer (GNU libgomp) a
-            process forked after that cannot start threads itself, and runs
-            the kernels on one thread (with a warning): create forked
-            workers first, or use ``"spawn"``/``"forkserver"``.
+            the first threaded step, with the ``workqueue`` layer unless
+            ``NUMBA_THREADING_LAYER`` says otherwise (see
+            :mod:`auv_capture_env.core.jit`: its threads sleep between calls,
+            so another busy process does not make them spin). With
+            ``NUMBA_THREADING_LAYER=omp`` (GNU libgomp) a process forked
+            after that cannot start threads itself, and runs the kernels on
+            one thread (with a warning).
         **sections: Config sections merged over ``config`` or the scenario.
 
     Raises:
