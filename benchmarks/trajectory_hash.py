@@ -65,6 +65,28 @@ def _feed(digest: Any, value: Any) -> None:
         digest.update(json.dumps(value, sort_keys=True, default=float).encode())
 
 
+def _v1_infos(infos: dict[str, Any]) -> dict[str, Any]:
+    """The infos as ``auv_capture_vector_v1`` laid them out (no masks, ``final_metrics`` dicts or ``None``).
+
+    The hash covers what the worlds did, not how the infos are laid out: a
+    tree with the v1 layout and one with v2's give the same hash for the same
+    trajectories.
+    """
+    if "_alive" not in infos:  # v1 already
+        return infos
+    from auv_capture_env.vector.infos import final_metrics_of, take_rows
+
+    every = np.arange(len(infos["alive"]))
+    out = take_rows(infos, every)
+    if "final_metrics" in infos:
+        ended = np.flatnonzero(infos["_final_metrics"])
+        metrics = np.full(len(every), None, dtype=object)
+        for b, row in zip(ended.tolist(), final_metrics_of(infos["final_metrics"], ended), strict=True):
+            metrics[b] = row
+        out["final_metrics"] = metrics
+    return out
+
+
 def vector_hash(worlds: int, steps: int) -> str:
     """Hash of random-action rollouts of the vector env on :data:`VECTOR_SCENARIOS`, both autoreset modes."""
     from auv_capture_env.vector import AUVCaptureVectorEnv
@@ -75,10 +97,11 @@ def vector_hash(worlds: int, steps: int) -> str:
             env = AUVCaptureVectorEnv(worlds, scenario=scenario, autoreset_mode=mode)
             actions = np.random.default_rng(12345)
             obs, infos = env.reset(seed=100)
-            _feed(digest, (obs, infos))
+            _feed(digest, (obs, _v1_infos(infos)))
             for _ in range(steps):
                 act = actions.uniform(-1.0, 1.0, size=(worlds, env.num_agents, 2))
-                _feed(digest, env.step(act))
+                *arrays, infos = env.step(act)
+                _feed(digest, (*arrays, _v1_infos(infos)))
     return digest.hexdigest()[:8]
 
 

@@ -11,6 +11,7 @@ from helpers import STOCHASTIC, deep_equal, merge
 import auv_capture_env  # noqa: F401 - registers the ids
 from auv_capture_env.vector import AUVCaptureVectorEnv
 from auv_capture_env.vector.gym import AUVCaptureGymVectorEnv
+from auv_capture_env.vector.infos import final_metrics_of
 
 SHORT = merge(STOCHASTIC, {"max_steps": 15})
 
@@ -42,7 +43,7 @@ def _episodes(venv: AUVCaptureVectorEnv, steps: int, seed: int) -> dict[int, lis
             last = infos["final_observation"][b] if ended else obs[b]
             records[int(running[b])] += [rewards[b].copy(), last.copy()]
             if ended:
-                records[int(running[b])].append(infos["final_metrics"][b])
+                records[int(running[b])].append(final_metrics_of(infos["final_metrics"], np.array([b]))[0])
                 if venv.autoreset_mode == "same_step":
                     running[b], t[b] = infos["episode_seed"][b], 0
                     records[int(running[b])] = [obs[b].copy()]
@@ -99,13 +100,15 @@ def test_make_vec_gives_the_single_env_spaces(mode):
         ended += int((term | trunc).sum())
     assert ended >= 3
     if mode == "vector_entry_point":
-        assert isinstance(envs, AUVCaptureGymVectorEnv) and envs.autoreset_mode == AutoresetMode.SAME_STEP
+        assert isinstance(envs, AUVCaptureGymVectorEnv) and envs.autoreset_mode == AutoresetMode.NEXT_STEP
     envs.close()
     single.close()
 
 
 def test_the_vector_entry_point_matches_the_single_env_episode_by_episode():
-    envs = gymnasium.make_vec("AUVCapture-v0", num_envs=2, vectorization_mode="vector_entry_point", max_steps=12)
+    envs = gymnasium.make_vec(
+        "AUVCapture-v0", num_envs=2, vectorization_mode="vector_entry_point", autoreset_mode="same_step", max_steps=12
+    )
     single = gymnasium.make("AUVCapture-v0", max_steps=12)
     obs, _ = envs.reset(seed=4)
     lone, _ = single.reset(seed=5)  # world 1 runs the episode of seed 4 + 1
@@ -158,6 +161,39 @@ def test_same_step_is_refused_by_gymnasiums_observation_normalizer():
     # Documents why next_step exists: Gymnasium's observation wrappers require it.
     from gymnasium.wrappers.vector import NormalizeObservation
 
-    envs = gymnasium.make_vec("AUVCapture-v0", num_envs=2, vectorization_mode="vector_entry_point")
+    envs = gymnasium.make_vec(
+        "AUVCapture-v0", num_envs=2, vectorization_mode="vector_entry_point", autoreset_mode="same_step"
+    )
     with pytest.raises(AssertionError):
         NormalizeObservation(envs)
+
+
+def test_make_vec_with_gymnasiums_defaults_takes_its_vector_wrappers_unmodified():
+    # The usual lines of a Gymnasium user: make_vec without an autoreset mode, then its wrappers.
+    from gymnasium.wrappers.vector import (
+        ClipReward,
+        DictInfoToList,
+        NormalizeObservation,
+        NormalizeReward,
+        RecordEpisodeStatistics,
+    )
+
+    envs = gymnasium.make_vec("AUVCapture-v0", num_envs=4, vectorization_mode="vector_entry_point", max_steps=10)
+    assert envs.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
+    wrapped = DictInfoToList(
+        RecordEpisodeStatistics(ClipReward(NormalizeReward(NormalizeObservation(envs)), -10.0, 10.0))
+    )
+    obs, infos = wrapped.reset(seed=0)
+    assert obs.shape == (4, *envs.single_observation_space.shape) and len(infos) == 4
+    assert infos[0]["episode_seed"] == 0 and infos[3]["alive"].all()
+    wrapped.action_space.seed(1)
+    episodes = 0
+    for _ in range(24):
+        obs, reward, term, trunc, infos = wrapped.step(wrapped.action_space.sample())
+        assert np.isfinite(obs).all() and np.all(np.abs(reward) <= 10.0)
+        for b in np.flatnonzero(term | trunc):
+            assert infos[b]["episode"]["l"] == infos[b]["episode_metrics"]["steps"]  # Gymnasium's and ours agree
+            assert set(infos[b]["episode_metrics"]) >= {"success", "turns_by_threshold", "collisions_by_kind"}
+            episodes += 1
+    assert episodes >= 4
+    wrapped.close()

@@ -22,6 +22,7 @@ from auv_capture_env.core import jit
 from auv_capture_env.core.params import SensorParams, WorkspaceParams
 from auv_capture_env.core.sensors import beam_angles, sonar_ranges
 from auv_capture_env.vector import AUVCaptureVectorEnv
+from auv_capture_env.vector.infos import final_metrics_of
 
 pytestmark = pytest.mark.skipif(not jit.ENABLED, reason="numba missing or AUV_CAPTURE_JIT=0")
 
@@ -278,12 +279,14 @@ print(numba.threading_layer())
 @pytest.mark.skipif(jit.max_threads() < 2, reason="needs two numba threads")
 def test_the_threaded_kernels_use_workqueue_unless_numba_is_told_otherwise():
     env = {k: v for k, v in os.environ.items() if k != "NUMBA_THREADING_LAYER"}
-    run = subprocess.run([sys.executable, "-c", LAYER_OF_A_THREADED_STEP], env=env, capture_output=True, text=True)
+    run = subprocess.run(
+        [sys.executable, "-c", LAYER_OF_A_THREADED_STEP], env=env, capture_output=True, text=True, check=False
+    )
     assert run.returncode == 0, run.stderr
     assert run.stdout.strip() == "workqueue" == jit.THREADING_LAYER
     # A layer set in numba's own config before the first threaded step is left alone.
     code = "from numba.core import config; config.THREADING_LAYER = 'omp'\n" + LAYER_OF_A_THREADED_STEP
-    run = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+    run = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=False)
     if "No threading layer could be loaded" not in run.stderr:
         assert run.returncode == 0, run.stderr
         assert run.stdout.strip() == "omp"
@@ -356,7 +359,8 @@ def _vector_run(num_envs: int, threads: int = 1) -> list[np.ndarray]:
         actions = rng.uniform(-1, 1, (num_envs, venv.num_agents, 2)).astype(np.float32)
         obs, rew, term, trunc, info = venv.step(actions)
         out += [obs, rew, term, trunc, info["collided"], info["reward_parts"]["progress"], info["final_observation"]]
-        out += [np.array([repr(m) for m in info["final_metrics"]])]
+        ended = np.flatnonzero(info["_final_metrics"])
+        out += [np.array([repr(m) for m in final_metrics_of(info["final_metrics"], ended)])]
     return out
 
 

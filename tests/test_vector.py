@@ -16,6 +16,7 @@ from auv_capture_env.core import jit
 from auv_capture_env.core.random import BatchedGenerator
 from auv_capture_env.env.actions import InvalidActionError
 from auv_capture_env.vector import AUVCaptureGymVectorEnv, AUVCaptureVectorEnv
+from auv_capture_env.vector.infos import final_metrics_of
 
 # Every source of randomness the step draws from: random-walk obstacles and
 # target, sonar range and current noise; 5 AUVs for 4 points, so a world goes
@@ -95,7 +96,8 @@ def run_against_parallel(cfg: dict, num_envs: int, seed: int, steps: int, action
                     assert rewards[b, i] == 0 and not terms[b, i] and not truncs[b, i]
             if done:
                 metrics = envs[b].episode_metrics
-                assert deep_equal(vinfo["final_metrics"][b], metrics)
+                assert vinfo["_final_metrics"][b] and vinfo["_final_observation"][b]
+                assert deep_equal(final_metrics_of(vinfo["final_metrics"], np.array([b]))[0], metrics)
                 counts["episodes"] += 1
                 counts["successes"] += metrics["success"]
                 counts["truncations"] += bool(vinfo["episode_truncated"][b])
@@ -108,7 +110,7 @@ def run_against_parallel(cfg: dict, num_envs: int, seed: int, steps: int, action
                     last[b, a] = o[a]
                 assert vinfo["alive"][b].all()
             else:
-                assert vinfo["final_metrics"][b] is None
+                assert not vinfo["_final_metrics"][b] and not vinfo["final_metrics"]["_steps"][b]
                 assert [bool(v) for v in vinfo["alive"][b]] == [a in env.agents for a in env.possible_agents]
         alive = vinfo["alive"]
         np.testing.assert_array_equal(venv.state()[0], envs[0].state())

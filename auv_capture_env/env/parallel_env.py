@@ -18,7 +18,7 @@ from auv_capture_env.core.views import TeamView, build_team_view
 from auv_capture_env.env.actions import InvalidActionError
 from auv_capture_env.env.infos import agent_infos
 from auv_capture_env.env.transition import Batch, Transition
-from auv_capture_env.metrics import agent_metrics
+from auv_capture_env.metrics import agent_metrics, episode_metrics_from_columns
 
 __all__ = ["MAX_SEED", "AUVCaptureEnv", "Observation", "check_reset_arguments", "resolve_config"]
 
@@ -466,8 +466,8 @@ class AUVCaptureEnv(ParallelEnv[str, Observation, Any]):
             out.assigned_point[0].tolist(),
             out.distance_to_point[0].tolist(),
         )
-        if out.done[0]:
-            self.episode_metrics = out.final_metrics[0]
+        if out.final_metrics is not None:  # the episode ended
+            self.episode_metrics = episode_metrics_from_columns(out.final_metrics)[0]
             self.agents = []
         elif any(terms.values()):  # scrapped AUVs leave
             self.agents = [a for a in live if not terms[a]]

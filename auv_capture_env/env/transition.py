@@ -29,8 +29,8 @@ The rules that live here and nowhere else:
   truncated at ``max_steps`` unless it terminated; AUVs that were not live
   at the step's start get neither;
 * the episode metrics of the worlds that ended
-  (:func:`~auv_capture_env.metrics.episode_metrics_rows`, capture time = the
-  step of success);
+  (:func:`~auv_capture_env.metrics.episode_metrics_columns`, capture time =
+  the step of success);
 * the observation (and grid) rows of AUVs scrapped before the step stay as
   they were.
 
@@ -55,7 +55,7 @@ from auv_capture_env.env.actions import ActionDecoder
 from auv_capture_env.env.grid import GridBuilder
 from auv_capture_env.env.observations import ObservationBuilder
 from auv_capture_env.env.rewards import reward_weights, step_rewards
-from auv_capture_env.metrics import episode_metrics_rows
+from auv_capture_env.metrics import episode_metrics_columns
 
 __all__ = ["Batch", "StepResult", "Transition"]
 
@@ -105,7 +105,9 @@ class StepResult:
         terminated: ``(B,)`` the episode ended by success or failure.
         truncated: ``(B,)`` the episode ended by ``max_steps``.
         done: ``(B,)`` ``terminated | truncated``.
-        final_metrics: ``(B,)`` object: the episode metrics dict of each world that ended, ``None`` elsewhere.
+        final_metrics: The episode metrics of the worlds that ended, in the order of
+            ``np.flatnonzero(done)``, as :func:`~auv_capture_env.metrics.episode_metrics_columns`
+            arrays; ``None`` when none ended.
     """
 
     obs: np.ndarray
@@ -124,7 +126,7 @@ class StepResult:
     terminated: np.ndarray
     truncated: np.ndarray
     done: np.ndarray
-    final_metrics: np.ndarray
+    final_metrics: dict[str, Any] | None
 
 
 def episode_end_numpy(
@@ -342,13 +344,11 @@ class Transition:
             active, events.collided, events.collision_kind, events.success, events.failed, state.t,
             self._max_steps, np.zeros(len(state.t), dtype=bool) if frozen is None else frozen,
         )  # fmt: skip
-        final_metrics = np.empty(len(done), dtype=object)  # all None
+        final_metrics = None
         if any_done:
             rows = np.flatnonzero(done)
             ok = success[rows]
-            capture = [int(t) if s else None for t, s in zip(state.t[rows].tolist(), ok.tolist(), strict=True)]
-            for b, metrics in zip(rows.tolist(), episode_metrics_rows(state, rows, ok, capture), strict=True):
-                final_metrics[b] = metrics
+            final_metrics = episode_metrics_columns(state, rows, ok, np.where(ok, state.t[rows], -1))
         return StepResult(
             obs=obs,
             grid=grid,

@@ -68,6 +68,7 @@ from gymnasium import spaces
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices, VecEnvObs, VecEnvStepReturn
 
 from auv_capture_env.core.params import EnvConfig
+from auv_capture_env.vector.infos import final_metrics_of
 
 __all__ = ["AUVCaptureSB3VecEnv"]
 
@@ -176,8 +177,11 @@ class AUVCaptureSB3VecEnv(VecEnv):
         terms = np.asarray(terms, dtype=bool).reshape(-1)
         truncs = np.asarray(truncs, dtype=bool).reshape(-1)
         world_done = np.repeat(np.asarray(vinfos["episode_done"], dtype=bool), n)
-        final_obs = vinfos.get("final_observation")
-        final_metrics = vinfos.get("final_metrics")
+        final_obs = vinfos["final_observation"]
+        ended_worlds = np.flatnonzero(vinfos["episode_done"])
+        metrics_of = dict(
+            zip(ended_worlds.tolist(), final_metrics_of(vinfos["final_metrics"], ended_worlds), strict=True)
+        )
 
         ghost = self._ghost  # slots whose AUV was already scrapped before this step (actions ignored)
         live = ~ghost
@@ -204,9 +208,9 @@ class AUVCaptureSB3VecEnv(VecEnv):
                 terminal = final_obs.reshape(self._obs.shape)[k] if world_done[k] else obs[k]
                 info["terminal_observation"] = np.asarray(terminal, dtype=np.float32).copy()
                 info["episode"] = {"r": float(self._ep_return[k]), "l": int(self._ep_length[k]), "t": now}
-            if world_done[k] and self._auv[k] == 0 and final_metrics is not None and final_metrics[w] is not None:
-                info["episode_metrics"] = final_metrics[w]
-                info["is_success"] = bool(final_metrics[w]["success"])
+            if world_done[k] and self._auv[k] == 0:
+                info["episode_metrics"] = metrics_of[w]
+                info["is_success"] = bool(metrics_of[w]["success"])
         self._ep_return[dones] = 0.0
         self._ep_length[dones] = 0
         # New observations: the world's (reset worlds included), except ghosts that stay frozen; an AUV

@@ -36,9 +36,9 @@ class AUVCaptureGymVectorEnv(VectorEnv):
       (an object array, ``None`` for the other worlds, mask
       ``infos["_final_obs"]``) holds its last observation and
       ``infos["final_info"]["episode_metrics"]`` its episode metrics, as
-      arrays over the worlds with a mask per key (Gymnasium's
-      ``VectorEnv._add_info`` layout). Steps where no world ended have no
-      such keys.
+      arrays over the worlds with a mask per key (Gymnasium's vector info
+      layout, the vector env's ``final_metrics``). Steps where no world
+      ended have no such keys.
     * ``NEXT_STEP``: the step that ends a world returns its last observation
       and ``infos["episode_metrics"]`` (same layout, masked to the ended
       worlds); the next step restarts it (its action ignored, reward 0).
@@ -55,6 +55,7 @@ class AUVCaptureGymVectorEnv(VectorEnv):
     metadata: dict[str, Any] = {"render_modes": []}  # noqa: RUF012 - Gymnasium's convention
 
     def __init__(self, env: AUVCaptureVectorEnv, flatten: bool = False) -> None:
+        self._every = np.ones(env.num_envs, dtype=bool)
         self.env = env
         self.num_envs = env.num_envs
         self.flatten = flatten
@@ -99,14 +100,17 @@ class AUVCaptureGymVectorEnv(VectorEnv):
         obs, rewards, _terms, _truncs, infos = self.env.step(actions)
         done = infos["episode_done"]
         infos = dict(infos)
-        infos["agent_rewards"] = rewards
-        final_obs = infos["final_observation"].reshape(self._obs_shape)
-        for b in np.flatnonzero(done).tolist():  # the ended worlds only, at the API edge
-            metrics = {"episode_metrics": infos["final_metrics"][b]}
+        infos["agent_rewards"], infos["_agent_rewards"] = rewards, self._every.copy()
+        if done.any():  # Gymnasium's keys of ended episodes, only in steps where some world ended
+            metrics = {"episode_metrics": infos["final_metrics"], "_episode_metrics": done.copy()}
             if self.autoreset_mode == AutoresetMode.SAME_STEP:
-                infos = self._add_info(infos, {"final_obs": final_obs[b], "final_info": metrics}, b)
+                final_obs = np.full(self.num_envs, None, dtype=object)
+                ended_obs = infos["final_observation"].reshape(self._obs_shape)
+                for b in np.flatnonzero(done).tolist():  # one array per ended world, as Gymnasium gives them
+                    final_obs[b] = ended_obs[b]
+                infos.update(final_obs=final_obs, _final_obs=done.copy(), final_info=metrics, _final_info=done.copy())
             else:
-                infos = self._add_info(infos, metrics, b)
+                infos.update(metrics)
         team = rewards.sum(axis=1, dtype=np.float64)
         return (
             obs.reshape(self._obs_shape),
@@ -126,20 +130,23 @@ def make_gymnasium_vector(
     render_mode: str | None = None,
     config: EnvConfig | Mapping[str, Any] | None = None,
     scenario: str | None = None,
-    autoreset_mode: str | AutoresetMode = AutoresetMode.SAME_STEP,
+    autoreset_mode: str | AutoresetMode = AutoresetMode.NEXT_STEP,
     **sections: Any,
 ) -> AUVCaptureGymVectorEnv:
     """The vector entry point of ``AUVCapture-v0``: ``num_envs`` worlds in one batched env, flat spaces.
 
     ``gymnasium.make_vec("AUVCapture-v0", num_envs=B, vectorization_mode="vector_entry_point", ...)``
     calls this. Each sub-environment has the spaces of ``gymnasium.make("AUVCapture-v0")``.
+    The autoreset mode is Gymnasium's default, ``next_step`` (what its
+    ``SyncVectorEnv`` does and what its vector wrappers such as
+    ``NormalizeObservation`` require), unless ``autoreset_mode`` says otherwise.
 
     Args:
         num_envs: Number of worlds.
         render_mode: Only ``None`` (the batched env does not render).
         config: An :class:`~auv_capture_env.core.params.EnvConfig` or a mapping.
         scenario: A shipped scenario name or a YAML path (not with ``config``).
-        autoreset_mode: ``"same_step"`` or ``"next_step"`` (a string or Gymnasium's enum).
+        autoreset_mode: ``"next_step"`` (the default) or ``"same_step"`` (a string or Gymnasium's enum).
         **sections: Config sections merged on top, as in ``parallel_env``.
             ``threads=T`` goes to :class:`~auv_capture_env.vector.AUVCaptureVectorEnv`
             (its world-loop kernels on ``T`` threads).

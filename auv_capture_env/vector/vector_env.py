@@ -17,6 +17,8 @@ from auv_capture_env.env.actions import InvalidActionError
 from auv_capture_env.env.parallel_env import check_reset_arguments, resolve_config
 from auv_capture_env.env.rewards import REWARD_PARTS, parts_as_dict
 from auv_capture_env.env.transition import Batch, Transition
+from auv_capture_env.metrics import episode_metrics_columns
+from auv_capture_env.vector.infos import masked, spread_rows
 
 if TYPE_CHECKING:
     from auv_capture_env.vector.gym import AUVCaptureGymVectorEnv
@@ -104,7 +106,12 @@ class AUVCaptureVectorEnv:
 
     ## Infos
 
-    A dict of arrays (``B`` first) with these keys, in ``reset`` those marked *:
+    Gymnasium 1.x's vector layout: a dict of arrays (``B`` first) with a
+    ``(B,)`` bool mask ``"_" + key`` beside every key, nested dicts laid out
+    the same way (``reward_parts``, ``final_metrics``; see
+    :mod:`auv_capture_env.vector.infos`). The masks are all true except those
+    of the ``final_*`` keys, which are ``episode_done``. These keys, in
+    ``reset`` those marked *:
 
     | key | shape, dtype | meaning |
     |---|---|---|
@@ -122,9 +129,16 @@ class AUVCaptureVectorEnv:
     | ``episode_terminated`` | (B,) bool | ended by success or failure |
     | ``episode_truncated`` | (B,) bool | ended by ``max_steps`` |
     | ``final_observation`` | (B, N, D) float32 | last observation of the ended episode (valid where ``episode_done``) |
-    | ``final_metrics`` | (B,) object | ``episode_metrics`` dict of the ended episode, ``None`` elsewhere |
+    | ``final_metrics`` | dict of (B, ...) arrays | the ``episode_metrics`` of the ended episode, one array per key (-1 or inf where the dict says ``None``; valid where ``episode_done``); :func:`~auv_capture_env.vector.infos.final_metrics_of` gives the dicts |
     | ``final_episode_seed`` | (B,) int64 | seed of the ended episode (valid where ``episode_done``) |
     | ``autoreset`` | (B,) bool | the world restarted in this step instead of stepping (``next_step`` mode only) |
+
+    ## Version history
+
+    * ``auv_capture_vector_v2``: the infos in Gymnasium's vector layout (a
+      ``_key`` mask per key; ``final_metrics`` a dict of arrays instead of an
+      object array of dicts). The same episodes as v1.
+    * ``auv_capture_vector_v1``: the first vector env.
 
     ## Seeding
 
@@ -174,7 +188,7 @@ class AUVCaptureVectorEnv:
             ``NUMBA_NUM_THREADS``; 1 when the kernels are off).
     """
 
-    metadata: ClassVar[dict[str, Any]] = {"name": "auv_capture_vector_v1", "autoreset_modes": AUTORESET_MODES}
+    metadata: ClassVar[dict[str, Any]] = {"name": "auv_capture_vector_v2", "autoreset_modes": AUTORESET_MODES}
     #: Names of the ``infos["collision_kind"]`` codes.
     collision_kinds: ClassVar[tuple[str, ...]] = COLLISION_KINDS
     #: Names of the ``infos["reward_parts"]`` entries.
@@ -240,6 +254,7 @@ class AUVCaptureVectorEnv:
             self._num_discrete = 0
             self.action_space = spaces.Box(-1.0, 1.0, shape=(b, n, 2), dtype=np.float32)
         self._batch: Batch | None = None
+        self._metrics_layout: dict[str, Any] = {}
         self._base_seed: int | None = None
         self._episode = np.zeros(b, dtype=np.int64)
         self._seeds = np.zeros(b, dtype=np.int64)
@@ -284,13 +299,17 @@ class AUVCaptureVectorEnv:
             batch = self._batch = self._transition.reset(rng.take(self._world_index), self.num_envs)
         rng.refill_rows(self._world_index)
         self._pending[:] = False
+        every = np.ones(self.num_envs, dtype=bool)
+        self._metrics_layout = episode_metrics_columns(
+            batch.world, self._world_index, every, np.full(self.num_envs, -1, dtype=np.int64)
+        )  # the (B, ...) shapes and dtypes of infos["final_metrics"]
         infos = {
             "alive": batch.world.auvs.alive.copy(),
             "episode_index": self._episode.copy(),
             "episode_seed": self._seeds.copy(),
             "assigned_point": batch.world.capture.assignment.copy(),
         }
-        return self._observation(batch.obs, batch.grid), infos
+        return self._observation(batch.obs, batch.grid), masked(infos, every)
 
     @staticmethod
     def _observation(vectors: np.ndarray, grid: np.ndarray | None) -> Any:
@@ -329,6 +348,14 @@ class AUVCaptureVectorEnv:
         with jit.threads(self.threads):
             out = transition.step(batch, full, active, rng, frozen)
         done = out.done
+        ended = masked(
+            {
+                "final_observation": out.obs if out.grid is None else {"vector": out.obs, "grid": out.grid},
+                "final_metrics": spread_rows(self._metrics_layout, np.flatnonzero(done), out.final_metrics),
+                "final_episode_seed": self._seeds.copy(),
+            },
+            done,
+        )
         infos: dict[str, Any] = {
             "active": active,
             "reward_parts": parts_as_dict(out.parts),
@@ -340,9 +367,6 @@ class AUVCaptureVectorEnv:
             "episode_done": done,
             "episode_terminated": out.terminated,
             "episode_truncated": out.truncated,
-            "final_observation": out.obs if out.grid is None else {"vector": out.obs, "grid": out.grid},
-            "final_metrics": out.final_metrics,
-            "final_episode_seed": self._seeds.copy(),
         }
         restart = done if self.autoreset_mode == "same_step" else pending
         if np.logical_or.reduce(restart, axis=None):
@@ -362,6 +386,7 @@ class AUVCaptureVectorEnv:
         infos["alive"] = batch.world.auvs.alive.copy()
         infos["episode_index"] = self._episode.copy()
         infos["episode_seed"] = self._seeds.copy()
+        infos = {**masked(infos, np.ones(self.num_envs, dtype=bool)), **ended}
         rewards = out.rewards.astype(np.float32)
         return self._observation(batch.obs, batch.grid), rewards, out.terminations, out.truncations, infos
 
