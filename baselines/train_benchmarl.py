@@ -1,15 +1,22 @@
 """Train MAPPO, IPPO or MASAC with BenchMARL on any scenario (the ``marl`` extra).
 
-The task is :class:`~auv_capture_env.rl.benchmarl_task.AUVCaptureTaskClass`:
-``auv_capture_v1`` through TorchRL's ``PettingZooWrapper``, one agent group
+The task is :class:`~auv_capture_env.rl.benchmarl_task.AUVCaptureBatchedTaskClass`:
+one :class:`~auv_capture_env.rl.torchrl_env.AUVCaptureTorchRLEnv` of
+``--n-envs`` worlds (default 60) stepped as whole arrays, one agent group
 ``auv`` with parameter sharing (BenchMARL's default), the env's global state
-for the centralized critics (MAPPO, MASAC). BenchMARL counts frames as world
-steps (each moves every live AUV once).
+for the centralized critics (MAPPO, MASAC); a world's episode ends when the
+env ends it. ``--pettingzoo`` uses
+:class:`~auv_capture_env.rl.benchmarl_task.AUVCaptureTaskClass` instead:
+``auv_capture_v1`` through TorchRL's ``PettingZooWrapper``, ``--n-envs``
+(default 4) such worlds stepped in turn, a world reset at its first
+collision unless ``--done-on-all``. BenchMARL counts frames as world steps
+(each moves every live AUV once).
 
 Usage::
 
     python baselines/train_benchmarl.py --algorithm mappo --scenario paper_dynamic_current --max-frames 1000000 --seed 0
-    python baselines/train_benchmarl.py --algorithm masac --scenario random_easy --set auv.count=6 --done-on-all
+    python baselines/train_benchmarl.py --algorithm masac --scenario random_easy --set auv.count=6
+    python baselines/train_benchmarl.py --algorithm masac --pettingzoo --set auv.count=6 --done-on-all
     python baselines/train_benchmarl.py --algorithm ippo --discrete --max-frames 60000 --out runs
 
 Everything lands in ``OUT/`` in BenchMARL's layout: one folder per
@@ -33,7 +40,7 @@ from benchmarl.experiment import Experiment, ExperimentConfig
 from benchmarl.models import MlpConfig
 
 from auv_capture_env.cli import parse_overrides
-from auv_capture_env.rl.benchmarl_task import auv_capture_task
+from auv_capture_env.rl.benchmarl_task import AUVCaptureTaskClass, auv_capture_batched_task, auv_capture_task
 
 ALGORITHMS = {"mappo": MappoConfig, "ippo": IppoConfig, "masac": MasacConfig}
 ON_POLICY = ("mappo", "ippo")
@@ -48,7 +55,9 @@ class Args:
     set: list[str] = field(default_factory=list)
     max_frames: int = 1_000_000
     seed: int = 0
-    n_envs: int = 4
+    n_envs: int | None = None
+    pettingzoo: bool = False
+    threads: int = 1
     frames_per_batch: int = 6000
     minibatch_size: int = 400
     minibatch_iters: int = 10
@@ -76,7 +85,13 @@ def parse_args(argv: list[str] | None = None) -> Args:
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="config override (repeatable)")
     p.add_argument("--max-frames", type=int, default=d.max_frames, help="world steps in all (default %(default)s)")
     p.add_argument("--seed", type=int, default=d.seed, help="seed of torch and the worlds (default %(default)s)")
-    p.add_argument("--n-envs", type=int, default=d.n_envs, help="worlds stepped in turn (default %(default)s)")
+    p.add_argument(
+        "--n-envs", type=int, default=d.n_envs, help="worlds per env (default 60; 4 with --pettingzoo, stepped in turn)"
+    )
+    p.add_argument(
+        "--pettingzoo", action="store_true", help="the PettingZooWrapper task (one world per TorchRL env) instead"
+    )
+    p.add_argument("--threads", type=int, default=d.threads, help="kernel threads of the batched env (%(default)s)")
     p.add_argument(
         "--frames-per-batch", type=int, default=d.frames_per_batch, help="world steps per iteration (%(default)s)"
     )
@@ -104,6 +119,12 @@ def parse_args(argv: list[str] | None = None) -> Args:
     p.add_argument("--out", default=d.out, help="BenchMARL's save folder (default %(default)s)")
     p.add_argument("--loggers", default=d.loggers, help="comma-separated BenchMARL loggers: csv, wandb, ... or ''")
     args = Args(**vars(p.parse_args(argv)))
+    if args.n_envs is None:
+        args.n_envs = 4 if args.pettingzoo else 60
+    if args.done_on_all and not args.pettingzoo:
+        p.error("--done-on-all needs --pettingzoo (the batched task always runs the env's own episodes)")
+    if args.threads < 1:
+        p.error("--threads must be at least 1")
     for name in ("max_frames", "n_envs", "frames_per_batch", "minibatch_size", "minibatch_iters", "optimizer_steps"):
         if getattr(args, name) < 1:
             p.error(f"--{name.replace('_', '-')} must be at least 1")
@@ -126,6 +147,7 @@ def experiment_config(args: Args) -> ExperimentConfig:
     cfg.gamma = args.gamma
     cfg.lr = args.lr
     cfg.on_policy_collected_frames_per_batch = cfg.off_policy_collected_frames_per_batch = args.frames_per_batch
+    assert args.n_envs is not None  # parse_args fills it in
     cfg.on_policy_n_envs_per_worker = cfg.off_policy_n_envs_per_worker = args.n_envs
     cfg.on_policy_minibatch_size = min(args.minibatch_size, args.frames_per_batch)
     cfg.on_policy_n_minibatch_iters = args.minibatch_iters
@@ -155,12 +177,16 @@ def model_config(hidden: str) -> MlpConfig:
 def build(args: Args) -> Experiment:
     """The BenchMARL experiment for ``args`` (the save folder is created)."""
     Path(args.out).mkdir(parents=True, exist_ok=True)
-    task = auv_capture_task(
-        args.scenario,
-        use_mask=args.done_on_all,
-        done_on_any=not args.done_on_all,
-        **parse_overrides(args.set),
-    )
+    task: AUVCaptureTaskClass
+    if args.pettingzoo:
+        task = auv_capture_task(
+            args.scenario,
+            use_mask=args.done_on_all,
+            done_on_any=not args.done_on_all,
+            **parse_overrides(args.set),
+        )
+    else:
+        task = auv_capture_batched_task(args.scenario, threads=args.threads, **parse_overrides(args.set))
     return Experiment(
         task=task,
         algorithm_config=ALGORITHMS[args.algorithm].get_from_yaml(),

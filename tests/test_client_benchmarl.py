@@ -13,15 +13,27 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 pytest.importorskip("torch")
 pytest.importorskip("torchrl")
 pytest.importorskip("benchmarl")
 
+import torch
+
+from auv_capture_env import auv_capture_v1
 from auv_capture_env.core.params import ConfigError
 from auv_capture_env.env.infos import INFO_KEYS
-from auv_capture_env.rl.benchmarl_task import AUVCaptureTask, AUVCaptureTaskClass, auv_capture_task
+from auv_capture_env.rl.benchmarl_task import (
+    AUVCaptureBatchedTask,
+    AUVCaptureBatchedTaskClass,
+    AUVCaptureTask,
+    AUVCaptureTaskClass,
+    auv_capture_batched_task,
+    auv_capture_task,
+)
+from auv_capture_env.rl.torchrl_env import AUVCaptureTorchRLEnv
 
 pytestmark = [
     pytest.mark.benchmarl,
@@ -62,8 +74,14 @@ def scalar_names(experiment) -> set[str]:
     return {p.stem for p in Path(experiment.folder_name).rglob("scalars/*.csv")}
 
 
-def test_mappo_one_iteration(script, tmp_path):
-    experiment, _ = run_script(script, tmp_path, "--algorithm", "mappo", "--scenario", "paper_default")
+@pytest.mark.parametrize("task", ["batched", "pettingzoo"])
+def test_mappo_one_iteration(script, tmp_path, task):
+    extra = ["--pettingzoo"] if task == "pettingzoo" else []
+    experiment, _ = run_script(script, tmp_path, "--algorithm", "mappo", "--scenario", "paper_default", *extra)
+    batched = isinstance(experiment.test_env.base_env, AUVCaptureTorchRLEnv)
+    assert batched == (task == "batched")
+    if batched:  # one env of n_envs worlds, as BenchMARL runs VMAS
+        assert experiment.test_env.batch_size == (1,) and experiment.env_func().batch_size == (2,)
     assert experiment.continuous_actions
     assert experiment.group_map == {"auv": [f"auv_{i}" for i in range(4)]}
     assert experiment.state_spec is not None  # MAPPO's critic reads the env's global state
@@ -79,14 +97,15 @@ def test_ippo_discrete_dynamic_current(script, tmp_path):
         script, tmp_path, "--algorithm", "ippo", "--scenario", "paper_dynamic_current", "--discrete"
     )
     assert not experiment.continuous_actions
-    assert experiment.test_env.base_env._env.config.action_mode == "discrete"
+    assert experiment.test_env.base_env.vector_env.config.action_mode == "discrete"
 
 
 @pytest.mark.slow
 def test_masac_six_auvs_done_on_all(script, tmp_path):
     experiment, _ = run_script(
-        script, tmp_path, "--algorithm", "masac", "--set", "auv.count=6", "--done-on-all", "--scenario", "random_easy"
-    )
+        script, tmp_path, "--algorithm", "masac", "--set", "auv.count=6", "--pettingzoo", "--done-on-all",
+        "--scenario", "random_easy",
+    )  # fmt: skip
     assert experiment.group_map == {"auv": [f"auv_{i}" for i in range(6)]}
     assert "train_auv_loss_qvalue" in scalar_names(experiment)
 
@@ -120,6 +139,44 @@ def test_task_specs_seeds_and_config():
         auv_capture_task(auv={"count": 0})
     with pytest.raises(TypeError):
         AUVCaptureTask.AUV_CAPTURE.get_task(config={"no_such_key": 1}).env_kwargs()
+
+
+def test_batched_task_has_the_pettingzoo_tasks_specs_and_passes_torchrls_check():
+    from torchrl.envs.utils import check_env_specs
+
+    batched = auv_capture_batched_task("random_easy", max_steps=50, auv={"count": 6})
+    assert isinstance(batched, AUVCaptureBatchedTaskClass) and batched.env_name() == "auv_capture"
+    wrapped = auv_capture_task("random_easy", max_steps=50, auv={"count": 6})
+    env = batched.get_env_fun(num_envs=5, continuous_actions=True, seed=7, device="cpu")()
+    lone = wrapped.get_env_fun(num_envs=1, continuous_actions=True, seed=7, device="cpu")()
+    assert env.batch_size == (5,) and batched.max_steps(env) == 50 and not batched.has_render(env)
+    assert batched.group_map(env) == wrapped.group_map(lone) == {"auv": [f"auv_{i}" for i in range(6)]}
+    for spec in ("observation_spec", "info_spec", "state_spec", "action_spec"):
+        ours, theirs = getattr(batched, spec)(env), getattr(wrapped, spec)(lone)
+        assert set(ours.keys(True, True)) == set(theirs.keys(True, True)), spec
+        for key in theirs.keys(True, True):
+            assert ours[key].shape == theirs[key].shape, (spec, key)  # BenchMARL reads them unbatched
+    assert batched.action_mask_spec(env) is None
+    # World b of the batched env starts as parallel_env reset with seed + b.
+    first = env.reset()["auv", "observation"]
+    for world in (0, 4):
+        obs, _ = auv_capture_v1.parallel_env(**batched.env_kwargs()).reset(seed=7 + world)
+        assert torch.equal(first[world], torch.as_tensor(np.stack([obs[a] for a in sorted(obs)])))
+    check_env_specs(env)
+    discrete = batched.get_env_fun(num_envs=2, continuous_actions=False, seed=0, device="cpu")()
+    assert discrete.vector_env.config.action_mode == "discrete"
+    check_env_specs(discrete)
+    assert AUVCaptureBatchedTask.AUV_CAPTURE_BATCHED.get_from_yaml().env_kwargs() == {}
+    with pytest.raises(ConfigError):
+        auv_capture_batched_task(auv={"count": 0})
+    with pytest.raises(ValueError, match="threads"):
+        auv_capture_batched_task(threads=0)
+
+
+def test_the_script_refuses_done_on_all_for_the_batched_task(script):
+    with pytest.raises(SystemExit):
+        script.parse_args(["--done-on-all"])
+    assert script.parse_args([]).n_envs == 60 and script.parse_args(["--pettingzoo"]).n_envs == 4
 
 
 def test_import_does_not_pull_benchmarl():

@@ -2,10 +2,20 @@
 
 BenchMARL (tested with ``benchmarl==1.5.2``, ``torchrl==0.11.1``,
 ``tensordict==0.11.0``) builds its experiments from a
-:class:`benchmarl.environments.TaskClass`; this module gives one for
-``auv_capture_v1``, driven through TorchRL's ``PettingZooWrapper``
-unmodified. Importing it imports torch, torchrl and benchmarl, so
-``import auv_capture_env`` never does: import this module explicitly.
+:class:`benchmarl.environments.TaskClass`; this module gives two for
+``auv_capture_v1``:
+
+* :func:`auv_capture_batched_task` (:class:`AUVCaptureBatchedTaskClass`):
+  one :class:`~auv_capture_env.rl.torchrl_env.AUVCaptureTorchRLEnv` of B
+  worlds (BenchMARL's ``n_envs_per_worker``), stepped as whole arrays, as
+  BenchMARL runs VMAS; what ``baselines/train_benchmarl.py`` uses;
+* :func:`auv_capture_task` (:class:`AUVCaptureTaskClass`): one
+  ``parallel_env`` per TorchRL ``PettingZooWrapper``, unmodified, which
+  BenchMARL steps one world after another in a ``SerialEnv``.
+
+Both give the same keys, group (``auv``), specs, infos and global state.
+Importing this module imports torch, torchrl and benchmarl, so ``import
+auv_capture_env`` never does: import it explicitly.
 
 >>> from benchmarl.algorithms import MappoConfig
 >>> from benchmarl.experiment import Experiment, ExperimentConfig
@@ -30,7 +40,14 @@ Task config (the ``config`` dict of :class:`AUVCaptureTaskClass`; see
 * ``max_steps``: episode length (``None``: the scenario's);
 * ``return_state``: give the env's global :meth:`state` to centralized critics (MAPPO, MASAC);
 * ``use_mask`` / ``done_on_any``: passed to ``PettingZooWrapper`` (see below);
-* ``render``: let BenchMARL render evaluation episodes (matplotlib frames; slow).
+* ``render``: let BenchMARL render evaluation episodes (matplotlib frames; slow);
+* ``threads``: threads of the batched env's world-loop kernels (batched task only).
+
+The batched task ignores ``use_mask`` and ``done_on_any``: a world's episode
+ends when the env ends it (success, failure, ``max_steps``), an AUV
+scrapped before then keeps its last observation with reward 0 (its actions
+ignored) until its world restarts, and ``("auv", "mask")`` says which slots
+are live. It does not render.
 
 Actions: BenchMARL asks for continuous or discrete actions by algorithm;
 continuous runs use the scenario's ``action_mode`` (``speed_turn`` unless it
@@ -58,14 +75,24 @@ import torch
 from benchmarl.environments import Task, TaskClass
 from benchmarl.environments.pettingzoo.common import PettingZooClass
 from tensordict import TensorDictBase
+from torchrl.data import Composite
 from torchrl.envs import EnvBase
 from torchrl.envs.libs.pettingzoo import PettingZooWrapper
 
 from auv_capture_env import auv_capture_v1
+from auv_capture_env.core import jit
 from auv_capture_env.env.infos import REWARD_PARTS
 from auv_capture_env.env.parallel_env import resolve_config
 
-__all__ = ["AUVCaptureTask", "AUVCaptureTaskClass", "TaskConfig", "auv_capture_task"]
+__all__ = [
+    "AUVCaptureBatchedTask",
+    "AUVCaptureBatchedTaskClass",
+    "AUVCaptureTask",
+    "AUVCaptureTaskClass",
+    "TaskConfig",
+    "auv_capture_batched_task",
+    "auv_capture_task",
+]
 
 GROUP = "auv"
 """BenchMARL group of the AUVs (TorchRL groups agents named ``auv_0``, ``auv_1``, ... as ``auv``)."""
@@ -85,6 +112,7 @@ class TaskConfig:
         use_mask: TorchRL's ``use_mask`` (an agent mask; BenchMARL's losses do not read it).
         done_on_any: TorchRL's ``done_on_any`` (reset a world when any AUV is done).
         render: Let BenchMARL render evaluation episodes (``render_mode="rgb_array"``).
+        threads: Threads of the batched env's world-loop kernels (the batched task only).
     """
 
     scenario: str | None = None
@@ -94,6 +122,7 @@ class TaskConfig:
     use_mask: bool = False
     done_on_any: bool = True
     render: bool = False
+    threads: int = 1
 
 
 class AUVCaptureTaskClass(PettingZooClass):
@@ -234,13 +263,106 @@ class AUVCaptureTask(Task):
             path: YAML file with task config keys (``scenario``, ``sections``, ...); ``None``
                 for the defaults (BenchMARL ships no YAML for this task).
         """
-        if path is None:
-            return self.get_task(config={})
-        import yaml
+        return _task_from_yaml(self, path)
 
-        with open(path, encoding="utf-8") as handle:
-            data = yaml.safe_load(handle) or {}
-        return self.get_task(config=dict(data))
+
+class AUVCaptureBatchedTaskClass(AUVCaptureTaskClass):
+    """BenchMARL's task class on :class:`~auv_capture_env.rl.torchrl_env.AUVCaptureTorchRLEnv` (B worlds in one env).
+
+    BenchMARL sees an env with ``batch_size=[B]`` and uses it as it is (as
+    for VMAS): ``B`` is its ``n_envs_per_worker`` for training and
+    ``evaluation_episodes`` for evaluation. The worlds of one env are seeded
+    ``seed``, ``seed + 1``, ... (then ``+ B`` per episode).
+    """
+
+    def get_env_fun(
+        self,
+        num_envs: int,
+        continuous_actions: bool,
+        seed: int | None,
+        device: Any,
+    ) -> Callable[[], EnvBase]:
+        """A factory of batched TorchRL envs of ``num_envs`` worlds.
+
+        Args:
+            num_envs: Worlds B of each env.
+            continuous_actions: Continuous (``speed_turn``/``velocity``) or discrete actions.
+            seed: Seed of the first reset (world ``b`` gets ``seed + b``).
+            device: TorchRL device of the env's tensors.
+        """
+        from auv_capture_env.rl.torchrl_env import AUVCaptureTorchRLEnv
+
+        cfg = self.task_config()
+        kwargs = self.env_kwargs(continuous_actions)
+
+        def make() -> EnvBase:
+            return AUVCaptureTorchRLEnv(
+                num_envs, return_state=cfg.return_state, seed=seed, device=device, threads=cfg.threads, **kwargs
+            )
+
+        return make
+
+    def has_render(self, env: EnvBase) -> bool:
+        """The batched env does not render."""
+        del env
+        return False
+
+    # BenchMARL reads a vectorized env's specs without the batch dimension (as for VMAS); the
+    # PettingZoo task's selection of keys applies to them unchanged.
+    def observation_spec(self, env: EnvBase) -> Composite:
+        """The groups' ``observation`` specs, without the worlds' dimension."""
+        return super().observation_spec(_Unbatched(env))
+
+    def info_spec(self, env: EnvBase) -> Composite | None:
+        """The groups' ``info`` specs, without the worlds' dimension."""
+        return super().info_spec(_Unbatched(env))
+
+    def state_spec(self, env: EnvBase) -> Composite | None:
+        """The global state's spec, without the worlds' dimension (``None`` without ``return_state``)."""
+        return super().state_spec(_Unbatched(env))
+
+    def action_mask_spec(self, env: EnvBase) -> Composite | None:
+        """``None``: every action is allowed."""
+        return super().action_mask_spec(_Unbatched(env))
+
+    def action_spec(self, env: EnvBase) -> Composite:
+        """The groups' action specs, without the worlds' dimension."""
+        return super().action_spec(_Unbatched(env))
+
+
+class _Unbatched:
+    """The attributes of a batched env that BenchMARL's PettingZoo spec readers use, without the batch dimension."""
+
+    def __init__(self, env: EnvBase) -> None:
+        self.observation_spec = env.full_observation_spec_unbatched
+        self.full_action_spec = env.full_action_spec_unbatched
+        self.group_map = env.group_map
+
+
+class AUVCaptureBatchedTask(Task):
+    """BenchMARL's task enum for the batched env: one task, the scenario is in the config."""
+
+    AUV_CAPTURE_BATCHED = None
+
+    @staticmethod
+    def associated_class() -> type[AUVCaptureBatchedTaskClass]:
+        """The task class."""
+        return AUVCaptureBatchedTaskClass
+
+    def get_from_yaml(self, path: str | None = None) -> TaskClass:
+        """The task with the default config, or with the config of a YAML file of :class:`TaskConfig` keys."""
+        return _task_from_yaml(self, path)
+
+
+def _task_from_yaml(member: Task, path: str | None) -> TaskClass:
+    """``member``'s task with the defaults (``path`` None) or the :class:`TaskConfig` keys of a YAML file."""
+    if path is None:
+        return member.get_task(config={})
+    import yaml
+
+    with open(path, encoding="utf-8") as handle:
+        data = yaml.safe_load(handle) or {}
+    return member.get_task(config=dict(data))
 
 
 def auv_capture_task(
@@ -288,3 +410,40 @@ def _plain(value: Any) -> Any:
     if isinstance(value, Mapping):
         return {str(k): _plain(v) for k, v in value.items()}
     return value
+
+
+def auv_capture_batched_task(
+    scenario: str | None = None,
+    *,
+    max_steps: int | None = None,
+    return_state: bool = True,
+    threads: int = 1,
+    **sections: Any,
+) -> AUVCaptureBatchedTaskClass:
+    """A BenchMARL task on a scenario whose envs step B worlds at once (:class:`AUVCaptureBatchedTaskClass`).
+
+    Args:
+        scenario: Shipped scenario name or YAML path; ``None`` for the default config.
+        max_steps: Episode length; ``None`` keeps the scenario's.
+        return_state: Give the env's global state to centralized critics.
+        threads: Threads of the env's world-loop kernels.
+        **sections: Env config sections, e.g. ``auv={"count": 6}``.
+
+    Raises:
+        auv_capture_env.core.params.ConfigError: An invalid env config (checked here, not at the first env).
+        ValueError: ``threads`` is not valid, or ``grid.enabled`` (the batched env offers the vector observation).
+    """
+    jit.check_thread_count(threads)
+    config: dict[str, Any] = {
+        "scenario": scenario,
+        "sections": _plain(sections),
+        "max_steps": max_steps,
+        "return_state": return_state,
+        "threads": threads,
+    }
+    member: Any = AUVCaptureBatchedTask.AUV_CAPTURE_BATCHED
+    task = member.get_task(config=config)
+    assert isinstance(task, AUVCaptureBatchedTaskClass)
+    if resolve_config(**task.env_kwargs()).grid.enabled:
+        raise ValueError("the batched task supports the vector observation only; leave grid.enabled off")
+    return task

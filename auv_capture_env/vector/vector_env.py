@@ -303,13 +303,7 @@ class AUVCaptureVectorEnv:
         self._metrics_layout = episode_metrics_columns(
             batch.world, self._world_index, every, np.full(self.num_envs, -1, dtype=np.int64)
         )  # the (B, ...) shapes and dtypes of infos["final_metrics"]
-        infos = {
-            "alive": batch.world.auvs.alive.copy(),
-            "episode_index": self._episode.copy(),
-            "episode_seed": self._seeds.copy(),
-            "assigned_point": batch.world.capture.assignment.copy(),
-        }
-        return self._observation(batch.obs, batch.grid), masked(infos, every)
+        return self._observation(batch.obs, batch.grid), self._reset_infos(batch)
 
     @staticmethod
     def _observation(vectors: np.ndarray, grid: np.ndarray | None) -> Any:
@@ -389,6 +383,46 @@ class AUVCaptureVectorEnv:
         infos = {**masked(infos, np.ones(self.num_envs, dtype=bool)), **ended}
         rewards = out.rewards.astype(np.float32)
         return self._observation(batch.obs, batch.grid), rewards, out.terminations, out.truncations, infos
+
+    def restart_worlds(self, rows: Any) -> tuple[Any, dict[str, Any]]:
+        """Start the next episode of worlds ``rows`` now, as an autoreset would; the others are untouched.
+
+        For callers that reset ended worlds themselves (TorchRL's ``_reset``
+        mask): with ``autoreset_mode="next_step"``, restarting the worlds that
+        ended in the last step here means the next ``step`` steps them
+        instead of restarting them. Their seeds go on as in Seeding.
+
+        Args:
+            rows: Indices of the worlds to restart (any integer array-like; may be empty).
+
+        Returns:
+            ``(obs, infos)`` of every world, as :meth:`reset` gives them (the
+            rows not restarted hold their current values).
+
+        Raises:
+            RuntimeError: Before :meth:`reset`.
+            IndexError: An index outside ``0..B-1``.
+        """
+        batch = self._batch
+        if batch is None:
+            raise RuntimeError("restart_worlds() called before reset()")
+        rows = np.unique(np.asarray(rows, dtype=np.int64).reshape(-1))
+        if len(rows) and (rows[0] < 0 or rows[-1] >= self.num_envs):
+            raise IndexError(f"world indices must be in 0..{self.num_envs - 1}, got {rows.tolist()}")
+        if len(rows):
+            self._restart(rows)
+            self._pending[rows] = False
+        return self._observation(batch.obs, batch.grid), self._reset_infos(batch)
+
+    def _reset_infos(self, batch: Batch) -> dict[str, Any]:
+        """The infos of a reset (the keys marked * in the class docstring), every world's."""
+        infos = {
+            "alive": batch.world.auvs.alive.copy(),
+            "episode_index": self._episode.copy(),
+            "episode_seed": self._seeds.copy(),
+            "assigned_point": batch.world.capture.assignment.copy(),
+        }
+        return masked(infos, np.ones(self.num_envs, dtype=bool))
 
     def _restart(self, rows: np.ndarray) -> None:
         """Start the next episode of worlds ``rows`` in place (seeds ``+ B``, fresh generators)."""
