@@ -124,3 +124,18 @@ def test_trajectory_hash_quick_prints_both_hashes():
     lines = proc.stdout.splitlines()
     assert [line.split()[0] for line in lines] == ["vector", "bnwn"]
     assert all(len(line.split()[1]) == 8 for line in lines)
+
+
+@pytest.mark.slow
+def test_training_throughput_quick_runs_the_batched_task_and_sb3(tmp_path):
+    pytest.importorskip("benchmarl")
+    out = tmp_path / "training.md"
+    proc = run_script(
+        str(ROOT / "benchmarks" / "training_throughput.py"), "--quick", "--tasks", "batched", "--out", str(out)
+    )
+    assert proc.returncode == 0, proc.stderr
+    text = out.read_text(encoding="utf-8")
+    row = next(line for line in text.splitlines() if line.startswith("| ours, batched"))
+    cells = [cell.strip() for cell in row.split("|")[1:-1]]
+    assert float(cells[2].replace(",", "")) > 0 and cells[3:5] == ["n/a", "n/a"]  # nothing to compare with
+    assert "| 4 | " in text  # the SB3 row of B = 4
