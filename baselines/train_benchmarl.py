@@ -25,11 +25,22 @@ experiment (``{algorithm}_auv_capture_mlp__{hash}_{date}``) with
 (``collection/auv_capture/success_rate``, ``collection/auv/info/*``, returns,
 losses, timers). Without ``--eval-every`` only the evaluation before
 training runs. Runs on the CPU unless ``--device`` says otherwise.
+
+Threads: the script sets ``OMP_WAIT_POLICY=PASSIVE`` (unless it is set)
+before torch is imported, so that torch's OpenMP workers sleep between
+operations instead of spinning. On a 2-core machine with other work on it,
+spinning workers made one MAPPO iteration 5-10 times slower (the
+Performance page's training table); with ``PASSIVE``, two torch threads
+train as fast as one there.
 """
 
 from __future__ import annotations
 
-import argparse
+import os
+
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")  # read once, when torch's libgomp loads: before any torch import
+
+import argparse  # after the wait policy
 import sys
 import time
 from dataclasses import dataclass, field
@@ -40,7 +51,11 @@ from benchmarl.experiment import Experiment, ExperimentConfig
 from benchmarl.models import MlpConfig
 
 from auv_capture_env.cli import parse_overrides
-from auv_capture_env.rl.benchmarl_task import AUVCaptureTaskClass, auv_capture_batched_task, auv_capture_task
+from auv_capture_env.rl.benchmarl_task import (
+    AUVCaptureTaskClass,
+    auv_capture_batched_task,
+    auv_capture_task,
+)
 
 ALGORITHMS = {"mappo": MappoConfig, "ippo": IppoConfig, "masac": MasacConfig}
 ON_POLICY = ("mappo", "ippo")

@@ -23,10 +23,19 @@ losses and updates together):
   where the env's speed shows, training is BenchMARL's MAPPO update on the
   same number of frames. ``pettingzoo`` runs ``--pettingzoo-frames``
   (default ``--frames``).
+* TorchRL ``rollout`` of the same three envs (``--rollout-steps`` steps of
+  B worlds, random actions from the action spec, TorchRL's partial resets,
+  no policy network and no BenchMARL): the env and TorchRL's per-step cost
+  alone, in frames/s;
 * SB3 PPO on :class:`~auv_capture_env.rl.vec_env.AUVCaptureSB3VecEnv`
   (one slot per AUV of B worlds, ``benchmarks/ppo_rate.py``'s settings) at
   each B of ``--sb3-worlds``: AUV samples/s of ``learn`` and of collection
   alone.
+
+torch runs on ``--torch-threads`` for BenchMARL (default 1), with
+``OMP_WAIT_POLICY=PASSIVE`` unless the environment sets it (as
+``baselines/train_benchmarl.py`` does; ``OMP_WAIT_POLICY=ACTIVE`` shows
+what spinning OpenMP workers cost on a loaded machine).
 
 Usage::
 
@@ -45,6 +54,8 @@ import tempfile
 import time
 from pathlib import Path
 from typing import Any
+
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")  # before torch is imported (train_benchmarl imports it)
 
 import numpy as np
 from _machine import cpu_model  # benchmarks/ is on sys.path when a script runs
@@ -66,6 +77,25 @@ def _task(name: str, scenario: str) -> Any:
     from benchmarl.environments import VmasTask
 
     return VmasTask.SIMPLE_TAG.get_from_yaml()
+
+
+def _torchrl_env(name: str, scenario: str, worlds: int) -> Any:
+    """The TorchRL env of one task as BenchMARL would build it for collection (``SerialEnv`` for PettingZoo)."""
+    from torchrl.envs import SerialEnv
+
+    make = _task(name, scenario).get_env_fun(num_envs=worlds, continuous_actions=True, seed=0, device="cpu")
+    return SerialEnv(worlds, make) if name == "pettingzoo" else make()
+
+
+def rollout_rate(name: str, scenario: str, worlds: int, steps: int) -> float:
+    """Frames/s of a random-action TorchRL ``rollout`` of ``steps`` steps on ``worlds`` worlds (after 5 warm-up steps)."""
+    env = _torchrl_env(name, scenario, worlds)
+    env.rollout(5, break_when_any_done=False)
+    start = time.perf_counter()
+    env.rollout(steps, break_when_any_done=False)
+    rate = worlds * steps / (time.perf_counter() - start)
+    env.close()
+    return rate
 
 
 def benchmarl_rate(
@@ -110,6 +140,8 @@ def main() -> None:
     parser.add_argument("--pettingzoo-frames", type=int, default=None, help="frames of the PettingZoo run")
     parser.add_argument("--frames-per-batch", type=int, default=6000)
     parser.add_argument("--hidden", default="256,256", help="hidden sizes of actor and critic")
+    parser.add_argument("--torch-threads", type=int, default=1, help="torch threads of the BenchMARL and rollout rows")
+    parser.add_argument("--rollout-steps", type=int, default=100, help="steps of the TorchRL rollout rows")
     parser.add_argument("--sb3-worlds", default="64,256", help="comma-separated B of the SB3 rows ('' for none)")
     parser.add_argument("--sb3-steps", type=int, default=40_000, help="AUV samples per SB3 timing")
     parser.add_argument("--tasks", default=",".join(TASKS), help="BenchMARL tasks to run")
@@ -118,7 +150,7 @@ def main() -> None:
     args = parser.parse_args()
     if args.quick:
         args.worlds, args.frames, args.frames_per_batch, args.hidden = 4, 40, 40, "16"
-        args.sb3_worlds, args.sb3_steps = "4", 256
+        args.sb3_worlds, args.sb3_steps, args.rollout_steps = "4", 256, 5
     pz_frames = args.pettingzoo_frames or args.frames
     tasks = [t for t in args.tasks.split(",") if t]
     if unknown := set(tasks) - set(TASKS):
@@ -126,6 +158,7 @@ def main() -> None:
     sb3_worlds = [int(w) for w in args.sb3_worlds.split(",") if w.strip()]
     import torch
 
+    threads = args.torch_threads
     has_vmas = importlib.util.find_spec("vmas") is not None
     rates: dict[str, dict[str, float] | None] = {}
     for name in tasks:
@@ -133,13 +166,19 @@ def main() -> None:
             rates[name] = None
             continue
         frames = pz_frames if name == "pettingzoo" else args.frames
+        torch.set_num_threads(threads)  # every task alike (TorchRL's SerialEnv sets its own count)
         rates[name] = benchmarl_rate(name, args.scenario, args.worlds, frames, args.frames_per_batch, args.hidden)
-    benchmarl_threads = torch.get_num_threads()
+    rollouts = {}
+    for name in tasks:
+        if name != "vmas" or has_vmas:
+            torch.set_num_threads(threads)
+            rollouts[name] = rollout_rate(name, args.scenario, args.worlds, args.rollout_steps)
     torch.set_num_threads(1)  # as benchmarks/ppo_rate.py measures SB3
     sb3 = {b: ppo_rate("adapter", b, args.sb3_steps, 0) for b in sb3_worlds}
     lines = [
         f"machine: {cpu_model()} ({os.cpu_count()} cores), python {platform.python_version()}, numpy {np.__version__}, "
-        f"torch {torch.__version__} ({benchmarl_threads} threads for BenchMARL, 1 for SB3)",
+        f"torch {torch.__version__} ({threads} threads for BenchMARL and the rollouts, 1 for SB3), "
+        f"OMP_WAIT_POLICY={os.environ.get('OMP_WAIT_POLICY')}",
         "",
         "command: `" + " ".join(["python", "benchmarks/training_throughput.py", *sys.argv[1:]]) + "`",
         "",
@@ -165,6 +204,18 @@ def main() -> None:
             f"| {_ratio(gather, collect.get('pettingzoo'))} | {_ratio(gather, collect.get('vmas'))} "
             f"| {run['training']:.1f} |"
         )
+    lines += [
+        "",
+        f"TorchRL rollout, random actions, {args.worlds} worlds, {args.rollout_steps} steps:",
+        "",
+        "| env | frames/s | vs PettingZoo task | vs VMAS simple_tag |",
+        "|---|---|---|---|",
+        *(
+            f"| {names[name]} | {rate:,.0f} | {_ratio(rate, rollouts.get('pettingzoo'))} "
+            f"| {_ratio(rate, rollouts.get('vmas'))} |"
+            for name, rate in rollouts.items()
+        ),
+    ]
     if sb3:
         lines += [
             "",
