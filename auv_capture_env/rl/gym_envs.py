@@ -16,8 +16,9 @@ refused). Neither module imports torch::
 
 ``make_vec`` with ``vectorization_mode="vector_entry_point"`` steps the
 worlds together in the batched env
-(:func:`~auv_capture_env.vector.gym.make_gymnasium_vector`; it takes
-``autoreset_mode="next_step"`` for Gymnasium's observation wrappers);
+(:func:`~auv_capture_env.vector.gym.make_gymnasium_vector`; Gymnasium's
+default ``autoreset_mode="next_step"``, which its vector wrappers need, or
+``"same_step"``);
 ``"sync"`` and ``"async"`` vectorize the single env as usual.
 
 ``AUVCapture-v0`` (:class:`CentralizedAUVCaptureEnv`): one agent controls all
