@@ -197,3 +197,38 @@ def test_make_vec_with_gymnasiums_defaults_takes_its_vector_wrappers_unmodified(
             episodes += 1
     assert episodes >= 4
     wrapped.close()
+
+
+def _check_layout(infos: dict, every: np.ndarray, ended: np.ndarray, final: bool = False) -> None:
+    """Every key has a (B,) bool mask beside it, nested dicts alike; the final_* masks are the ended worlds."""
+    for key, value in infos.items():
+        if key.startswith("_"):
+            continue
+        mask = infos[f"_{key}"]
+        assert mask.dtype == bool and mask.shape == every.shape and not mask.flags.writeable, key
+        is_final = final or key.startswith("final_")
+        np.testing.assert_array_equal(mask, ended if is_final else every, err_msg=key)
+        if isinstance(value, dict):
+            _check_layout(value, every, ended, is_final)
+        else:
+            assert len(value) == len(every), key
+
+
+def test_vector_infos_follow_gymnasiums_vector_layout():
+    venv = AUVCaptureVectorEnv(4, **merge(SHORT, {"max_steps": 5}))
+    every = np.ones(4, dtype=bool)
+    _, infos = venv.reset(seed=0)
+    _check_layout(infos, every, every)
+    assert venv.metadata["name"] == "auv_capture_vector_v2"
+    rng = np.random.default_rng(0)
+    ended = 0
+    for _ in range(12):
+        *_, infos = venv.step(rng.uniform(-1, 1, (4, venv.num_agents, 2)))
+        done = infos["episode_done"]
+        _check_layout(infos, every, done)
+        rows = np.flatnonzero(done)
+        for b, metrics in zip(rows, final_metrics_of(infos["final_metrics"], rows), strict=True):
+            assert metrics["steps"] == infos["final_metrics"]["steps"][b] > 0
+            assert (metrics["capture_time"] is None) == (infos["final_metrics"]["capture_time"][b] == -1)
+        ended += len(rows)
+    assert ended >= 4

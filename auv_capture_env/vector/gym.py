@@ -11,6 +11,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from auv_capture_env.core.params import EnvConfig
+from auv_capture_env.vector.infos import read_only
 from auv_capture_env.vector.vector_env import AUVCaptureVectorEnv
 
 __all__ = ["AUVCaptureGymVectorEnv", "make_gymnasium_vector"]
@@ -55,7 +56,7 @@ class AUVCaptureGymVectorEnv(VectorEnv):
     metadata: dict[str, Any] = {"render_modes": []}  # noqa: RUF012 - Gymnasium's convention
 
     def __init__(self, env: AUVCaptureVectorEnv, flatten: bool = False) -> None:
-        self._every = np.ones(env.num_envs, dtype=bool)
+        self._every = read_only(np.ones(env.num_envs, dtype=bool))
         self.env = env
         self.num_envs = env.num_envs
         self.flatten = flatten
@@ -100,7 +101,7 @@ class AUVCaptureGymVectorEnv(VectorEnv):
         obs, rewards, _terms, _truncs, infos = self.env.step(actions)
         done = infos["episode_done"]
         infos = dict(infos)
-        infos["agent_rewards"], infos["_agent_rewards"] = rewards, self._every.copy()
+        infos["agent_rewards"], infos["_agent_rewards"] = rewards, self._every
         if done.any():  # Gymnasium's keys of ended episodes, only in steps where some world ended
             metrics = {"episode_metrics": infos["final_metrics"], "_episode_metrics": done.copy()}
             if self.autoreset_mode == AutoresetMode.SAME_STEP:

@@ -18,7 +18,7 @@ from auv_capture_env.env.parallel_env import check_reset_arguments, resolve_conf
 from auv_capture_env.env.rewards import REWARD_PARTS, parts_as_dict
 from auv_capture_env.env.transition import Batch, Transition
 from auv_capture_env.metrics import episode_metrics_columns
-from auv_capture_env.vector.infos import masked, spread_rows
+from auv_capture_env.vector.infos import masked, read_only, spread_rows, zeros_like_layout
 
 if TYPE_CHECKING:
     from auv_capture_env.vector.gym import AUVCaptureGymVectorEnv
@@ -110,7 +110,8 @@ class AUVCaptureVectorEnv:
     ``(B,)`` bool mask ``"_" + key`` beside every key, nested dicts laid out
     the same way (``reward_parts``, ``final_metrics``; see
     :mod:`auv_capture_env.vector.infos`). The masks are all true except those
-    of the ``final_*`` keys, which are ``episode_done``. These keys, in
+    of the ``final_*`` keys, which are ``episode_done``; the masks are
+    read-only. These keys, in
     ``reset`` those marked *:
 
     | key | shape, dtype | meaning |
@@ -255,6 +256,8 @@ class AUVCaptureVectorEnv:
             self.action_space = spaces.Box(-1.0, 1.0, shape=(b, n, 2), dtype=np.float32)
         self._batch: Batch | None = None
         self._metrics_layout: dict[str, Any] = {}
+        self._no_metrics: dict[str, Any] = {}
+        self._every = read_only(np.ones(b, dtype=bool))  # the mask of the keys every world holds
         self._base_seed: int | None = None
         self._episode = np.zeros(b, dtype=np.int64)
         self._seeds = np.zeros(b, dtype=np.int64)
@@ -299,10 +302,11 @@ class AUVCaptureVectorEnv:
             batch = self._batch = self._transition.reset(rng.take(self._world_index), self.num_envs)
         rng.refill_rows(self._world_index)
         self._pending[:] = False
-        every = np.ones(self.num_envs, dtype=bool)
-        self._metrics_layout = episode_metrics_columns(
-            batch.world, self._world_index, every, np.full(self.num_envs, -1, dtype=np.int64)
-        )  # the (B, ...) shapes and dtypes of infos["final_metrics"]
+        if not self._metrics_layout:  # the (B, ...) shapes and dtypes of infos["final_metrics"]
+            self._metrics_layout = episode_metrics_columns(
+                batch.world, self._world_index, self._every, np.full(self.num_envs, -1, dtype=np.int64)
+            )
+            self._no_metrics = zeros_like_layout(self._metrics_layout)
         return self._observation(batch.obs, batch.grid), self._reset_infos(batch)
 
     @staticmethod
@@ -342,13 +346,16 @@ class AUVCaptureVectorEnv:
         with jit.threads(self.threads):
             out = transition.step(batch, full, active, rng, frozen)
         done = out.done
+        metrics = self._no_metrics
+        if out.final_metrics is not None:
+            metrics = spread_rows(self._metrics_layout, np.flatnonzero(done), out.final_metrics)
         ended = masked(
             {
                 "final_observation": out.obs if out.grid is None else {"vector": out.obs, "grid": out.grid},
-                "final_metrics": spread_rows(self._metrics_layout, np.flatnonzero(done), out.final_metrics),
+                "final_metrics": metrics,
                 "final_episode_seed": self._seeds.copy(),
             },
-            done,
+            done.copy(),
         )
         infos: dict[str, Any] = {
             "active": active,
@@ -380,7 +387,7 @@ class AUVCaptureVectorEnv:
         infos["alive"] = batch.world.auvs.alive.copy()
         infos["episode_index"] = self._episode.copy()
         infos["episode_seed"] = self._seeds.copy()
-        infos = {**masked(infos, np.ones(self.num_envs, dtype=bool)), **ended}
+        infos = {**masked(infos, self._every), **ended}
         rewards = out.rewards.astype(np.float32)
         return self._observation(batch.obs, batch.grid), rewards, out.terminations, out.truncations, infos
 
@@ -422,7 +429,7 @@ class AUVCaptureVectorEnv:
             "episode_seed": self._seeds.copy(),
             "assigned_point": batch.world.capture.assignment.copy(),
         }
-        return masked(infos, np.ones(self.num_envs, dtype=bool))
+        return masked(infos, self._every)
 
     def _restart(self, rows: np.ndarray) -> None:
         """Start the next episode of worlds ``rows`` in place (seeds ``+ B``, fresh generators)."""
