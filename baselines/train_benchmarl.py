@@ -1,15 +1,22 @@
 """Train MAPPO, IPPO or MASAC with BenchMARL on any scenario (the ``marl`` extra).
 
-The task is :class:`~auv_capture_env.rl.benchmarl_task.AUVCaptureTaskClass`:
-``auv_capture_v1`` through TorchRL's ``PettingZooWrapper``, one agent group
+The task is :class:`~auv_capture_env.rl.benchmarl_task.AUVCaptureBatchedTaskClass`:
+one :class:`~auv_capture_env.rl.torchrl_env.AUVCaptureTorchRLEnv` of
+``--n-envs`` worlds (default 60) stepped as whole arrays, one agent group
 ``auv`` with parameter sharing (BenchMARL's default), the env's global state
-for the centralized critics (MAPPO, MASAC). BenchMARL counts frames as world
-steps (each moves every live AUV once).
+for the centralized critics (MAPPO, MASAC); a world's episode ends when the
+env ends it. ``--pettingzoo`` uses
+:class:`~auv_capture_env.rl.benchmarl_task.AUVCaptureTaskClass` instead:
+``auv_capture_v1`` through TorchRL's ``PettingZooWrapper``, ``--n-envs``
+(default 4) such worlds stepped in turn, a world reset at its first
+collision unless ``--done-on-all``. BenchMARL counts frames as world steps
+(each moves every live AUV once).
 
 Usage::
 
     python baselines/train_benchmarl.py --algorithm mappo --scenario paper_dynamic_current --max-frames 1000000 --seed 0
-    python baselines/train_benchmarl.py --algorithm masac --scenario random_easy --set auv.count=6 --done-on-all
+    python baselines/train_benchmarl.py --algorithm masac --scenario random_easy --set auv.count=6
+    python baselines/train_benchmarl.py --algorithm masac --pettingzoo --set auv.count=6 --done-on-all
     python baselines/train_benchmarl.py --algorithm ippo --discrete --max-frames 60000 --out runs
 
 Everything lands in ``OUT/`` in BenchMARL's layout: one folder per
@@ -18,9 +25,20 @@ experiment (``{algorithm}_auv_capture_mlp__{hash}_{date}``) with
 (``collection/auv_capture/success_rate``, ``collection/auv/info/*``, returns,
 losses, timers). Without ``--eval-every`` only the evaluation before
 training runs. Runs on the CPU unless ``--device`` says otherwise.
+
+Threads: the script sets ``OMP_WAIT_POLICY=PASSIVE`` (unless it is set)
+before torch is imported, so that torch's OpenMP workers sleep between
+operations instead of spinning. On a 2-core machine with other work on it,
+spinning workers made one MAPPO iteration 5-10 times slower (the
+Performance page's training table); with ``PASSIVE``, two torch threads
+train as fast as one there.
 """
 
 from __future__ import annotations
+
+import os
+
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")  # read once, when torch's libgomp loads: before any torch import
 
 import sys
 import time
@@ -32,10 +50,14 @@ from benchmarl.experiment import Experiment, ExperimentConfig
 from benchmarl.models import MlpConfig
 
 from auv_capture_env.cli import parse_overrides
-from auv_capture_env.rl.benchmarl_task import auv_capture_task
+from auv_capture_env.rl.benchmarl_task import (
+    AUVCaptureTaskClass,
+    auv_capture_batched_task,
+    auv_capture_task,
+)
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from options import SCENARIO, SET, option, parse_into
+from options import SCENARIO, SET, build_parser, option, parse_into
 
 ALGORITHMS = {"mappo": MappoConfig, "ippo": IppoConfig, "masac": MasacConfig}
 ON_POLICY = ("mappo", "ippo")
@@ -50,7 +72,9 @@ class Args:
     set: list[str] = option([], SET, metavar="KEY=VALUE")
     max_frames: int = option(1_000_000, "world steps in all (default %(default)s)", minimum=1)
     seed: int = option(0, "seed of torch and the worlds (default %(default)s)", minimum=0)
-    n_envs: int = option(4, "worlds stepped in turn (default %(default)s)", minimum=1)
+    n_envs: int | None = option(None, "worlds per env (default 60; 4 with --pettingzoo, stepped in turn)", minimum=1)
+    pettingzoo: bool = option(False, "the PettingZooWrapper task (one world per TorchRL env) instead")
+    threads: int = option(1, "kernel threads of the batched env (%(default)s)", minimum=1)
     frames_per_batch: int = option(6000, "world steps per iteration (%(default)s)", minimum=1)
     minibatch_size: int = option(400, "on-policy minibatch (%(default)s)", minimum=1)
     minibatch_iters: int = option(10, "on-policy epochs (%(default)s)", minimum=1)
@@ -74,7 +98,14 @@ class Args:
 
 def parse_args(argv: list[str] | None = None) -> Args:
     """Parse the command line into :class:`Args`."""
-    return parse_into(Args, argv, __doc__.split("\n\n")[0])
+    args = parse_into(Args, argv, __doc__.split("\n\n")[0])
+    if args.n_envs is None:
+        args.n_envs = 4 if args.pettingzoo else 60
+    if args.done_on_all and not args.pettingzoo:
+        build_parser(Args).error(
+            "--done-on-all needs --pettingzoo (the batched task always runs the env's own episodes)"
+        )
+    return args
 
 
 def experiment_config(args: Args) -> ExperimentConfig:
@@ -87,6 +118,7 @@ def experiment_config(args: Args) -> ExperimentConfig:
     cfg.gamma = args.gamma
     cfg.lr = args.lr
     cfg.on_policy_collected_frames_per_batch = cfg.off_policy_collected_frames_per_batch = args.frames_per_batch
+    assert args.n_envs is not None  # parse_args fills it in
     cfg.on_policy_n_envs_per_worker = cfg.off_policy_n_envs_per_worker = args.n_envs
     cfg.on_policy_minibatch_size = min(args.minibatch_size, args.frames_per_batch)
     cfg.on_policy_n_minibatch_iters = args.minibatch_iters
@@ -116,12 +148,16 @@ def model_config(hidden: str) -> MlpConfig:
 def build(args: Args) -> Experiment:
     """The BenchMARL experiment for ``args`` (the save folder is created)."""
     Path(args.out).mkdir(parents=True, exist_ok=True)
-    task = auv_capture_task(
-        args.scenario,
-        use_mask=args.done_on_all,
-        done_on_any=not args.done_on_all,
-        **parse_overrides(args.set),
-    )
+    task: AUVCaptureTaskClass
+    if args.pettingzoo:
+        task = auv_capture_task(
+            args.scenario,
+            use_mask=args.done_on_all,
+            done_on_any=not args.done_on_all,
+            **parse_overrides(args.set),
+        )
+    else:
+        task = auv_capture_batched_task(args.scenario, threads=args.threads, **parse_overrides(args.set))
     return Experiment(
         task=task,
         algorithm_config=ALGORITHMS[args.algorithm].get_from_yaml(),

@@ -7,6 +7,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from auv_capture_env.core import jit
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -37,6 +39,18 @@ def test_throughput_quick_writes_its_table(tmp_path):
     for line in vector_rows:
         rate = float(line.split("|")[3].replace(",", ""))
         assert rate > 0
+
+
+@pytest.mark.skipif(jit.max_threads() < 2, reason="numba has a single thread here")
+def test_throughput_busy_core_rows_compare_the_thread_counts():
+    proc = run_script(str(ROOT / "benchmarks" / "throughput.py"), "--quick", "--busy-core", "--threads", "2")
+    assert proc.returncode == 0, proc.stderr
+    rows = [line for line in proc.stdout.splitlines() if "one core busy" in line]
+    assert [row.split("|")[1].strip() for row in rows] == [
+        "AUVCaptureVectorEnv, 1 thread, one core busy",
+        "AUVCaptureVectorEnv, 2 threads, one core busy",
+    ]
+    assert rows[0].endswith("| 1.00x |") and float(rows[1].split("|")[-2].strip().rstrip("x")) > 0
 
 
 def test_throughput_rejects_a_bad_thread_count():
@@ -110,3 +124,18 @@ def test_trajectory_hash_quick_prints_both_hashes():
     lines = proc.stdout.splitlines()
     assert [line.split()[0] for line in lines] == ["vector", "bnwn"]
     assert all(len(line.split()[1]) == 8 for line in lines)
+
+
+@pytest.mark.slow
+def test_training_throughput_quick_runs_the_batched_task_and_sb3(tmp_path):
+    pytest.importorskip("benchmarl")
+    out = tmp_path / "training.md"
+    proc = run_script(
+        str(ROOT / "benchmarks" / "training_throughput.py"), "--quick", "--tasks", "batched", "--out", str(out)
+    )
+    assert proc.returncode == 0, proc.stderr
+    text = out.read_text(encoding="utf-8")
+    row = next(line for line in text.splitlines() if line.startswith("| ours, batched"))
+    cells = [cell.strip() for cell in row.split("|")[1:-1]]
+    assert float(cells[2].replace(",", "")) > 0 and cells[3:5] == ["n/a", "n/a"]  # nothing to compare with
+    assert "| 4 | " in text  # the SB3 row of B = 4

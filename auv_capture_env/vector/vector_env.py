@@ -23,6 +23,8 @@ from auv_capture_env.env.contract import (
 )
 from auv_capture_env.env.rewards import REWARD_PARTS, parts_as_dict
 from auv_capture_env.env.transition import Batch, Transition
+from auv_capture_env.metrics import episode_metrics_columns
+from auv_capture_env.vector.infos import masked, read_only, spread_rows, zeros_like_layout
 from auv_capture_env.vector.limits import check_batch, episode_seeds
 
 if TYPE_CHECKING:
@@ -111,7 +113,13 @@ class AUVCaptureVectorEnv:
 
     ## Infos
 
-    A dict of arrays (``B`` first) with these keys, in ``reset`` those marked *:
+    Gymnasium 1.x's vector layout: a dict of arrays (``B`` first) with a
+    ``(B,)`` bool mask ``"_" + key`` beside every key, nested dicts laid out
+    the same way (``reward_parts``, ``final_metrics``; see
+    :mod:`auv_capture_env.vector.infos`). The masks are all true except those
+    of the ``final_*`` keys, which are ``episode_done``; the masks are
+    read-only. These keys, in
+    ``reset`` those marked *:
 
     | key | shape, dtype | meaning |
     |---|---|---|
@@ -129,9 +137,16 @@ class AUVCaptureVectorEnv:
     | ``episode_terminated`` | (B,) bool | ended by success or failure |
     | ``episode_truncated`` | (B,) bool | ended by ``max_steps`` |
     | ``final_observation`` | (B, N, D) float32 | last observation of the ended episode (valid where ``episode_done``) |
-    | ``final_metrics`` | (B,) object | ``episode_metrics`` dict of the ended episode, ``None`` elsewhere |
+    | ``final_metrics`` | dict of (B, ...) arrays | the ``episode_metrics`` of the ended episode, one array per key (-1 or inf where the dict says ``None``; valid where ``episode_done``); :func:`~auv_capture_env.vector.infos.final_metrics_of` gives the dicts |
     | ``final_episode_seed`` | (B,) int64 | seed of the ended episode (valid where ``episode_done``) |
     | ``autoreset`` | (B,) bool | the world restarted in this step instead of stepping (``next_step`` mode only) |
+
+    ## Version history
+
+    * ``auv_capture_vector_v2``: the infos in Gymnasium's vector layout (a
+      ``_key`` mask per key; ``final_metrics`` a dict of arrays instead of an
+      object array of dicts). The same episodes as v1.
+    * ``auv_capture_vector_v1``: the first vector env.
 
     ## Seeding
 
@@ -170,10 +185,13 @@ class AUVCaptureVectorEnv:
             least :data:`~auv_capture_env.core.jit.MIN_PARALLEL_WORLDS`; 1
             (the default) runs everything on the calling thread. Every
             result is the same for any count. numba's thread pool starts at
-            the first threaded step; with its OpenMP layer (GNU libgomp) a
-            process forked after that cannot start threads itself, and runs
-            the kernels on one thread (with a warning): create forked
-            workers first, or use ``"spawn"``/``"forkserver"``.
+            the first threaded step, with the ``workqueue`` layer unless
+            ``NUMBA_THREADING_LAYER`` says otherwise (see
+            :mod:`auv_capture_env.core.jit`: its threads sleep between calls,
+            so another busy process does not make them spin). With
+            ``NUMBA_THREADING_LAYER=omp`` (GNU libgomp) a process forked
+            after that cannot start threads itself, and runs the kernels on
+            one thread (with a warning).
         **sections: Config sections merged over ``config`` or the scenario.
 
     Raises:
@@ -184,7 +202,7 @@ class AUVCaptureVectorEnv:
             checked before anything is allocated).
     """
 
-    metadata: ClassVar[dict[str, Any]] = {"name": "auv_capture_vector_v1", "autoreset_modes": AUTORESET_MODES}
+    metadata: ClassVar[dict[str, Any]] = {"name": "auv_capture_vector_v2", "autoreset_modes": AUTORESET_MODES}
     #: Names of the ``infos["collision_kind"]`` codes.
     collision_kinds: ClassVar[tuple[str, ...]] = COLLISION_KINDS
     #: Names of the ``infos["reward_parts"]`` entries.
@@ -232,6 +250,9 @@ class AUVCaptureVectorEnv:
         self.observation_space: spaces.Space = batched_space(self.single_observation_space, (b, n))
         self.action_space: spaces.Space = batched_space(self.single_action_space, (b, n))
         self._batch: Batch | None = None
+        self._metrics_layout: dict[str, Any] = {}
+        self._no_metrics: dict[str, Any] = {}
+        self._every = read_only(np.ones(b, dtype=bool))  # the mask of the keys every world holds
         self._base_seed: int | None = None
         self._episode = np.zeros(b, dtype=np.int64)
         self._seeds = np.zeros(b, dtype=np.int64)
@@ -276,13 +297,12 @@ class AUVCaptureVectorEnv:
             batch = self._batch = self._transition.reset(rng.take(self._world_index), self.num_envs)
         rng.refill_rows(self._world_index)
         self._pending[:] = False
-        infos = {
-            "alive": batch.world.auvs.alive.copy(),
-            "episode_index": self._episode.copy(),
-            "episode_seed": self._seeds.copy(),
-            "assigned_point": reset_report(batch.world)["assigned_point"],
-        }
-        return self._observation(batch.obs, batch.grid), infos
+        if not self._metrics_layout:  # the (B, ...) shapes and dtypes of infos["final_metrics"]
+            self._metrics_layout = episode_metrics_columns(
+                batch.world, self._world_index, self._every, np.full(self.num_envs, -1, dtype=np.int64)
+            )
+            self._no_metrics = zeros_like_layout(self._metrics_layout)
+        return self._observation(batch.obs, batch.grid), self._reset_infos(batch)
 
     @staticmethod
     def _observation(vectors: np.ndarray, grid: np.ndarray | None) -> Any:
@@ -321,6 +341,17 @@ class AUVCaptureVectorEnv:
         with jit.threads(self.threads):
             out = transition.step(batch, full, active, rng, frozen)
         done = out.done
+        metrics = self._no_metrics
+        if out.final_metrics is not None:
+            metrics = spread_rows(self._metrics_layout, np.flatnonzero(done), out.final_metrics)
+        ended = masked(
+            {
+                "final_observation": out.obs if out.grid is None else {"vector": out.obs, "grid": out.grid},
+                "final_metrics": metrics,
+                "final_episode_seed": self._seeds.copy(),
+            },
+            done.copy(),
+        )
         infos: dict[str, Any] = {
             "active": active,
             "reward_parts": parts_as_dict(out.parts),
@@ -332,9 +363,6 @@ class AUVCaptureVectorEnv:
             "episode_done": done,
             "episode_terminated": out.terminated,
             "episode_truncated": out.truncated,
-            "final_observation": out.obs if out.grid is None else {"vector": out.obs, "grid": out.grid},
-            "final_metrics": out.final_metrics,
-            "final_episode_seed": self._seeds.copy(),
         }
         restart = done if self.autoreset_mode == "same_step" else pending
         if np.logical_or.reduce(restart, axis=None):
@@ -352,8 +380,49 @@ class AUVCaptureVectorEnv:
         infos["alive"] = batch.world.auvs.alive.copy()
         infos["episode_index"] = self._episode.copy()
         infos["episode_seed"] = self._seeds.copy()
+        infos = {**masked(infos, self._every), **ended}
         rewards = out.rewards.astype(np.float32)
         return self._observation(batch.obs, batch.grid), rewards, out.terminations, out.truncations, infos
+
+    def restart_worlds(self, rows: Any) -> tuple[Any, dict[str, Any]]:
+        """Start the next episode of worlds ``rows`` now, as an autoreset would; the others are untouched.
+
+        For callers that reset ended worlds themselves (TorchRL's ``_reset``
+        mask): with ``autoreset_mode="next_step"``, restarting the worlds that
+        ended in the last step here means the next ``step`` steps them
+        instead of restarting them. Their seeds go on as in Seeding.
+
+        Args:
+            rows: Indices of the worlds to restart (any integer array-like; may be empty).
+
+        Returns:
+            ``(obs, infos)`` of every world, as :meth:`reset` gives them (the
+            rows not restarted hold their current values).
+
+        Raises:
+            RuntimeError: Before :meth:`reset`.
+            IndexError: An index outside ``0..B-1``.
+        """
+        batch = self._batch
+        if batch is None:
+            raise RuntimeError("restart_worlds() called before reset()")
+        rows = np.unique(np.asarray(rows, dtype=np.int64).reshape(-1))
+        if len(rows) and (rows[0] < 0 or rows[-1] >= self.num_envs):
+            raise IndexError(f"world indices must be in 0..{self.num_envs - 1}, got {rows.tolist()}")
+        if len(rows):
+            self._restart(rows)
+            self._pending[rows] = False
+        return self._observation(batch.obs, batch.grid), self._reset_infos(batch)
+
+    def _reset_infos(self, batch: Batch) -> dict[str, Any]:
+        """The infos of a reset (the keys marked * in the class docstring), every world's."""
+        infos = {
+            "alive": batch.world.auvs.alive.copy(),
+            "episode_index": self._episode.copy(),
+            "episode_seed": self._seeds.copy(),
+            "assigned_point": reset_report(batch.world)["assigned_point"],
+        }
+        return masked(infos, self._every)
 
     def _restart(self, rows: np.ndarray) -> None:
         """Start the next episode of worlds ``rows`` in place (seeds ``+ B``, fresh generators)."""
