@@ -668,10 +668,13 @@ def test_an_obstacle_out_of_view_keeps_its_sighted_radius():
     for t, seen in ((0, (10.0, 120.0)), (1, (20.0, 120.0)), (2, None)):
         view = _one_auv_view(0.0, 100.0, 0.0, moving_xy=seen, moving_r=7.0, t=t, config=cfg)
         policy.act(view)
-    mx, my, mr, *_ = policy._moving_obstacle_sources(view)
+    from auv_capture_env.policies.bnwn.tracking import forecast
+
+    assert policy.setup is not None and policy.memory is not None
+    seen = forecast(policy.setup, policy.memory, view)
     body = cfg.auv.body_radius
-    assert mx[0, 0, 0] == pytest.approx(30.0) and my[0, 0, 0] == pytest.approx(120.0)
-    assert mr[0, 0, 0] == pytest.approx(7.0 + body)
+    assert seen.x[0, 0, 0] == pytest.approx(30.0) and seen.y[0, 0, 0] == pytest.approx(120.0)
+    assert seen.reach[0, 0, 0] == pytest.approx(7.0 + body)
 
 
 def test_wall_guard_keeps_the_auv_off_a_dead_end_at_the_wall():
@@ -679,6 +682,7 @@ def test_wall_guard_keeps_the_auv_off_a_dead_end_at_the_wall():
     # neuron is offered although no turning circle clears the wall from there; with it,
     # every offered neuron leaves one inside.
     from auv_capture_env.policies.bnwn.motion import turn_circle_fits
+    from auv_capture_env.policies.bnwn.neurons import reach
 
     cfg = load_scenario("random_crossing")
     ws = cfg.workspace
@@ -690,7 +694,7 @@ def test_wall_guard_keeps_the_auv_off_a_dead_end_at_the_wall():
         d = policy.last
         assert d is not None
         nx, ny = d.neurons[0, 0, :, 0], d.neurons[0, 0, :, 1]
-        reach_x, reach_y, reach_h = policy._reach(view, nx[None, None], ny[None, None])
+        reach_x, reach_y, reach_h = reach(policy.params, view, nx[None, None], ny[None, None])
         ok = turn_circle_fits(reach_x, reach_y, reach_h, cfg.auv.turn_radius, wall, ws.width, ws.height)[0, 0]
         offered = d.valid[0, 0]
         assert offered.any()
@@ -721,3 +725,56 @@ def test_team_sightings_pool_what_any_live_auv_sees():
     mx[0, 3, 1] = 10.0
     pooled = team_sightings(dataclasses.replace(view, moving_x=mx, alive=alive))
     assert np.isnan(pooled.moving_x).all()
+
+
+def _memory_arrays(memory):
+    import dataclasses
+
+    out = {}
+    for f in dataclasses.fields(memory):
+        value = getattr(memory, f.name)
+        if isinstance(value, np.ndarray):
+            out[f.name] = value.copy()
+    for name in ("x", "y", "t"):
+        out[f"tracks.{name}"] = getattr(memory.tracks, name).copy()
+    out["chains"] = [[None if c is None else c.nodes.copy() for c in row] for row in memory.chains]
+    return out
+
+
+def test_a_step_leaves_the_memory_it_was_given_as_it_was():
+    # The stages return a new memory and never write into the old one: a memory kept from
+    # step k still holds step k's state after step k + 1 (chains, tracks and every array).
+    env = auv_capture_v1.parallel_env(scenario="random_crossing")
+    env.reset(seed=3)
+    policy = BNWNPolicy(record=False, intercept=True)
+    kept = None
+    for _ in range(12):
+        policy.act(env.unwrapped.team_view())
+        if kept is not None:
+            before, snapshot = kept
+            after = _memory_arrays(before)
+            for key, value in snapshot.items():
+                if key == "chains":
+                    for row_a, row_b in zip(value, after[key], strict=True):
+                        for a, b in zip(row_a, row_b, strict=True):
+                            assert (a is None) == (b is None)
+                            if a is not None:
+                                np.testing.assert_array_equal(a, b)
+                else:
+                    np.testing.assert_array_equal(value, after[key], err_msg=key)
+        assert policy.memory is not None
+        kept = (policy.memory, _memory_arrays(policy.memory))
+        env.step({a: np.zeros(2) for a in env.agents})
+    assert kept[0] is policy.memory and policy.memory.tracks.count().sum() > 0  # it did see something
+
+
+def test_the_variant_table_is_what_the_registry_makes():
+    from auv_capture_env.policies.bnwn.policy import VARIANTS
+
+    for name, (fields, _) in VARIANTS.items():
+        policy = make_policy(name, record=False)
+        assert policy.name == name
+        for key, value in fields.items():
+            assert getattr(policy.params, key) == value, (name, key)
+    # A caller's keyword argument goes on top of the variant's own fields.
+    assert make_policy("bnwn-paper", predict_moving=True).params.predict_moving

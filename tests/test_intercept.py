@@ -149,7 +149,8 @@ def test_a_moving_target_repairs_the_chain_instead_of_rebuilding_it_every_step()
     assert intercept_replans < 0.5 * n
     # The chains still end where the AUVs aim.
     for i, chain in enumerate(intercept.chains[0]):
-        np.testing.assert_allclose(chain.nodes[-1], intercept._goal_now[0, i])
+        assert chain is not None and intercept.memory is not None
+        np.testing.assert_allclose(chain.nodes[-1], intercept.memory.goal_now[0, i])
 
 
 def test_constructor_arguments_are_checked():

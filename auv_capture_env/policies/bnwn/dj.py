@@ -56,9 +56,51 @@ discuss) and dropped after ``max_gap`` unseen steps.
 
 from __future__ import annotations
 
+import dataclasses
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
 import numpy as np
 
-__all__ = ["TrackBuffer", "danger_closest_approach", "danger_judgment"]
+if TYPE_CHECKING:
+    from auv_capture_env.core.views import TeamView
+    from auv_capture_env.policies.bnwn.memory import PlannerMemory, PlannerSetup, Route
+
+__all__ = ["Danger", "TrackBuffer", "danger_closest_approach", "danger_judgment", "judge"]
+
+
+@dataclass(frozen=True)
+class Danger:
+    """DJ's verdict at one step (the DJ stage's part of the planner's decision)."""
+
+    dangerous: np.ndarray  # (B, N, O) flag per tracked obstacle
+    v_b: np.ndarray  # (B, N) speed of the fastest dangerous obstacle (0: none)
+
+
+def judge(
+    setup: PlannerSetup, memory: PlannerMemory, view: TeamView, route: Route, active: np.ndarray
+) -> tuple[PlannerMemory, Danger]:
+    """The DJ stage: judge every tracked obstacle against each AUV's leg to its red node.
+
+    ``dj_rule="paper"`` runs the algorithm box (:func:`danger_judgment`, read
+    as ``dj_reading``), ``"closest_approach"`` ours; ``use_dj=False`` flags
+    nothing. The fastest dangerous obstacle's speed is ``v_b``.
+    """
+    params, grid = setup.params, setup.grid
+    s_angle = view.config.sensors.half_angle if params.s_angle is None else params.s_angle
+    if params.dj_rule == "paper":
+        dangerous, v_ob = danger_judgment(
+            memory.tracks, view.x, view.y, route.red_x, route.red_y, grid.e1, s_angle, grid.d_max, params.dj_reading
+        )
+    else:
+        dangerous, v_ob = danger_closest_approach(
+            memory.tracks, view.x, view.y, route.red_x, route.red_y, grid.e1, distance_threshold=grid.d_max
+        )
+    if not params.use_dj:
+        dangerous = np.zeros_like(dangerous)
+    dangerous &= active[..., None]
+    v_b = np.where(dangerous, v_ob, 0.0).max(axis=-1, initial=0.0)
+    return dataclasses.replace(memory, dangerous=dangerous), Danger(dangerous, v_b)
 
 
 class TrackBuffer:
@@ -75,6 +117,12 @@ class TrackBuffer:
         self.y = np.full(shape, np.nan)
         self.t = np.full(shape, np.nan)
         self.max_gap = max_gap
+
+    def copy(self) -> TrackBuffer:
+        """An independent copy (the planner's stages update a copy, never the memory they were given)."""
+        out = TrackBuffer.__new__(TrackBuffer)
+        out.x, out.y, out.t, out.max_gap = self.x.copy(), self.y.copy(), self.t.copy(), self.max_gap
+        return out
 
     def update(self, t: np.ndarray, seen_x: np.ndarray, seen_y: np.ndarray) -> None:
         """Append this step's sightings (``(B, N, O)``, NaN where unseen) at times ``t`` ``(B,)``."""

@@ -53,6 +53,12 @@ class TargetTrack:
         self.x = np.full((batch_size, window + 1), np.nan)
         self.y = np.full((batch_size, window + 1), np.nan)
 
+    def copy(self) -> TargetTrack:
+        """An independent copy (the planner's stages update a copy, never the memory they were given)."""
+        out = TargetTrack.__new__(TargetTrack)
+        out.window, out.t, out.x, out.y = self.window, self.t.copy(), self.x.copy(), self.y.copy()
+        return out
+
     def update(self, t: np.ndarray, x: np.ndarray, y: np.ndarray) -> None:
         """Record the sightings ``(B,)`` of step ``t`` (a repeated step replaces nothing)."""
         new = ~(t == self.t[:, -1])
