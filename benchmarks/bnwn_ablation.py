@@ -97,6 +97,9 @@ SCENARIOS = (
     "random_crossing",
     "random_crossing_static_current",
     "random_crossing_dynamic_current",
+    "random_patrol",
+    "random_patrol_static_current",
+    "random_patrol_dynamic_current",
 )
 
 

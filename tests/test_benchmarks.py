@@ -60,6 +60,16 @@ def test_bnwn_ablation_quick_writes_its_table(tmp_path):
     assert "| paper_no_current | paper |" in text and "| paper_no_current | paper+predict |" in text
 
 
+def test_patrol_schedule_quick_replays_the_checked_schedule():
+    proc = run_script(str(ROOT / "benchmarks" / "patrol_schedule.py"), "--quick")
+    assert proc.returncode == 0, proc.stderr
+    rows = [line for line in proc.stdout.splitlines() if line.startswith("| random_patrol |")]
+    assert len(rows) == 2
+    slowed, full = (float(r.split("|")[3].strip().rstrip("%")) for r in rows)
+    assert full == 0.0  # aimed at an AUV that does not slow down
+    assert slowed == 100.0  # in still water the checked schedule gets every AUV through (seeds 6000-6002)
+
+
 def test_bnwn_ablation_rejects_unknown_variants():
     proc = run_script(str(ROOT / "benchmarks" / "bnwn_ablation.py"), "--variants", "paper,nonsense")
     assert proc.returncode == 2 and "nonsense" in proc.stderr

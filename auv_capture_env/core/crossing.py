@@ -20,11 +20,19 @@ from __future__ import annotations
 
 import numpy as np
 
-from auv_capture_env.core.params import EnvConfig
+from auv_capture_env.core.params import CrossingParams, EnvConfig
 from auv_capture_env.core.random import RandomSource, rows_of
 from auv_capture_env.core.state import MovingObstacleState
 
-__all__ = ["crossing_velocity", "init_crossing_obstacles", "leg_keepout_points", "patrol_positions", "patrol_through"]
+__all__ = [
+    "crossing_velocity",
+    "init_crossing_obstacles",
+    "leg_keepout_points",
+    "patrol_positions",
+    "patrol_through",
+    "schedule_contacts",
+    "solving_leg_speeds",
+]
 
 _MAX_ROUNDS = 50
 _SUBSTEPS = 4  # the solvability check samples every quarter step (a fast obstacle moves 15 per step)
@@ -92,6 +100,20 @@ def patrol_through(
     """
     back = np.minimum(_ray_to_box(px, py, -hx, -hy, radius, width - radius, height - radius), half_length)
     ahead = np.minimum(_ray_to_box(px, py, hx, hy, radius, width - radius, height - radius), half_length)
+    return _patrol_from(px, py, hx, hy, speed, contact_step, back, ahead)
+
+
+def _patrol_from(
+    px: np.ndarray,
+    py: np.ndarray,
+    hx: np.ndarray,
+    hy: np.ndarray,
+    speed: np.ndarray,
+    contact_step: np.ndarray,
+    back: np.ndarray,
+    ahead: np.ndarray,
+) -> tuple[np.ndarray, ...]:
+    """The patrol from ``P - back h`` to ``P + ahead h`` that passes ``P`` at ``contact_step`` heading ``+h``."""
     length = np.maximum(back + ahead, 1e-9)
     # Unfolded arc position at step 0 (P is at arc `back` at the contact step), folded onto the segment.
     unfolded = np.mod(back - speed * contact_step, 2.0 * length)
@@ -142,6 +164,52 @@ def _legs(
     length = np.hypot(gx - sx, gy - sy)
     safe = np.maximum(length, 1e-9)
     return sx, sy, (gx - sx) / safe, (gy - sy) / safe, length
+
+
+def _leg_speeds(
+    vmax: float, ux: np.ndarray, uy: np.ndarray, current: tuple[np.ndarray, np.ndarray] | None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Ground speed along each leg ``(B, N)`` and heading offset of an AUV holding it with VVS at top speed."""
+    cu, cv = (np.zeros(ux.shape), np.zeros(ux.shape)) if current is None else current
+    c_l, c_n = cu * ux + cv * uy, -cu * uy + cv * ux
+    holds = np.abs(c_n) < vmax
+    ground = np.where(holds, np.sqrt(np.maximum(vmax * vmax - c_n * c_n, 0.0)) + c_l, 0.0)
+    holds &= ground > 0.2 * vmax
+    ground = np.where(holds, ground, vmax)
+    crab = np.where(holds, -np.arcsin(np.clip(c_n / vmax, -1.0, 1.0)), 0.0)
+    return ground, crab
+
+
+def solving_leg_speeds(
+    config: EnvConfig,
+    starts: np.ndarray,
+    point_x: np.ndarray,
+    point_y: np.ndarray,
+    assignment: np.ndarray,
+    moving: MovingObstacleState,
+    current: tuple[np.ndarray, np.ndarray] | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The largest fraction of ``crossing.slow_speeds`` that keeps each AUV clear under the slowing check.
+
+    The arguments are those of :func:`init_crossing_obstacles`, with the
+    obstacles it drew (``moving``); every AUV of a layout it accepted with
+    ``crossing.slow_speeds`` has one. The schedule that replays it: swim the
+    straight leg at that fraction of the ground speed, then hold the
+    capture point.
+
+    Returns:
+        ``(fraction, ground)``, each ``(B, N)``: the fraction (NaN: none clear) and the
+        full ground speed along the leg it multiplies.
+    """
+    cr = config.moving_obstacles.crossing
+    sx, sy, ux, uy, length = _legs(starts, point_x, point_y, assignment)
+    ground, _ = _leg_speeds(config.auv.max_speed, ux, uy, current)
+    patrol = (moving.anchor_x, moving.anchor_y, moving.end_x, moving.end_y, moving.phase, moving.direction)
+    contact = config.moving_obstacles.radius + config.auv.body_radius + cr.check_margin
+    touch, holds_clear = schedule_contacts(config, (sx, sy, ux, uy, length, ground), patrol, moving.speed, contact)
+    clear = ~touch.any(axis=-1) & np.asarray(holds_clear.all(axis=-1))[..., None]  # (B, N, F)
+    fraction = np.where(clear, np.asarray(cr.slow_speeds, float), -np.inf).max(axis=-1, initial=-np.inf)
+    return np.where(np.isfinite(fraction), fraction, np.nan), ground
 
 
 def leg_keepout_points(
@@ -201,14 +269,7 @@ def init_crossing_obstacles(
     vmax, body = config.auv.max_speed, config.auv.body_radius
     sx, sy, ux, uy, length = _legs(starts, point_x, point_y, assignment)
     aim = np.arange(o) % max(n, 1)
-    # Ground speed along the leg and heading offset of an AUV holding it with VVS at top speed.
-    cu, cv = (np.zeros((b, n)), np.zeros((b, n))) if current is None else current
-    c_l, c_n = cu * ux + cv * uy, -cu * uy + cv * ux
-    holds = np.abs(c_n) < vmax
-    ground = np.where(holds, np.sqrt(np.maximum(vmax * vmax - c_n * c_n, 0.0)) + c_l, 0.0)
-    holds &= ground > 0.2 * vmax
-    ground = np.where(holds, ground, vmax)
-    crab = np.where(holds, -np.arcsin(np.clip(c_n / vmax, -1.0, 1.0)), 0.0)
+    ground, crab = _leg_speeds(vmax, ux, uy, current)
     # Rejection sampling: every round redraws the obstacles that fail a check (in the worlds that
     # still have one), keeping the others.
     cand = {k: np.zeros((b, o)) for k in ("t_c", "speed", "ax", "ay", "ex", "ey", "phase", "dir")}
@@ -231,21 +292,23 @@ def init_crossing_obstacles(
         hx = (along * lux - across * luy) / np.maximum(speed, 1e-9)
         hy = (along * luy + across * lux) / np.maximum(speed, 1e-9)
         px, py = lsx + dist * lux, lsy + dist * luy
-        patrol = patrol_through(px, py, hx, hy, speed, t_c, cr.half_length, r, w, h)
+        if cr.patrol_length is None:
+            patrol = patrol_through(px, py, hx, hy, speed, t_c, cr.half_length, r, w, h)
+        else:
+            patrol, fits = _short_patrol(cr, rows_of(rng, todo).random((m, 2, o)), px, py, hx, hy, speed, t_c, r, w, h)
+            ok &= fits
         ok &= np.hypot(patrol[2] - patrol[0], patrol[3] - patrol[1]) > 2.0 * r
         new = redraw[todo]
         for key, val in zip(cand, (t_c, speed, *patrol), strict=True):
             cand[key][todo] = np.where(new, val, cand[key][todo])
         legs_todo = (sx[todo], sy[todo], ux[todo], uy[todo], length[todo], ground[todo])
-        clear = _clear_of_waiting_auvs(
-            config,
-            legs_todo,
-            aim,
-            cand["t_c"][todo],
-            tuple(cand[k][todo] for k in ("ax", "ay", "ex", "ey", "phase", "dir")),
-            cand["speed"][todo],
-            contact,
-        )
+        drawn = tuple(cand[k][todo] for k in ("ax", "ay", "ex", "ey", "phase", "dir"))
+        if cr.slow_speeds:
+            clear = _clear_when_slowed(config, legs_todo, drawn, cand["speed"][todo], contact)
+        else:
+            clear = _clear_of_waiting_auvs(
+                config, legs_todo, aim, cand["t_c"][todo], drawn, cand["speed"][todo], contact
+            )
         redraw[todo] = ~clear | (new & ~ok)
     unsolved = np.asarray(redraw.any(axis=1)) if o else np.zeros(b, dtype=bool)
     zeros = np.zeros((b, o))
@@ -269,6 +332,109 @@ def init_crossing_obstacles(
         orbit_radius=np.ones((b, o)),
     )
     return moving, unsolved
+
+
+def _short_patrol(
+    cr: CrossingParams,
+    u: np.ndarray,
+    px: np.ndarray,
+    py: np.ndarray,
+    hx: np.ndarray,
+    hy: np.ndarray,
+    speed: np.ndarray,
+    t_c: np.ndarray,
+    radius: float,
+    width: float,
+    height: float,
+) -> tuple[tuple[np.ndarray, ...], np.ndarray]:
+    """The patrol suite's segment through ``P``: a turn-round ``turn_steps`` before ``P``, ``patrol_length`` long.
+
+    ``u`` ``(B, 2, O)`` are the uniform draws of the length and of the steps
+    from the turn-round to ``P``. The segment starts at the turn-round,
+    ``speed * turn_steps`` behind ``P``, and runs the drawn length from there,
+    cut at the walls (shrunk by ``radius``). Returns the patrol (as
+    :func:`patrol_through`) and whether it fits: the turn-round inside the
+    walls, the segment reaching at least ``2 radius`` beyond ``P`` and, once
+    cut, still at least the shortest ``patrol_length``.
+    """
+    lo, hi = cr.patrol_length if cr.patrol_length is not None else (0.0, 0.0)
+    total = lo + u[:, 0] * (hi - lo)
+    turn = cr.turn_steps[0] + u[:, 1] * (cr.turn_steps[1] - cr.turn_steps[0])
+    back = speed * turn
+    room_back = _ray_to_box(px, py, -hx, -hy, radius, width - radius, height - radius)
+    room_ahead = _ray_to_box(px, py, hx, hy, radius, width - radius, height - radius)
+    ahead = np.minimum(total - back, room_ahead)
+    fits = (back <= room_back) & (ahead >= 2.0 * radius) & (back + ahead >= lo)
+    return _patrol_from(px, py, hx, hy, speed, t_c, back, np.maximum(ahead, 0.0)), fits
+
+
+def _clear_when_slowed(
+    config: EnvConfig,
+    legs: tuple[np.ndarray, ...],
+    patrol: tuple[np.ndarray, ...],
+    speed: np.ndarray,
+    contact: float,
+) -> np.ndarray:
+    """``(B, O)``: the obstacles to keep, under the slowing check (``crossing.slow_speeds``).
+
+    Each AUV swims its straight leg from the first step at a fraction ``f``
+    of its ground speed ``vmax`` (as in :func:`_clear_of_waiting_auvs`), one
+    of ``crossing.slow_speeds``, then holds its capture point. Every step is
+    tested as the env tests contacts: both the AUV and the obstacle move on
+    the straight chord between their positions at the step's ends, and
+    their closest approach over the step must exceed ``contact``. Once at
+    its point, the AUV must be clear of the obstacle's whole segment. An AUV
+    for which no fraction is clear makes every obstacle that touches it at
+    some fraction fail (those are drawn again); the other obstacles stay.
+    """
+    touch, holds_clear = schedule_contacts(config, legs, patrol, speed, contact)
+    solvable = np.asarray((~touch.any(axis=-1)).any(axis=-1))  # (B, N): some fraction clear of every obstacle
+    blames = (~solvable)[..., None] & touch.any(axis=2)  # (B, N, O)
+    return np.asarray(~blames.any(axis=1) & holds_clear.all(axis=1))
+
+
+def schedule_contacts(
+    config: EnvConfig,
+    legs: tuple[np.ndarray, ...],
+    patrol: tuple[np.ndarray, ...],
+    speed: np.ndarray,
+    contact: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The slowing check's contacts (see :func:`_clear_when_slowed`).
+
+    Args:
+        config: The world configuration (``moving_obstacles.crossing.slow_speeds``, ``max_steps``).
+        legs: ``(start x, start y, unit x, unit y, length, ground speed)`` of every AUV's leg, ``(B, N)`` each.
+        patrol: ``(anchor_x, anchor_y, end_x, end_y, phase, direction)`` of every obstacle, ``(B, O)`` each.
+        speed: ``(B, O)`` obstacle speeds.
+        contact: The contact distance to keep (obstacle radius + body + margin).
+
+    Returns:
+        ``(touch, holds_clear)``: ``(B, N, F, O)`` whether obstacle ``o`` comes within
+        ``contact`` of AUV ``n`` run at the ``f``-th fraction of ``slow_speeds``, and
+        ``(B, N, O)`` whether AUV ``n``'s capture point keeps ``contact`` off obstacle ``o``'s segment.
+    """
+    sx, sy, ux, uy, length, vmax = legs  # (B, N)
+    fractions = np.asarray(config.moving_obstacles.crossing.slow_speeds, float)  # (F,)
+    arrive = float(np.max(length / np.maximum(vmax * fractions.min(), 1e-9), initial=0.0))
+    horizon = int(min(np.ceil(arrive) + 1.0, float(config.max_steps)))
+    times = np.arange(horizon + 1, dtype=float)  # (T,)
+    arc = np.minimum((vmax[..., None, None] * fractions[:, None]) * times, length[..., None, None])  # (B, N, F, T)
+    auv_x, auv_y = sx[..., None, None] + arc * ux[..., None, None], sy[..., None, None] + arc * uy[..., None, None]
+    ax, ay, ex, ey, phase, direction = patrol
+    ob_x, ob_y = patrol_positions(ax, ay, ex, ey, phase, direction, speed, times)  # (B, O, T)
+    # Relative positions (AUV minus obstacle), (B, N, F, O, T), and the step-wise closest approach.
+    rx = auv_x[:, :, :, None, :] - ob_x[:, None, None]
+    ry = auv_y[:, :, :, None, :] - ob_y[:, None, None]
+    r0x, r0y, dx, dy = rx[..., :-1], ry[..., :-1], np.diff(rx, axis=-1), np.diff(ry, axis=-1)
+    s = np.clip(-(r0x * dx + r0y * dy) / np.maximum(dx * dx + dy * dy, 1e-12), 0.0, 1.0)
+    touch = np.asarray((np.hypot(r0x + s * dx, r0y + s * dy) <= contact).any(axis=-1))  # (B, N, F, O)
+    gx, gy = sx + length * ux, sy + length * uy
+    sdx, sdy = (ex - ax)[:, None], (ey - ay)[:, None]
+    seg2 = np.maximum(sdx * sdx + sdy * sdy, 1e-12)
+    t = np.clip(((gx[..., None] - ax[:, None]) * sdx + (gy[..., None] - ay[:, None]) * sdy) / seg2, 0.0, 1.0)
+    holds_clear = np.hypot(gx[..., None] - ax[:, None] - t * sdx, gy[..., None] - ay[:, None] - t * sdy) > contact
+    return touch, np.asarray(holds_clear)
 
 
 def _clear_of_waiting_auvs(

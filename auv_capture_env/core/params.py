@@ -316,6 +316,17 @@ class CrossingParams:
         wait_lead: The waiting AUV of the solvability check stops this many steps of top
             speed short of the contact point and resumes this many steps after the contact.
         check_margin: Clearance beyond contact the waiting AUV must keep (chosen).
+        patrol_length: Range of the whole patrol segment's length (the patrol suite; chosen).
+            With it, the segment is laid so that the obstacle turns round ``turn_steps``
+            before it reaches ``P`` (the deadly pass starts at a turn-round) and ends the
+            drawn length beyond that turn-round, cut at the walls; ``None`` (default): the
+            segment reaches ``half_length`` either side of ``P`` (the crossing suite).
+        turn_steps: Range of the steps from the turn-round to ``P`` with ``patrol_length`` (chosen).
+        slow_speeds: With fractions given, the solvability check is the slowing one: every
+            AUV must have one of these fractions of its ground speed at which its straight run
+            keeps ``check_margin`` clear of every obstacle under the env's swept-contact rule
+            (see :func:`auv_capture_env.core.crossing.init_crossing_obstacles`); empty
+            (default): the stop-and-resume check with ``wait_lead``, sampled every quarter step.
     """
 
     enabled: bool = False
@@ -324,6 +335,9 @@ class CrossingParams:
     half_length: float = 100.0
     wait_lead: int = 3
     check_margin: float = 1.0
+    patrol_length: tuple[float, float] | None = None
+    turn_steps: tuple[float, float] = (1.0, 4.0)
+    slow_speeds: tuple[float, ...] = ()
 
     def __post_init__(self) -> None:
         _check_types(self)
@@ -338,6 +352,12 @@ class CrossingParams:
         _require(_finite(self.half_length) and self.half_length > 0, "half_length", "must be positive")
         _require(self.wait_lead >= 1, "wait_lead", "must be >= 1")
         _require(_finite(self.check_margin) and self.check_margin >= 0, "check_margin", "must be >= 0")
+        if self.patrol_length is not None:
+            lo, hi = self.patrol_length
+            _require(_finite(lo) and _finite(hi) and 0 < lo <= hi, "patrol_length", "needs 0 < low <= high")
+        lo, hi = self.turn_steps
+        _require(_finite(lo) and _finite(hi) and 0 < lo <= hi, "turn_steps", "needs 0 < low <= high")
+        _require(all(_finite(f) and 0 < f <= 1 for f in self.slow_speeds), "slow_speeds", "fractions must be in (0, 1]")
 
 
 @dataclass(frozen=True)
