@@ -85,6 +85,13 @@ VARIANTS: dict[str, dict[str, Any]] = {
     "all+landing_clearance": {"landing_clearance": 8.0},
     "all-dj": {"use_dj": False},
     "paper-dj": {**PAPER, "use_dj": False},
+    "all+pace": {"pace": True, "line_forecast": True},
+    "all+pace-line_forecast": {"pace": True},
+    "all+line_forecast": {"line_forecast": True},
+    "all+pace-receding": {"pace": True, "line_forecast": True, "pace_receding": False},
+    "all+pace-forecast": {"pace": True, "line_forecast": True, "pace_forecast": False},
+    "all+pace+ghosts": {"pace": True, "line_forecast": True, "pace_ghosts": 6},
+    "all+pace+needs_turn": {"pace": True, "line_forecast": True, "patrol_needs_turn": True},
     "all+oracle_tracking": {},
     "all+oracle_sensing": {},
 }

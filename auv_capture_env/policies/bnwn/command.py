@@ -28,7 +28,7 @@ if TYPE_CHECKING:
     from auv_capture_env.policies.bnwn.neurons import Candidates
     from auv_capture_env.policies.bnwn.scoring import Choice
 
-__all__ = ["Command", "Landing", "command", "landing", "velocity_for"]
+__all__ = ["Command", "Landing", "command", "displacement", "landing", "velocity_for"]
 
 
 @dataclass(frozen=True)
@@ -100,17 +100,8 @@ def landing(memory: PlannerMemory, view: TeamView, route: Route, threatened: np.
     return Landing(lands, land)
 
 
-def command(
-    setup: PlannerSetup,
-    memory: PlannerMemory,
-    view: TeamView,
-    cand: Candidates,
-    choice: Choice,
-    land: Landing,
-    active: np.ndarray,
-) -> tuple[PlannerMemory, Command]:
-    """The step ``y (Z_n - R_o)`` to the chosen neuron (or the landing), and the water velocity that swims it."""
-    params = setup.params
+def displacement(view: TeamView, cand: Candidates, choice: Choice, land: Landing) -> tuple[np.ndarray, np.ndarray]:
+    """The step ``y (Z_n - R_o)`` to the chosen neuron (eq. 11-12), or onto the capture point when landing."""
     zx = np.take_along_axis(cand.x, choice.chosen[..., None], axis=-1)[..., 0]
     zy = np.take_along_axis(cand.y, choice.chosen[..., None], axis=-1)[..., 0]
     gain = neighbourhood_gain(cand.ellipse.lambda_hw, cand.ellipse.lambda_lw)
@@ -118,6 +109,20 @@ def command(
     disp_y = np.where(choice.any_valid, gain * (zy - view.y), 0.0)
     disp_x = np.where(land.landing, view.point_x - view.x, disp_x)
     disp_y = np.where(land.landing, view.point_y - view.y, disp_y)
+    return disp_x, disp_y
+
+
+def command(
+    setup: PlannerSetup,
+    memory: PlannerMemory,
+    view: TeamView,
+    disp: tuple[np.ndarray, np.ndarray],
+    land: Landing,
+    active: np.ndarray,
+) -> tuple[PlannerMemory, Command]:
+    """The water velocity that swims the displacement ``disp`` (VVS), the exact form for landing AUVs."""
+    params = setup.params
+    disp_x, disp_y = disp
     vx, vy, feasible = velocity_for(params, view.config, disp_x, disp_y, view.current_u, view.current_v)
     if params.use_vvs:
         # Landing AUVs use the exact form.

@@ -9,6 +9,7 @@ a ``BNWNParams`` or the same names as keyword arguments.
 from __future__ import annotations
 
 import dataclasses
+import itertools
 from collections.abc import Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
@@ -51,8 +52,17 @@ _AT_LEAST_ONE = (
     "track_memory",
     "intercept_window",
     "max_wait",
+    "pace_ghosts",
 )
-_NON_NEGATIVE = ("turn_weight", "intercept_horizon", "repair_distance", "landing_clearance", "lead_in")
+_NON_NEGATIVE = (
+    "turn_weight",
+    "intercept_horizon",
+    "repair_distance",
+    "landing_clearance",
+    "lead_in",
+    "pace_margin",
+    "patrol_tolerance",
+)
 _POSITIVE = ("d_min", "encircle_tighten", "encircle_radius")
 _FLOATS = (
     "intercept_horizon",
@@ -63,6 +73,8 @@ _FLOATS = (
     "encircle_tighten",
     "encircle_radius",
     "lead_in",
+    "pace_margin",
+    "patrol_tolerance",
 )
 
 
@@ -172,6 +184,26 @@ class BNWNParams:
             pace with); 0: none.
         max_wait: With ``intercept`` and a moving target, steps an AUV may wait (the centre
             neuron) before it takes the best other neuron (see ``_stop_waiting``).
+        pace: Take only the fraction of the chosen step (from ``pace_fractions``) at which the
+            AUV keeps clear of the fitted patrols' back-and-forth and of the forecast obstacles
+            over a horizon set by its speed and turning radius (ours; see
+            :mod:`~auv_capture_env.policies.bnwn.pace`). False: the whole step, as in the paper.
+        pace_fractions: The fractions of the step ``pace`` tries, 1 first, in decreasing order
+            (0: hold station against the current).
+        pace_margin: Clearance ``pace`` keeps beyond contact.
+        pace_ghosts: Phases at which ``pace`` follows a fitted patrol that is out of sight.
+        pace_forecast: ``pace`` also keeps clear of the track stage's forecast (constant velocity
+            and turn rate over its horizon), not only of the fitted patrols.
+        pace_receding: ``pace`` forecasts the return pass only of patrols in sight that are going
+            away from the AUV (and of those out of sight); one coming at it is the forecast's.
+        patrol_needs_turn: ``pace`` takes a track for a patrol only once it has been seen turning
+            round on its line (False: any track on a line).
+        patrol_tolerance: A track of three or more sightings within this distance of its fitted
+            line is taken to be a patrol on that line (``pace``, ``line_forecast``).
+        line_forecast: Forecast an obstacle whose track is a patrol line (``patrol_tolerance``)
+            straight along its last velocity, without the turn rate of its last three
+            sightings, which at a turn-round reads about pi per step (ours; False: the turn
+            rate always).
     """
 
     e_a: float = 20.0
@@ -235,6 +267,15 @@ class BNWNParams:
     encircle_radius: float = 70.0
     lead_in: float = 0.0
     max_wait: int = 3
+    pace: bool = False
+    pace_fractions: tuple[float, ...] = (1.0, 0.75, 0.5, 0.25, 0.0)
+    pace_margin: float = 2.0
+    pace_ghosts: int = 1
+    patrol_needs_turn: bool = False
+    pace_forecast: bool = True
+    pace_receding: bool = True
+    patrol_tolerance: float = 1.5
+    line_forecast: bool = False
 
     def __post_init__(self) -> None:
         for name, allowed in _CHOICES.items():
@@ -254,6 +295,15 @@ class BNWNParams:
             raise ValueError(f"teammate_lookahead must be in [1, lookahead], got {self.teammate_lookahead}")
         if not 0 < self.intercept_speed <= 1:
             raise ValueError(f"intercept_speed must be in (0, 1], got {self.intercept_speed}")
+        fractions = tuple(float(f) for f in self.pace_fractions)
+        if (
+            not fractions
+            or fractions[0] != 1.0
+            or any(not 0.0 <= f <= 1.0 for f in fractions)
+            or any(b >= a for a, b in itertools.pairwise(fractions))
+        ):
+            raise ValueError(f"pace_fractions must start at 1 and decrease within [0, 1], got {self.pace_fractions}")
+        object.__setattr__(self, "pace_fractions", fractions)
         for name in _FLOATS:
             object.__setattr__(self, name, float(getattr(self, name)))
         self.grid()  # GridParams checks the grid's own fields

@@ -121,11 +121,12 @@ from auv_capture_env.core.params import EnvConfig
 from auv_capture_env.core.views import TeamView
 from auv_capture_env.policies.base import register_policy
 from auv_capture_env.policies.bnwn.chains import advance, aim, plan
-from auv_capture_env.policies.bnwn.command import command, landing
+from auv_capture_env.policies.bnwn.command import command, displacement, landing
 from auv_capture_env.policies.bnwn.decision import Decision, episode_overlays, grid_series, step_overlays
 from auv_capture_env.policies.bnwn.dj import judge
 from auv_capture_env.policies.bnwn.memory import PlannerMemory, PlannerSetup, start_memory
 from auv_capture_env.policies.bnwn.neurons import grid_stage
+from auv_capture_env.policies.bnwn.pace import pace
 from auv_capture_env.policies.bnwn.params import PAPER_AVOIDANCE, BNWNParams
 from auv_capture_env.policies.bnwn.scoring import landing_threatened, score, sources
 from auv_capture_env.policies.bnwn.subtargets import RedNodeChain
@@ -222,8 +223,13 @@ class BNWNPolicy:
         threatened = landing_threatened(self.params, view, obstacles) if self.params.landing_clearance > 0 else None
         land = landing(memory, view, route, threatened)
         memory, choice = score(setup, memory, view, cand, obstacles, land.landing, active)
-        # 6. Command: the step to the chosen neuron (or the landing), with VVS.
-        memory, cmd = command(setup, memory, view, cand, choice, land, active)
+        # 6. Command: the step to the chosen neuron (or the landing), at the pace the patrols allow
+        # (ours, with ``pace``), with VVS.
+        disp_x, disp_y = displacement(view, cand, choice, land)
+        if self.params.pace:
+            fraction = np.where(land.landing, 1.0, pace(setup, view, memory.tracks, forecast, disp_x, disp_y, active))
+            disp_x, disp_y = fraction * disp_x, fraction * disp_y
+        memory, cmd = command(setup, memory, view, (disp_x, disp_y), land, active)
         self.memory = memory
         ell = cand.ellipse
         decision = Decision(

@@ -16,6 +16,7 @@ import numpy as np
 from auv_capture_env.core.views import TeamView
 from auv_capture_env.policies.bnwn.memory import Forecast, PlannerMemory, PlannerSetup
 from auv_capture_env.policies.bnwn.motion import reflect_at_walls
+from auv_capture_env.policies.bnwn.pace import fit_patrols
 
 __all__ = ["forecast", "track"]
 
@@ -36,7 +37,9 @@ def forecast(setup: PlannerSetup, memory: PlannerMemory, view: TeamView) -> Fore
     three sightings (a circling obstacle is predicted on its circle, a
     straight one on its line), and an obstacle that slipped out of the
     sonar cone is dead-reckoned from its track for up to ``track_memory``
-    steps (bouncing off the walls with ``reflect_walls``).
+    steps (bouncing off the walls with ``reflect_walls``). With
+    ``line_forecast``, an obstacle whose track lies on a line
+    (:func:`~auv_capture_env.policies.bnwn.pace.fit_patrols`) keeps no turn rate.
     """
     params = setup.params
     body = view.config.auv.body_radius
@@ -50,6 +53,10 @@ def forecast(setup: PlannerSetup, memory: PlannerMemory, view: TeamView) -> Fore
         v0x, v0y, _, known0 = tr.velocity(lag=1)
         turn = np.angle(np.exp(1j * (np.arctan2(mvy, mvx) - np.arctan2(v0y, v0x)))) / dt1
         m_turn = np.where(known1 & known0 & (np.hypot(v0x, v0y) > 1e-6), turn, 0.0)
+        if params.line_forecast:
+            # Ours: a track that lies on a line is a patrol there; at its turn-round the last three
+            # sightings read a turn rate of about pi per step, which would fold the forecast back.
+            m_turn = np.where(fit_patrols(tr, params.patrol_tolerance).confident, 0.0, m_turn)
         # An obstacle that slipped out of the cone a step or two ago is still there: dead-reckon
         # it from its track (kept for tracks.max_gap steps).
         age = view.t[:, None, None] - tr.t[..., -1]
