@@ -29,6 +29,20 @@ and prints success, collision and DJ figures per scenario and variant:
   it (``landing_clearance=8.0``; for the pursuit scenarios, where the target
   drags the points across the obstacles' paths).
 * ``all-dj`` and ``paper-dj``: ``use_dj=False``, DJ never fires (``v_b = 0``).
+* ``all+pace``: the default with the pace stage and the line forecast
+  (``pace=True, line_forecast=True``, issue 32): each AUV takes only the
+  fraction of its chosen step that keeps clear of the patrols fitted to the
+  sightings (forecast back and forth) and of the forecast obstacles over a
+  half turn plus two steps. ``all+pace-line_forecast`` without the line
+  forecast, ``all+line_forecast`` the line forecast alone;
+  ``all+pace-receding`` forecasts the return pass of every fitted patrol in
+  sight, not only of those going away from the AUV; ``all+pace-forecast``
+  keeps clear of the fitted patrols only; ``all+pace+ghosts`` follows a
+  patrol out of sight at 6 phases over its stretched extent;
+  ``all+pace+needs_turn`` fits only tracks seen turning round.
+* ``all+hold_upstream``: the default with a node 20 downstream of the
+  capture point in a current, so that the AUV arrives heading into it and
+  can hold the point (``hold_upstream=20``, issue 32).
 * ``all+oracle_tracking`` and ``all+oracle_sensing``: diagnostics of the
   sensing, not planner settings. The default planner gets a view in which
   every live AUV sees, every step, each moving obstacle that some AUV's sonar
@@ -39,6 +53,8 @@ and prints success, collision and DJ figures per scenario and variant:
   is the planner's own.
 
     python benchmarks/bnwn_ablation.py --seeds 100 --out benchmarks/bnwn_ablation.md
+    python benchmarks/bnwn_ablation.py --seeds 100 --seed 6000 --scenarios random_easy --current 0.25 \
+        --variants all,all+hold_upstream   # a uniform current instead of the scenario's
     python benchmarks/bnwn_ablation.py --quick   # smoke test
 
 A collision episode is one in which any AUV was lost; "DJ fired" is the
@@ -92,6 +108,7 @@ VARIANTS: dict[str, dict[str, Any]] = {
     "all+pace-forecast": {"pace": True, "line_forecast": True, "pace_forecast": False},
     "all+pace+ghosts": {"pace": True, "line_forecast": True, "pace_ghosts": 6},
     "all+pace+needs_turn": {"pace": True, "line_forecast": True, "patrol_needs_turn": True},
+    "all+hold_upstream": {"hold_upstream": 20.0},
     "all+oracle_tracking": {},
     "all+oracle_sensing": {},
 }
@@ -129,13 +146,23 @@ def oracle_view(env: AUVCaptureEnv, known: np.ndarray | None = None) -> TeamView
 
 
 def run(
-    scenario: str, kwargs: dict[str, Any], seeds: range, max_steps: int | None = None, sensing: str = "sonar"
+    scenario: str,
+    kwargs: dict[str, Any],
+    seeds: range,
+    max_steps: int | None = None,
+    sensing: str = "sonar",
+    current: float | None = None,
 ) -> dict[str, float]:
     """Success, collision and DJ rates of one ``bnwn`` variant over ``seeds`` of ``scenario``.
 
-    ``sensing`` is ``"sonar"`` (the env's view), ``"tracking"`` or ``"oracle"`` (see :func:`oracle_view`).
+    ``sensing`` is ``"sonar"`` (the env's view), ``"tracking"`` or ``"oracle"`` (see :func:`oracle_view`);
+    ``current``, when given, replaces the scenario's current by a uniform one of that magnitude at the
+    paper's static angle (30 degrees).
     """
-    cfg = load_scenario(scenario) if max_steps is None else load_scenario(scenario, max_steps=max_steps)
+    overrides: dict[str, Any] = {} if max_steps is None else {"max_steps": max_steps}
+    if current is not None:
+        overrides["current"] = {"kind": "uniform", "magnitude": current, "angle": float(np.pi / 6)}
+    cfg = load_scenario(scenario, **overrides)
     env = AUVCaptureEnv(config=cfg)
     policy = make_policy("bnwn", record=False, **kwargs)
     success = collided = fired = 0
@@ -183,6 +210,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=0, help="first seed")
     parser.add_argument("--quick", action="store_true", help="2 seeds, 30 steps, 2 variants (smoke test)")
     parser.add_argument("--out", type=Path, default=None, help="also write the table here")
+    parser.add_argument(
+        "--current", type=float, default=None, help="a uniform current of this magnitude (at 30 deg) instead"
+    )
     args = parser.parse_args(argv)
     names = args.variants.split(",")
     unknown = [v for v in names if v not in VARIANTS]
@@ -201,9 +231,12 @@ def main(argv: list[str] | None = None) -> int:
     print("\n".join(lines), flush=True)
     for scenario in scenarios:
         for name in names:
-            r = run(scenario, VARIANTS[name], seeds, 30 if args.quick else None, SENSING.get(name, "sonar"))
+            r = run(
+                scenario, VARIANTS[name], seeds, 30 if args.quick else None, SENSING.get(name, "sonar"), args.current
+            )
+            label = scenario if args.current is None else f"{scenario} (current {args.current:g})"
             line = (
-                f"| {scenario} | {name} | {r['success']:.0f}% | {r['collision']:.0f}% | {r['dj_fired']:.0f}% "
+                f"| {label} | {name} | {r['success']:.0f}% | {r['collision']:.0f}% | {r['dj_fired']:.0f}% "
                 f"| {r['steps']:.1f} | {r['ms_median']:.3f} |"
             )
             lines.append(line)

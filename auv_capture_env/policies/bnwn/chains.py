@@ -117,28 +117,31 @@ def _obstacles(setup: PlannerSetup, view: TeamView, b: int) -> tuple[np.ndarray,
     )
 
 
-def _lead_in_node(setup: PlannerSetup, memory: PlannerMemory, view: TeamView, b: int, goal: np.ndarray) -> np.ndarray:
-    """The point ``lead_in`` behind ``goal`` along world ``b``'s target velocity, inside the walls."""
-    v = memory.target_v[b]
-    u = v / max(float(np.hypot(*v)), 1e-12)
+def _lead_in_node(
+    setup: PlannerSetup, view: TeamView, goal: np.ndarray, arrive: np.ndarray, distance: float
+) -> np.ndarray:
+    """The point ``distance`` behind ``goal`` along the arrival direction ``arrive`` ``(2,)``, inside the walls."""
+    u = arrive / max(float(np.hypot(*arrive)), 1e-12)
     ws, m = view.config.workspace, setup.subtargets.wall_margin
-    return np.clip(goal - setup.params.lead_in * u, [m, m], [ws.width - m, ws.height - m])
+    return np.clip(goal - distance * u, [m, m], [ws.width - m, ws.height - m])
 
 
 def _with_lead_in(
     setup: PlannerSetup,
-    memory: PlannerMemory,
     view: TeamView,
-    b: int,
     chain: RedNodeChain,
     obstacles: tuple[np.ndarray, np.ndarray, np.ndarray],
+    arrive: np.ndarray,
+    distance: float,
 ) -> bool:
-    """Insert the lead-in node before the goal of a fresh ``chain`` where both legs it makes miss the obstacles.
+    """Insert a node ``distance`` before the goal of a fresh ``chain`` so that it arrives along ``arrive`` ``(2,)``.
 
-    Returns whether it was inserted (``chain`` is the stage's own, just planned).
+    Only where both legs the node makes miss the obstacles, and where the
+    chain does not already come in along that direction. Returns whether it
+    was inserted (``chain`` is the stage's own, just planned).
     """
     ox, oy, orad = obstacles
-    v = memory.target_v[b]
+    v = arrive
     if not np.hypot(*v) > 0:
         return False
     goal = chain.nodes[-1]
@@ -147,7 +150,7 @@ def _with_lead_in(
     length = float(np.hypot(*leg))
     if length <= 1e-9 or float(leg @ v) >= 0.8 * length * float(np.hypot(*v)):
         return False  # already coming in from behind the point, along its motion
-    node = _lead_in_node(setup, memory, view, b, goal)
+    node = _lead_in_node(setup, view, goal, v, distance)
     pts = np.stack([before, node])
     ends = np.stack([node, goal])
     clear = segment_clear(
@@ -198,7 +201,7 @@ def plan(
             nodes = chain.nodes.copy()
             nodes[-1] = goal[b, i]
             if memory.has_lead_in[b, i]:
-                nodes[-2] = _lead_in_node(setup, memory, view, b, goal[b, i])
+                nodes[-2] = _lead_in_node(setup, view, goal[b, i], memory.target_v[b], params.lead_in)
             chains[b][i] = dataclasses.replace(chain, nodes=nodes)
             goal_now[b, i] = goal[b, i]
     stall = np.where(need, 0, memory.stall)
@@ -212,7 +215,12 @@ def plan(
         chain = plan_red_nodes(start, goal[b, i], ox, oy, orad, sub)
         has_lead_in[b, i] = False
         if memory.moving_aim and params.lead_in > 0:
-            has_lead_in[b, i] = _with_lead_in(setup, memory, view, b, chain, (ox, oy, orad))
+            has_lead_in[b, i] = _with_lead_in(setup, view, chain, (ox, oy, orad), memory.target_v[b], params.lead_in)
+        elif params.hold_upstream > 0 and not memory.moving_aim:
+            # Ours: a turn-limited AUV cannot turn round on its point, and can hold it against the
+            # current only heading into it: come in on a last leg that heads upstream.
+            upstream = -np.array([view.current_u[b, i], view.current_v[b, i]])
+            _with_lead_in(setup, view, chain, (ox, oy, orad), upstream, params.hold_upstream)
         chains[b][i] = chain
         red_index[b, i] = 0
         best_dist[b, i] = np.inf
