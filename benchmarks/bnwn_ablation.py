@@ -40,9 +40,6 @@ and prints success, collision and DJ figures per scenario and variant:
   keeps clear of the fitted patrols only; ``all+pace+ghosts`` follows a
   patrol out of sight at 6 phases over its stretched extent;
   ``all+pace+needs_turn`` fits only tracks seen turning round.
-* ``all+hold_upstream``: the default with a node 20 downstream of the
-  capture point in a current, so that the AUV arrives heading into it and
-  can hold the point (``hold_upstream=20``, issue 32).
 * ``all+oracle_tracking`` and ``all+oracle_sensing``: diagnostics of the
   sensing, not planner settings. The default planner gets a view in which
   every live AUV sees, every step, each moving obstacle that some AUV's sonar
@@ -54,7 +51,7 @@ and prints success, collision and DJ figures per scenario and variant:
 
     python benchmarks/bnwn_ablation.py --seeds 100 --out benchmarks/bnwn_ablation.md
     python benchmarks/bnwn_ablation.py --seeds 100 --seed 6000 --scenarios random_easy --current 0.25 \
-        --variants all,all+hold_upstream   # a uniform current instead of the scenario's
+        --variants all,all+pace   # a uniform current instead of the scenario's
     python benchmarks/bnwn_ablation.py --quick   # smoke test
 
 A collision episode is one in which any AUV was lost; "DJ fired" is the
@@ -108,7 +105,6 @@ VARIANTS: dict[str, dict[str, Any]] = {
     "all+pace-forecast": {"pace": True, "line_forecast": True, "pace_forecast": False},
     "all+pace+ghosts": {"pace": True, "line_forecast": True, "pace_ghosts": 6},
     "all+pace+needs_turn": {"pace": True, "line_forecast": True, "patrol_needs_turn": True},
-    "all+hold_upstream": {"hold_upstream": 20.0},
     "all+oracle_tracking": {},
     "all+oracle_sensing": {},
 }

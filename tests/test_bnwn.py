@@ -778,23 +778,3 @@ def test_the_variant_table_is_what_the_registry_makes():
             assert getattr(policy.params, key) == value, (name, key)
     # A caller's keyword argument goes on top of the variant's own fields.
     assert make_policy("bnwn-paper", predict_moving=True).params.predict_moving
-
-
-def test_hold_upstream_brings_the_auv_in_heading_into_the_current():
-    # The AUV at (50, 150) plans to its point at (150, 150) across a current of 1 toward +y: with
-    # hold_upstream the chain's last leg comes from 20 downstream of the point, heading -y (into
-    # the current); without it, or in still water, the chain goes straight there.
-    import dataclasses
-
-    cfg = load_scenario("random_crossing")
-    view = _one_auv_view(50.0, 150.0, 0.0, config=cfg)
-    flowing = dataclasses.replace(view, current_v=np.ones((1, 1)))
-    policy = BNWNPolicy(record=False, hold_upstream=20.0)
-    policy.act(flowing)
-    nodes = policy.chains[0][0].nodes
-    np.testing.assert_allclose(nodes[-2], [150.0, 170.0])
-    np.testing.assert_allclose(nodes[-1], [150.0, 150.0])
-    for params, v in (({"hold_upstream": 20.0}, view), ({}, flowing)):
-        plain = BNWNPolicy(record=False, **params)
-        plain.act(v)
-        np.testing.assert_allclose(plain.chains[0][0].nodes, [[150.0, 150.0]])

@@ -216,11 +216,6 @@ def plan(
         has_lead_in[b, i] = False
         if memory.moving_aim and params.lead_in > 0:
             has_lead_in[b, i] = _with_lead_in(setup, view, chain, (ox, oy, orad), memory.target_v[b], params.lead_in)
-        elif params.hold_upstream > 0 and not memory.moving_aim:
-            # Ours: a turn-limited AUV cannot turn round on its point, and can hold it against the
-            # current only heading into it: come in on a last leg that heads upstream.
-            upstream = -np.array([view.current_u[b, i], view.current_v[b, i]])
-            _with_lead_in(setup, view, chain, (ox, oy, orad), upstream, params.hold_upstream)
         chains[b][i] = chain
         red_index[b, i] = 0
         best_dist[b, i] = np.inf

@@ -62,7 +62,6 @@ _NON_NEGATIVE = (
     "lead_in",
     "pace_margin",
     "patrol_tolerance",
-    "hold_upstream",
 )
 _POSITIVE = ("d_min", "encircle_tighten", "encircle_radius")
 _FLOATS = (
@@ -76,7 +75,6 @@ _FLOATS = (
     "lead_in",
     "pace_margin",
     "patrol_tolerance",
-    "hold_upstream",
 )
 
 
@@ -202,10 +200,6 @@ class BNWNParams:
             round on its line (False: any track on a line).
         patrol_tolerance: A track of three or more sightings within this distance of its fitted
             line is taken to be a patrol on that line (``pace``, ``line_forecast``).
-        hold_upstream: With a static goal in a current, the chain gets a node this far downstream
-            of the capture point (the current the AUV measures when it plans), so that the AUV
-            arrives heading into the current and can hold the point with VVS: a turn-limited AUV
-            cannot turn round within the occupy distance (ours; 0: none).
         line_forecast: Forecast an obstacle whose track is a patrol line (``patrol_tolerance``)
             straight along its last velocity, without the turn rate of its last three
             sightings, which at a turn-round reads about pi per step (ours; False: the turn
@@ -282,7 +276,6 @@ class BNWNParams:
     pace_receding: bool = True
     patrol_tolerance: float = 1.5
     line_forecast: bool = False
-    hold_upstream: float = 0.0
 
     def __post_init__(self) -> None:
         for name, allowed in _CHOICES.items():
