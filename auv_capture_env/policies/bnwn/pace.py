@@ -20,13 +20,14 @@ and is back across the leg in 1-4 steps (``random_patrol``).
   followed at ``pace_ghosts`` phases over its stretched extent (it may be
   anywhere on its line).
 * :func:`pace`: the fraction of this step's displacement to take, from
-  ``pace_fractions`` (1 first): the largest at which the AUV, carried on at
-  that pace along its step for ``H`` steps, keeps ``pace_margin`` off every
-  fitted patrol and every obstacle as the track stage forecasts it, both
-  tested per step on straight chords (the env's swept-contact rule). Where
-  the whole step is clear, or no fraction is, the step is left as the grid
-  chose it (the grid's own avoidance then acts). 0 is holding station
-  against the current (VVS).
+  ``pace_fractions`` (1 first). Where a fitted patrol's back-and-forth
+  meets the AUV carried on along its whole step for ``H`` steps, the AUV
+  takes the largest fraction at which, carried on at that pace, it keeps
+  ``pace_margin`` off every fitted patrol and every obstacle as the track
+  stage forecasts it, all tested per step on straight chords (the env's
+  swept-contact rule). Where no patrol is in the way, or no fraction is
+  clear, the step is left as the grid chose it (the grid's own avoidance
+  then acts). 0 is holding station against the current (VVS).
 
 The horizon ``H`` is set by the AUV's speed and turning radius: the steps it
 needs to turn half a circle (``pi R / (v dt)``) plus two, 9 at the defaults
@@ -203,8 +204,14 @@ def pace(
     h = np.arange(horizon + 1, dtype=float)
     ax = view.x[..., None, None] + fractions[:, None] * disp_x[..., None, None] * h  # (B, N, F, H + 1)
     ay = view.y[..., None, None] + fractions[:, None] * disp_y[..., None, None] * h
-    gap = _closest_approach(ax, ay, ox, oy) - reach[..., None, :]  # (B, N, F, 2 O)
-    clear = np.where(np.isfinite(gap), gap > 0.0, True).all(axis=-1)  # (B, N, F)
+    gap = _closest_approach(ax, ay, ox, oy) - reach[..., None, :]  # (B, N, F, (G + 1) O)
+    touch = np.where(np.isfinite(gap), gap <= 0.0, False)
+    clear = ~touch.any(axis=-1)  # (B, N, F)
     first = np.argmax(clear, axis=-1)
     chosen = np.where(clear.any(axis=-1), fractions[first], 1.0)
+    if params.pace_patrol_only:
+        # Only a patrol's return pass makes the AUV slow down; the forecast (the grid's own
+        # sources) then only limits how much.
+        patrols = px.shape[2] - (forecast.x.shape[-1] if params.pace_forecast else 0)
+        chosen = np.where(touch[..., 0, :patrols].any(axis=-1), chosen, 1.0)
     return np.where(active, chosen, 1.0)

@@ -196,6 +196,8 @@ class BNWNParams:
             and turn rate over its horizon), not only of the fitted patrols.
         pace_receding: ``pace`` forecasts the return pass only of patrols in sight that are going
             away from the AUV (and of those out of sight); one coming at it is the forecast's.
+        pace_patrol_only: ``pace`` slows down only where a fitted patrol's back-and-forth meets
+            the whole step (the forecast then only limits how much; default); False: either.
         patrol_needs_turn: ``pace`` takes a track for a patrol only once it has been seen turning
             round on its line (False: any track on a line).
         patrol_tolerance: A track of three or more sightings within this distance of its fitted
@@ -274,6 +276,7 @@ class BNWNParams:
     patrol_needs_turn: bool = False
     pace_forecast: bool = True
     pace_receding: bool = True
+    pace_patrol_only: bool = True
     patrol_tolerance: float = 1.5
     line_forecast: bool = False
 
