@@ -41,7 +41,8 @@ and prints success, collision and DJ figures per scenario and variant:
   patrol out of sight at 6 phases over its stretched extent;
   ``all+pace+needs_turn`` fits only tracks seen turning round;
   ``all+pace-patrol_only`` slows down for the forecast obstacles too, not
-  only for a fitted patrol's return.
+  only for a fitted patrol's return; ``all+pace+turnable`` takes only a pace
+  whose water velocity is within the step's turn of the heading.
 * ``all+oracle_tracking`` and ``all+oracle_sensing``: diagnostics of the
   sensing, not planner settings. The default planner gets a view in which
   every live AUV sees, every step, each moving obstacle that some AUV's sonar
@@ -108,6 +109,7 @@ VARIANTS: dict[str, dict[str, Any]] = {
     "all+pace+ghosts": {"pace": True, "line_forecast": True, "pace_ghosts": 6},
     "all+pace+needs_turn": {"pace": True, "line_forecast": True, "patrol_needs_turn": True},
     "all+pace-patrol_only": {"pace": True, "line_forecast": True, "pace_patrol_only": False},
+    "all+pace+turnable": {"pace": True, "line_forecast": True, "pace_turnable": True},
     "all+oracle_tracking": {},
     "all+oracle_sensing": {},
 }

@@ -207,6 +207,16 @@ def pace(
     gap = _closest_approach(ax, ay, ox, oy) - reach[..., None, :]  # (B, N, F, (G + 1) O)
     touch = np.where(np.isfinite(gap), gap <= 0.0, False)
     clear = ~touch.any(axis=-1)  # (B, N, F)
+    if params.pace_turnable:
+        # Only a pace the turn-limited AUV can swim in the current: the water velocity it needs
+        # must lie within this step's turn of its heading (holding still water needs none).
+        cu, cv = view.current_u[..., None], view.current_v[..., None]
+        wx = fractions * disp_x[..., None] / cfg.dt - cu
+        wy = fractions * disp_y[..., None] / cfg.dt - cv
+        speed = np.hypot(wx, wy)
+        error = np.abs(np.angle(np.exp(1j * (np.arctan2(wy, wx) - view.heading[..., None]))))
+        can = (speed <= 1e-6) | ((error <= speed * cfg.dt / cfg.auv.turn_radius + 0.05) & (speed <= cfg.auv.max_speed))
+        clear &= can | (fractions == 1.0)
     first = np.argmax(clear, axis=-1)
     chosen = np.where(clear.any(axis=-1), fractions[first], 1.0)
     if params.pace_patrol_only:

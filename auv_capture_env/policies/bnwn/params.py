@@ -198,6 +198,8 @@ class BNWNParams:
             away from the AUV (and of those out of sight); one coming at it is the forecast's.
         pace_patrol_only: ``pace`` slows down only where a fitted patrol's back-and-forth meets
             the whole step (the forecast then only limits how much; default); False: either.
+        pace_turnable: ``pace`` takes only a fraction whose water velocity (the step less the
+            current) lies within this step's turn of the AUV's heading.
         patrol_needs_turn: ``pace`` takes a track for a patrol only once it has been seen turning
             round on its line (False: any track on a line).
         patrol_tolerance: A track of three or more sightings within this distance of its fitted
@@ -277,6 +279,7 @@ class BNWNParams:
     pace_forecast: bool = True
     pace_receding: bool = True
     pace_patrol_only: bool = True
+    pace_turnable: bool = False
     patrol_tolerance: float = 1.5
     line_forecast: bool = False
 
