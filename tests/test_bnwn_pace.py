@@ -98,3 +98,25 @@ def test_the_pace_horizon_is_a_half_turn_plus_two_steps() -> None:
 def test_pace_fractions_are_checked(fractions: tuple[float, ...]) -> None:
     with pytest.raises(ValueError, match="pace_fractions"):
         BNWNParams(pace_fractions=fractions)
+
+
+def test_pace_turnable_drops_a_pace_the_turn_limited_auv_cannot_swim() -> None:
+    # The same patrol ahead, now in a current of 2 toward -x with the AUV heading +y: holding
+    # (or a slow step) needs water velocity toward +x, a quarter turn away; with pace_turnable
+    # none of the slower paces can be swum this step, so the grid's whole step stands.
+    import dataclasses
+
+    cfg = load_scenario("random_crossing", moving_obstacles={"count": 1})
+    tracks = _track([(76.0, 50.0), (84.0, 50.0), (92.0, 50.0), (100.0, 50.0)])
+    view = dataclasses.replace(_view(90.0, 20.0, 3.0), heading=np.full((1, 1), np.pi / 2))
+    view = dataclasses.replace(view, current_u=np.full((1, 1), -2.0))
+    seen = Forecast(np.full((1, 1, 1), 100.0), np.full((1, 1, 1), 50.0), np.full((1, 1, 1), 6.0),
+                    np.full((1, 1, 1), 8.0), np.zeros((1, 1, 1)), np.zeros((1, 1, 1)))  # fmt: skip
+    active = np.ones((1, 1), bool)
+    step = (np.zeros((1, 1)), np.full((1, 1), 5.0))
+    free = pace(PlannerSetup.for_config(BNWNParams(pace=True), cfg), view, tracks, seen, *step, active)
+    strict = pace(
+        PlannerSetup.for_config(BNWNParams(pace=True, pace_turnable=True), cfg), view, tracks, seen, *step, active
+    )
+    assert free[0, 0] < 1.0
+    assert strict[0, 0] == 1.0
