@@ -26,7 +26,7 @@ from auv_capture_env.policies.bnwn.dynamic_grid import (
 )
 from auv_capture_env.policies.bnwn.params import PAPER_AVOIDANCE
 from auv_capture_env.policies.bnwn.subtargets import SubtargetParams, plan_red_nodes
-from auv_capture_env.policies.vvs import exact_velocity, synthesize
+from auv_capture_env.policies.vvs import along_heading, exact_velocity, synthesize
 from auv_capture_env.rollout import run_episode
 from auv_capture_env.scenarios import load_scenario
 
@@ -330,6 +330,42 @@ def test_exact_velocity_lands_on_the_waypoint():
     r = exact_velocity(np.array(3.0), np.array(-1.0), np.array(1.0), np.array(0.5), 5.0)
     assert bool(r.feasible)
     assert float(r.vx + 1.0) == pytest.approx(3.0) and float(r.vy + 0.5) == pytest.approx(-1.0)
+
+
+def test_along_heading_keeps_the_part_the_heading_can_swim():
+    vx, vy = along_heading(np.array([3.0, 3.0, 3.0, 0.0]), np.array([0.0, 0.0, 0.0, 0.0]),
+                           np.array([0.0, np.pi / 3, np.pi, 1.0]))  # fmt: skip
+    # Aligned: unchanged; 60 degrees off: half the speed, same direction; facing away or no command: 0.
+    assert vx.tolist() == pytest.approx([3.0, 1.5, 0.0, 0.0]) and vy.tolist() == pytest.approx([0.0] * 4)
+
+
+def _hold(cut: bool, current: float, steps: int = 12) -> float:
+    """Distance from its point of an AUV that holds it with the exact form, arriving facing away from the current."""
+    from auv_capture_env.core.kinematics import propose_motion, velocity_command_to_controls
+
+    auv = load_scenario("random_easy").auv
+    cu, cv = np.full((1, 1), current * np.cos(np.pi / 6)), np.full((1, 1), current * np.sin(np.pi / 6))
+    x, y = np.zeros((1, 1)), np.zeros((1, 1))
+    heading, speed, alive = np.full((1, 1), np.pi / 6), np.zeros((1, 1)), np.ones((1, 1), bool)
+    for _ in range(steps):
+        land = exact_velocity(-x, -y, cu, cv, auv.max_speed)
+        vx, vy = along_heading(land.vx, land.vy, heading) if cut else (land.vx, land.vy)
+        f_speed, f_turn = velocity_command_to_controls(heading, vx, vy, auv, 1.0)
+        heading, speed, dx, dy, _ = propose_motion(heading, speed, alive, f_speed, f_turn, cu, cv, auv, 1.0)
+        x, y = x + dx, y + dy
+    return float(np.hypot(x, y)[0, 0])
+
+
+def test_hold_along_heading_keeps_station_under_a_weak_current():
+    # Issue 32: the exact hold asks for -V_c, which the AUV swims along its heading, downstream;
+    # the distance then doubles every step and leaves the occupy distance (3) within 12 steps.
+    occupy = load_scenario("random_easy").capture.occupy_distance
+    assert _hold(False, 0.0) == 0.0
+    assert _hold(False, 0.01) > occupy
+    # Cut to the heading, it stops and drifts with the current: 0.01 per step.
+    assert _hold(True, 0.01) == pytest.approx(0.12, abs=1e-6)
+    assert _hold(True, 0.0) == 0.0
+    assert BNWNParams().hold_along_heading is False
 
 
 # ---------------------------------------------------------------- the policy

@@ -31,7 +31,10 @@ paper does not say what to do. We return the best effort and a
 the water velocity that makes the next ground displacement exactly the
 planned one, ``V_a = (Z - R_o) / dt - V_c``, feasible while its norm is
 within the AUV's top speed. BNWN uses it to stop on and hold a capture point,
-which the fixed-speed form of eq. 28 cannot do.
+which the fixed-speed form of eq. 28 cannot do. :func:`along_heading` limits
+such a command to what a turn-limited AUV can swim this step (not in the
+paper either): the exact form alone asks for the full needed speed whatever
+the heading, so an AUV facing away from its point swims away from it.
 """
 
 from __future__ import annotations
@@ -40,7 +43,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["VVSResult", "exact_velocity", "synthesize"]
+__all__ = ["VVSResult", "along_heading", "exact_velocity", "synthesize"]
 
 
 @dataclass(frozen=True)
@@ -148,3 +151,28 @@ def exact_velocity(
     safe = np.where(norm > 1e-12, norm, 1.0)
     ground = ((vx + current_u) * disp_x + (vy + current_v) * disp_y) / safe
     return VVSResult(vx=vx, vy=vy, feasible=feasible, ground_speed=ground)
+
+
+def along_heading(vx: np.ndarray, vy: np.ndarray, heading: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A water velocity command cut to the part that the AUV's present heading can swim.
+
+    The speed becomes the command's component along the heading, ``max(0, V_a . h)``
+    (the speed ``s >= 0`` that brings ``s h`` closest to ``V_a``), and the
+    direction is kept, so the AUV still turns toward it. Facing more than 90
+    degrees away from the command, the AUV stops and drifts instead of swimming
+    the wrong way at the full needed speed (which, on a hold, doubles the
+    distance to the point every step).
+
+    Args:
+        vx: Commanded water velocity x.
+        vy: Commanded water velocity y.
+        heading: The AUV's heading [rad].
+
+    Returns:
+        The scaled command ``(vx, vy)``.
+    """
+    vx, vy = np.asarray(vx, float), np.asarray(vy, float)
+    norm = np.hypot(vx, vy)
+    along = vx * np.cos(heading) + vy * np.sin(heading)
+    scale = np.where(norm > 1e-12, np.maximum(along, 0.0) / np.maximum(norm, 1e-12), 0.0)
+    return vx * scale, vy * scale

@@ -21,7 +21,7 @@ from auv_capture_env.core.views import TeamView
 from auv_capture_env.policies.bnwn.dynamic_grid import neighbourhood_gain
 from auv_capture_env.policies.bnwn.intercept import segment_clear
 from auv_capture_env.policies.bnwn.params import BNWNParams
-from auv_capture_env.policies.vvs import VVSResult, exact_velocity, synthesize
+from auv_capture_env.policies.vvs import VVSResult, along_heading, exact_velocity, synthesize
 
 if TYPE_CHECKING:
     from auv_capture_env.policies.bnwn.memory import PlannerMemory, PlannerSetup, Route
@@ -72,13 +72,16 @@ class Landing:
     land: VVSResult  # exact_velocity onto the capture point, (B, N) each
 
 
-def landing(memory: PlannerMemory, view: TeamView, route: Route, threatened: np.ndarray | None) -> Landing:
+def landing(
+    params: BNWNParams, memory: PlannerMemory, view: TeamView, route: Route, threatened: np.ndarray | None
+) -> Landing:
     """Land on the capture point with the exact displacement where the turn limit lets the AUV do it this step.
 
     Only on the last leg; an AUV already on its point holds it. With a moving
     point (intercept) only along a move that misses the static obstacles;
     ``threatened`` (``landing_clearance``) marks the AUVs that give it up
-    for a moving obstacle predicted there.
+    for a moving obstacle predicted there. With ``hold_along_heading`` the
+    command is cut to what the heading can swim (:func:`along_heading`).
     """
     cfg = view.config
     gx, gy = view.point_x - view.x, view.point_y - view.y
@@ -97,6 +100,9 @@ def landing(memory: PlannerMemory, view: TeamView, route: Route, threatened: np.
         )
     if threatened is not None:
         lands &= ~threatened
+    if params.hold_along_heading:
+        vx, vy = along_heading(land.vx, land.vy, view.heading)
+        land = dataclasses.replace(land, vx=vx, vy=vy)
     return Landing(lands, land)
 
 

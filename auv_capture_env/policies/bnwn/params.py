@@ -171,6 +171,11 @@ class BNWNParams:
             or wait. Off in ``bnwn``; the ablation variant ``all+landing_clearance`` sets 8 for
             the pursuit scenarios, where the target drags the capture points across the moving
             obstacles' paths (docs/pursuit.md).
+        hold_along_heading: Cut the exact landing and hold command to its component along the
+            AUV's heading (:func:`~auv_capture_env.policies.vvs.along_heading`). Ours; without
+            it an AUV holding its point under any current swims its full needed speed along
+            whatever heading it arrived with, and facing away from the point it doubles its
+            distance every step (issue 32; in still water the needed speed is exactly 0).
         repair_distance: With ``intercept``, re-plan the chain only once the predicted point
             is this far from the goal it was planned to; closer, the last node is moved.
         encircle: Approach a ring around the predicted target together and tighten it
@@ -266,6 +271,7 @@ class BNWNParams:
     intercept_near: float = 40.0
     land_ahead: bool = False
     landing_clearance: float = 0.0
+    hold_along_heading: bool = False
     repair_distance: float = 10.0
     encircle: bool = False
     encircle_tighten: float = 15.0

@@ -221,7 +221,7 @@ class BNWNPolicy:
         cand = grid_stage(setup, memory, view, route, danger, active)
         # 5. Score them (landing on the capture point where the turn limit lets the AUV do it).
         threatened = landing_threatened(self.params, view, obstacles) if self.params.landing_clearance > 0 else None
-        land = landing(memory, view, route, threatened)
+        land = landing(self.params, memory, view, route, threatened)
         memory, choice = score(setup, memory, view, cand, obstacles, land.landing, active)
         # 6. Command: the step to the chosen neuron (or the landing), at the pace the patrols allow
         # (ours, with ``pace``), with VVS.
