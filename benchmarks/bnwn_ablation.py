@@ -29,8 +29,9 @@ and prints success, collision and DJ figures per scenario and variant:
   it (``landing_clearance=8.0``; for the pursuit scenarios, where the target
   drags the points across the obstacles' paths).
 * ``all+hold_along_heading``: the default, but the landing and hold command is cut to
-  its component along the AUV's heading (``hold_along_heading``, issue 32): an AUV facing
-  away from its point stops and drifts instead of swimming away from it.
+  its component along the AUV's heading (``hold_along_heading=inf``, issue 32): an AUV facing
+  away from its point stops and drifts instead of swimming away from it;
+  ``all+hold_along_heading<1.5`` only where the current is slower than 1.5 per step.
 * ``all-dj`` and ``paper-dj``: ``use_dj=False``, DJ never fires (``v_b = 0``).
 * ``all+pace``: the default with the pace stage and the line forecast
   (``pace=True, line_forecast=True``, issue 32): each AUV takes only the
@@ -103,7 +104,8 @@ VARIANTS: dict[str, dict[str, Any]] = {
     "all-hold_on_threat": {"hold_on_threat": False},
     "all+dj_literal": {"dj_reading": "literal"},
     "all+landing_clearance": {"landing_clearance": 8.0},
-    "all+hold_along_heading": {"hold_along_heading": True},
+    "all+hold_along_heading": {"hold_along_heading": float("inf")},
+    "all+hold_along_heading<1.5": {"hold_along_heading": 1.5},
     "all-dj": {"use_dj": False},
     "paper-dj": {**PAPER, "use_dj": False},
     "all+pace": {"pace": True, "line_forecast": True},

@@ -10,6 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from auv_capture_env import auv_capture_v1
+from auv_capture_env.core.params import ConfigError
 from auv_capture_env.policies import make_policy
 from auv_capture_env.policies.bnwn import BNWNParams, BNWNPolicy
 from auv_capture_env.policies.bnwn.dj import TrackBuffer, danger_closest_approach, danger_judgment
@@ -365,7 +366,9 @@ def test_hold_along_heading_keeps_station_under_a_weak_current():
     # Cut to the heading, it stops and drifts with the current: 0.01 per step.
     assert _hold(True, 0.01) == pytest.approx(0.12, abs=1e-6)
     assert _hold(True, 0.0) == 0.0
-    assert BNWNParams().hold_along_heading is False
+    assert BNWNParams().hold_along_heading == 0.0
+    with pytest.raises(ConfigError, match="hold_along_heading"):
+        BNWNParams(hold_along_heading=-1.0)
 
 
 # ---------------------------------------------------------------- the policy

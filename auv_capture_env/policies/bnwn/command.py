@@ -81,7 +81,8 @@ def landing(
     point (intercept) only along a move that misses the static obstacles;
     ``threatened`` (``landing_clearance``) marks the AUVs that give it up
     for a moving obstacle predicted there. With ``hold_along_heading`` the
-    command is cut to what the heading can swim (:func:`along_heading`).
+    command is cut to what the heading can swim (:func:`along_heading`)
+    where the current is slower than that bound.
     """
     cfg = view.config
     gx, gy = view.point_x - view.x, view.point_y - view.y
@@ -100,9 +101,10 @@ def landing(
         )
     if threatened is not None:
         lands &= ~threatened
-    if params.hold_along_heading:
+    if params.hold_along_heading > 0:
+        cut = np.hypot(view.current_u, view.current_v) < params.hold_along_heading
         vx, vy = along_heading(land.vx, land.vy, view.heading)
-        land = dataclasses.replace(land, vx=vx, vy=vy)
+        land = dataclasses.replace(land, vx=np.where(cut, vx, land.vx), vy=np.where(cut, vy, land.vy))
     return Landing(lands, land)
 
 

@@ -56,6 +56,7 @@ _AT_LEAST_ONE = (
     "pace_ghosts",
 )
 _NON_NEGATIVE = (
+    "hold_along_heading",
     "turn_weight",
     "intercept_horizon",
     "repair_distance",
@@ -71,6 +72,7 @@ _FLOATS = (
     "repair_distance",
     "intercept_near",
     "landing_clearance",
+    "hold_along_heading",
     "encircle_tighten",
     "encircle_radius",
     "lead_in",
@@ -172,10 +174,13 @@ class BNWNParams:
             the pursuit scenarios, where the target drags the capture points across the moving
             obstacles' paths (docs/pursuit.md).
         hold_along_heading: Cut the exact landing and hold command to its component along the
-            AUV's heading (:func:`~auv_capture_env.policies.vvs.along_heading`). Ours; without
+            AUV's heading (:func:`~auv_capture_env.policies.vvs.along_heading`) where the current
+            at the AUV is slower than this. Ours; 0: never, as before; ``inf``: always. Without
             it an AUV holding its point under any current swims its full needed speed along
             whatever heading it arrived with, and facing away from the point it doubles its
-            distance every step (issue 32; in still water the needed speed is exactly 0).
+            distance every step (issue 32; in still water the needed speed is exactly 0). Cut,
+            it stops and drifts, which keeps a point under a weak current; under a strong one
+            (2 per step) the drift carries it off its point and into walls, hence the bound.
         repair_distance: With ``intercept``, re-plan the chain only once the predicted point
             is this far from the goal it was planned to; closer, the last node is moved.
         encircle: Approach a ring around the predicted target together and tighten it
@@ -271,7 +276,7 @@ class BNWNParams:
     intercept_near: float = 40.0
     land_ahead: bool = False
     landing_clearance: float = 0.0
-    hold_along_heading: bool = False
+    hold_along_heading: float = 0.0
     repair_distance: float = 10.0
     encircle: bool = False
     encircle_tighten: float = 15.0
