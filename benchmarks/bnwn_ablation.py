@@ -28,10 +28,11 @@ and prints success, collision and DJ figures per scenario and variant:
   holding its capture point while a moving obstacle is predicted within 8 of
   it (``landing_clearance=8.0``; for the pursuit scenarios, where the target
   drags the points across the obstacles' paths).
-* ``all+hold_along_heading``: the default, but the landing and hold command is cut to
-  its component along the AUV's heading (``hold_along_heading=inf``, issue 32): an AUV facing
-  away from its point stops and drifts instead of swimming away from it;
-  ``all+hold_along_heading<1.5`` only where the current is slower than 1.5 per step.
+* ``all-hold_along_heading``: the default without cutting the landing and hold command to
+  its component along the AUV's heading (``hold_along_heading=0``; the default cuts it where
+  the current is slower than 1.5 per step, issue 32: an AUV facing away from its point stops
+  and drifts instead of swimming away from it); ``all+hold_along_heading`` cuts it under any
+  current (``inf``).
 * ``all-dj`` and ``paper-dj``: ``use_dj=False``, DJ never fires (``v_b = 0``).
 * ``all+pace``: the default with the pace stage and the line forecast
   (``pace=True, line_forecast=True``, issue 32): each AUV takes only the
@@ -105,7 +106,7 @@ VARIANTS: dict[str, dict[str, Any]] = {
     "all+dj_literal": {"dj_reading": "literal"},
     "all+landing_clearance": {"landing_clearance": 8.0},
     "all+hold_along_heading": {"hold_along_heading": float("inf")},
-    "all+hold_along_heading<1.5": {"hold_along_heading": 1.5},
+    "all-hold_along_heading": {"hold_along_heading": 0.0},
     "all-dj": {"use_dj": False},
     "paper-dj": {**PAPER, "use_dj": False},
     "all+pace": {"pace": True, "line_forecast": True},

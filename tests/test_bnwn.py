@@ -366,7 +366,7 @@ def test_hold_along_heading_keeps_station_under_a_weak_current():
     # Cut to the heading, it stops and drifts with the current: 0.01 per step.
     assert _hold(True, 0.01) == pytest.approx(0.12, abs=1e-6)
     assert _hold(True, 0.0) == 0.0
-    assert BNWNParams().hold_along_heading == 0.0
+    assert BNWNParams().hold_along_heading == 1.5 and make_policy("bnwn-paper").params.hold_along_heading == 0.0
     with pytest.raises(ConfigError, match="hold_along_heading"):
         BNWNParams(hold_along_heading=-1.0)
 

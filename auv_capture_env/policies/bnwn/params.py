@@ -36,6 +36,7 @@ PAPER_AVOIDANCE: Mapping[str, Any] = MappingProxyType(
         "wall_guard": False,
         "reflect_walls": False,
         "share_sightings": False,
+        "hold_along_heading": 0.0,  # not an avoidance extra, but ours too: bnwn-paper holds as before
     }
 )
 
@@ -175,7 +176,8 @@ class BNWNParams:
             obstacles' paths (docs/pursuit.md).
         hold_along_heading: Cut the exact landing and hold command to its component along the
             AUV's heading (:func:`~auv_capture_env.policies.vvs.along_heading`) where the current
-            at the AUV is slower than this. Ours; 0: never, as before; ``inf``: always. Without
+            at the AUV is slower than this. Ours; 0: never, as before; ``inf``: always; 1.5 (chosen
+            between the measurements at 1 and 2 per step, issue 32) in ``bnwn``. Without
             it an AUV holding its point under any current swims its full needed speed along
             whatever heading it arrived with, and facing away from the point it doubles its
             distance every step (issue 32; in still water the needed speed is exactly 0). Cut,
@@ -276,7 +278,7 @@ class BNWNParams:
     intercept_near: float = 40.0
     land_ahead: bool = False
     landing_clearance: float = 0.0
-    hold_along_heading: float = 0.0
+    hold_along_heading: float = 1.5
     repair_distance: float = 10.0
     encircle: bool = False
     encircle_tighten: float = 15.0
