@@ -17,7 +17,7 @@ names the file and the dotted key. Every key but ``scenario`` has a default
     ppo: {learning_rate: 3.0e-4, learning_rate_schedule: constant, n_steps: 128, batch_size: 512, n_epochs: 5, gamma: 0.99,
           gae_lambda: 0.95, clip_range: 0.2, ent_coef: 0.0, vf_coef: 0.5, max_grad_norm: 0.5,
           net_arch: [64, 64], activation: tanh}
-    normalize: {obs: false, reward: false}   # SB3's VecNormalize
+    normalize: {obs: false, reward: false, obs_var_floor: 0.01}   # SB3's VecNormalize, variance floored
     frame_stack: 1             # the actor reads the last K observations (SB3's VecFrameStack; IPPO only)
     eval: {every: 500000, seeds: 30, seed_start: 5000}
     curriculum:                # optional: train through these scenarios in order (steps sum to total_steps)
@@ -30,11 +30,14 @@ names the file and the dotted key. Every key but ``scenario`` has a default
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
 import yaml
+
+from auv_capture_env.policies.pretrained import DEFAULT_OBS_VAR_FLOOR
 
 RECIPE_DIR = Path(__file__).resolve().parent / "recipes"
 ALGOS = ("ippo", "mappo")
@@ -70,10 +73,16 @@ class PPOSettings:
 
 @dataclass(frozen=True)
 class Normalize:
-    """SB3 ``VecNormalize``: observation and reward normalization."""
+    """SB3 ``VecNormalize``: observation and reward normalization.
+
+    ``obs_var_floor`` is the smallest observation variance divided by
+    (:class:`~auv_capture_env.rl.normalize.FlooredVecNormalize`); 0 is plain
+    ``VecNormalize``, as the recipes trained before the floor existed.
+    """
 
     obs: bool = False
     reward: bool = False
+    obs_var_floor: float = DEFAULT_OBS_VAR_FLOOR
 
 
 @dataclass(frozen=True)
@@ -223,6 +232,9 @@ def parse_recipe(data: Any, name: str, source: str = "recipe") -> Recipe:
         raise _fail(source, "algo", f"expected one of {ALGOS}, got {v['algo']!r}")
     if v.get("frame_stack", 1) > 1 and v.get("algo", "ippo") == "mappo":
         raise _fail(source, "frame_stack", "stacked frames are for the IPPO actor-critic; mappo reads one frame")
+    floor = v["normalize"].obs_var_floor
+    if not (math.isfinite(floor) and floor >= 0):
+        raise _fail(source, "normalize.obs_var_floor", f"must be finite and >= 0, got {floor}")
     ppo: PPOSettings = v["ppo"]
     if ppo.activation not in ACTIVATIONS:
         raise _fail(source, "ppo.activation", f"expected one of {ACTIVATIONS}")

@@ -81,11 +81,12 @@ from torch import nn
 from auv_capture_env import auv_capture_v1
 from auv_capture_env.cli import parse_overrides
 from auv_capture_env.core.params import EnvConfig, config_from_dict
-from auv_capture_env.policies.pretrained import PretrainedPolicy, save_weights
+from auv_capture_env.policies.pretrained import DEFAULT_OBS_VAR_FLOOR, PretrainedPolicy, save_weights
 from auv_capture_env.rl.bc import behaviour_cloning
 from auv_capture_env.rl.buffers import GhostMaskCallback, MaskedRolloutBuffer
 from auv_capture_env.rl.demos import Demos, collect_demos, load_demos, save_demos
 from auv_capture_env.rl.export import git_commit, weights_from_model
+from auv_capture_env.rl.normalize import FlooredVecNormalize
 from auv_capture_env.rl.records import read_jsonl, summarize_episodes
 from auv_capture_env.rl.sb3_policy import evaluate_model
 from auv_capture_env.rl.vec_env import AUVCaptureSB3VecEnv
@@ -134,6 +135,7 @@ class Args:
     activation: str = "tanh"
     norm_obs: bool = False
     norm_reward: bool = False
+    obs_var_floor: float = DEFAULT_OBS_VAR_FLOOR
     central_critic: bool = False
     curriculum: list[list[Any]] = field(default_factory=list)  # [[scenario, steps], ...]
     recipe: str | None = None
@@ -169,6 +171,7 @@ def recipe_defaults(recipe: Recipe) -> dict[str, Any]:
         "activation": ppo.activation,
         "norm_obs": recipe.normalize.obs,
         "norm_reward": recipe.normalize.reward,
+        "obs_var_floor": recipe.normalize.obs_var_floor,
         "central_critic": recipe.algo == "mappo",
         "curriculum": [[p.scenario, p.steps] for p in recipe.curriculum],
         "set": list(recipe.set),
@@ -221,6 +224,12 @@ def parse_args(argv: list[str] | None = None) -> Args:
     p.add_argument("--norm-obs", action=argparse.BooleanOptionalAction, default=d.norm_obs, help="VecNormalize obs")
     p.add_argument("--norm-reward", action=argparse.BooleanOptionalAction, default=d.norm_reward, help="... rewards")
     p.add_argument(
+        "--obs-var-floor",
+        type=float,
+        default=d.obs_var_floor,
+        help="with --norm-obs: smallest observation variance divided by (0: plain VecNormalize; default %(default)s)",
+    )
+    p.add_argument(
         "--central-critic",
         action=argparse.BooleanOptionalAction,
         default=d.central_critic,
@@ -267,7 +276,7 @@ def parse_args(argv: list[str] | None = None) -> Args:
     for name in positive:
         if getattr(args, name) <= 0:
             p.error(f"--{name.replace('_', '-')} must be positive")
-    for name in ("eval_every", "checkpoint_every", "seed", "eval_seed_start"):
+    for name in ("eval_every", "checkpoint_every", "seed", "eval_seed_start", "obs_var_floor"):
         if getattr(args, name) < 0:
             p.error(f"--{name.replace('_', '-')} must be non-negative")
     if args.init_from_demos and args.algo != "ppo":
@@ -342,7 +351,9 @@ def make_env(args: Args, config: EnvConfig) -> VecEnv:
         base = AUVCaptureSB3VecEnv(num_worlds=args.n_envs, config=config)
     env: VecEnv = TimedVecEnv(base)
     if args.norm_obs or args.norm_reward:
-        env = VecNormalize(env, norm_obs=args.norm_obs, norm_reward=args.norm_reward, gamma=args.gamma)
+        env = FlooredVecNormalize(
+            env, var_floor=args.obs_var_floor, norm_obs=args.norm_obs, norm_reward=args.norm_reward, gamma=args.gamma
+        )
     if args.frame_stack > 1:
         env = VecFrameStack(env, n_stack=args.frame_stack)
     return env
@@ -523,7 +534,12 @@ class PeriodicEval(BaseCallback):
         norm = find_wrapper(self.model.get_env(), VecNormalize)
         kwargs: dict[str, Any] = {}
         if norm is not None and norm.norm_obs:
-            kwargs = {"obs_rms": norm.obs_rms, "clip_obs": norm.clip_obs, "epsilon": norm.epsilon}
+            kwargs = {
+                "obs_rms": norm.obs_rms,
+                "clip_obs": norm.clip_obs,
+                "epsilon": norm.epsilon,
+                "var_floor": float(getattr(norm, "var_floor", 0.0)),
+            }
         meta = {**self.metadata, "timesteps": int(self.model.num_timesteps)}
         stack = find_wrapper(self.model.get_env(), VecFrameStack)
         frames = int(stack.stacked_obs.n_stack) if stack is not None else 1

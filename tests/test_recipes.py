@@ -59,6 +59,9 @@ def test_recipe_errors_name_the_key():
     with pytest.raises(RecipeError, match=r"ppo\.learning_rate_schedule: a schedule over a curriculum"):
         phases = [{"scenario": "random_easy", "steps": 4_000_000}]
         parse_recipe({**base, "ppo": {"learning_rate_schedule": "linear"}, "curriculum": phases}, "r", "x")
+    with pytest.raises(RecipeError, match=r"normalize\.obs_var_floor: must be finite and >= 0"):
+        parse_recipe({**base, "normalize": {"obs": True, "obs_var_floor": -0.1}}, "r", "x")
+    assert parse_recipe({**base, "normalize": {"obs": True, "obs_var_floor": 0}}, "r", "x").normalize.obs_var_floor == 0
 
 
 def test_linear_learning_rate_falls_to_zero_over_the_run():
@@ -99,6 +102,10 @@ def test_recipe_trains_for_a_tiny_budget(name, tmp_path):
     weights = load_weights(run_dir / "model.npz")
     assert weights.metadata["recipe"] == name and weights.metadata["timesteps"] >= 512
     recipe = load_recipe(name)
+    if recipe.normalize.obs:  # the floor the recipe trained under is the one the file applies
+        assert weights.obs_var_floor == recipe.normalize.obs_var_floor
+    # The exported actor is the one evaluated last (the shipping rule reads that evaluation).
+    assert weights.metadata["eval"]["timesteps"] == weights.metadata["timesteps"]
     env = auv_capture_v1.parallel_env(scenario=recipe.scenario, **parse_overrides(recipe.set))
     assert spec_mismatches(weights, env.config, env.observation_spec) == []
 

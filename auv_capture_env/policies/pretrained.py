@@ -13,9 +13,13 @@ Stable-Baselines3 PPO actor. It holds
   ``config_json``: the config fields that fix that layout and the action
   space (``auv.count``, ``sensors.num_beams``, ``action_mode``,
   ``grid.enabled``);
-* optionally ``obs_mean``, ``obs_var``, ``obs_clip``, ``obs_epsilon``: the
-  observation statistics of SB3's ``VecNormalize``, applied here as
-  ``clip((obs - mean) / sqrt(var + epsilon), -clip, clip)``;
+* optionally ``obs_mean``, ``obs_var``, ``obs_clip``, ``obs_epsilon``,
+  ``obs_var_floor``: the observation statistics of SB3's ``VecNormalize``
+  (:class:`~auv_capture_env.rl.normalize.FlooredVecNormalize` in training),
+  applied here as ``clip((obs - mean) / sqrt(max(var, floor) + epsilon),
+  -clip, clip)``. The floor keeps an input that was (nearly) constant in
+  training from being divided by about ``sqrt(epsilon)``; a file without
+  ``obs_var_floor`` gets :data:`DEFAULT_OBS_VAR_FLOOR` (see its note);
 * optionally ``frames`` (K, default 1): the actor reads the last K
   normalized observations, oldest first, as SB3's ``VecFrameStack`` stacks
   them (``frames * D`` inputs); frames from before the episode's start are
@@ -50,6 +54,7 @@ from auv_capture_env.policies.base import Policy, register_policy, register_poli
 from auv_capture_env.policies.observing import ObservingPolicy
 
 __all__ = [
+    "DEFAULT_OBS_VAR_FLOOR",
     "FORMAT_VERSION",
     "PRETRAINED_DIR",
     "PretrainedPolicy",
@@ -63,6 +68,21 @@ __all__ = [
 FORMAT_VERSION = 1
 PRETRAINED_DIR = Path(__file__).resolve().parent.parent / "pretrained"
 ACTIVATIONS = ("tanh", "relu", "identity")
+DEFAULT_OBS_VAR_FLOOR = 1e-2
+"""The smallest observation variance the normalizer divides by (its standard deviation 0.1).
+
+Every observation field is scaled to order 1 by the env, so with this floor
+a change of an input across its whole declared range moves its normalized
+value by at most about 10, the clip. Without it, an input that was constant
+in training (the current of a scenario without one, a static target's
+velocity, some status flags) has a variance of about 1e-11 and any change of
+it, a current of 0.01 included, reaches the clip. Inputs that varied in
+training by more than 0.1 are untouched. Files written without an
+``obs_var_floor`` member get this value too: where such an input sits at its
+training mean (every episode of the training scenario) its normalized value
+is 0 whatever the divisor, so the floor changes nothing there
+(docs/training.md measures the shipped files before and after).
+"""
 
 
 @dataclass
@@ -80,6 +100,7 @@ class PretrainedWeights:
         obs_var: ``VecNormalize`` observation variance ``(D,)``, or ``None``.
         obs_clip: ``VecNormalize``'s ``clip_obs``.
         obs_epsilon: ``VecNormalize``'s ``epsilon``.
+        obs_var_floor: The variance floor of the normalizer (0 reproduces plain ``VecNormalize``).
         metadata: Free-form provenance (recipe, seed, commit, steps, evaluation).
         frames: K, the number of stacked observations the first layer reads (``K * D`` inputs).
     """
@@ -95,6 +116,7 @@ class PretrainedWeights:
     obs_epsilon: float = 1e-8
     metadata: dict[str, Any] = field(default_factory=dict)
     frames: int = 1
+    obs_var_floor: float = DEFAULT_OBS_VAR_FLOOR
 
     @property
     def obs_size(self) -> int:
@@ -130,6 +152,8 @@ class PretrainedWeights:
                 raise ValueError(f"{source}: {name} has shape {arr.shape}, expected ({self.obs_size},)")
         if (self.obs_mean is None) != (self.obs_var is None):
             raise ValueError(f"{source}: obs_mean and obs_var come together")
+        if not (np.isfinite(self.obs_var_floor) and self.obs_var_floor >= 0):
+            raise ValueError(f"{source}: obs_var_floor must be finite and >= 0, got {self.obs_var_floor}")
         for key in ("auv.count", "sensors.num_beams", "action_mode", "grid.enabled"):
             if key not in self.config:
                 raise ValueError(f"{source}: config_json lacks {key!r}")
@@ -142,8 +166,9 @@ class PretrainedWeights:
         """Observations ``(..., D)`` as the network reads them (``VecNormalize``'s statistics, if any; float32)."""
         x = np.asarray(obs, dtype=np.float32)
         if self.obs_mean is not None and self.obs_var is not None:
+            var = np.maximum(self.obs_var, np.float32(self.obs_var_floor))
             x = np.clip(
-                (x - self.obs_mean) / np.sqrt(self.obs_var + np.float32(self.obs_epsilon)),
+                (x - self.obs_mean) / np.sqrt(var + np.float32(self.obs_epsilon)),
                 -self.obs_clip,
                 self.obs_clip,
             ).astype(np.float32)
@@ -268,6 +293,7 @@ def save_weights(path: str | Path, weights: PretrainedWeights) -> Path:
         arrays["obs_var"] = np.asarray(weights.obs_var, dtype=np.float32)
         arrays["obs_clip"] = np.array(weights.obs_clip, dtype=np.float32)
         arrays["obs_epsilon"] = np.array(weights.obs_epsilon, dtype=np.float64)
+        arrays["obs_var_floor"] = np.array(weights.obs_var_floor, dtype=np.float64)
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
     with out.open("wb") as f:
@@ -318,6 +344,7 @@ def load_weights(path: str | Path) -> PretrainedWeights:
         obs_epsilon=float(arrays["obs_epsilon"]) if "obs_epsilon" in arrays else 1e-8,
         metadata=json.loads(str(arrays["metadata_json"])) if "metadata_json" in arrays else {},
         frames=int(arrays["frames"]) if "frames" in arrays else 1,
+        obs_var_floor=float(arrays["obs_var_floor"]) if "obs_var_floor" in arrays else DEFAULT_OBS_VAR_FLOOR,
     )
     weights.validate(str(file))
     return weights

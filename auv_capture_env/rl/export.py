@@ -13,7 +13,8 @@ the flatten features extractor: the hidden layers of
 A centralized-critic policy (:mod:`auv_capture_env.rl.mappo`) exports the
 same way: its actor reads only the first D observation values, the agent's
 own vector. ``VecNormalize`` observation statistics, when given, are stored
-and applied by the numpy forward pass; so is the number of stacked frames
+and applied by the numpy forward pass, with the variance floor of
+:class:`~auv_capture_env.rl.normalize.FlooredVecNormalize` (0 for plain ``VecNormalize``); so is the number of stacked frames
 (SB3's ``VecFrameStack`` outside ``VecNormalize``).
 """
 
@@ -63,6 +64,7 @@ def weights_from_model(
     epsilon: float = 1e-8,
     metadata: dict[str, Any] | None = None,
     frames: int = 1,
+    var_floor: float = 0.0,
 ) -> PretrainedWeights:
     """The actor of ``model`` as :class:`~auv_capture_env.policies.pretrained.PretrainedWeights`.
 
@@ -74,6 +76,8 @@ def weights_from_model(
         epsilon: ``VecNormalize.epsilon``.
         metadata: Provenance stored with the weights (recipe, seed, commit, steps...).
         frames: ``VecFrameStack``'s ``n_stack`` when the model was trained on stacked observations.
+        var_floor: The normalizer's variance floor
+            (:class:`~auv_capture_env.rl.normalize.FlooredVecNormalize`'s ``var_floor``; 0 for plain ``VecNormalize``).
 
     Raises:
         ValueError: Not an MLP actor-critic policy with a flatten extractor, or its layers do not
@@ -125,6 +129,7 @@ def weights_from_model(
         obs_epsilon=float(epsilon),
         metadata=dict(metadata or {}),
         frames=int(frames),
+        obs_var_floor=float(var_floor),
     )
     weights.validate("export")
     return weights
@@ -145,7 +150,9 @@ def export_policy(
         model: A PPO (or A2C) model, or its policy.
         path: The ``.npz`` to write.
         config: The config it was trained on.
-        vec_normalize: The ``VecNormalize`` wrapper it was trained under (its observation statistics are stored).
+        vec_normalize: The ``VecNormalize`` wrapper it was trained under (its observation statistics are
+            stored, and the variance floor of a :class:`~auv_capture_env.rl.normalize.FlooredVecNormalize`;
+            a plain ``VecNormalize`` is recorded with floor 0, as it normalized).
         metadata: Provenance (recipe, seed, commit, steps...); ``commit`` defaults to :func:`git_commit`.
         frames: ``VecFrameStack``'s ``n_stack``, if the model was trained on stacked observations.
     """
@@ -158,5 +165,6 @@ def export_policy(
             "obs_rms": vec_normalize.obs_rms,
             "clip_obs": vec_normalize.clip_obs,
             "epsilon": vec_normalize.epsilon,
+            "var_floor": float(getattr(vec_normalize, "var_floor", 0.0)),
         }
     return save_weights(path, weights_from_model(model, config, metadata=meta, frames=frames, **kwargs))
