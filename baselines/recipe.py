@@ -17,7 +17,7 @@ names the file and the dotted key. Every key but ``scenario`` has a default
     ppo: {learning_rate: 3.0e-4, learning_rate_schedule: constant, n_steps: 128, batch_size: 512, n_epochs: 5, gamma: 0.99,
           gae_lambda: 0.95, clip_range: 0.2, ent_coef: 0.0, vf_coef: 0.5, max_grad_norm: 0.5,
           net_arch: [64, 64], activation: tanh}
-    normalize: {obs: false, reward: false, obs_var_floor: 0.01}   # SB3's VecNormalize, variance floored
+    normalize: {obs: false, reward: false, obs_var_floor: 0.001}   # SB3's VecNormalize, variance floored
     frame_stack: 1             # the actor reads the last K observations (SB3's VecFrameStack; IPPO only)
     eval: {every: 500000, seeds: 30, seed_start: 5000}
     curriculum:                # optional: train through these scenarios in order (steps sum to total_steps)

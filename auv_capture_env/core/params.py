@@ -34,6 +34,7 @@ __all__ = [
     "CrossingParams",
     "CurrentParams",
     "EnvConfig",
+    "FamilyParams",
     "GridObservationParams",
     "MovingObstacleParams",
     "MovingObstacleSpec",
@@ -684,3 +685,67 @@ def __getattr__(name: str) -> Any:
 
         return getattr(config, name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+@dataclass(frozen=True)
+class FamilyParams:
+    """What a scenario family draws afresh for every episode (chosen, not from the paper).
+
+    A family (``configs/families/NAME.yaml``, read by
+    :mod:`auv_capture_env.scenarios.families`) is a base scenario and these
+    ranges; each episode's config is the base with every range given here
+    drawn once, uniformly, from that episode's generator. ``None`` keeps the
+    base scenario's value. Everything drawn is something the config already
+    varies between scenarios, so every layout goes through the same checks
+    (solvability with ``static_obstacles.ensure_reachable``) at reset.
+
+    Attributes:
+        current_kinds: Current kinds to pick from (``none`` or ``uniform``).
+        current_magnitude: Range of the uniform current's magnitude [units/step].
+        current_angle: Range of its direction [rad].
+        static_count: Range (inclusive) of the number of generated static obstacles.
+        static_radius_max: Range of the largest static radius (the smallest is the base's).
+        moving_count: Range (inclusive) of the number of moving obstacles.
+        moving_motions: Motion forms each moving obstacle's form is drawn from.
+        moving_speed_max: Range of the moving obstacles' top speed (the lowest is the base's).
+        patrol_length_max: Range of the longest patrol segment (the shortest is the base's).
+        start_jitter: Range of the start jitter [units].
+        perimeter_starts: Chance that the AUVs start at points drawn along the
+            inset border (heading toward the workspace centre) instead of the base's starts.
+        max_speed: Range of the AUVs' ``max_speed``.
+    """
+
+    current_kinds: tuple[str, ...] | None = None
+    current_magnitude: tuple[float, float] | None = None
+    current_angle: tuple[float, float] | None = None
+    static_count: tuple[int, int] | None = None
+    static_radius_max: tuple[float, float] | None = None
+    moving_count: tuple[int, int] | None = None
+    moving_motions: tuple[MotionForm, ...] | None = None
+    moving_speed_max: tuple[float, float] | None = None
+    patrol_length_max: tuple[float, float] | None = None
+    start_jitter: tuple[float, float] | None = None
+    perimeter_starts: float = 0.0
+    max_speed: tuple[float, float] | None = None
+
+    def __post_init__(self) -> None:
+        _check_types(self)
+        for key in (
+            "current_magnitude", "current_angle", "static_count", "static_radius_max", "moving_count",
+            "moving_speed_max", "patrol_length_max", "start_jitter", "max_speed",
+        ):  # fmt: skip
+            value = getattr(self, key)
+            if value is not None:
+                lo, hi = value
+                _require(_finite(lo) and _finite(hi) and lo <= hi, key, f"needs low <= high, got {value}")
+                _require(key == "current_angle" or lo >= 0, key, f"must be >= 0, got {value}")
+        for key in ("static_radius_max", "max_speed"):
+            value = getattr(self, key)
+            _require(value is None or value[0] > 0, key, f"must be positive, got {value}")
+        if self.current_kinds is not None:
+            _require(len(self.current_kinds) > 0, "current_kinds", "needs at least one kind")
+            for kind in self.current_kinds:
+                _require(kind in ("none", "uniform"), "current_kinds", f"kinds are none or uniform, got {kind!r}")
+        if self.moving_motions is not None:
+            _require(len(self.moving_motions) > 0, "moving_motions", "needs at least one motion form")
+        _require(0 <= self.perimeter_starts <= 1, "perimeter_starts", "must be in [0, 1]")

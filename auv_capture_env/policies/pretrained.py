@@ -68,20 +68,24 @@ __all__ = [
 FORMAT_VERSION = 1
 PRETRAINED_DIR = Path(__file__).resolve().parent.parent / "pretrained"
 ACTIVATIONS = ("tanh", "relu", "identity")
-DEFAULT_OBS_VAR_FLOOR = 1e-2
-"""The smallest observation variance the normalizer divides by (its standard deviation 0.1).
+DEFAULT_OBS_VAR_FLOOR = 1e-3
+"""The smallest observation variance the normalizer divides by (a standard deviation of about 0.03).
 
-Every observation field is scaled to order 1 by the env, so with this floor
-a change of an input across its whole declared range moves its normalized
-value by at most about 10, the clip. Without it, an input that was constant
-in training (the current of a scenario without one, a static target's
-velocity, some status flags) has a variance of about 1e-11 and any change of
-it, a current of 0.01 included, reaches the clip. Inputs that varied in
-training by more than 0.1 are untouched. Files written without an
-``obs_var_floor`` member get this value too: where such an input sits at its
-training mean (every episode of the training scenario) its normalized value
-is 0 whatever the divisor, so the floor changes nothing there
-(docs/training.md measures the shipped files before and after).
+Every observation field is scaled to order 1 by the env. An input that is
+constant in the training scenario (the current, a static target's velocity,
+the teammates' alive flags, "has a point") has a running variance of about
+1e-11, so without a floor any change of it, a current of 0.01 included, is
+multiplied by about 10^4 and reaches the clip. The floor sits a decade below
+the smallest variance of any input that does vary in the shipped training
+scenarios (0.0049, the wandering target's velocity on ``random_medium``; every
+other varying input is above 0.013), so it leaves every such input as it was
+trained: 1e-2 was tried first and cost ``pretrained:ippo_random_medium`` 8
+points in distribution (docs/training.md). With it, a change of 0.01 in an
+input that was constant moves its normalized value by about 0.3. Files
+written without an ``obs_var_floor`` member get this value too: where such an
+input sits at its training mean (every episode of the training scenario) its
+normalized value is 0 whatever the divisor, and the inputs that varied are
+above the floor, so in distribution the floor changes nothing.
 """
 
 
