@@ -23,6 +23,8 @@ names the file and the dotted key. Every key but ``scenario`` has a default
     curriculum:                # optional: train through these scenarios in order (steps sum to total_steps)
       - {scenario: random_easy, steps: 2000000}
       - {scenario: random_medium, steps: 6000000}
+    family: ""                 # optional: train on a scenario family (configs/families/NAME), a member per episode;
+                               # evaluations play the family's member of each evaluation seed
     demos:                     # optional (IPPO, one frame): behaviour-clone an expert first, then PPO
       {policy: bnwn, episodes: 300, seed: 200000, epochs: 30, successful_only: false}
     notes: "how the values were chosen"
@@ -135,6 +137,7 @@ class Recipe:
     curriculum: tuple[Phase, ...] = ()
     frame_stack: int = 1
     demos: DemoSettings | None = None
+    family: str = ""
     notes: str = ""
 
 
@@ -206,7 +209,7 @@ def parse_recipe(data: Any, name: str, source: str = "recipe") -> Recipe:
     if "scenario" not in data:
         raise _fail(source, "scenario", "required")
     v: dict[str, Any] = {"name": name, "scenario": _coerce(source, "scenario", data["scenario"], str)}
-    for key in ("description", "algo", "notes"):
+    for key in ("description", "algo", "notes", "family"):
         if key in data:
             v[key] = _coerce(source, key, data[key], str)
     for key in ("total_steps", "n_envs", "frame_stack"):
@@ -254,6 +257,8 @@ def parse_recipe(data: Any, name: str, source: str = "recipe") -> Recipe:
             raise _fail(source, "demos.seed", "must be non-negative")
         if v.get("algo", "ippo") != "ippo" or v.get("frame_stack", 1) > 1 or data.get("curriculum"):
             raise _fail(source, "demos", "behaviour cloning is for IPPO on one frame, without a curriculum")
+    if v.get("family") and (v.get("algo", "ippo") != "ippo" or data.get("curriculum") or data.get("demos")):
+        raise _fail(source, "family", "families are for IPPO on their own (no curriculum, no demos)")
     if "curriculum" in data and data["curriculum"] is not None:
         phases = data["curriculum"]
         if not isinstance(phases, list) or not phases:

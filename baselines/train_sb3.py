@@ -80,18 +80,20 @@ from torch import nn
 
 from auv_capture_env import auv_capture_v1
 from auv_capture_env.cli import parse_overrides
-from auv_capture_env.core.params import EnvConfig, config_from_dict
+from auv_capture_env.core.params import ConfigError, EnvConfig, config_from_dict
 from auv_capture_env.policies.pretrained import DEFAULT_OBS_VAR_FLOOR, PretrainedPolicy, save_weights
 from auv_capture_env.rl.bc import behaviour_cloning
 from auv_capture_env.rl.buffers import GhostMaskCallback, MaskedRolloutBuffer
 from auv_capture_env.rl.demos import Demos, collect_demos, load_demos, save_demos
 from auv_capture_env.rl.export import git_commit, weights_from_model
+from auv_capture_env.rl.family_vec_env import FamilyVecEnv
 from auv_capture_env.rl.normalize import FlooredVecNormalize
 from auv_capture_env.rl.records import read_jsonl, summarize_episodes
 from auv_capture_env.rl.sb3_policy import evaluate_model
 from auv_capture_env.rl.vec_env import AUVCaptureSB3VecEnv
 from auv_capture_env.rollout import run_episode
 from auv_capture_env.scenarios import load_scenario
+from auv_capture_env.scenarios.families import Family, episode_config, load_family, with_overrides
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from recipe import Recipe, RecipeError, load_recipe
@@ -142,6 +144,7 @@ class Args:
     torch_threads: int = 1
     frame_stack: int = 1
     demos: dict[str, Any] | None = None  # a recipe's demos section (DemoSettings fields), recorded by the run
+    family: str = ""  # a scenario family (configs/families/): every world draws a member per episode
 
 
 def recipe_defaults(recipe: Recipe) -> dict[str, Any]:
@@ -179,6 +182,7 @@ def recipe_defaults(recipe: Recipe) -> dict[str, Any]:
         "frame_stack": recipe.frame_stack,
         "demos": None if recipe.demos is None else asdict(recipe.demos),
         "bc_epochs": Args.bc_epochs if recipe.demos is None else recipe.demos.epochs,
+        "family": recipe.family,
     }
 
 
@@ -239,6 +243,11 @@ def parse_args(argv: list[str] | None = None) -> Args:
         "--frame-stack", type=int, default=d.frame_stack, help="PPO: the actor reads the last K observations"
     )
     p.add_argument("--torch-threads", type=int, default=d.torch_threads, help="torch.set_num_threads (default 1)")
+    p.add_argument(
+        "--family",
+        default=d.family,
+        help="train on scenario families (configs/families/NAME or YAML paths, comma-separated): a member per episode",
+    )
     p.add_argument("--recipe", default=None, help="baselines/recipes/NAME.yaml (or a path); flags override it")
     p.add_argument("--all-seeds", action="store_true", help="with --recipe: train every seed of the recipe in turn")
     p.add_argument(
@@ -287,6 +296,13 @@ def parse_args(argv: list[str] | None = None) -> Args:
         p.error("the recipe records its own demonstrations; --init-from-demos is for runs without one")
     if args.frame_stack > 1 and (args.algo != "ppo" or args.init_from_demos or args.central_critic):
         p.error("--frame-stack is for IPPO from scratch (no demos, no central critic)")
+    if args.family and (args.curriculum or args.central_critic or args.algo != "ppo"):
+        p.error("--family is for IPPO on the families alone (no curriculum, no central critic)")
+    if args.family:
+        try:
+            FamilyVecEnv(family_list(args.family, args.set), num_worlds=1).close()  # they exist and fit one policy
+        except (ConfigError, ValueError) as exc:
+            p.error(str(exc))
     if args.lr_schedule != "constant" and args.curriculum:
         p.error("--lr-schedule linear runs over one learn() call; it is not supported with a curriculum")
     planned = sum(int(s) for _, s in args.curriculum)
@@ -299,6 +315,12 @@ def parse_args(argv: list[str] | None = None) -> Args:
     return args
 
 
+def family_list(spec: str, overrides: list[str] | None = None) -> list[Family]:
+    """The families of ``--family`` (comma-separated names or paths) with the ``--set`` overrides; empty for none."""
+    sections = parse_overrides(overrides or [])
+    return [with_overrides(load_family(name.strip()), sections) for name in spec.split(",") if name.strip()]
+
+
 def run_name(args: Args) -> str:
     """``{algo}_{scenario}_seed{seed}`` (``{recipe}_seed{seed}``), ``_bc`` appended when starting from demonstrations."""
     if args.recipe:
@@ -308,7 +330,12 @@ def run_name(args: Args) -> str:
 
 
 def resolve_config(args: Args, scenario: str | None = None) -> EnvConfig:
-    """The training config: the scenario (or ``scenario``, a curriculum phase's) with the ``--set`` overrides."""
+    """The training config: the scenario (or ``scenario``, a curriculum phase's) with the ``--set`` overrides.
+
+    With ``--family``, the family's base config (the layout every member shares).
+    """
+    if args.family:
+        return family_list(args.family, args.set)[0].config
     overrides = parse_overrides(args.set)
     name = scenario or args.scenario
     return load_scenario(name, **overrides) if name else config_from_dict(None, **overrides)
@@ -342,8 +369,10 @@ def make_env(args: Args, config: EnvConfig) -> VecEnv:
     ``VecFrameStack`` goes outside ``VecNormalize``, so the statistics are those of one observation and a
     missing frame is zeros after normalization, as the exported actor's history keeps it.
     """
-    base: AUVCaptureSB3VecEnv
-    if args.central_critic:
+    base: AUVCaptureSB3VecEnv | FamilyVecEnv
+    if args.family:
+        base = FamilyVecEnv(family_list(args.family, args.set), num_worlds=args.n_envs)
+    elif args.central_critic:
         from auv_capture_env.rl.mappo import CentralStateVecEnv
 
         base = CentralStateVecEnv(num_worlds=args.n_envs, config=config)
@@ -493,11 +522,19 @@ class PeriodicEval(BaseCallback):
     """
 
     def __init__(
-        self, path: Path, config: EnvConfig, seeds: list[int], every: int, name: str, metadata: dict[str, Any]
+        self,
+        path: Path,
+        config: EnvConfig,
+        seeds: list[int],
+        every: int,
+        name: str,
+        metadata: dict[str, Any],
+        family: list[Family] | None = None,
     ) -> None:
         super().__init__()
         self.path, self.config, self.seeds, self.every, self.name = path, config, seeds, every, name
         self.metadata = metadata
+        self.family = family  # with families, the episode of seed s plays the member of seed s (episode_config)
         self.next = 0
         earlier = read_eval(path)  # a resumed run counts its wall-clock time on from its last record
         self.start = time.time() - (earlier[-1]["wall_s"] if earlier else 0.0)
@@ -551,12 +588,15 @@ class PeriodicEval(BaseCallback):
         weights = None
         if isinstance(self.model, PPO):
             weights = self.exported()
-            env = auv_capture_v1.parallel_env(config=self.config)
             policy = PretrainedPolicy(weights, name=self.name)
-            try:
-                results = [run_episode(env, policy, seed=int(s)) for s in self.seeds]
-            finally:
-                env.close()
+            results = []
+            for s in self.seeds:
+                config = self.config if self.family is None else episode_config(self.family, int(s))
+                env = auv_capture_v1.parallel_env(config=config)
+                try:
+                    results.append(run_episode(env, policy, seed=int(s)))
+                finally:
+                    env.close()
         else:
             results = evaluate_model(self.model, self.seeds, config=self.config, name=self.name)
         self.eval_s += time.time() - t
@@ -617,6 +657,7 @@ def provenance(args: Args, config: EnvConfig) -> dict[str, Any]:
         "n_agents": config.auv.count,
         "torch_threads": args.torch_threads,
         "frame_stack": args.frame_stack,
+        "family": args.family,
     }
 
 
@@ -744,7 +785,8 @@ def train(args: Args) -> Path:
     meta = provenance(args, config)
     seeds = list(range(args.eval_seed_start, args.eval_seed_start + args.eval_seeds))
     checkpoints = Checkpoints(ckpt_dir, args.checkpoint_every)
-    evaluator = PeriodicEval(eval_path, config, seeds, args.eval_every, run_name(args), meta)
+    family = family_list(args.family, args.set) or None
+    evaluator = PeriodicEval(eval_path, config, seeds, args.eval_every, run_name(args), meta, family)
     callbacks: list[BaseCallback] = [GhostMaskCallback(), checkpoints, evaluator]
     if args.progress:
         callbacks.append(ProgressBar(args.total_steps, model.num_timesteps))

@@ -83,3 +83,33 @@ def test_bad_family_files_name_the_key(tmp_path):
         load_family("no_such_family")
     with pytest.raises(ConfigError, match=r"perimeter_starts: must be in \[0, 1\]"):
         load_family(write("base: random_easy\nfamily: {perimeter_starts: 2}\n"))
+
+
+def test_family_vec_env_redraws_a_world_when_its_episode_ends():
+    pytest.importorskip("stable_baselines3")
+    from auv_capture_env.rl.family_vec_env import FamilyVecEnv
+    from auv_capture_env.scenarios.families import with_overrides
+
+    short = [with_overrides(load_family(n), {"max_steps": 6}) for n in ("easy_family", "medium_family")]
+    env = FamilyVecEnv(short, num_worlds=3)
+    assert env.num_envs == 3 * env.num_agents
+    env.seed(4)
+    obs = env.reset()
+    assert obs.shape == (env.num_envs, env.observation_space.shape[0])
+    first = list(env.members)
+    assert len(set(first)) == 3  # each world plays its own member
+    rng = np.random.default_rng(0)
+    ended = np.zeros(env.num_envs, dtype=bool)
+    for _ in range(7):  # every episode is truncated at 6 steps
+        env.step_async(rng.uniform(-1, 1, (env.num_envs, 2)).astype(np.float32))
+        obs, rewards, dones, infos = env.step_wait()
+        ended |= dones
+        assert np.all(np.isfinite(obs)) and rewards.shape == (env.num_envs,)
+        assert all(info.get("world", 0) < 3 for info in infos)
+    assert ended.all() and all(a != b for a, b in zip(first, env.members, strict=True))
+    env.seed(4)
+    env.reset()
+    assert env.members == first  # the same seed draws the same members
+    env.close()
+    with pytest.raises(ValueError, match="layouts or action spaces differ"):
+        FamilyVecEnv([short[0], with_overrides(short[1], {"sensors": {"num_beams": 5}})])

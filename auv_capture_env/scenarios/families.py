@@ -25,7 +25,8 @@ reads every member.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -37,7 +38,15 @@ from auv_capture_env.core.params import ConfigError, EnvConfig, FamilyParams
 from auv_capture_env.scenarios import ScenarioError, load_scenario
 from auv_capture_env.scenarios.yaml_io import YAMLInputError, read_yaml_file
 
-__all__ = ["FAMILY_STREAM", "Family", "draw_config", "episode_config", "list_families", "load_family"]
+__all__ = [
+    "FAMILY_STREAM",
+    "Family",
+    "draw_config",
+    "episode_config",
+    "list_families",
+    "load_family",
+    "with_overrides",
+]
 
 FAMILY_STREAM = 33_033
 """The first word of the seed sequence of :func:`episode_config`'s generator (kept apart from the env's own)."""
@@ -45,13 +54,38 @@ FAMILY_STREAM = 33_033
 
 @dataclass(frozen=True)
 class Family:
-    """A loaded family: its name, the base scenario, the ranges and the base config."""
+    """A loaded family: its name, the base scenario, the ranges and the base config.
+
+    ``overrides`` (config sections, as ``--set`` gives them) apply on top of
+    every member's draws; ``config`` includes them.
+    """
 
     name: str
     base: str
     params: FamilyParams
     config: EnvConfig
     description: str = ""
+    overrides: Mapping[str, Any] = field(default_factory=dict)
+
+
+def with_overrides(family: Family, overrides: Mapping[str, Any]) -> Family:
+    """``family`` with config sections merged over every member (e.g. ``max_steps``); validated.
+
+    Raises:
+        ScenarioError: The overrides make an invalid config, naming the key.
+    """
+    merged = _merge(family.overrides, overrides)
+    return replace(family, overrides=merged, config=load_scenario(family.base, **merged))
+
+
+def _merge(low: Mapping[str, Any], high: Mapping[str, Any]) -> dict[str, Any]:
+    """``high`` over ``low``, section by section."""
+    out = dict(low)
+    for key, value in high.items():
+        out[key] = (
+            _merge(out[key], value) if isinstance(value, Mapping) and isinstance(out.get(key), Mapping) else value
+        )
+    return out
 
 
 def _folder() -> Path:
@@ -184,9 +218,13 @@ def draw_config(family: Family, rng: np.random.Generator) -> EnvConfig:
         auv["starts"] = _perimeter_starts(base, rng)
     if auv:
         sections["auv"] = auv
-    return load_scenario(family.base, **sections)
+    return load_scenario(family.base, **_merge(sections, family.overrides))
 
 
-def episode_config(family: Family, seed: int) -> EnvConfig:
-    """The config of the family's episode with seed ``seed`` (the same for every policy and run)."""
-    return draw_config(family, np.random.default_rng([FAMILY_STREAM, int(seed)]))
+def episode_config(family: Family | list[Family], seed: int) -> EnvConfig:
+    """The config of the family's episode with seed ``seed`` (the same for every policy and run).
+
+    With several families, seed ``s`` plays a member of family ``s % len(family)``.
+    """
+    one = family[int(seed) % len(family)] if isinstance(family, list) else family
+    return draw_config(one, np.random.default_rng([FAMILY_STREAM, int(seed)]))
