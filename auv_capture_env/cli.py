@@ -6,6 +6,8 @@ Usage::
                     [--set KEY=VALUE ...] [--render PATH.gif|.mp4] [--plot PATH.png] [--json [PATH]]
     auv-capture compare [--scenario NAME] [--set KEY=VALUE ...] [--policies greedy,apf,astar] [--seeds 20] [--seed 0]
                         [--workers 1 | --backend ray [--address ADDR]] [--out DIR]
+    auv-capture benchmark --policies bnwn,pretrained:ippo_generalist --out DIR [--episodes 100] [--blocks 5]
+                          [--workers 1] [--reps 2000] [--no-figure]
     auv-capture scenarios
     auv-capture policies
     auv-capture config [--scenario NAME|FILE.yaml] [--set KEY=VALUE ...]
@@ -415,6 +417,43 @@ def cmd_compare(args: argparse.Namespace) -> int:
     return 1 if failures else 0
 
 
+def cmd_benchmark(args: argparse.Namespace) -> int:
+    """``auv-capture benchmark``: the generalization protocol, scored with rliable (:mod:`auv_capture_env.benchmark`)."""
+    from auv_capture_env import benchmark
+
+    try:
+        entries = benchmark.parse_policies(args.policies)
+        benchmark._rliable()  # a missing extra is an error before any episode runs
+        _check_writable_folder(Path(args.out), "--out", create=True)
+        total = len({m for e in entries for m in e.members}) * len(benchmark.TASKS) * args.episodes
+        bar = _progress(total)
+        try:
+            records = benchmark.run_benchmark(
+                entries,
+                args.out,
+                episodes=args.episodes,
+                blocks=args.blocks,
+                workers=args.workers,
+                progress=None if bar is None else bar.update,
+            )
+        finally:
+            if bar is not None:
+                bar.close()
+        card = benchmark.scorecard(records, entries, args.episodes, args.blocks, reps=args.reps)
+    except benchmark.BenchmarkError as exc:
+        raise CLIError(str(exc)) from None
+    out = Path(args.out)
+    (out / "scorecard.json").write_text(json.dumps(card, indent=1) + "\n", encoding="utf-8")
+    markdown = benchmark.scorecard_markdown(card)
+    (out / "scorecard.md").write_text(markdown, encoding="utf-8")
+    print(markdown)
+    written = [out / "records.jsonl", out / "scorecard.json", out / "scorecard.md"]
+    if not args.no_figure:
+        written.append(benchmark.write_figure(card, out / "scorecard.png"))
+    print(f"wrote {', '.join(str(p) for p in written)}", file=sys.stderr)
+    return 0
+
+
 def cmd_policies(args: argparse.Namespace) -> int:  # noqa: ARG001 - the subcommand takes no options
     """``auv-capture policies``: registered policy names and prefixes, with descriptions."""
     return _print_names({**policy_names(), **{f"{p}:ARG": d for p, d in policy_prefixes().items()}})
@@ -536,6 +575,22 @@ def build_parser() -> argparse.ArgumentParser:
     comp.add_argument("--out", metavar="DIR", help="write results.json, summary.csv, summary.md and figures here")
     comp.add_argument("--no-figures", action="store_true", help="with --out, skip the figures")
     comp.set_defaults(func=cmd_compare)
+
+    bench = sub.add_parser(
+        "benchmark", help="score policies on the generalization protocol (train/test splits, rliable aggregates)"
+    )
+    bench.add_argument(
+        "--policies",
+        required=True,
+        help="comma-separated NAME or LABEL=NAME+NAME+... (the members' runs are pooled, e.g. three training seeds)",
+    )
+    bench.add_argument("--out", required=True, metavar="DIR", help="records.jsonl (resumable), scorecard.json/.md/.png")
+    bench.add_argument("--episodes", type=_positive_int, default=100, help="test episodes per task (default 100)")
+    bench.add_argument("--blocks", type=_positive_int, default=5, help="test-seed blocks per member (runs; default 5)")
+    bench.add_argument("--workers", type=_positive_int, default=1, help="worker processes (default 1)")
+    bench.add_argument("--reps", type=_positive_int, default=2000, help="bootstrap resamples (default 2000)")
+    bench.add_argument("--no-figure", action="store_true", help="skip scorecard.png")
+    bench.set_defaults(func=cmd_benchmark)
 
     scen = sub.add_parser("scenarios", help="list the shipped scenarios")
     scen.set_defaults(func=cmd_scenarios)
