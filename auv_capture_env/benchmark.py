@@ -26,7 +26,8 @@ seeds of a recipe) on one block of the test seeds (``blocks`` blocks of
 and the sampling of the test worlds. rliable computes, with stratified
 bootstrap 95% intervals: per-task success, the IQM, mean and optimality gap
 (to a success of 1) over each split's tasks, the probability of improvement
-of every policy over every other, and performance profiles.
+of the first policy of ``--policies`` over each other one, and performance
+profiles (the fraction of run-task scores above each success level).
 
 Records stream to ``OUT/records.jsonl`` as episodes finish (one per
 policy, task and seed, with :func:`~auv_capture_env.compare.episode_record`'s
@@ -37,7 +38,6 @@ from __future__ import annotations
 
 import json
 import os
-import warnings
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass
@@ -245,6 +245,29 @@ def _rliable() -> tuple[Any, Any]:
     return library, metrics
 
 
+def _seeded_bootstraps(library: Any) -> tuple[type, type]:
+    """The stratified bootstraps of rliable, drawing from the generator they are given.
+
+    rliable 1.2.0 hands its ``random_state`` to arch but draws the resampled
+    runs with the global ``np.random.choice``, so its intervals change from
+    one call to the next; these subclasses draw them from arch's generator
+    (the ``seed=`` passed in) instead, and are otherwise rliable's.
+    """
+
+    class Seeded(library.StratifiedBootstrap):  # type: ignore[misc, name-defined]
+        def update_indices(self) -> tuple[np.ndarray, ...]:
+            indices = self._generator.choice(self._num_items, self._args_shape, replace=True)
+            return (indices, *self._strata_indices)
+
+    class SeededIndependent(library.StratifiedIndependentBootstrap):  # type: ignore[misc, name-defined]
+        def _get_indices(
+            self, num_runs: int, array_shape: tuple[int, ...], strata_indices: list[np.ndarray]
+        ) -> tuple[np.ndarray, ...]:
+            return (self._generator.choice(num_runs, array_shape, replace=True), *strata_indices)
+
+    return Seeded, SeededIndependent
+
+
 def score_matrices(
     records: Sequence[dict[str, Any]], policies: Sequence[PolicyEntry], episodes: int, blocks: int
 ) -> dict[str, np.ndarray]:
@@ -289,12 +312,17 @@ def scorecard(
     """
     library, metrics = _rliable()
     scores = score_matrices(records, policies, episodes, blocks)
-    rng = np.random.RandomState(seed)  # rliable's bootstrap takes a RandomState
+    seeded, seeded_independent = _seeded_bootstraps(library)
+    generator = np.random.default_rng(seed)
 
     def estimate(score_dict: dict[str, Any], func: Callable[..., np.ndarray], n: int = reps) -> tuple[dict, dict]:
-        with warnings.catch_warnings():  # arch asks for generator= where rliable 1.2.0 passes random_state=
-            warnings.filterwarnings("ignore", category=FutureWarning, module="arch")
-            return library.get_interval_estimates(score_dict, func, reps=n, random_state=rng)
+        """The body of rliable's ``get_interval_estimates`` (percentile, 95%) on this call's generator."""
+        point, interval = {}, {}
+        for key, x in score_dict.items():
+            bs = seeded_independent(*x, seed=generator) if isinstance(x, tuple) else seeded(x, seed=generator)
+            point[key] = func(*x) if isinstance(x, tuple) else func(x)
+            interval[key] = bs.conf_int(func, reps=n, size=0.95, method="percentile")
+        return point, interval
 
     card: dict[str, Any] = {"protocol": _protocol(episodes, blocks), "reps": reps, "policies": {}}
     for entry in policies:
@@ -318,8 +346,8 @@ def scorecard(
                 for i, name in enumerate(names)
             }
     labels = list(scores)
-    # Each pair once, in --policies order: P(b > a) is 1 - P(a > b) (ties count one half), its interval mirrored.
-    pairs = {f"{a} > {b}": (scores[a], scores[b]) for i, a in enumerate(labels) for b in labels[i + 1 :]}
+    # The first policy against each other one: P(b > a) is 1 - P(a > b) (ties count one half), interval mirrored.
+    pairs = {f"{labels[0]} > {b}": (scores[labels[0]], scores[b]) for b in labels[1:]}
     card["probability_of_improvement"] = {}
     card["probability_of_improvement_reps"] = poi_reps = min(reps, POI_REPS)
     if pairs:
