@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import sys
 
 import numpy as np
@@ -95,7 +96,10 @@ def test_scorecard_needs_rliable_and_says_how_to_get_it(monkeypatch):
 
 
 def test_scorecard_with_rliable(tmp_path):
-    pytest.importorskip("rliable")
+    if os.environ.get("AUV_REQUIRE_RLIABLE"):  # .ci/run's benchmark venv: a missing rliable is a failure there
+        import rliable  # noqa: F401
+    else:
+        pytest.importorskip("rliable")
     rng = np.random.default_rng(0)
     good = list(rng.uniform(0.6, 0.95, len(TASKS)))
     weak = [r / 2 for r in good]
