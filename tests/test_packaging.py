@@ -22,7 +22,11 @@ def test_every_subpackage_is_listed_in_pyproject():
         for init in (ROOT / "auv_capture_env").rglob("__init__.py")
         if "__pycache__" not in init.parts
     }
-    found.add("auv_capture_env.configs")  # the top-level configs/ folder, mapped by package-dir
+    # The top-level configs/ folder and its subfolders, mapped by package-dir.
+    found |= {
+        ".".join(("auv_capture_env", *init.parent.relative_to(ROOT).parts))
+        for init in (ROOT / "configs").rglob("__init__.py")
+    }
     assert found - listed == set(), f"missing from [tool.setuptools] packages: {sorted(found - listed)}"
     assert listed - found == set(), f"listed but not in the tree: {sorted(listed - found)}"
 
