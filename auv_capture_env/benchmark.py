@@ -55,6 +55,7 @@ __all__ = [
     "PolicyEntry",
     "Task",
     "parse_policies",
+    "require_rliable",
     "run_benchmark",
     "scorecard",
     "scorecard_markdown",
@@ -234,7 +235,12 @@ def _read_records(path: Path) -> list[dict[str, Any]]:
     return out
 
 
-def _rliable() -> tuple[Any, Any]:
+def require_rliable() -> tuple[Any, Any]:
+    """The ``library`` and ``metrics`` modules of rliable.
+
+    Raises:
+        BenchmarkError: rliable is not installed (saying how to install it).
+    """
     try:
         from rliable import library, metrics
     except ImportError as exc:
@@ -310,7 +316,7 @@ def scorecard(
     Raises:
         BenchmarkError: rliable is not installed, or episodes are missing.
     """
-    library, metrics = _rliable()
+    library, metrics = require_rliable()
     scores = score_matrices(records, policies, episodes, blocks)
     seeded, seeded_independent = _seeded_bootstraps(library)
     generator = np.random.default_rng(seed)

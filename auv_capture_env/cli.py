@@ -423,7 +423,7 @@ def cmd_benchmark(args: argparse.Namespace) -> int:
 
     try:
         entries = benchmark.parse_policies(args.policies)
-        benchmark._rliable()  # a missing extra is an error before any episode runs
+        benchmark.require_rliable()  # a missing extra is an error before any episode runs
         _check_writable_folder(Path(args.out), "--out", create=True)
         total = len({m for e in entries for m in e.members}) * len(benchmark.TASKS) * args.episodes
         bar = _progress(total)
