@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -113,3 +115,19 @@ def test_family_vec_env_redraws_a_world_when_its_episode_ends():
     env.close()
     with pytest.raises(ValueError, match="layouts or action spaces differ"):
         FamilyVecEnv([short[0], with_overrides(short[1], {"sensors": {"num_beams": 5}})])
+
+
+def test_train_sb3_refuses_a_family_it_cannot_train_on():
+    pytest.importorskip("stable_baselines3")
+    baselines = str(Path(__file__).resolve().parents[1] / "baselines")
+    if baselines not in sys.path:
+        sys.path.insert(0, baselines)
+    import train_sb3
+
+    with pytest.raises(SystemExit):
+        train_sb3.parse_args(["--family", "no_such_family"])
+    with pytest.raises(SystemExit):
+        train_sb3.parse_args(["--family", "easy_family", "--central-critic"])
+    args = train_sb3.parse_args(["--family", "easy_family,medium_family", "--set", "max_steps=20"])
+    assert [f.name for f in train_sb3.family_list(args.family, args.set)] == ["easy_family", "medium_family"]
+    assert train_sb3.resolve_config(args).max_steps == 20

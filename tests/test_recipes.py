@@ -62,6 +62,8 @@ def test_recipe_errors_name_the_key():
     with pytest.raises(RecipeError, match=r"normalize\.obs_var_floor: must be finite and >= 0"):
         parse_recipe({**base, "normalize": {"obs": True, "obs_var_floor": -0.1}}, "r", "x")
     assert parse_recipe({**base, "normalize": {"obs": True, "obs_var_floor": 0}}, "r", "x").normalize.obs_var_floor == 0
+    with pytest.raises(RecipeError, match="family: families are for IPPO on their own"):
+        parse_recipe({**base, "algo": "mappo", "family": "easy_family"}, "r", "x")
 
 
 def test_linear_learning_rate_falls_to_zero_over_the_run():
