@@ -17,12 +17,14 @@ names the file and the dotted key. Every key but ``scenario`` has a default
     ppo: {learning_rate: 3.0e-4, learning_rate_schedule: constant, n_steps: 128, batch_size: 512, n_epochs: 5, gamma: 0.99,
           gae_lambda: 0.95, clip_range: 0.2, ent_coef: 0.0, vf_coef: 0.5, max_grad_norm: 0.5,
           net_arch: [64, 64], activation: tanh}
-    normalize: {obs: false, reward: false}   # SB3's VecNormalize
+    normalize: {obs: false, reward: false, obs_var_floor: 0.001}   # SB3's VecNormalize, variance floored
     frame_stack: 1             # the actor reads the last K observations (SB3's VecFrameStack; IPPO only)
     eval: {every: 500000, seeds: 30, seed_start: 5000}
     curriculum:                # optional: train through these scenarios in order (steps sum to total_steps)
       - {scenario: random_easy, steps: 2000000}
       - {scenario: random_medium, steps: 6000000}
+    family: ""                 # optional: train on a scenario family (configs/families/NAME), a member per episode;
+                               # evaluations play the family's member of each evaluation seed
     demos:                     # optional (IPPO, one frame): behaviour-clone an expert first, then PPO
       {policy: bnwn, episodes: 300, seed: 200000, epochs: 30, successful_only: false}
     notes: "how the values were chosen"
@@ -30,11 +32,14 @@ names the file and the dotted key. Every key but ``scenario`` has a default
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
 import yaml
+
+from auv_capture_env.policies.pretrained import DEFAULT_OBS_VAR_FLOOR
 
 RECIPE_DIR = Path(__file__).resolve().parent / "recipes"
 ALGOS = ("ippo", "mappo")
@@ -70,10 +75,16 @@ class PPOSettings:
 
 @dataclass(frozen=True)
 class Normalize:
-    """SB3 ``VecNormalize``: observation and reward normalization."""
+    """SB3 ``VecNormalize``: observation and reward normalization.
+
+    ``obs_var_floor`` is the smallest observation variance divided by
+    (:class:`~auv_capture_env.rl.normalize.FlooredVecNormalize`); 0 is plain
+    ``VecNormalize``, as the recipes trained before the floor existed.
+    """
 
     obs: bool = False
     reward: bool = False
+    obs_var_floor: float = DEFAULT_OBS_VAR_FLOOR
 
 
 @dataclass(frozen=True)
@@ -126,6 +137,7 @@ class Recipe:
     curriculum: tuple[Phase, ...] = ()
     frame_stack: int = 1
     demos: DemoSettings | None = None
+    family: str = ""
     notes: str = ""
 
 
@@ -197,7 +209,7 @@ def parse_recipe(data: Any, name: str, source: str = "recipe") -> Recipe:
     if "scenario" not in data:
         raise _fail(source, "scenario", "required")
     v: dict[str, Any] = {"name": name, "scenario": _coerce(source, "scenario", data["scenario"], str)}
-    for key in ("description", "algo", "notes"):
+    for key in ("description", "algo", "notes", "family"):
         if key in data:
             v[key] = _coerce(source, key, data[key], str)
     for key in ("total_steps", "n_envs", "frame_stack"):
@@ -223,6 +235,9 @@ def parse_recipe(data: Any, name: str, source: str = "recipe") -> Recipe:
         raise _fail(source, "algo", f"expected one of {ALGOS}, got {v['algo']!r}")
     if v.get("frame_stack", 1) > 1 and v.get("algo", "ippo") == "mappo":
         raise _fail(source, "frame_stack", "stacked frames are for the IPPO actor-critic; mappo reads one frame")
+    floor = v["normalize"].obs_var_floor
+    if not (math.isfinite(floor) and floor >= 0):
+        raise _fail(source, "normalize.obs_var_floor", f"must be finite and >= 0, got {floor}")
     ppo: PPOSettings = v["ppo"]
     if ppo.activation not in ACTIVATIONS:
         raise _fail(source, "ppo.activation", f"expected one of {ACTIVATIONS}")
@@ -242,6 +257,8 @@ def parse_recipe(data: Any, name: str, source: str = "recipe") -> Recipe:
             raise _fail(source, "demos.seed", "must be non-negative")
         if v.get("algo", "ippo") != "ippo" or v.get("frame_stack", 1) > 1 or data.get("curriculum"):
             raise _fail(source, "demos", "behaviour cloning is for IPPO on one frame, without a curriculum")
+    if v.get("family") and (v.get("algo", "ippo") != "ippo" or data.get("curriculum") or data.get("demos")):
+        raise _fail(source, "family", "families are for IPPO on their own (no curriculum, no demos)")
     if "curriculum" in data and data["curriculum"] is not None:
         phases = data["curriculum"]
         if not isinstance(phases, list) or not phases:

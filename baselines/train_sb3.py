@@ -79,17 +79,20 @@ from torch import nn
 
 from auv_capture_env import auv_capture_v1
 from auv_capture_env.cli import parse_overrides
-from auv_capture_env.core.params import EnvConfig, config_from_dict
-from auv_capture_env.policies.pretrained import PretrainedPolicy, save_weights
+from auv_capture_env.core.params import ConfigError, EnvConfig, config_from_dict
+from auv_capture_env.policies.pretrained import DEFAULT_OBS_VAR_FLOOR, PretrainedPolicy, save_weights
 from auv_capture_env.rl.bc import behaviour_cloning
 from auv_capture_env.rl.buffers import GhostMaskCallback, MaskedRolloutBuffer
 from auv_capture_env.rl.demos import Demos, collect_demos, load_demos, save_demos
 from auv_capture_env.rl.eval_records import read_jsonl, summarize_episodes
 from auv_capture_env.rl.export import git_commit, weights_from_model
+from auv_capture_env.rl.family_vec_env import FamilyVecEnv
+from auv_capture_env.rl.normalize import FlooredVecNormalize
 from auv_capture_env.rl.sb3_policy import evaluate_model
 from auv_capture_env.rl.vec_env import AUVCaptureSB3VecEnv
 from auv_capture_env.rollout import run_episode
 from auv_capture_env.scenarios import load_scenario
+from auv_capture_env.scenarios.families import Family, episode_config, load_family, with_overrides
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from options import OUT, SCENARIO, SET, build_parser, check_bounds, option
@@ -138,6 +141,11 @@ class Args:
     activation: str = option("tanh", "hidden activation", choices=["tanh", "relu"])
     norm_obs: bool = option(False, "VecNormalize obs", negatable=True)
     norm_reward: bool = option(False, "... rewards", negatable=True)
+    obs_var_floor: float = option(
+        DEFAULT_OBS_VAR_FLOOR,
+        "with --norm-obs: smallest observation variance divided by (0: plain VecNormalize; default %(default)s)",
+        minimum=0,
+    )
     central_critic: bool = option(
         False, "MAPPO: the critic also reads env.state() (auv_capture_env.rl.mappo)", negatable=True
     )
@@ -146,6 +154,10 @@ class Args:
     torch_threads: int = option(1, "torch.set_num_threads (default 1)", minimum=1)
     frame_stack: int = option(1, "PPO: the actor reads the last K observations", minimum=1)
     demos: dict[str, Any] | None = option(None, "a recipe's demos section (DemoSettings fields)", cli=False)
+    family: str = option(
+        "",
+        "train on scenario families (configs/families/NAME or YAML paths, comma-separated): a member per episode",
+    )
 
 
 def recipe_defaults(recipe: Recipe) -> dict[str, Any]:
@@ -175,6 +187,7 @@ def recipe_defaults(recipe: Recipe) -> dict[str, Any]:
         "activation": ppo.activation,
         "norm_obs": recipe.normalize.obs,
         "norm_reward": recipe.normalize.reward,
+        "obs_var_floor": recipe.normalize.obs_var_floor,
         "central_critic": recipe.algo == "mappo",
         "curriculum": [[p.scenario, p.steps] for p in recipe.curriculum],
         "set": list(recipe.set),
@@ -182,6 +195,7 @@ def recipe_defaults(recipe: Recipe) -> dict[str, Any]:
         "frame_stack": recipe.frame_stack,
         "demos": None if recipe.demos is None else asdict(recipe.demos),
         "bc_epochs": Args.bc_epochs if recipe.demos is None else recipe.demos.epochs,
+        "family": recipe.family,
     }
 
 
@@ -220,6 +234,13 @@ def parse_args(argv: list[str] | None = None) -> Args:
         p.error("the recipe records its own demonstrations; --init-from-demos is for runs without one")
     if args.frame_stack > 1 and (args.algo != "ppo" or args.init_from_demos or args.central_critic):
         p.error("--frame-stack is for IPPO from scratch (no demos, no central critic)")
+    if args.family and (args.curriculum or args.central_critic or args.algo != "ppo"):
+        p.error("--family is for IPPO on the families alone (no curriculum, no central critic)")
+    if args.family:
+        try:
+            FamilyVecEnv(family_list(args.family, args.set), num_worlds=1).close()  # they exist and fit one policy
+        except (ConfigError, ValueError) as exc:
+            p.error(str(exc))
     if args.lr_schedule != "constant" and args.curriculum:
         p.error("--lr-schedule linear runs over one learn() call; it is not supported with a curriculum")
     planned = sum(int(s) for _, s in args.curriculum)
@@ -232,6 +253,12 @@ def parse_args(argv: list[str] | None = None) -> Args:
     return args
 
 
+def family_list(spec: str, overrides: list[str] | None = None) -> list[Family]:
+    """The families of ``--family`` (comma-separated names or paths) with the ``--set`` overrides; empty for none."""
+    sections = parse_overrides(overrides or [])
+    return [with_overrides(load_family(name.strip()), sections) for name in spec.split(",") if name.strip()]
+
+
 def run_name(args: Args) -> str:
     """``{algo}_{scenario}_seed{seed}`` (``{recipe}_seed{seed}``), ``_bc`` appended when starting from demonstrations."""
     if args.recipe:
@@ -241,7 +268,12 @@ def run_name(args: Args) -> str:
 
 
 def resolve_config(args: Args, scenario: str | None = None) -> EnvConfig:
-    """The training config: the scenario (or ``scenario``, a curriculum phase's) with the ``--set`` overrides."""
+    """The training config: the scenario (or ``scenario``, a curriculum phase's) with the ``--set`` overrides.
+
+    With ``--family``, the family's base config (the layout every member shares).
+    """
+    if args.family:
+        return family_list(args.family, args.set)[0].config
     overrides = parse_overrides(args.set)
     name = scenario or args.scenario
     return load_scenario(name, **overrides) if name else config_from_dict(None, **overrides)
@@ -275,8 +307,10 @@ def make_env(args: Args, config: EnvConfig) -> VecEnv:
     ``VecFrameStack`` goes outside ``VecNormalize``, so the statistics are those of one observation and a
     missing frame is zeros after normalization, as the exported actor's history keeps it.
     """
-    base: AUVCaptureSB3VecEnv
-    if args.central_critic:
+    base: AUVCaptureSB3VecEnv | FamilyVecEnv
+    if args.family:
+        base = FamilyVecEnv(family_list(args.family, args.set), num_worlds=args.n_envs)
+    elif args.central_critic:
         from auv_capture_env.rl.mappo import CentralStateVecEnv
 
         base = CentralStateVecEnv(num_worlds=args.n_envs, config=config)
@@ -284,7 +318,9 @@ def make_env(args: Args, config: EnvConfig) -> VecEnv:
         base = AUVCaptureSB3VecEnv(num_worlds=args.n_envs, config=config)
     env: VecEnv = TimedVecEnv(base)
     if args.norm_obs or args.norm_reward:
-        env = VecNormalize(env, norm_obs=args.norm_obs, norm_reward=args.norm_reward, gamma=args.gamma)
+        env = FlooredVecNormalize(
+            env, var_floor=args.obs_var_floor, norm_obs=args.norm_obs, norm_reward=args.norm_reward, gamma=args.gamma
+        )
     if args.frame_stack > 1:
         env = VecFrameStack(env, n_stack=args.frame_stack)
     return env
@@ -424,11 +460,19 @@ class PeriodicEval(BaseCallback):
     """
 
     def __init__(
-        self, path: Path, config: EnvConfig, seeds: list[int], every: int, name: str, metadata: dict[str, Any]
+        self,
+        path: Path,
+        config: EnvConfig,
+        seeds: list[int],
+        every: int,
+        name: str,
+        metadata: dict[str, Any],
+        family: list[Family] | None = None,
     ) -> None:
         super().__init__()
         self.path, self.config, self.seeds, self.every, self.name = path, config, seeds, every, name
         self.metadata = metadata
+        self.family = family  # with families, the episode of seed s plays the member of seed s (episode_config)
         self.next = 0
         earlier = read_eval(path)  # a resumed run counts its wall-clock time on from its last record
         self.start = time.time() - (earlier[-1]["wall_s"] if earlier else 0.0)
@@ -465,7 +509,12 @@ class PeriodicEval(BaseCallback):
         norm = find_wrapper(self.model.get_env(), VecNormalize)
         kwargs: dict[str, Any] = {}
         if norm is not None and norm.norm_obs:
-            kwargs = {"obs_rms": norm.obs_rms, "clip_obs": norm.clip_obs, "epsilon": norm.epsilon}
+            kwargs = {
+                "obs_rms": norm.obs_rms,
+                "clip_obs": norm.clip_obs,
+                "epsilon": norm.epsilon,
+                "var_floor": float(getattr(norm, "var_floor", 0.0)),
+            }
         meta = {**self.metadata, "timesteps": int(self.model.num_timesteps)}
         stack = find_wrapper(self.model.get_env(), VecFrameStack)
         frames = int(stack.stacked_obs.n_stack) if stack is not None else 1
@@ -477,12 +526,15 @@ class PeriodicEval(BaseCallback):
         weights = None
         if isinstance(self.model, PPO):
             weights = self.exported()
-            env = auv_capture_v1.parallel_env(config=self.config)
             policy = PretrainedPolicy(weights, name=self.name)
-            try:
-                results = [run_episode(env, policy, seed=int(s)) for s in self.seeds]
-            finally:
-                env.close()
+            results = []
+            for s in self.seeds:
+                config = self.config if self.family is None else episode_config(self.family, int(s))
+                env = auv_capture_v1.parallel_env(config=config)
+                try:
+                    results.append(run_episode(env, policy, seed=int(s)))
+                finally:
+                    env.close()
         else:
             results = evaluate_model(self.model, self.seeds, config=self.config, name=self.name)
         self.eval_s += time.time() - t
@@ -543,6 +595,7 @@ def provenance(args: Args, config: EnvConfig) -> dict[str, Any]:
         "n_agents": config.auv.count,
         "torch_threads": args.torch_threads,
         "frame_stack": args.frame_stack,
+        "family": args.family,
     }
 
 
@@ -670,7 +723,8 @@ def train(args: Args) -> Path:
     meta = provenance(args, config)
     seeds = list(range(args.eval_seed_start, args.eval_seed_start + args.eval_seeds))
     checkpoints = Checkpoints(ckpt_dir, args.checkpoint_every)
-    evaluator = PeriodicEval(eval_path, config, seeds, args.eval_every, run_name(args), meta)
+    family = family_list(args.family, args.set) or None
+    evaluator = PeriodicEval(eval_path, config, seeds, args.eval_every, run_name(args), meta, family)
     callbacks: list[BaseCallback] = [GhostMaskCallback(), checkpoints, evaluator]
     if args.progress:
         callbacks.append(ProgressBar(args.total_steps, model.num_timesteps))

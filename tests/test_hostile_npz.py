@@ -71,6 +71,9 @@ def _rewrite(src: Path, dst: Path, **changes: object) -> Path:
 D = sum(f.size for f in observation_layout(load_scenario("random_easy")))
 CASES = [
     ("config_json", {"config_json": "null"}, "must be a JSON object"),
+    ("obs_var_floor", {"obs_var_floor": np.array(-1e-3)}, "must be >= 0"),
+    ("obs_var_floor", {"obs_var_floor": np.array(np.nan)}, "NaN or infinite"),
+    ("obs_var_floor", {"obs_var_floor": np.array([1e-3])}, "expected 0 dimension"),
     ("config_json", {"config_json": "5"}, "must be a JSON object"),
     ("config_json", {"config_json": "[" * 100_000 + "]" * 100_000}, "nested too deep|JSON object"),
     ("config_json", {"config_json": json.dumps({"auv.count": 4})}, "lacks"),

@@ -159,6 +159,20 @@ def _scalar(convert: Callable[[np.ndarray], np.ndarray]) -> Callable[[np.ndarray
     return lambda arr: float(convert(arr))
 
 
+def _float64_at_least(low: float) -> Callable[[np.ndarray], float]:
+    """A finite scalar ``>= low``, read at the float64 precision it is written with."""
+
+    def convert(arr: np.ndarray) -> float:
+        value = float(arr.astype(np.float64))
+        if not math.isfinite(value):
+            raise _Bad("is NaN or infinite")
+        if value < low:
+            raise _Bad(f"must be >= {low:g}, got {value:g}")
+        return value
+
+    return convert
+
+
 def _finite(arr: np.ndarray) -> np.ndarray:
     return _floats(-math.inf)(arr)
 
@@ -217,6 +231,7 @@ SCHEMA: dict[str, Member] = {
     "obs_var": Member("f", 1, False, _floats(0.0), "VecNormalize variance per input, >= 0"),
     "obs_clip": Member("f", 0, False, _scalar(_floats(0.0, low_open=True)), "VecNormalize clip, > 0"),
     "obs_epsilon": Member("f", 0, False, _scalar(_floats(0.0)), "VecNormalize epsilon, >= 0"),
+    "obs_var_floor": Member("f", 0, False, _float64_at_least(0.0), "smallest variance the normalizer divides by, >= 0"),
 }
 """Every member but the layers, by name."""
 LAYER_MEMBERS: dict[str, Member] = {

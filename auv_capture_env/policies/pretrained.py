@@ -13,9 +13,13 @@ Stable-Baselines3 PPO actor. It holds
   ``config_json``: the config fields that fix that layout and the action
   space (``auv.count``, ``sensors.num_beams``, ``action_mode``,
   ``grid.enabled``);
-* optionally ``obs_mean``, ``obs_var``, ``obs_clip``, ``obs_epsilon``: the
-  observation statistics of SB3's ``VecNormalize``, applied here as
-  ``clip((obs - mean) / sqrt(var + epsilon), -clip, clip)``;
+* optionally ``obs_mean``, ``obs_var``, ``obs_clip``, ``obs_epsilon``,
+  ``obs_var_floor``: the observation statistics of SB3's ``VecNormalize``
+  (:class:`~auv_capture_env.rl.normalize.FlooredVecNormalize` in training),
+  applied here as ``clip((obs - mean) / sqrt(max(var, floor) + epsilon),
+  -clip, clip)``. The floor keeps an input that was (nearly) constant in
+  training from being divided by about ``sqrt(epsilon)``; a file without
+  ``obs_var_floor`` gets :data:`DEFAULT_OBS_VAR_FLOOR` (see its note);
 * optionally ``frames`` (K, default 1): the actor reads the last K
   normalized observations, oldest first, as SB3's ``VecFrameStack`` stacks
   them (``frames * D`` inputs); frames from before the episode's start are
@@ -69,6 +73,7 @@ from auv_capture_env.policies.observing import ObservingPolicy
 from auv_capture_env.policies.training_spec import warn_if_unlike_training
 
 __all__ = [
+    "DEFAULT_OBS_VAR_FLOOR",
     "FORMAT_VERSION",
     "PRETRAINED_DIR",
     "PretrainedPolicy",
@@ -85,6 +90,25 @@ __all__ = [
 ]
 
 PRETRAINED_DIR = Path(__file__).resolve().parent.parent / "pretrained"
+DEFAULT_OBS_VAR_FLOOR = 1e-3
+"""The smallest observation variance the normalizer divides by (a standard deviation of about 0.03).
+
+Every observation field is scaled to order 1 by the env. An input that is
+constant in the training scenario (the current, a static target's velocity,
+the teammates' alive flags, "has a point") has a running variance of about
+1e-11, so without a floor any change of it, a current of 0.01 included, is
+multiplied by about 10^4 and reaches the clip. The floor sits a decade below
+the smallest variance of any input that does vary in the shipped training
+scenarios (0.0049, the wandering target's velocity on ``random_medium``; every
+other varying input is above 0.013), so it leaves every such input as it was
+trained: 1e-2 was tried first and cost ``pretrained:ippo_random_medium`` 8
+points in distribution (docs/training.md). With it, a change of 0.01 in an
+input that was constant moves its normalized value by about 0.3. Files
+written without an ``obs_var_floor`` member get this value too: where such an
+input sits at its training mean (every episode of the training scenario) its
+normalized value is 0 whatever the divisor, and the inputs that varied are
+above the floor, so in distribution the floor changes nothing.
+"""
 
 
 @dataclass
@@ -102,6 +126,7 @@ class PretrainedWeights:
         obs_var: ``VecNormalize`` observation variance ``(D,)``, or ``None``.
         obs_clip: ``VecNormalize``'s ``clip_obs``.
         obs_epsilon: ``VecNormalize``'s ``epsilon``.
+        obs_var_floor: The variance floor of the normalizer (0 reproduces plain ``VecNormalize``).
         metadata: Free-form provenance (recipe, seed, commit, steps, evaluation).
         frames: K, the number of stacked observations the first layer reads (``K * D`` inputs).
         sha256: Digest of the file the weights were read from (``""`` for weights made in memory).
@@ -119,6 +144,7 @@ class PretrainedWeights:
     metadata: dict[str, Any] = field(default_factory=dict)
     frames: int = 1
     sha256: str = ""
+    obs_var_floor: float = DEFAULT_OBS_VAR_FLOOR
 
     @property
     def obs_size(self) -> int:
@@ -158,8 +184,13 @@ class PretrainedWeights:
             raise ValueError(f"{source}: obs_clip must be positive and finite, got {self.obs_clip}")
         if not (np.isfinite(self.obs_epsilon) and self.obs_epsilon >= 0):
             raise ValueError(f"{source}: obs_epsilon must be >= 0 and finite, got {self.obs_epsilon}")
-        if self.obs_var is not None and not float(np.min(self.obs_var, initial=np.inf)) + self.obs_epsilon > 0:
-            raise ValueError(f"{source}: obs_var + obs_epsilon must be positive for every input")
+        if (
+            self.obs_var is not None
+            and not max(float(np.min(self.obs_var, initial=np.inf)), self.obs_var_floor) + self.obs_epsilon > 0
+        ):
+            raise ValueError(f"{source}: max(obs_var, obs_var_floor) + obs_epsilon must be positive for every input")
+        if not (np.isfinite(self.obs_var_floor) and self.obs_var_floor >= 0):
+            raise ValueError(f"{source}: obs_var_floor must be finite and >= 0, got {self.obs_var_floor}")
         for key in ("auv.count", "sensors.num_beams", "action_mode", "grid.enabled"):
             if key not in self.config:
                 raise ValueError(f"{source}: config_json lacks {key!r}")
@@ -172,8 +203,9 @@ class PretrainedWeights:
         """Observations ``(..., D)`` as the network reads them (``VecNormalize``'s statistics, if any; float32)."""
         x = np.asarray(obs, dtype=np.float32)
         if self.obs_mean is not None and self.obs_var is not None:
+            var = np.maximum(self.obs_var, np.float32(self.obs_var_floor))
             x = np.clip(
-                (x - self.obs_mean) / np.sqrt(self.obs_var + np.float32(self.obs_epsilon)),
+                (x - self.obs_mean) / np.sqrt(var + np.float32(self.obs_epsilon)),
                 -self.obs_clip,
                 self.obs_clip,
             ).astype(np.float32)
@@ -298,6 +330,7 @@ def save_weights(path: str | Path, weights: PretrainedWeights) -> Path:
         arrays["obs_var"] = np.asarray(weights.obs_var, dtype=np.float32)
         arrays["obs_clip"] = np.array(weights.obs_clip, dtype=np.float32)
         arrays["obs_epsilon"] = np.array(weights.obs_epsilon, dtype=np.float64)
+        arrays["obs_var_floor"] = np.array(weights.obs_var_floor, dtype=np.float64)
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
     with out.open("wb") as f:
@@ -326,7 +359,7 @@ def load_weights(path: str | Path) -> PretrainedWeights:
     if len(names) != len(sizes):
         raise WeightFileError(file, "obs_field_sizes", f"has {len(sizes)} entries for {len(names)} field names")
     has_norm = "obs_mean" in m or "obs_var" in m
-    for name in ("obs_mean", "obs_var", "obs_clip", "obs_epsilon"):
+    for name in ("obs_mean", "obs_var", "obs_clip", "obs_epsilon", "obs_var_floor"):
         if has_norm and name in ("obs_mean", "obs_var") and name not in m:
             raise WeightFileError(file, name, "is missing: obs_mean and obs_var come together")
         if not has_norm and name in m:
@@ -344,6 +377,7 @@ def load_weights(path: str | Path) -> PretrainedWeights:
         metadata=m.get("metadata_json", {}),
         frames=m.get("frames", 1),
         sha256=hashlib.sha256(data).hexdigest(),
+        obs_var_floor=m.get("obs_var_floor", DEFAULT_OBS_VAR_FLOOR),
     )
     try:
         weights.validate(str(file))
