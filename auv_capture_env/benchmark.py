@@ -406,27 +406,33 @@ def write_figure(card: dict[str, Any], path: str | Path) -> Path:
 
     labels = list(card["policies"])
     names = ("IQM", "mean", "optimality_gap")
-    fig, axes = plt.subplots(1, 4, figsize=(16, 0.6 * len(labels) + 2.5))
-    for ax, name in zip(axes[:3], names, strict=True):
+    fig = plt.figure(figsize=(15, 0.55 * len(labels) + 3.2))
+    grid = fig.add_gridspec(1, 5, width_ratios=(1, 1, 1, 0.15, 1.6))
+    axes = [fig.add_subplot(grid[0, k]) for k in range(3)]
+    for k, (ax, name) in enumerate(zip(axes, names, strict=True)):
         for s, split in enumerate((*SPLITS, "all")):
             for i, label in enumerate(labels):
                 v, lo, hi = card["policies"][label]["aggregates"][split][name]
                 y = i + (s - 1) * 0.25
                 ax.errorbar(v, y, xerr=[[v - lo], [hi - v]], fmt="o", color=f"C{s}", label=split if i == 0 else None)
-        ax.set_yticks(range(len(labels)), labels)
+        ax.set_yticks(range(len(labels)), labels if k == 0 else [])  # the policies named once, on the left
+        ax.set_ylim(-0.6, len(labels) - 0.4)
         ax.set_xlim(-0.02, 1.02)
+        ax.grid(axis="x", alpha=0.3)
         ax.set_title(name.replace("_", " "))
-    axes[0].legend(fontsize=7, loc="best")
+    axes[1].legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=3, frameon=False)
+    profile_ax = fig.add_subplot(grid[0, 4])
     profile = card["performance_profile"]
     for i, label in enumerate(labels):
         fraction, ci = np.asarray(profile[label]["fraction"]), np.asarray(profile[label]["ci"])
-        axes[3].plot(profile["tau"], fraction, color=f"C{i}", label=label)
+        profile_ax.plot(profile["tau"], fraction, color=f"C{i}", label=label)
         if ci.shape == (2, len(fraction)):
-            axes[3].fill_between(profile["tau"], ci[0], ci[1], color=f"C{i}", alpha=0.2)
-    axes[3].set_xlabel("success rate tau")
-    axes[3].set_ylabel("fraction of runs with score > tau")
-    axes[3].set_title("performance profile (all tasks)")
-    axes[3].legend(fontsize=7, loc="lower left")
+            profile_ax.fill_between(profile["tau"], ci[0], ci[1], color=f"C{i}", alpha=0.2)
+    profile_ax.set_xlabel("success rate tau")
+    profile_ax.set_ylabel("fraction of runs above tau")
+    profile_ax.set_title("performance profile, all tasks")
+    profile_ax.set_ylim(-0.02, 1.02)
+    profile_ax.legend(fontsize=7, loc="upper right", framealpha=0.9)
     fig.tight_layout()
     out = Path(path)
     try:
