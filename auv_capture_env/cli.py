@@ -82,7 +82,7 @@ from auv_capture_env.policies.base import is_policy_name, policy_prefixes
 from auv_capture_env.policies.pretrained import policy_file, reading_once, session_weights
 from auv_capture_env.rollout import run_episode
 from auv_capture_env.scenarios import ScenarioError, list_scenarios
-from auv_capture_env.scenarios.yaml_io import YAMLInputError, one_line, parse_yaml
+from auv_capture_env.scenarios.yaml_io import YAMLInputError, one_line, parse_set_items
 
 __all__ = ["CLIError", "main", "parse_overrides"]
 
@@ -137,29 +137,10 @@ def parse_overrides(items: Sequence[str]) -> dict[str, Any]:
         >>> parse_overrides(["auv.count=6", "max_steps=50", "current.kind=none"])
         {'auv': {'count': 6}, 'max_steps': 50, 'current': {'kind': 'none'}}
     """
-    out: dict[str, Any] = {}
-    for item in items:
-        key, sep, text = item.partition("=")
-        key = key.strip()
-        if not sep or not key:
-            raise CLIError(f"--set expects KEY=VALUE with a dotted key (e.g. auv.count=6), got {item!r}")
-        parts = key.split(".")
-        if any(not p for p in parts):
-            raise CLIError(f"--set {item!r}: empty part in the dotted key {key!r}")
-        try:
-            value = parse_yaml(text)
-        except YAMLInputError as exc:
-            raise CLIError(f"--set {item!r}: {exc}") from None
-        node = out
-        for depth, part in enumerate(parts[:-1]):
-            child = node.setdefault(part, {})
-            if not isinstance(child, dict):
-                raise CLIError(f"--set {item!r}: {'.'.join(parts[: depth + 1])} is already set to a value")
-            node = child
-        if isinstance(node.get(parts[-1]), dict) and not isinstance(value, dict):
-            raise CLIError(f"--set {item!r}: {key} is already set as a section by another --set")
-        node[parts[-1]] = value
-    return out
+    try:
+        return parse_set_items(items)
+    except YAMLInputError as exc:
+        raise CLIError(str(exc)) from None
 
 
 def config_from_args(args: argparse.Namespace) -> EnvConfig:

@@ -63,18 +63,10 @@ def _scenario_config(scenario: str, overrides: tuple[str, ...]) -> EnvConfig | N
     """The config of ``scenario`` with ``KEY=VALUE`` overrides; ``None`` if it cannot be built here."""
     # Imported here: scenarios stand on core like the policies, and only this check needs them.
     from auv_capture_env.scenarios import ScenarioError, load_scenario
-    from auv_capture_env.scenarios.yaml_io import YAMLInputError, parse_yaml
+    from auv_capture_env.scenarios.yaml_io import YAMLInputError, parse_set_items
 
-    sections: dict[str, Any] = {}
     try:
-        for item in overrides:
-            key, _, text = item.partition("=")
-            *parents, leaf = key.strip().split(".")
-            node = sections
-            for part in parents:
-                node = node.setdefault(part, {})
-            node[leaf] = parse_yaml(text)
-        return load_scenario(scenario, **sections)
+        return load_scenario(scenario, **parse_set_items(overrides))
     except (ScenarioError, ConfigError, YAMLInputError, AttributeError, TypeError, OSError):
         return None  # a scenario of another version or machine: nothing to compare with
 

@@ -14,6 +14,7 @@ accepts three things this package refuses:
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -22,7 +23,7 @@ from yaml.constructor import ConstructorError
 from yaml.events import AliasEvent
 from yaml.nodes import MappingNode, Node
 
-__all__ = ["MAX_YAML_BYTES", "YAMLInputError", "one_line", "parse_yaml", "read_yaml_file"]
+__all__ = ["MAX_YAML_BYTES", "YAMLInputError", "one_line", "parse_set_items", "parse_yaml", "read_yaml_file"]
 
 MAX_YAML_BYTES = 1_000_000
 """Largest scenario file read (bytes)."""
@@ -86,6 +87,43 @@ def parse_yaml(text: str) -> Any:
         return yaml.load(text, Loader=_StrictLoader)
     except yaml.YAMLError as exc:
         raise YAMLInputError(f"invalid YAML: {_problem(exc)}") from None
+
+
+def parse_set_items(items: Sequence[str]) -> dict[str, Any]:
+    """Nested dict from ``KEY=VALUE`` override items with dotted keys (``--set`` and a weight file's overrides).
+
+    Each value is read with :func:`parse_yaml` as plain data; a later item
+    for the same key wins. ``auv_capture_env.cli.parse_overrides`` is this
+    parser with the CLI's error type.
+
+    Raises:
+        YAMLInputError: An item without ``=``, an empty key or key part, a
+            value that is not valid YAML, or a key that is both a value and
+            a section (``a=1`` and ``a.b=2``).
+    """
+    out: dict[str, Any] = {}
+    for item in items:
+        key, sep, text = item.partition("=")
+        key = key.strip()
+        if not sep or not key:
+            raise YAMLInputError(f"--set expects KEY=VALUE with a dotted key (e.g. auv.count=6), got {item!r}")
+        parts = key.split(".")
+        if any(not p for p in parts):
+            raise YAMLInputError(f"--set {item!r}: empty part in the dotted key {key!r}")
+        try:
+            value = parse_yaml(text)
+        except YAMLInputError as exc:
+            raise YAMLInputError(f"--set {item!r}: {exc}") from None
+        node = out
+        for depth, part in enumerate(parts[:-1]):
+            child = node.setdefault(part, {})
+            if not isinstance(child, dict):
+                raise YAMLInputError(f"--set {item!r}: {'.'.join(parts[: depth + 1])} is already set to a value")
+            node = child
+        if isinstance(node.get(parts[-1]), dict) and not isinstance(value, dict):
+            raise YAMLInputError(f"--set {item!r}: {key} is already set as a section by another --set")
+        node[parts[-1]] = value
+    return out
 
 
 def read_yaml_file(path: Path) -> Any:
