@@ -38,7 +38,6 @@ from __future__ import annotations
 
 import json
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -208,21 +207,17 @@ def run_benchmark(
     seeds = range(TEST_SEED_START, TEST_SEED_START + episodes)
     members = list(dict.fromkeys(m for e in policies for m in e.members))
     jobs = [(m, t.name, s) for m in members for t in TASKS for s in seeds if (m, t.name, s) not in done]
-    with Journal(journal, keep=old.size) as f:  # a line cut short by an interruption is cut off, and runs again
+    from auv_capture_env.compare import run_local
+    from auv_capture_env.policies.pretrained import reading_once
 
-        def keep(record: dict[str, Any]) -> None:
+    # compare's runner: each weight file read once, workers that die with this process, a bounded window of jobs;
+    # a line cut short by an interruption is cut off the journal, and its episode runs again.
+    with reading_once(members) as weight_files, Journal(journal, keep=old.size) as f:
+        for record, _ in run_local(jobs, min(workers, max(len(jobs), 1)), weight_files, run=_episode):
             f.append(record)
             records.append(record)
             if progress is not None:
                 progress(1)
-
-        if workers == 1:
-            for job in jobs:
-                keep(_episode(job))
-        else:
-            with ProcessPoolExecutor(max_workers=workers) as pool:
-                for future in as_completed([pool.submit(_episode, job) for job in jobs]):
-                    keep(future.result())
     return records
 
 

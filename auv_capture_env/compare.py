@@ -43,6 +43,7 @@ __all__ = [
     "CompareError",
     "compare_policies",
     "episode_record",
+    "run_local",
     "summarize",
     "summary_markdown",
     "write_figures",
@@ -210,30 +211,38 @@ def compare_policies(
         if backend == "ray":
             return _compare_ray(tasks, address, report)
         out = []
-        for record, new in _run_local(tasks, min(workers, max(todo, 1)), weight_files):
+        for record, new in run_local(tasks, min(workers, max(todo, 1)), weight_files):
             out.append(record)
             report(record, new)
         return out
 
 
-def _run_local(
-    tasks: Iterable[Task | dict[str, Any]], workers: int, weight_files: dict[str, Any]
+def run_local(
+    tasks: Iterable[Any],
+    workers: int,
+    weight_files: dict[str, Any],
+    run: Callable[[Any], dict[str, Any]] = _run_one,
 ) -> Iterator[tuple[dict[str, Any], bool]]:
     """``(record, newly run)`` per task, in order; a record given in place of a task comes back as it is.
 
-    With workers, at most ``2 * workers`` episodes are in flight: the tasks
-    are drawn from the iterator as results come back, never listed whole.
+    ``run`` makes a task's record (a module-level function, so that worker
+    processes can unpickle it; :func:`compare_policies`'s episodes by
+    default). With workers, at most ``2 * workers`` episodes are in flight:
+    the tasks are drawn from the iterator as results come back, never
+    listed whole; every worker dies with this process and reads no weight
+    file again (``weight_files``, the session of
+    :func:`~auv_capture_env.policies.pretrained.reading_once`).
     """
     if workers <= 1:
         for task in tasks:
-            yield (task, False) if isinstance(task, dict) else (_run_one(task), True)
+            yield (task, False) if isinstance(task, dict) else (run(task), True)
         return
     parent = os.getpid()
     pool = ProcessPoolExecutor(max_workers=workers, initializer=_start_worker, initargs=(weight_files, parent))
     window: collections.deque[Future[dict[str, Any]] | dict[str, Any]] = collections.deque()
     try:
         for task in tasks:
-            window.append(task if isinstance(task, dict) else pool.submit(_run_one, task))
+            window.append(task if isinstance(task, dict) else pool.submit(run, task))
             while len(window) > 2 * workers or (window and isinstance(window[0], dict)):
                 yield _settle(window.popleft())
         while window:
