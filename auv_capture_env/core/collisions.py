@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["boundary_contact", "first_contact", "first_contact_offsets"]
+__all__ = ["boundary_contact", "chord_distances", "first_contact", "first_contact_offsets"]
 
 NO_HIT = np.inf
 
@@ -109,3 +109,22 @@ def boundary_contact(
         sy = np.where(dy < 0, (lo_y - y0) / dy, np.where(dy > 0, (hi_y - y0) / dy, NO_HIT))
     s = np.maximum(np.minimum(sx, sy), 0.0)
     return np.where(leaves, np.minimum(s, 1.0), NO_HIT)
+
+
+def chord_distances(rx: np.ndarray, ry: np.ndarray) -> np.ndarray:
+    """Per step, the closest approach of two bodies that each move on the chord between their step-end positions.
+
+    Args:
+        rx: ``(..., T)`` x of the relative position (one body minus the other)
+            at the ends of ``T - 1`` steps; NaN where a position is unknown.
+        ry: ``(..., T)`` its y.
+
+    Returns:
+        ``(..., T - 1)`` the smallest distance within each step (the env's
+        swept-contact rule: on straight chords, the relative motion is the
+        chord of the relative positions); NaN where an end is NaN.
+    """
+    r0x, r0y, dx, dy = rx[..., :-1], ry[..., :-1], np.diff(rx, axis=-1), np.diff(ry, axis=-1)
+    with np.errstate(invalid="ignore"):
+        s = np.clip(-(r0x * dx + r0y * dy) / np.maximum(dx * dx + dy * dy, 1e-12), 0.0, 1.0)
+    return np.hypot(r0x + s * dx, r0y + s * dy)

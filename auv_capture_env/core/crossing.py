@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from auv_capture_env.core.collisions import chord_distances
 from auv_capture_env.core.params import CrossingParams, EnvConfig
 from auv_capture_env.core.random import RandomSource, rows_of
 from auv_capture_env.core.state import MovingObstacleState
@@ -426,9 +427,7 @@ def schedule_contacts(
     # Relative positions (AUV minus obstacle), (B, N, F, O, T), and the step-wise closest approach.
     rx = auv_x[:, :, :, None, :] - ob_x[:, None, None]
     ry = auv_y[:, :, :, None, :] - ob_y[:, None, None]
-    r0x, r0y, dx, dy = rx[..., :-1], ry[..., :-1], np.diff(rx, axis=-1), np.diff(ry, axis=-1)
-    s = np.clip(-(r0x * dx + r0y * dy) / np.maximum(dx * dx + dy * dy, 1e-12), 0.0, 1.0)
-    touch = np.asarray((np.hypot(r0x + s * dx, r0y + s * dy) <= contact).any(axis=-1))  # (B, N, F, O)
+    touch = np.asarray((chord_distances(rx, ry) <= contact).any(axis=-1))  # (B, N, F, O)
     gx, gy = sx + length * ux, sy + length * uy
     sdx, sdy = (ex - ax)[:, None], (ey - ay)[:, None]
     seg2 = np.maximum(sdx * sdx + sdy * sdy, 1e-12)

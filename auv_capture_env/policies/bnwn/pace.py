@@ -41,6 +41,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from auv_capture_env.core.collisions import chord_distances
 from auv_capture_env.core.views import TeamView
 from auv_capture_env.policies.bnwn.dj import TrackBuffer
 from auv_capture_env.policies.bnwn.memory import Forecast, PlannerSetup
@@ -163,11 +164,7 @@ def _closest_approach(ax: np.ndarray, ay: np.ndarray, ox: np.ndarray, oy: np.nda
     """
     rx = ax[..., :, None, :] - ox[..., None, :, :]
     ry = ay[..., :, None, :] - oy[..., None, :, :]
-    r0x, r0y, dx, dy = rx[..., :-1], ry[..., :-1], np.diff(rx, axis=-1), np.diff(ry, axis=-1)
-    with np.errstate(invalid="ignore"):
-        s = np.clip(-(r0x * dx + r0y * dy) / np.maximum(dx * dx + dy * dy, 1e-12), 0.0, 1.0)
-    d = np.hypot(r0x + s * dx, r0y + s * dy)
-    return np.fmin.reduce(d, axis=-1)
+    return np.fmin.reduce(chord_distances(rx, ry), axis=-1)
 
 
 def pace(
